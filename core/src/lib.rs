@@ -1,0 +1,34 @@
+//! # mgp-core
+//!
+//! Path planning for industrial robot arms after Wurll & Henrich, *Point-to-Point and Multi-Goal
+//! Path Planning for Industrial Robots*: weighted A* in an implicit, discretized C-space whose
+//! collision test is a distance computation in the workspace.
+//!
+//! ## Design goals
+//! - **No heap allocation.** The crate is `#![no_std]`; shapes, hierarchies and (later) search
+//!   arenas live in storage the caller provides. The `alloc` feature only adds owned variants of
+//!   that storage; nothing grows behind the caller's back.
+//! - **Exact or conservative, never wrong.** A distance is exact to ~1e-10 relative, or the query
+//!   says it could not decide ([`geometry::DistanceError`]); a collision is never reported as free.
+//! - **Deterministic.** All math goes through `libm`, so results are bit-identical on every target.
+//!
+//! ## The data path
+//! [`geometry`] holds the shapes ([`geometry::Shape`]), their bounding boxes
+//! ([`geometry::bounding`]), the pairwise distance ([`geometry::distance()`]) and the paper's
+//! hierarchical distance between collision classes ([`geometry::hierarchy`]).
+//!
+//! ## Not supported (yet)
+//! Penetration depth, non-convex shapes other than as unions of convex parts, continuous
+//! collision detection.
+#![no_std]
+#![deny(unsafe_code)]
+#![deny(missing_docs)]
+
+#[cfg(feature = "alloc")]
+extern crate alloc;
+#[cfg(feature = "std")]
+extern crate std;
+
+pub mod geometry;
+pub mod math;
+pub mod storage;

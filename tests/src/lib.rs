@@ -1,0 +1,1 @@
+//! Shared code of the cross-validation tests and benchmarks: FCL bindings, exact references, pair generators.
