@@ -33,6 +33,9 @@ pub enum GeometryError {
     CapacityExceeded,
     /// An index (object, class or node) does not refer to an existing entry.
     InvalidIndex,
+    /// A hierarchy object's coarse bounding shape does not contain its shape, or containment
+    /// cannot be checked (a coarse polyhedron without faces).
+    NotContained,
 }
 
 impl fmt::Display for GeometryError {
@@ -47,6 +50,9 @@ impl fmt::Display for GeometryError {
             }
             GeometryError::CapacityExceeded => "fixed-capacity geometry storage is full",
             GeometryError::InvalidIndex => "an index does not refer to an existing entry",
+            GeometryError::NotContained => {
+                "a coarse bounding shape does not (provably) contain its object's shape"
+            }
         })
     }
 }

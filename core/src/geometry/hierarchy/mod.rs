@@ -1,3 +1,567 @@
 //! The paper's hierarchical distance between collision classes (section 2.4, Figures 7–8).
 //!
-//! STUB: replaced by the real implementation.
+//! A **collision class** ([`Class`]) is a set of [objects](Object), e.g. "the robot" or "the
+//! cell's obstacles". Each object is a leaf [`Shape`] (the most accurate level, typically a convex
+//! polyhedron) placed by a pose, optionally wrapped in a **coarse** shape (the paper's r-cylinder
+//! around an arm segment), and tagged with a **group** (e.g. the robot segment it belongs to). The
+//! class combines its objects into a binary tree of **compositions** with an axis-aligned box at
+//! every node (Figure 8's `B1 = {A1, A2}`, …, `C1`):
+//!
+//! - objects of one group always form one composition (a robot segment's parts stay together), the
+//!   groups are combined by halving their id-ordered list (so neighbouring segments meet first);
+//! - inside a group, compositions are split at the median of the box centres along the longest
+//!   axis, so a class of `n` objects in `g` groups has depth `⌈log₂ g⌉ + ⌈log₂ n_max⌉`.
+//!
+//! The query ([`class_distance`], [`group_distance`], [`group_pairs_distance`]) starts with the two
+//! topmost compositions; a pair whose boxes are closer than the threshold (or than the best distance
+//! found so far) is replaced by the pairs of its members one level down, until leaf pairs remain.
+//! There, the coarse shapes are compared first, and the leaf shapes only if that still matters —
+//! so, as in the paper, polyhedra are only touched when a lowest-level calculation is needed (their
+//! vertices are never transformed here at all: [`distance_bounded`] takes shape and pose). The
+//! query stops at the first colliding leaf pair.
+//!
+//! ## Guarantees
+//! - **Exact below the threshold**: if the minimum leaf-pair distance is `< threshold`, the answer
+//!   is that minimum (as [`distance_bounded`] computes it) with its object pair and closest points.
+//!   Otherwise the answer is [`ClassDistance::AtLeast`] with a lower bound `≥ threshold` (the
+//!   smallest bound of everything pruned, useful for the planner's distance buffering).
+//! - **No allocation.** Objects and nodes live in caller storage ([`Class::new`]); the traversal
+//!   uses a fixed stack of [`STACK_CAPACITY`] pairs, which the depth limit [`MAX_DEPTH`] (checked
+//!   when a class is built) makes sufficient; overflow would be [`GeometryError::CapacityExceeded`].
+//! - **Errors propagate**: a leaf or coarse distance that does not converge ends the query with
+//!   [`GeometryError::NoConvergence`]; the planner treats it as colliding.
+//! - **Safe coarse shapes**: a class checks at build time that every coarse shape contains its
+//!   leaf ([`GeometryError::NotContained`] otherwise), and coarse distances are reduced by
+//!   [`COARSE_MARGIN`] before they prune, to absorb that check's tolerance and distance rounding.
+//!
+//! ## Moving objects
+//! [`Class::set_pose`] places one object and refits the boxes on its path to the root;
+//! [`Class::set_group_pose`] places every object of a group (a robot segment) and refits once.
+//! Only boxes are recomputed: from the coarse shape when there is one (the paper's "boxes of the
+//! arm segments are computed from the transformed r-cylinder"), intersected with the leaf's
+//! transformed local box, which costs a rotation of a box, not of vertices.
+//!
+//! ## Limits
+//! Binary trees only; no incremental restructuring (a tree built for one robot pose stays valid,
+//! only its boxes loosen); the lower bound for far classes is a box gap, not a distance.
+
+mod contain;
+mod query;
+#[cfg(test)]
+mod tests;
+
+pub use query::{
+    ClassDistance, ClassNearest, HierarchyStats, STACK_CAPACITY, class_distance, group_distance,
+    group_pairs_distance, subtree_distance,
+};
+
+use super::{GeometryError, Shape, distance_bounded};
+use crate::geometry::Aabb;
+use crate::math::{Iso3, Point3, Real, is_finite_iso};
+use core::ops::{Deref, DerefMut};
+
+/// The deepest tree a class may have (edges from the root to a leaf). Median splitting keeps real
+/// classes far below it (40 needs more than a million objects); it bounds the traversal stack.
+pub const MAX_DEPTH: usize = 48;
+
+/// Subtracted from every coarse-shape distance before it prunes a leaf pair (m): covers
+/// containment slack and the rounding of the distance routine, so pruning stays a lower bound.
+pub const COARSE_MARGIN: Real = 4e-9;
+
+/// Marks "no node" (root's parent) and "several groups" (a node above more than one group).
+const NONE: u32 = u32::MAX;
+
+/// One object of a collision class: a leaf shape, optionally a coarse shape containing it, a pose
+/// and a group. Both shapes are given in the object's frame through fixed offsets, and the object
+/// frame is placed in the world by [`Object::pose`].
+#[derive(Debug, Clone)]
+pub struct Object<'s> {
+    shape: Shape<'s>,
+    offset: Iso3,
+    coarse: Option<(Shape<'s>, Iso3)>,
+    pose: Iso3,
+    group: u32,
+    // Derived: world placements of the leaf and coarse shapes, and the object's leaf node.
+    shape_pose: Iso3,
+    coarse_pose: Iso3,
+    leaf: u32,
+}
+
+impl<'s> Object<'s> {
+    /// An object made of `shape` at the origin of its frame, at the world origin, in group 0.
+    pub fn new(shape: Shape<'s>) -> Self {
+        Object {
+            shape,
+            offset: Iso3::identity(),
+            coarse: None,
+            pose: Iso3::identity(),
+            group: 0,
+            shape_pose: Iso3::identity(),
+            coarse_pose: Iso3::identity(),
+            leaf: NONE,
+        }
+    }
+
+    /// Places the leaf shape at `offset` in the object's frame.
+    pub fn with_offset(mut self, offset: Iso3) -> Self {
+        self.offset = offset;
+        self.update_world();
+        self
+    }
+
+    /// Adds a coarse bounding shape at `offset` in the object's frame. It must contain the leaf
+    /// shape (checked by [`Class::new`]).
+    pub fn with_coarse(mut self, coarse: Shape<'s>, offset: Iso3) -> Self {
+        self.coarse = Some((coarse, offset));
+        self.update_world();
+        self
+    }
+
+    /// Puts the object in `group` (any id except `u32::MAX`).
+    pub fn in_group(mut self, group: u32) -> Self {
+        self.group = group;
+        self
+    }
+
+    /// Places the object's frame at `pose` in the world.
+    pub fn at(mut self, pose: Iso3) -> Self {
+        self.pose = pose;
+        self.update_world();
+        self
+    }
+
+    /// The leaf shape (the most accurate representation).
+    #[inline]
+    pub fn shape(&self) -> &Shape<'s> {
+        &self.shape
+    }
+
+    /// The coarse shape, if any.
+    #[inline]
+    pub fn coarse(&self) -> Option<&Shape<'s>> {
+        self.coarse.as_ref().map(|c| &c.0)
+    }
+
+    /// The pose of the object's frame in the world.
+    #[inline]
+    pub fn pose(&self) -> &Iso3 {
+        &self.pose
+    }
+
+    /// The world pose of the leaf shape (`pose · offset`).
+    #[inline]
+    pub fn shape_pose(&self) -> &Iso3 {
+        &self.shape_pose
+    }
+
+    /// The group id.
+    #[inline]
+    pub fn group(&self) -> u32 {
+        self.group
+    }
+
+    fn update_world(&mut self) {
+        self.shape_pose = self.pose * self.offset;
+        if let Some((_, off)) = &self.coarse {
+            self.coarse_pose = self.pose * off;
+        }
+    }
+
+    /// The shape and world pose used at the coarse level: the coarse shape, or the leaf itself.
+    #[inline]
+    fn coarse_or_leaf(&self) -> (&Shape<'s>, &Iso3) {
+        match &self.coarse {
+            Some((c, _)) => (c, &self.coarse_pose),
+            None => (&self.shape, &self.shape_pose),
+        }
+    }
+
+    /// The world box around the object: the coarse shape's exact box (cheap, two points for a
+    /// capsule) intersected with the leaf's transformed local box; both contain the leaf.
+    fn world_aabb(&self) -> Aabb {
+        let leaf = self.shape.world_aabb(&self.shape_pose);
+        match &self.coarse {
+            Some((c, _)) => {
+                let cb = c.world_aabb(&self.coarse_pose);
+                Aabb::new(leaf.min.sup(&cb.min), leaf.max.inf(&cb.max))
+            }
+            None => leaf,
+        }
+    }
+
+    fn validate(&self) -> Result<(), GeometryError> {
+        if self.group == NONE {
+            return Err(GeometryError::InvalidIndex);
+        }
+        if !is_finite_iso(&self.pose) || !is_finite_iso(&self.offset) {
+            return Err(GeometryError::NonFinite);
+        }
+        if let Some((c, off)) = &self.coarse {
+            if !is_finite_iso(off) {
+                return Err(GeometryError::NonFinite);
+            }
+            // Containment does not depend on the object's pose, only on the two offsets.
+            if contain::contains(c, off, &self.shape, &self.offset) != Some(true) {
+                return Err(GeometryError::NotContained);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A node of a class's composition tree. Callers only allocate them
+/// (`[Node::EMPTY; N]`, with `N ≥` [`nodes_needed`]); the class fills them in.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Node {
+    aabb: Aabb,
+    /// Leaf: the object index. Inner: the first child.
+    a: u32,
+    /// Leaf: [`NONE`]. Inner: the second child.
+    b: u32,
+    parent: u32,
+    /// The group of every object below, or [`NONE`] when there are several.
+    group: u32,
+}
+
+impl Node {
+    /// An unused node, to fill caller storage with.
+    pub const EMPTY: Node = Node {
+        aabb: Aabb::new(Point3::new(0.0, 0.0, 0.0), Point3::new(0.0, 0.0, 0.0)),
+        a: NONE,
+        b: NONE,
+        parent: NONE,
+        group: NONE,
+    };
+
+    #[inline]
+    fn is_leaf(&self) -> bool {
+        self.b == NONE
+    }
+
+    #[inline]
+    fn leaf(object: u32, aabb: Aabb, group: u32) -> Node {
+        Node {
+            aabb,
+            a: object,
+            b: NONE,
+            parent: NONE,
+            group,
+        }
+    }
+}
+
+impl Default for Node {
+    fn default() -> Self {
+        Node::EMPTY
+    }
+}
+
+/// How many nodes a class of `objects` objects needs: `2·objects − 1` (0 for none).
+pub const fn nodes_needed(objects: usize) -> usize {
+    if objects == 0 { 0 } else { 2 * objects - 1 }
+}
+
+/// A subtree of a class (a composition), as returned by [`Class::root`] and [`Class::group_root`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct NodeId(u32);
+
+/// Mutable caller storage: borrowed always, owned only with `alloc`.
+#[derive(Debug)]
+enum Store<'a, T> {
+    Borrowed(&'a mut [T]),
+    #[cfg(feature = "alloc")]
+    Owned(alloc::vec::Vec<T>),
+}
+
+impl<T> Deref for Store<'_, T> {
+    type Target = [T];
+    #[inline]
+    fn deref(&self) -> &[T] {
+        match self {
+            Store::Borrowed(s) => s,
+            #[cfg(feature = "alloc")]
+            Store::Owned(v) => v,
+        }
+    }
+}
+
+impl<T> DerefMut for Store<'_, T> {
+    #[inline]
+    fn deref_mut(&mut self) -> &mut [T] {
+        match self {
+            Store::Borrowed(s) => s,
+            #[cfg(feature = "alloc")]
+            Store::Owned(v) => v,
+        }
+    }
+}
+
+/// A collision class: objects and the composition tree over them, both in caller storage.
+#[derive(Debug)]
+pub struct Class<'a, 's> {
+    objects: Store<'a, Object<'s>>,
+    nodes: Store<'a, Node>,
+    depth: usize,
+}
+
+impl<'a, 's> Class<'a, 's> {
+    /// Builds the class over `objects`, using `nodes` for the tree (at least
+    /// [`nodes_needed`]`(objects.len())` of them; extra ones stay unused). No allocation.
+    ///
+    /// Errors: [`GeometryError::CapacityExceeded`] when `nodes` is too short or the tree would be
+    /// deeper than [`MAX_DEPTH`]; [`GeometryError::NonFinite`] for a non-finite pose or offset;
+    /// [`GeometryError::InvalidIndex`] for group `u32::MAX`; [`GeometryError::NotContained`] when
+    /// a coarse shape does not contain its leaf.
+    pub fn new(
+        objects: &'a mut [Object<'s>],
+        nodes: &'a mut [Node],
+    ) -> Result<Self, GeometryError> {
+        Self::build(Store::Borrowed(objects), Store::Borrowed(nodes))
+    }
+
+    /// Like [`Class::new`], but owns its objects and allocates its nodes.
+    #[cfg(feature = "alloc")]
+    pub fn from_vec(
+        objects: alloc::vec::Vec<Object<'s>>,
+    ) -> Result<Class<'static, 's>, GeometryError> {
+        let nodes = alloc::vec![Node::EMPTY; nodes_needed(objects.len())];
+        Class::build(Store::Owned(objects), Store::Owned(nodes))
+    }
+
+    fn build(
+        mut objects: Store<'a, Object<'s>>,
+        mut nodes: Store<'a, Node>,
+    ) -> Result<Self, GeometryError> {
+        let n = objects.len();
+        if n >= NONE as usize / 2 || nodes.len() < nodes_needed(n) {
+            return Err(GeometryError::CapacityExceeded);
+        }
+        for (i, o) in objects.iter_mut().enumerate() {
+            o.validate()?;
+            o.update_world();
+            nodes[i] = Node::leaf(i as u32, o.world_aabb(), o.group);
+        }
+        let mut class = Class {
+            objects,
+            nodes,
+            depth: 0,
+        };
+        if n == 0 {
+            return Ok(class);
+        }
+        let leaves = &mut class.nodes[..n];
+        // Groups become contiguous runs of leaves; ties by object index keep the build
+        // deterministic.
+        leaves.sort_unstable_by_key(|l| (l.group, l.a));
+        let mut next = n;
+        let (root, depth) = build_groups(&mut class.nodes, 0, n, &mut next);
+        debug_assert_eq!(root as usize, nodes_needed(n) - 1);
+        debug_assert_eq!(next, nodes_needed(n));
+        if depth > MAX_DEPTH {
+            return Err(GeometryError::CapacityExceeded);
+        }
+        class.depth = depth;
+        for i in n..next {
+            let Node { a, b, .. } = class.nodes[i];
+            class.nodes[a as usize].parent = i as u32;
+            class.nodes[b as usize].parent = i as u32;
+        }
+        for leaf in 0..n {
+            let o = class.nodes[leaf].a as usize;
+            class.objects[o].leaf = leaf as u32;
+        }
+        Ok(class)
+    }
+
+    /// The number of objects.
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.objects.len()
+    }
+
+    /// True when the class has no objects.
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.objects.is_empty()
+    }
+
+    /// The objects, in the order given.
+    #[inline]
+    pub fn objects(&self) -> &[Object<'s>] {
+        &self.objects
+    }
+
+    /// The tree depth (edges from the root to the deepest leaf).
+    #[inline]
+    pub fn depth(&self) -> usize {
+        self.depth
+    }
+
+    /// The topmost composition (`None` for an empty class).
+    #[inline]
+    pub fn root(&self) -> Option<NodeId> {
+        let n = self.len();
+        (n > 0).then(|| NodeId((nodes_needed(n) - 1) as u32))
+    }
+
+    /// The box of a composition.
+    pub fn aabb(&self, node: NodeId) -> Option<Aabb> {
+        self.used_nodes().get(node.0 as usize).map(|n| n.aabb)
+    }
+
+    /// The composition holding exactly the objects of `group` (`None` if the group is empty).
+    /// `O(log n)`: the group's leaves are contiguous and sorted.
+    pub fn group_root(&self, group: u32) -> Option<NodeId> {
+        let (start, end) = self.group_run(group)?;
+        let _ = end;
+        let nodes = self.used_nodes();
+        let mut at = start;
+        loop {
+            let p = nodes[at].parent;
+            if p == NONE || nodes[p as usize].group != group {
+                return Some(NodeId(at as u32));
+            }
+            at = p as usize;
+        }
+    }
+
+    /// Places object `object` at `pose` and refits the boxes above it.
+    ///
+    /// Errors: [`GeometryError::InvalidIndex`] for a bad index, [`GeometryError::NonFinite`] for a
+    /// non-finite pose (the class is unchanged then).
+    pub fn set_pose(&mut self, object: usize, pose: Iso3) -> Result<(), GeometryError> {
+        if object >= self.len() {
+            return Err(GeometryError::InvalidIndex);
+        }
+        if !is_finite_iso(&pose) {
+            return Err(GeometryError::NonFinite);
+        }
+        let o = &mut self.objects[object];
+        o.pose = pose;
+        o.update_world();
+        let mut at = o.leaf as usize;
+        self.nodes[at].aabb = o.world_aabb();
+        loop {
+            let p = self.nodes[at].parent;
+            if p == NONE {
+                return Ok(());
+            }
+            at = p as usize;
+            self.refit_inner(at);
+        }
+    }
+
+    /// Places every object of `group` at `pose` (a robot segment's frame) and refits the tree.
+    ///
+    /// Errors: [`GeometryError::InvalidIndex`] when the group has no objects,
+    /// [`GeometryError::NonFinite`] for a non-finite pose (the class is unchanged then).
+    pub fn set_group_pose(&mut self, group: u32, pose: Iso3) -> Result<(), GeometryError> {
+        let (start, end) = self.group_run(group).ok_or(GeometryError::InvalidIndex)?;
+        if !is_finite_iso(&pose) {
+            return Err(GeometryError::NonFinite);
+        }
+        for leaf in start..end {
+            let o = &mut self.objects[self.nodes[leaf].a as usize];
+            o.pose = pose;
+            o.update_world();
+            self.nodes[leaf].aabb = o.world_aabb();
+        }
+        // Children precede their parents (post-order allocation), so one ascending sweep refits.
+        for i in self.len()..nodes_needed(self.len()) {
+            self.refit_inner(i);
+        }
+        Ok(())
+    }
+
+    #[inline]
+    fn refit_inner(&mut self, i: usize) {
+        let Node { a, b, .. } = self.nodes[i];
+        self.nodes[i].aabb = self.nodes[a as usize]
+            .aabb
+            .merge(&self.nodes[b as usize].aabb);
+    }
+
+    #[inline]
+    fn used_nodes(&self) -> &[Node] {
+        &self.nodes[..nodes_needed(self.len())]
+    }
+
+    /// The leaf range `[start, end)` of a group, if it has objects.
+    fn group_run(&self, group: u32) -> Option<(usize, usize)> {
+        let leaves = &self.nodes[..self.len()];
+        let start = leaves.partition_point(|l| l.group < group);
+        let end = leaves.partition_point(|l| l.group <= group);
+        (start < end).then_some((start, end))
+    }
+}
+
+/// Builds the tree over leaves `[s, e)` (sorted by group), returning its root and depth. Groups
+/// are combined by halving their id-ordered list; inside a group [`build_spatial`] takes over.
+/// Recursion depth is the tree depth, which halving bounds by `2·log₂ n`.
+fn build_groups(nodes: &mut [Node], s: usize, e: usize, next: &mut usize) -> (u32, usize) {
+    let groups = 1
+        + (s + 1..e)
+            .filter(|&i| nodes[i].group != nodes[i - 1].group)
+            .count();
+    if groups == 1 {
+        return build_spatial(nodes, s, e, next);
+    }
+    // Start of the (groups/2)-th group in the range.
+    let mut seen = 0;
+    let mut m = s + 1;
+    while m < e {
+        if nodes[m].group != nodes[m - 1].group {
+            seen += 1;
+            if seen == groups / 2 {
+                break;
+            }
+        }
+        m += 1;
+    }
+    let (l, dl) = build_groups(nodes, s, m, next);
+    let (r, dr) = build_groups(nodes, m, e, next);
+    (inner(nodes, l, r, next), 1 + dl.max(dr))
+}
+
+/// Builds a median-split tree over the leaves `[s, e)` of one group.
+fn build_spatial(nodes: &mut [Node], s: usize, e: usize, next: &mut usize) -> (u32, usize) {
+    if e - s == 1 {
+        return (s as u32, 0);
+    }
+    let mut cb = Aabb::empty();
+    for l in &nodes[s..e] {
+        cb.include_point(&l.aabb.center());
+    }
+    let ext = cb.max - cb.min;
+    let axis = if ext.x >= ext.y && ext.x >= ext.z {
+        0
+    } else if ext.y >= ext.z {
+        1
+    } else {
+        2
+    };
+    let mid = (e - s) / 2;
+    nodes[s..e].select_nth_unstable_by(mid, |p, q| {
+        p.aabb.center()[axis]
+            .total_cmp(&q.aabb.center()[axis])
+            .then(p.a.cmp(&q.a))
+    });
+    let (l, dl) = build_spatial(nodes, s, s + mid, next);
+    let (r, dr) = build_spatial(nodes, s + mid, e, next);
+    (inner(nodes, l, r, next), 1 + dl.max(dr))
+}
+
+/// Allocates the composition of `l` and `r` (post-order, so children precede parents).
+fn inner(nodes: &mut [Node], l: u32, r: u32, next: &mut usize) -> u32 {
+    let (nl, nr) = (nodes[l as usize], nodes[r as usize]);
+    let i = *next;
+    *next += 1;
+    nodes[i] = Node {
+        aabb: nl.aabb.merge(&nr.aabb),
+        a: l,
+        b: r,
+        parent: NONE,
+        group: if nl.group == nr.group { nl.group } else { NONE },
+    };
+    i as u32
+}
