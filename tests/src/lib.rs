@@ -1,1 +1,14 @@
 //! Shared code of the cross-validation tests and benchmarks: FCL bindings, exact references, pair generators.
+//!
+//! * [`fcl`]: FCL 0.7 through a small C++ shim (`cpp/fcl_shim.cpp`, built by `build.rs`).
+//! * [`exact`]: references independent of mgp's code (brute force over polytope features,
+//!   golden-section searches of convex closed forms).
+//! * [`hull`]: convex hulls of random point sets, validated.
+//! * [`pairs`]: seeded random pairs per shape combination.
+//! * [`check`]: the pass criteria shared by the test and the benchmark.
+
+pub mod check;
+pub mod exact;
+pub mod fcl;
+pub mod hull;
+pub mod pairs;
