@@ -7,6 +7,7 @@
 //! * [`pairs`]: seeded random pairs per shape combination.
 //! * [`check`]: the pass criteria shared by the test and the benchmark.
 
+pub mod cell;
 pub mod check;
 pub mod exact;
 pub mod fcl;
