@@ -1,0 +1,74 @@
+//! Distance queries never touch the heap: a counting global allocator observes every
+//! allocation in this test binary, and the queries must make none.
+
+use mgp_core::geometry::{
+    Capsule, ConvexPolyhedron, Cuboid, Cylinder, Shape, Sphere, distance, distance_bounded,
+};
+use mgp_core::math::{Iso3, Point3, Rot3, Vec3};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn distance_queries_do_not_allocate() {
+    let verts: Vec<Point3> = (0..40)
+        .map(|i| {
+            let t = i as f64 * 0.7;
+            Point3::new(0.1 * t.cos(), 0.1 * (1.3 * t).sin(), 0.05 * (0.4 * t).cos())
+        })
+        .collect();
+    let shapes = [
+        Shape::Sphere(Sphere::new(0.1).unwrap()),
+        Shape::Cuboid(Cuboid::new(Vec3::new(0.1, 0.2, 0.05)).unwrap()),
+        Shape::Capsule(Capsule::new(0.3, 0.05).unwrap()),
+        Shape::Cylinder(Cylinder::new(0.2, 0.08).unwrap()),
+        Shape::Convex(ConvexPolyhedron::new(&verts[..]).unwrap()),
+    ];
+    let poses: Vec<Iso3> = (0..16)
+        .map(|i| {
+            let t = i as f64;
+            Iso3::from_parts(
+                Vec3::new(0.05 * t - 0.4, 0.03 * t, -0.02 * t).into(),
+                Rot3::from_euler_angles(0.3 * t, -0.2 * t, 0.1 * t),
+            )
+        })
+        .collect();
+
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let mut checksum = 0.0;
+    for a in &shapes {
+        for b in &shapes {
+            for pa in &poses {
+                for pb in &poses {
+                    if let Ok(s) = distance(a, pa, b, pb) {
+                        checksum += s.distance();
+                    }
+                    if let Ok(r) = distance_bounded(a, pa, b, pb, 0.05) {
+                        checksum += match r {
+                            mgp_core::geometry::Bounded::Exact(s) => s.distance(),
+                            mgp_core::geometry::Bounded::AtLeast(lb) => lb,
+                        };
+                    }
+                }
+            }
+        }
+    }
+    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    std::hint::black_box(checksum);
+    assert_eq!(after - before, 0, "distance queries allocated {} times", after - before);
+}
