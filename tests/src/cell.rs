@@ -415,9 +415,9 @@ pub fn hierarchy_report() -> HierarchyReport {
     let (mut hier_ns, mut flat_ns) = (0u128, 0u128);
     let mut stats = HierarchyStats::default();
     for q in &POSES {
-        for (g, f) in segment_frames(q).iter().enumerate() {
-            robot.set_group_pose(g as u32, *f).expect("finite pose");
-        }
+        robot
+            .set_group_poses(&segment_frames(q))
+            .expect("finite poses");
         let ro = robot.objects();
         let members = |g: u32| {
             ro.iter()

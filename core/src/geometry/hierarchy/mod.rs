@@ -20,6 +20,41 @@
 //! vertices are never transformed here at all: [`distance_bounded`] takes shape and pose). The
 //! query stops at the first colliding leaf pair.
 //!
+//! ```
+//! use mgp_core::geometry::hierarchy::{Class, ClassDistance, HierarchyStats, Node, Object};
+//! use mgp_core::geometry::hierarchy::{group_distance, nodes_needed};
+//! use mgp_core::geometry::{Capsule, Cuboid, Shape, Sphere};
+//! use mgp_core::math::{Iso3, Vec3};
+//!
+//! // The robot class: one segment (group 0), a ball inside an r-cylinder as its coarse shape.
+//! let ball = Shape::Sphere(Sphere::new(0.1)?);
+//! let cap = Shape::Capsule(Capsule::new(0.05, 0.1)?);
+//! let mut robot = [Object::new(ball).with_coarse(cap, Iso3::identity()).in_group(0)];
+//! let mut robot_nodes = [Node::EMPTY; nodes_needed(1)];
+//! let mut robot = Class::new(&mut robot, &mut robot_nodes)?;
+//!
+//! // The obstacle class: two boxes.
+//! let cube = || Shape::Cuboid(Cuboid::new(Vec3::new(0.1, 0.1, 0.1)).unwrap());
+//! let mut cell = [
+//!     Object::new(cube()).at(Iso3::translation(1.0, 0.0, 0.0)),
+//!     Object::new(cube()).at(Iso3::translation(-2.0, 0.0, 0.0)),
+//! ];
+//! let mut cell_nodes = [Node::EMPTY; nodes_needed(2)];
+//! let cell = Class::new(&mut cell, &mut cell_nodes)?;
+//!
+//! let mut stats = HierarchyStats::default();
+//! // Far from both boxes at the origin: only a bound (≥ 0.5) without a single pair test.
+//! let d = group_distance(&robot, 0, &cell, 0.5, &mut stats)?;
+//! assert!(matches!(d, ClassDistance::AtLeast(b) if b >= 0.5));
+//! assert_eq!(stats.pair_tests, 0);
+//! // Moved next to the first box: the exact distance 1.0 − 0.1 − 0.7 − 0.1 = 0.1.
+//! robot.set_group_pose(0, Iso3::translation(0.7, 0.0, 0.0))?;
+//! let d = group_distance(&robot, 0, &cell, 0.5, &mut stats)?;
+//! let ClassDistance::Separated(n) = d else { panic!() };
+//! assert!((n.distance - 0.1).abs() < 1e-9 && n.object_b == 0);
+//! # Ok::<(), mgp_core::geometry::GeometryError>(())
+//! ```
+//!
 //! ## Guarantees
 //! - **Exact below the threshold**: if the minimum leaf-pair distance is `< threshold`, the answer
 //!   is that minimum (as [`distance_bounded`] computes it) with its object pair and closest points.
@@ -36,7 +71,8 @@
 //!
 //! ## Moving objects
 //! [`Class::set_pose`] places one object and refits the boxes on its path to the root;
-//! [`Class::set_group_pose`] places every object of a group (a robot segment) and refits once.
+//! [`Class::set_group_pose`] places every object of a group (a robot segment) and refits once;
+//! [`Class::set_group_poses`] places all segments of a configuration with one refit.
 //! Only boxes are recomputed: from the coarse shape when there is one (the paper's "boxes of the
 //! arm segments are computed from the transformed r-cylinder"), intersected with the leaf's
 //! transformed local box, which costs a rotation of a box, not of vertices.
@@ -460,17 +496,44 @@ impl<'a, 's> Class<'a, 's> {
         if !is_finite_iso(&pose) {
             return Err(GeometryError::NonFinite);
         }
+        self.place_run(start, end, &pose);
+        self.refit();
+        Ok(())
+    }
+
+    /// Places every object of group `g` at `poses[g]` (the segment frames of one robot
+    /// configuration) and refits the tree once; groups from `poses.len()` on stay where they are.
+    ///
+    /// Errors: [`GeometryError::NonFinite`] for a non-finite pose (the class is unchanged then).
+    pub fn set_group_poses(&mut self, poses: &[Iso3]) -> Result<(), GeometryError> {
+        if !poses.iter().all(is_finite_iso) {
+            return Err(GeometryError::NonFinite);
+        }
+        for (g, pose) in poses.iter().enumerate() {
+            if let Some((start, end)) = u32::try_from(g).ok().and_then(|g| self.group_run(g)) {
+                self.place_run(start, end, pose);
+            }
+        }
+        self.refit();
+        Ok(())
+    }
+
+    /// Places the objects of leaves `[start, end)` at `pose` and updates the leaf boxes.
+    fn place_run(&mut self, start: usize, end: usize, pose: &Iso3) {
         for leaf in start..end {
             let o = &mut self.objects[self.nodes[leaf].a as usize];
-            o.pose = pose;
+            o.pose = *pose;
             o.update_world();
             self.nodes[leaf].aabb = o.world_aabb();
         }
+    }
+
+    /// Recomputes every composition box from its members.
+    fn refit(&mut self) {
         // Children precede their parents (post-order allocation), so one ascending sweep refits.
         for i in self.len()..nodes_needed(self.len()) {
             self.refit_inner(i);
         }
-        Ok(())
     }
 
     #[inline]

@@ -85,11 +85,26 @@ fn random_object<'p>(
     let mut o = Object::new(shape)
         .at(random_pose(rng, extent))
         .in_group(rng.random_range(0..groups));
-    if rng.random_bool(0.5) {
+    let slack = rng.random_range(0.0..0.05);
+    match (rng.random_range(0..3), &o.shape) {
+        (0, _) => {}
+        // A capsule around a capsule, longer and fatter, slightly shifted along its axis.
+        (1, Shape::Capsule(c)) => {
+            let wider = Capsule::new(c.half_length() + slack, c.radius() + slack).unwrap();
+            let off = Iso3::translation(0.0, 0.0, 0.5 * slack);
+            o = o.with_coarse(Shape::Capsule(wider), off);
+        }
+        // A capsule along x (rotated onto the object's x axis) through the bounding sphere.
+        (1, _) => {
+            let cap = Capsule::new(0.5 * slack, bound + slack).unwrap();
+            let off = Iso3::rotation(Vec3::y() * core::f64::consts::FRAC_PI_2);
+            o = o.with_coarse(Shape::Capsule(cap), off);
+        }
         // A bounding sphere with some slack, slightly off-centre.
-        let slack = rng.random_range(0.0..0.05);
-        let off = Iso3::translation(slack * 0.5, 0.0, 0.0);
-        o = o.with_coarse(Shape::Sphere(Sphere::new(bound + slack).unwrap()), off);
+        _ => {
+            let off = Iso3::translation(slack * 0.5, 0.0, 0.0);
+            o = o.with_coarse(Shape::Sphere(Sphere::new(bound + slack).unwrap()), off);
+        }
     }
     o
 }
@@ -245,6 +260,15 @@ fn group_queries_match_brute_force_and_follow_poses() {
                 }
                 let g = a.objects()[rng.random_range(0..a.len())].group();
                 a.set_group_pose(g, random_pose(&mut rng, 0.8)).unwrap();
+                if step == 3 {
+                    let poses: [Iso3; 4] = core::array::from_fn(|_| random_pose(&mut rng, 0.8));
+                    a.set_group_poses(&poses).unwrap();
+                    for o in a.objects() {
+                        if (o.group() as usize) < poses.len() {
+                            assert_eq!(o.pose(), &poses[o.group() as usize]);
+                        }
+                    }
+                }
             }
             check_tree(&a);
             for g in 0..groups {
