@@ -167,7 +167,7 @@ impl Part {
 }
 
 /// The robot's parts: per segment a link along the segment and a housing around its joint axis.
-fn robot_parts() -> Vec<Object<'static>> {
+pub fn robot_parts() -> Vec<Object<'static>> {
     let x = Vec3::x();
     let y = Vec3::y();
     let z = Vec3::z();
@@ -258,7 +258,7 @@ fn table(v: &mut Vec<Object<'static>>, x: [Real; 2], y: [Real; 2], z: Real) {
 }
 
 /// The cell's obstacles, seeded: 52 objects in one class.
-fn cell_obstacles() -> Vec<Object<'static>> {
+pub fn cell_obstacles() -> Vec<Object<'static>> {
     let mut rng = ChaCha8Rng::seed_from_u64(2601);
     let mut v = Vec::new();
     // Floor slab below the robot's column (which starts 5 cm above it).
