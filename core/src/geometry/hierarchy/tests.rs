@@ -572,3 +572,59 @@ fn errors_of_pair_tests_propagate() {
         }
     }
 }
+
+#[test]
+fn sphere_classes_match_the_closed_form() {
+    // A reference independent of `distance()`: for balls, |c₁ − c₂| − r₁ − r₂.
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    for _ in 0..200 {
+        let ball = |rng: &mut ChaCha8Rng, x0: Real| {
+            let r = rng.random_range(0.01..0.3);
+            let c = Vec3::new(
+                x0 + rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            );
+            (
+                Object::new(Shape::Sphere(Sphere::new(r).unwrap()))
+                    .at(Iso3::translation(c.x, c.y, c.z)),
+                c,
+                r,
+            )
+        };
+        let shift = rng.random_range(0.0..3.0);
+        let a: [(Object<'_>, Vec3, Real); 16] = core::array::from_fn(|_| ball(&mut rng, 0.0));
+        let b: [(Object<'_>, Vec3, Real); 16] = core::array::from_fn(|_| ball(&mut rng, shift));
+        let mut reference = Some(Real::INFINITY);
+        for (_, ca, ra) in &a {
+            for (_, cb, rb) in &b {
+                let d = (ca - cb).norm() - ra - rb;
+                reference = match reference {
+                    Some(m) if d > 0.0 => Some(m.min(d)),
+                    _ => None,
+                };
+            }
+        }
+        let mut oa = a.map(|x| x.0);
+        let mut ob = b.map(|x| x.0);
+        let (mut na, mut nb) = ([Node::EMPTY; 31], [Node::EMPTY; 31]);
+        let ca = Class::new(&mut oa, &mut na).unwrap();
+        let cb = Class::new(&mut ob, &mut nb).unwrap();
+        let threshold = rng.random_range(0.0..2.0);
+        let mut stats = HierarchyStats::default();
+        let got = class_distance(&ca, &cb, threshold, &mut stats).unwrap();
+        match (got, reference) {
+            (ClassDistance::Colliding { .. }, None) => {}
+            (ClassDistance::Separated(n), Some(d)) => {
+                assert!(
+                    d < threshold && (n.distance - d).abs() < 1e-12,
+                    "{n:?} vs {d}"
+                );
+            }
+            (ClassDistance::AtLeast(lb), Some(d)) => {
+                assert!(d >= threshold && lb >= threshold && lb <= d)
+            }
+            (got, r) => panic!("{got:?} vs {r:?}"),
+        }
+    }
+}
