@@ -1,9 +1,57 @@
 //! Exact minimum distance between two placed convex shapes.
 //!
-//! STUB: the real implementation (GJK + closed forms) replaces this file's body.
+//! [`distance`] answers the exact distance and the two closest points (world frame) of separated
+//! shapes, or [`Separation::Colliding`] for touching or overlapping ones (no penetration depth).
+//! [`distance_bounded`] may stop early with a lower bound once the distance is known to reach a
+//! threshold, which is what the hierarchy and the planner's free test need.
+//!
+//! ## How each pair is computed
+//! Spheres and capsules are a point or a segment *core* plus a radius; the radii are subtracted
+//! at the end. Then:
+//!
+//! | pair | method | file |
+//! |---|---|---|
+//! | sphere–sphere, sphere–capsule, capsule–capsule | point/segment closed forms | `segment.rs` |
+//! | sphere–box, capsule–box | exact point/segment–box (kink walk) | `segment_box.rs` |
+//! | sphere–cylinder | closed form | `point_cylinder.rs` |
+//! | everything else | GJK on the cores, signed-volumes sub-solver | `gjk.rs` |
+//!
+//! Arguments are put into a canonical order before dispatch (by shape kind, then pose, then
+//! dimensions), so `distance(a, pa, b, pb)` and `distance(b, pb, a, pa)` run the same arithmetic
+//! and return the same distance bit for bit, with the closest points swapped.
+//!
+//! ## Accuracy and limits
+//! Closed forms are exact up to rounding. GJK stops when its duality gap is below
+//! [`GJK_RELATIVE_TOLERANCE`] times the distance (polytopes usually terminate exactly, on a
+//! repeated support point); curved shapes (cylinders) converge to that tolerance. Pairs closer
+//! than [`CONTACT_TOLERANCE`] are reported colliding: that is below the resolution of metre-scale
+//! `f64` coordinates. If GJK cannot reach its tolerance within [`GJK_MAX_ITERATIONS`] (or rounding
+//! stalls it with a large gap) the query returns [`GeometryError::NoConvergence`], never a
+//! distance it cannot vouch for; a caller that needs a safe answer treats that as colliding.
+//!
+//! No query allocates; GJK's simplex is a fixed array on the stack.
+
+// `!(x > y)` is deliberate: a NaN must take the conservative branch.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+mod gjk;
+mod point_cylinder;
+mod segment;
+mod segment_box;
+#[cfg(test)]
+mod tests;
+
+use core::cmp::Ordering;
 
 use super::{GeometryError, Shape};
-use crate::math::{Iso3, Point3, Real};
+use crate::math::{Iso3, Point3, Real, Vec3, is_finite_iso};
+use gjk::{BoxCore, Core, CylinderCore, Outcome, PointCore, PolyCore, Rigid, SegmentCore};
+
+pub use gjk::{MAX_ITERATIONS as GJK_MAX_ITERATIONS, REL_TOL as GJK_RELATIVE_TOLERANCE};
+
+/// Shapes closer than this (metres) are reported as [`Separation::Colliding`].
+pub const CONTACT_TOLERANCE: Real = 1e-12;
+pub(crate) const CONTACT_TOL: Real = CONTACT_TOLERANCE;
 
 /// The closest points of a separated pair, in world coordinates.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -44,24 +92,46 @@ impl Separation {
 /// The answer of [`distance_bounded`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Bounded {
-    /// The distance is below the threshold: the exact answer.
+    /// The exact answer. Always returned when the distance is below the threshold (colliding
+    /// pairs included); also when it exceeds the threshold by less than the iteration's
+    /// tolerance, so `Exact` does not by itself imply `distance < threshold`.
     Exact(Separation),
-    /// The distance is at least this value, which is ≥ the threshold.
+    /// The shapes are separated by at least this value, which is ≥ the threshold and > 0.
     AtLeast(Real),
 }
 
+impl Bounded {
+    /// A lower bound on the distance (the exact distance for [`Bounded::Exact`]).
+    #[inline]
+    pub fn lower_bound(&self) -> Real {
+        match self {
+            Bounded::Exact(s) => s.distance(),
+            Bounded::AtLeast(d) => *d,
+        }
+    }
+}
+
 /// The exact minimum distance between shape `a` placed by `pose_a` and `b` placed by `pose_b`.
+///
+/// Errors: [`GeometryError::NonFinite`] for a non-finite pose, [`GeometryError::NoConvergence`]
+/// when GJK could not certify its answer (treat the pair as colliding).
 pub fn distance(
     a: &Shape<'_>,
     pose_a: &Iso3,
     b: &Shape<'_>,
     pose_b: &Iso3,
 ) -> Result<Separation, GeometryError> {
-    let _ = (a, pose_a, b, pose_b);
-    Err(GeometryError::NoConvergence)
+    match query(a, pose_a, b, pose_b, Real::INFINITY)? {
+        Bounded::Exact(s) => Ok(s),
+        // An infinite threshold is never reached by a finite lower bound.
+        Bounded::AtLeast(_) => Err(GeometryError::NoConvergence),
+    }
 }
 
-/// Like [`distance`], but may stop early once the distance is known to be ≥ `threshold`.
+/// Like [`distance`], but may stop as soon as the distance is known to be ≥ `threshold`,
+/// returning [`Bounded::AtLeast`] with a valid lower bound (GJK's dual bound `v·w/|v|`, or the
+/// exact distance for closed forms). A NaN threshold is [`GeometryError::NonFinite`]; `+∞` makes
+/// it equivalent to [`distance`].
 pub fn distance_bounded(
     a: &Shape<'_>,
     pose_a: &Iso3,
@@ -69,6 +139,335 @@ pub fn distance_bounded(
     pose_b: &Iso3,
     threshold: Real,
 ) -> Result<Bounded, GeometryError> {
-    let _ = threshold;
-    distance(a, pose_a, b, pose_b).map(Bounded::Exact)
+    query(a, pose_a, b, pose_b, threshold)
+}
+
+fn query(
+    a: &Shape<'_>,
+    pose_a: &Iso3,
+    b: &Shape<'_>,
+    pose_b: &Iso3,
+    threshold: Real,
+) -> Result<Bounded, GeometryError> {
+    if !is_finite_iso(pose_a) || !is_finite_iso(pose_b) || threshold.is_nan() {
+        return Err(GeometryError::NonFinite);
+    }
+    if canonical_order(a, pose_a, b, pose_b) == Ordering::Greater {
+        ordered(b, pose_b, a, pose_a, threshold).map(swapped)
+    } else {
+        ordered(a, pose_a, b, pose_b, threshold)
+    }
+}
+
+/// The closest points exchanged, for an answer computed with the arguments swapped.
+#[inline]
+fn swapped(r: Bounded) -> Bounded {
+    match r {
+        Bounded::Exact(Separation::Separated(c)) => {
+            Bounded::Exact(Separation::Separated(Closest {
+                distance: c.distance,
+                point_a: c.point_b,
+                point_b: c.point_a,
+            }))
+        }
+        other => other,
+    }
+}
+
+fn rank(s: &Shape<'_>) -> u8 {
+    match s {
+        Shape::Sphere(_) => 0,
+        Shape::Capsule(_) => 1,
+        Shape::Cuboid(_) => 2,
+        Shape::Cylinder(_) => 3,
+        Shape::Convex(_) => 4,
+    }
+}
+
+#[inline]
+fn cmp_real(x: Real, y: Real) -> Ordering {
+    x.partial_cmp(&y).unwrap_or(Ordering::Equal)
+}
+
+fn cmp_reals(x: &[Real], y: &[Real]) -> Ordering {
+    for (a, b) in x.iter().zip(y) {
+        let o = cmp_real(*a, *b);
+        if o != Ordering::Equal {
+            return o;
+        }
+    }
+    x.len().cmp(&y.len())
+}
+
+/// A total order on (shape, pose) used to make dispatch symmetric. Cheap in the usual case:
+/// shapes of different kinds or at different poses are told apart in a few comparisons.
+fn canonical_order(a: &Shape<'_>, pa: &Iso3, b: &Shape<'_>, pb: &Iso3) -> Ordering {
+    let o = rank(a).cmp(&rank(b));
+    if o != Ordering::Equal {
+        return o;
+    }
+    let ta = pa.translation.vector;
+    let tb = pb.translation.vector;
+    let qa = pa.rotation.coords;
+    let qb = pb.rotation.coords;
+    let o = cmp_reals(
+        &[ta.x, ta.y, ta.z, qa.x, qa.y, qa.z, qa.w],
+        &[tb.x, tb.y, tb.z, qb.x, qb.y, qb.z, qb.w],
+    );
+    if o != Ordering::Equal {
+        return o;
+    }
+    match (a, b) {
+        (Shape::Sphere(x), Shape::Sphere(y)) => cmp_real(x.radius(), y.radius()),
+        (Shape::Capsule(x), Shape::Capsule(y)) => cmp_reals(
+            &[x.half_length(), x.radius()],
+            &[y.half_length(), y.radius()],
+        ),
+        (Shape::Cuboid(x), Shape::Cuboid(y)) => {
+            cmp_reals(x.half_extents().as_slice(), y.half_extents().as_slice())
+        }
+        (Shape::Cylinder(x), Shape::Cylinder(y)) => cmp_reals(
+            &[x.half_length(), x.radius()],
+            &[y.half_length(), y.radius()],
+        ),
+        (Shape::Convex(x), Shape::Convex(y)) => {
+            let (vx, vy) = (x.vertices(), y.vertices());
+            let o = vx.len().cmp(&vy.len());
+            if o != Ordering::Equal {
+                return o;
+            }
+            for (p, q) in vx.iter().zip(vy) {
+                let o = cmp_reals(p.coords.as_slice(), q.coords.as_slice());
+                if o != Ordering::Equal {
+                    return o;
+                }
+            }
+            Ordering::Equal
+        }
+        _ => Ordering::Equal,
+    }
+}
+
+/// The pair with `rank(a) ≤ rank(b)`.
+fn ordered(
+    a: &Shape<'_>,
+    pa: &Iso3,
+    b: &Shape<'_>,
+    pb: &Iso3,
+    threshold: Real,
+) -> Result<Bounded, GeometryError> {
+    use Shape as S;
+    Ok(match (a, b) {
+        (S::Sphere(x), S::Sphere(y)) => {
+            let (d, p, q) = with_margins(
+                pa.translation.vector,
+                pb.translation.vector,
+                x.radius(),
+                y.radius(),
+            );
+            closed(d, p, q, threshold)
+        }
+        (S::Sphere(x), S::Capsule(y)) => {
+            let c = pb.translation.vector;
+            let e = axis_z(pb) * y.half_length();
+            let s = pa.translation.vector;
+            let q = segment::point_segment(&(c - e), &(c + e), &s);
+            let (d, p, q) = with_margins(s, q, x.radius(), y.radius());
+            closed(d, p, q, threshold)
+        }
+        (S::Sphere(x), S::Cuboid(y)) => {
+            let rb = pb.rotation.to_rotation_matrix().into_inner();
+            let tb = pb.translation.vector;
+            let s = rb.tr_mul(&(pa.translation.vector - tb));
+            let q = segment_box::clamp_to_box(&s, &y.half_extents());
+            let (d, p, q) = with_margins(s, q, x.radius(), 0.0);
+            closed(d, rb * p + tb, rb * q + tb, threshold)
+        }
+        (S::Sphere(x), S::Cylinder(y)) => {
+            let rb = pb.rotation.to_rotation_matrix().into_inner();
+            let tb = pb.translation.vector;
+            let s = rb.tr_mul(&(pa.translation.vector - tb));
+            let q = point_cylinder::point_cylinder(&s, y.half_length(), y.radius());
+            let (d, p, q) = with_margins(s, q, x.radius(), 0.0);
+            closed(d, rb * p + tb, rb * q + tb, threshold)
+        }
+        (S::Sphere(x), S::Convex(y)) => swapped(gjk_pair(
+            &poly(y),
+            pb,
+            0.0,
+            &PointCore,
+            pa,
+            x.radius(),
+            threshold,
+        )?),
+        (S::Capsule(x), S::Capsule(y)) => {
+            let (ca, ea) = (pa.translation.vector, axis_z(pa) * x.half_length());
+            let (cb, eb) = (pb.translation.vector, axis_z(pb) * y.half_length());
+            let (p, q) = segment::segment_segment(&(ca - ea), &(ca + ea), &(cb - eb), &(cb + eb));
+            let (d, p, q) = with_margins(p, q, x.radius(), y.radius());
+            closed(d, p, q, threshold)
+        }
+        (S::Capsule(x), S::Cuboid(y)) => {
+            let rb = pb.rotation.to_rotation_matrix().into_inner();
+            let tb = pb.translation.vector;
+            let c = rb.tr_mul(&(pa.translation.vector - tb));
+            let e = rb.tr_mul(&axis_z(pa)) * x.half_length();
+            let (p, q) = segment_box::segment_box(&(c - e), &(c + e), &y.half_extents());
+            let (d, p, q) = with_margins(p, q, x.radius(), 0.0);
+            closed(d, rb * p + tb, rb * q + tb, threshold)
+        }
+        (S::Capsule(x), S::Cylinder(y)) => {
+            let cyl = CylinderCore(y.half_length(), y.radius());
+            let seg = SegmentCore(x.half_length());
+            swapped(gjk_pair(&cyl, pb, 0.0, &seg, pa, x.radius(), threshold)?)
+        }
+        (S::Capsule(x), S::Convex(y)) => {
+            let seg = SegmentCore(x.half_length());
+            swapped(gjk_pair(
+                &poly(y),
+                pb,
+                0.0,
+                &seg,
+                pa,
+                x.radius(),
+                threshold,
+            )?)
+        }
+        (S::Cuboid(x), S::Cuboid(y)) => gjk_pair(
+            &BoxCore(x.half_extents()),
+            pa,
+            0.0,
+            &BoxCore(y.half_extents()),
+            pb,
+            0.0,
+            threshold,
+        )?,
+        (S::Cuboid(x), S::Cylinder(y)) => gjk_pair(
+            &BoxCore(x.half_extents()),
+            pa,
+            0.0,
+            &CylinderCore(y.half_length(), y.radius()),
+            pb,
+            0.0,
+            threshold,
+        )?,
+        (S::Cuboid(x), S::Convex(y)) => swapped(gjk_pair(
+            &poly(y),
+            pb,
+            0.0,
+            &BoxCore(x.half_extents()),
+            pa,
+            0.0,
+            threshold,
+        )?),
+        (S::Cylinder(x), S::Cylinder(y)) => gjk_pair(
+            &CylinderCore(x.half_length(), x.radius()),
+            pa,
+            0.0,
+            &CylinderCore(y.half_length(), y.radius()),
+            pb,
+            0.0,
+            threshold,
+        )?,
+        (S::Cylinder(x), S::Convex(y)) => swapped(gjk_pair(
+            &poly(y),
+            pb,
+            0.0,
+            &CylinderCore(x.half_length(), x.radius()),
+            pa,
+            0.0,
+            threshold,
+        )?),
+        (S::Convex(x), S::Convex(y)) => gjk_pair(&poly(x), pa, 0.0, &poly(y), pb, 0.0, threshold)?,
+        // rank(a) > rank(b): never reached through `query`, answered by symmetry.
+        _ => swapped(ordered(b, pb, a, pa, threshold)?),
+    })
+}
+
+/// A polyhedron's core; its first vertex is the point GJK starts from.
+#[inline]
+fn poly<'s>(p: &'s crate::geometry::ConvexPolyhedron<'_>) -> PolyCore<'s> {
+    let center = p.vertices().first().map_or(Vec3::zeros(), |v| v.coords);
+    PolyCore {
+        vertices: p.vertices(),
+        center,
+    }
+}
+
+/// The local `z` axis of `pose` in the world (third column of its rotation).
+#[inline]
+fn axis_z(pose: &Iso3) -> Vec3 {
+    let q = pose.rotation.coords; // (i, j, k, w)
+    let (x, y, z, w) = (q.x, q.y, q.z, q.w);
+    Vec3::new(
+        2.0 * (x * z + w * y),
+        2.0 * (y * z - w * x),
+        1.0 - 2.0 * (x * x + y * y),
+    )
+}
+
+/// Core closest points `ca`, `cb` grown by the radii `ra`, `rb`: (distance, point a, point b).
+#[inline]
+fn with_margins(ca: Vec3, cb: Vec3, ra: Real, rb: Real) -> (Real, Vec3, Vec3) {
+    let diff = cb - ca;
+    let dc = libm::sqrt(diff.norm_squared());
+    if dc > 0.0 {
+        let u = diff / dc;
+        (dc - ra - rb, ca + u * ra, cb - u * rb)
+    } else {
+        (-(ra + rb), ca, cb)
+    }
+}
+
+/// The answer of a closed form: exact distance `d` and world closest points.
+#[inline]
+fn closed(d: Real, pa: Vec3, pb: Vec3, threshold: Real) -> Bounded {
+    if !(d > CONTACT_TOL) {
+        Bounded::Exact(Separation::Colliding)
+    } else if d >= threshold {
+        Bounded::AtLeast(d)
+    } else {
+        Bounded::Exact(Separation::Separated(Closest {
+            distance: d,
+            point_a: Point3::from(pa),
+            point_b: Point3::from(pb),
+        }))
+    }
+}
+
+/// GJK on the cores `a` (placed by `pa`, radius `ma`) and `b` (placed by `pb`, radius `mb`),
+/// run in `a`'s frame: `a`'s supports need no transform, so put the costlier shape first.
+#[inline]
+fn gjk_pair<A: Core, B: Core>(
+    a: &A,
+    pa: &Iso3,
+    ma: Real,
+    b: &B,
+    pb: &Iso3,
+    mb: Real,
+    threshold: Real,
+) -> Result<Bounded, GeometryError> {
+    let rel = Rigid::relative(pa, pb);
+    Ok(match gjk::gjk(a, b, &rel, ma + mb, threshold)? {
+        Outcome::Colliding => Bounded::Exact(Separation::Colliding),
+        Outcome::AtLeast(lb) => Bounded::AtLeast(lb),
+        Outcome::Separated {
+            distance,
+            pa: ca,
+            pb: cb,
+        } => {
+            // GJK's |v| is more accurate than the difference of the reconstructed points.
+            let (_, p, q) = with_margins(ca, cb, ma, mb);
+            let d = distance - ma - mb;
+            if !(d > CONTACT_TOL) {
+                Bounded::Exact(Separation::Colliding)
+            } else {
+                Bounded::Exact(Separation::Separated(Closest {
+                    distance: d,
+                    point_a: pa * Point3::from(p),
+                    point_b: pa * Point3::from(q),
+                }))
+            }
+        }
+    })
 }

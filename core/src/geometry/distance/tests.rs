@@ -1,0 +1,477 @@
+//! Dispatch-level tests: hand-computed cases, symmetry, errors, and a randomized certificate test
+//! (the returned points lie in the shapes and the plane between them separates the shapes, which
+//! proves the distance exact using only the shapes' support functions).
+
+use super::*;
+use crate::geometry::{Capsule, ConvexPolyhedron, Cuboid, Cylinder, Sphere};
+use crate::math::Rot3;
+use core::f64::consts::{FRAC_PI_2, FRAC_PI_4};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn at(x: Real, y: Real, z: Real) -> Iso3 {
+    Iso3::translation(x, y, z)
+}
+
+fn posed(t: Vec3, r: Rot3) -> Iso3 {
+    Iso3::from_parts(t.into(), r)
+}
+
+fn sphere(r: Real) -> Shape<'static> {
+    Shape::Sphere(Sphere::new(r).unwrap())
+}
+fn cuboid(x: Real, y: Real, z: Real) -> Shape<'static> {
+    Shape::Cuboid(Cuboid::new(Vec3::new(x, y, z)).unwrap())
+}
+fn capsule(h: Real, r: Real) -> Shape<'static> {
+    Shape::Capsule(Capsule::new(h, r).unwrap())
+}
+fn cylinder(h: Real, r: Real) -> Shape<'static> {
+    Shape::Cylinder(Cylinder::new(h, r).unwrap())
+}
+
+fn dist(a: &Shape<'_>, pa: &Iso3, b: &Shape<'_>, pb: &Iso3) -> Real {
+    match distance(a, pa, b, pb).unwrap() {
+        Separation::Separated(c) => c.distance,
+        Separation::Colliding => 0.0,
+    }
+}
+
+fn world_support(s: &Shape<'_>, pose: &Iso3, u: &Vec3) -> Vec3 {
+    (pose * s.support(&(pose.rotation.inverse() * u))).coords
+}
+
+#[test]
+fn hand_computed_axis_aligned() {
+    // Sphere–sphere: 3 − 1 − 0.5.
+    assert!(
+        (dist(&sphere(1.0), &at(0., 0., 0.), &sphere(0.5), &at(0., 3., 0.)) - 1.5).abs() < 1e-15
+    );
+    // Sphere–box face: 2 − 0.5 − 0.25.
+    let d = dist(
+        &sphere(0.25),
+        &at(2., 0.1, 0.2),
+        &cuboid(0.5, 0.5, 0.5),
+        &at(0., 0., 0.),
+    );
+    assert!((d - 1.25).abs() < 1e-15);
+    // Sphere–box corner: centre at (1,1,1), corner (½,½,½): √3/2 − 0.1.
+    let d = dist(
+        &sphere(0.1),
+        &at(1., 1., 1.),
+        &cuboid(0.5, 0.5, 0.5),
+        &at(0., 0., 0.),
+    );
+    assert!((d - (0.75f64.sqrt() - 0.1)).abs() < 1e-15);
+    // Capsule (vertical, z ∈ [−1,1] core) above a box: core end at z = 1 + 3, box top at 0.5.
+    let d = dist(
+        &capsule(1.0, 0.2),
+        &at(0., 0., 4.0),
+        &cuboid(0.5, 0.5, 0.5),
+        &at(0., 0., 0.),
+    );
+    assert!((d - (3.0 - 0.5 - 0.2)).abs() < 1e-15);
+    // Capsule lying along x beside a box, gap in y.
+    let lying = posed(
+        Vec3::new(0.0, 2.0, 0.0),
+        Rot3::from_axis_angle(&Vec3::y_axis(), FRAC_PI_2),
+    );
+    let d = dist(
+        &capsule(3.0, 0.1),
+        &lying,
+        &cuboid(0.5, 0.5, 0.5),
+        &at(0., 0., 0.),
+    );
+    assert!((d - (2.0 - 0.5 - 0.1)).abs() < 1e-15);
+    // Capsule–capsule, parallel, side by side: 1 − 0.2 − 0.3.
+    let d = dist(
+        &capsule(1.0, 0.2),
+        &at(0., 0., 0.),
+        &capsule(2.0, 0.3),
+        &at(1., 0., 0.5),
+    );
+    assert!((d - 0.5).abs() < 1e-15);
+    // Box–box: x gap 3 − 1 − 0.5.
+    let d = dist(
+        &cuboid(1., 1., 1.),
+        &at(0., 0., 0.),
+        &cuboid(0.5, 2., 2.),
+        &at(3., 0.3, 0.),
+    );
+    assert!((d - 1.5).abs() < 1e-14);
+    // Sphere–cylinder side: 2 − 0.5 − 0.5.
+    let d = dist(
+        &sphere(0.5),
+        &at(0., 2., 0.),
+        &cylinder(1.0, 0.5),
+        &at(0., 0., 0.),
+    );
+    assert!((d - 1.0).abs() < 1e-15);
+    // Cylinder–box, cylinder above: bottom cap at 3 − 1, box top at 0.5.
+    let d = dist(
+        &cylinder(1.0, 0.5),
+        &at(0.2, 0., 3.),
+        &cuboid(0.5, 0.5, 0.5),
+        &at(0., 0., 0.),
+    );
+    assert!((d - 1.5).abs() < 1e-12);
+}
+
+#[test]
+fn rotated_box_next_to_sphere() {
+    // A unit cube (half 0.5) turned 45° about z reaches x = √2/2 with an edge.
+    let rot = posed(
+        Vec3::zeros(),
+        Rot3::from_axis_angle(&Vec3::z_axis(), FRAC_PI_4),
+    );
+    let expect = 2.0 - 0.5 * 2f64.sqrt() - 0.3;
+    let d = dist(&cuboid(0.5, 0.5, 0.5), &rot, &sphere(0.3), &at(2., 0., 0.1));
+    assert!((d - expect).abs() < 1e-15, "{d} {expect}");
+    // The same cube as a polyhedron goes through GJK.
+    let v: [Point3; 8] = core::array::from_fn(|i| {
+        Point3::new(
+            if i & 1 == 0 { -0.5 } else { 0.5 },
+            if i & 2 == 0 { -0.5 } else { 0.5 },
+            if i & 4 == 0 { -0.5 } else { 0.5 },
+        )
+    });
+    let cube = Shape::Convex(ConvexPolyhedron::new(&v[..]).unwrap());
+    let d = dist(&cube, &rot, &sphere(0.3), &at(2., 0., 0.1));
+    assert!((d - expect).abs() < 1e-14, "{d} {expect}");
+    // And the cube against a capsule standing beside the edge: same gap minus nothing.
+    let d = dist(&cube, &rot, &capsule(1.0, 0.3), &at(2., 0., 0.));
+    assert!((d - expect).abs() < 1e-14, "{d} {expect}");
+    let d = dist(
+        &cuboid(0.5, 0.5, 0.5),
+        &rot,
+        &capsule(1.0, 0.3),
+        &at(2., 0., 0.),
+    );
+    assert!((d - expect).abs() < 1e-15, "{d} {expect}");
+}
+
+#[test]
+fn touching_and_overlapping_are_colliding() {
+    let o = at(0., 0., 0.);
+    let unit = cuboid(0.5, 0.5, 0.5);
+    assert!(
+        distance(&sphere(0.5), &at(1.0, 0., 0.), &unit, &o)
+            .unwrap()
+            .is_colliding()
+    );
+    assert!(
+        distance(&unit, &at(1.0, 0.3, 0.), &unit, &o)
+            .unwrap()
+            .is_colliding()
+    );
+    assert!(
+        distance(&sphere(1.0), &at(2.0, 0., 0.), &sphere(1.0), &o)
+            .unwrap()
+            .is_colliding()
+    );
+    assert!(
+        distance(&capsule(1.0, 0.5), &at(1.0, 0., 0.), &unit, &o)
+            .unwrap()
+            .is_colliding()
+    );
+    assert!(
+        distance(&capsule(1.0, 0.5), &at(0.2, 0., 0.), &capsule(1.0, 0.5), &o)
+            .unwrap()
+            .is_colliding()
+    );
+    assert!(
+        distance(&cylinder(1.0, 0.5), &at(0.0, 0., 1.5), &unit, &o)
+            .unwrap()
+            .is_colliding()
+    );
+    assert!(
+        distance(
+            &cylinder(1.0, 0.5),
+            &at(0.9, 0., 0.),
+            &cylinder(1.0, 0.5),
+            &o
+        )
+        .unwrap()
+        .is_colliding()
+    );
+    // Nested: a small sphere inside a big box.
+    assert!(
+        distance(&sphere(0.1), &o, &cuboid(5., 5., 5.), &o)
+            .unwrap()
+            .is_colliding()
+    );
+}
+
+#[test]
+fn non_finite_pose_is_an_error() {
+    let mut bad = at(0., 0., 0.);
+    bad.translation.vector.x = Real::NAN;
+    let s = sphere(1.0);
+    assert_eq!(
+        distance(&s, &bad, &s, &at(0., 0., 0.)),
+        Err(GeometryError::NonFinite)
+    );
+    assert_eq!(
+        distance(&s, &at(0., 0., 0.), &cuboid(1., 1., 1.), &bad),
+        Err(GeometryError::NonFinite)
+    );
+    let mut bad_rot = at(0., 0., 0.);
+    bad_rot.rotation = Rot3::new_unchecked(nalgebra::Quaternion::new(Real::INFINITY, 0., 0., 0.));
+    assert_eq!(
+        distance(&s, &bad_rot, &s, &at(3., 0., 0.)),
+        Err(GeometryError::NonFinite)
+    );
+    assert_eq!(
+        distance_bounded(&s, &at(0., 0., 0.), &s, &at(3., 0., 0.), Real::NAN),
+        Err(GeometryError::NonFinite)
+    );
+}
+
+#[test]
+fn bounded_stops_with_a_valid_lower_bound() {
+    let o = at(0., 0., 0.);
+    let unit = cuboid(0.5, 0.5, 0.5);
+    // Box–box 10 apart: gap 9.
+    match distance_bounded(&unit, &o, &unit, &at(10., 0., 0.), 1.0).unwrap() {
+        Bounded::AtLeast(lb) => assert!((1.0..=9.0 + 1e-12).contains(&lb)),
+        other => panic!("{other:?}"),
+    }
+    // Closed form: capsule–box.
+    match distance_bounded(&capsule(1.0, 0.1), &at(5., 0., 0.), &unit, &o, 2.0).unwrap() {
+        Bounded::AtLeast(lb) => assert!((2.0..=4.4 + 1e-12).contains(&lb)),
+        other => panic!("{other:?}"),
+    }
+    // Below the threshold: exact.
+    match distance_bounded(&unit, &o, &unit, &at(2., 0., 0.), 5.0).unwrap() {
+        Bounded::Exact(Separation::Separated(c)) => assert!((c.distance - 1.0).abs() < 1e-14),
+        other => panic!("{other:?}"),
+    }
+    // Colliding pairs are exact whatever the threshold.
+    let r = distance_bounded(&unit, &o, &unit, &at(0.5, 0., 0.), -1.0).unwrap();
+    assert_eq!(r, Bounded::Exact(Separation::Colliding));
+}
+
+/// A random shape of every kind; polyhedra take their vertices from `buf`.
+fn random_shape<'a>(rng: &mut ChaCha8Rng, kind: usize, buf: &'a mut [Point3; 64]) -> Shape<'a> {
+    let size = |rng: &mut ChaCha8Rng| 0.01 + 0.5 * rng.random::<Real>();
+    match kind {
+        0 => Shape::Sphere(Sphere::new(size(rng)).unwrap()),
+        1 => Shape::Capsule(Capsule::new(size(rng), size(rng)).unwrap()),
+        2 => Shape::Cuboid(Cuboid::new(Vec3::new(size(rng), size(rng), size(rng))).unwrap()),
+        3 => Shape::Cylinder(Cylinder::new(size(rng), size(rng)).unwrap()),
+        _ => {
+            let n = rng.random_range(1..=64usize);
+            let s = size(rng);
+            // Mix in degeneracies: duplicates, flat and collinear sets.
+            let flat = rng.random_range(0..6u32);
+            for i in 0..n {
+                let mut p = Vec3::new(
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                ) * s;
+                if flat == 0 {
+                    p.z = 0.0;
+                } else if flat == 1 {
+                    p.y = 0.0;
+                    p.z = 0.0;
+                } else if flat == 2 && i > 0 && rng.random::<bool>() {
+                    p = buf[rng.random_range(0..i)].coords;
+                }
+                buf[i] = Point3::from(p);
+            }
+            Shape::Convex(ConvexPolyhedron::new(&buf[..n]).unwrap())
+        }
+    }
+}
+
+fn random_pose(rng: &mut ChaCha8Rng, spread: Real) -> Iso3 {
+    let t = Vec3::new(
+        rng.random_range(-spread..spread),
+        rng.random_range(-spread..spread),
+        rng.random_range(-spread..spread),
+    );
+    let q = nalgebra::Quaternion::new(
+        rng.random_range(-1.0..1.0),
+        rng.random_range(-1.0..1.0),
+        rng.random_range(-1.0..1.0),
+        rng.random_range(-1.0..1.0),
+    );
+    posed(t, Rot3::from_quaternion(q))
+}
+
+fn unit_dir(rng: &mut ChaCha8Rng) -> Vec3 {
+    loop {
+        let v = Vec3::new(
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        );
+        let n = v.norm();
+        if n > 0.1 && n <= 1.0 {
+            return v / n;
+        }
+    }
+}
+
+#[test]
+fn randomized_certificates_for_every_pair() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut buf_a = [Point3::origin(); 64];
+    let mut buf_b = [Point3::origin(); 64];
+    let mut separated = 0;
+    let mut colliding = 0;
+    let mut worst_near = [[0.0 as Real; 5]; 5];
+    let mut worst_cert = [[0.0 as Real; 5]; 5];
+    for iter in 0..20_000 {
+        let (ka, kb) = (iter % 5, (iter / 5) % 5);
+        let a = random_shape(&mut rng, ka, &mut buf_a);
+        let b = random_shape(&mut rng, kb, &mut buf_b);
+        let pa = random_pose(&mut rng, 1.0);
+        let pb = random_pose(&mut rng, 1.0);
+        let r = distance(&a, &pa, &b, &pb)
+            .unwrap_or_else(|e| panic!("{e:?} {a:?} {pa:?} {b:?} {pb:?}"));
+        // Symmetry: the same distance bit for bit.
+        let r2 = distance(&b, &pb, &a, &pa).unwrap();
+        match (r, r2) {
+            (Separation::Separated(c), Separation::Separated(c2)) => {
+                assert_eq!(c.distance, c2.distance);
+                assert_eq!(c.point_a, c2.point_b);
+            }
+            (Separation::Colliding, Separation::Colliding) => {}
+            other => panic!("asymmetric {other:?}"),
+        }
+        match r {
+            Separation::Separated(c) => {
+                separated += 1;
+                let d = c.distance;
+                assert!(d > 0.0);
+                let (p, q) = (c.point_a.coords, c.point_b.coords);
+                assert!(
+                    ((p - q).norm() - d).abs() < 1e-12,
+                    "|pa−pb| {} vs {d}",
+                    (p - q).norm()
+                );
+                // Points in the shapes: p·u ≤ h(u) for many u.
+                for _ in 0..40 {
+                    let u = unit_dir(&mut rng);
+                    assert!(p.dot(&u) <= world_support(&a, &pa, &u).dot(&u) + 1e-12);
+                    assert!(q.dot(&u) <= world_support(&b, &pb, &u).dot(&u) + 1e-12);
+                }
+                // Separating-plane certificate: nothing of A beyond p along n, nothing of B before
+                // q. Then every pair of points is ≥ (q − p)·n = d apart.
+                let n = (q - p) / (q - p).norm();
+                let ha = world_support(&a, &pa, &n).dot(&n) - p.dot(&n);
+                let hb = world_support(&b, &pb, &-n).dot(&-n) + q.dot(&n);
+                worst_cert[ka][kb] = worst_cert[ka][kb].max(ha.max(hb));
+                assert!(
+                    ha <= 5e-9 && hb <= 5e-9,
+                    "not optimal: {ha:e} {hb:e} {a:?} {b:?}"
+                );
+                // Slide B along −n to a gap δ: the same plane certificate makes δ the exact
+                // distance (up to the accuracy of d itself).
+                let delta = libm::pow(10.0, -rng.random_range(3.0..9.0));
+                let mut pb2 = pb;
+                pb2.translation.vector -= n * (d - delta);
+                match distance(&a, &pa, &b, &pb2)
+                    .unwrap_or_else(|e| panic!("{e:?} {a:?} {pa:?} {b:?} {pb2:?}"))
+                {
+                    Separation::Separated(c2) => {
+                        let err = (c2.distance - delta).abs();
+                        worst_near[ka][kb] = worst_near[ka][kb].max(err);
+                        assert!(err < 1e-9, "near contact: {} vs {delta:e}", c2.distance);
+                    }
+                    Separation::Colliding => panic!("gap {delta:e} reported colliding {a:?} {b:?}"),
+                }
+            }
+            Separation::Colliding => {
+                colliding += 1;
+                // No sampled axis separates them.
+                for _ in 0..40 {
+                    let u = unit_dir(&mut rng);
+                    let gap =
+                        world_support(&b, &pb, &-u).dot(&u) - world_support(&a, &pa, &u).dot(&u);
+                    assert!(
+                        gap <= 1e-12,
+                        "separating axis {u:?} gap {gap} {a:?} {pa:?} {b:?} {pb:?}"
+                    );
+                }
+            }
+        }
+    }
+    assert!(
+        separated > 5_000 && colliding > 1_000,
+        "{separated} {colliding}"
+    );
+    extern crate std;
+    for k in 0..5 {
+        std::println!(
+            "near-contact error row {k}: {:?}",
+            worst_near[k].map(|x| (x * 1e12) as i64)
+        );
+        std::println!(
+            "certificate gap row {k} (1e-12): {:?}",
+            worst_cert[k].map(|x| (x * 1e12) as i64)
+        );
+    }
+}
+
+#[test]
+fn shared_interior_point_means_colliding() {
+    // Place each pair so that an interior point of each coincides at the world origin.
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut buf_a = [Point3::origin(); 64];
+    let mut buf_b = [Point3::origin(); 64];
+    for iter in 0..5_000 {
+        let a = random_shape(&mut rng, iter % 5, &mut buf_a);
+        let b = random_shape(&mut rng, (iter / 5) % 5, &mut buf_b);
+        let inner = |s: &Shape<'_>, rng: &mut ChaCha8Rng| -> Vec3 {
+            match s {
+                // A convex combination of vertices.
+                Shape::Convex(p) => {
+                    let v = p.vertices();
+                    let (i, j) = (rng.random_range(0..v.len()), rng.random_range(0..v.len()));
+                    let t: Real = rng.random();
+                    v[i].coords * t + v[j].coords * (1.0 - t)
+                }
+                _ => Vec3::zeros(),
+            }
+        };
+        let (ia, ib) = (inner(&a, &mut rng), inner(&b, &mut rng));
+        let mut pa = random_pose(&mut rng, 1.0);
+        let mut pb = random_pose(&mut rng, 1.0);
+        pa.translation.vector = -(pa.rotation * ia);
+        pb.translation.vector = -(pb.rotation * ib);
+        assert!(
+            distance(&a, &pa, &b, &pb).unwrap().is_colliding(),
+            "{a:?} {b:?}"
+        );
+    }
+}
+
+#[test]
+fn gjk_agrees_with_closed_forms() {
+    // Capsule–box and sphere–box through GJK (box as a polyhedron) vs. the closed forms.
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    for _ in 0..3_000 {
+        let h = Vec3::new(
+            rng.random_range(0.01..0.5),
+            rng.random_range(0.01..0.5),
+            rng.random_range(0.01..0.5),
+        );
+        let v: [Point3; 8] = core::array::from_fn(|i| {
+            Point3::new(
+                if i & 1 == 0 { -h.x } else { h.x },
+                if i & 2 == 0 { -h.y } else { h.y },
+                if i & 4 == 0 { -h.z } else { h.z },
+            )
+        });
+        let bx = Shape::Cuboid(Cuboid::new(h).unwrap());
+        let poly = Shape::Convex(ConvexPolyhedron::new(&v[..]).unwrap());
+        let cap = capsule(rng.random_range(0.0..0.5), rng.random_range(0.0..0.3));
+        let (pa, pb) = (random_pose(&mut rng, 1.0), random_pose(&mut rng, 1.0));
+        let d1 = dist(&cap, &pa, &bx, &pb);
+        let d2 = dist(&cap, &pa, &poly, &pb);
+        assert!((d1 - d2).abs() < 1e-12, "{d1} {d2}");
+    }
+}
