@@ -16,6 +16,10 @@
 //! [`geometry`] holds the shapes ([`geometry::Shape`]), their bounding boxes
 //! ([`geometry::bounding`]), the pairwise distance ([`geometry::distance()`]) and the paper's
 //! hierarchical distance between collision classes ([`geometry::hierarchy`]).
+//! [`kinematics`] holds the serial chains, their forward kinematics and the analytic inverse
+//! kinematics with every solution ([`kinematics::Arm`]); [`models`] the built-in robots;
+//! [`discretization`] the paper's C-space discretization (section 2.2) and the per-joint lengths
+//! of its free test (section 2.4).
 //!
 //! ## Not supported (yet)
 //! Penetration depth, non-convex shapes other than as unions of convex parts, continuous
@@ -29,6 +33,9 @@ extern crate alloc;
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod discretization;
 pub mod geometry;
+pub mod kinematics;
 pub mod math;
+pub mod models;
 pub mod storage;

@@ -1,0 +1,378 @@
+//! Analytic inverse kinematics with every solution.
+//!
+//! An [`Arm`] couples a [`Chain`] with an [`IkSolver`]. The solver finds up to 8 *base*
+//! solutions (each joint in (−π, π]) of the flange pose `base⁻¹ · pose · tool⁻¹`; [`Arm::ik`]
+//! then drops duplicates, adds every ±2π variant that the joint limits admit and keeps only
+//! solutions within the limits. A 6-axis arm whose joints all span more than 360° has up to
+//! 8·2⁶ = 512 solutions (UR5: 8·2⁵ = 256, its elbow is limited to ±180°), so the output is a
+//! caller slice, and [`IkCount`] says how many solutions exist and how many were written.
+//!
+//! [`Arm::new`] checks that the solver's own forward kinematics reproduces the chain's, so a
+//! parameter set that describes another robot (a wrong sign, a published-wrong `a2`) is an error
+//! instead of silently wrong solutions.
+
+pub mod opw;
+pub mod ur;
+
+pub use opw::OpwParameters;
+pub use ur::UrParameters;
+
+use super::{Chain, JointKind, Joints, KinematicsError, wrap_angle};
+use crate::math::{Iso3, Real, is_finite_iso};
+use core::f64::consts::PI;
+
+/// A convenient length for [`Arm::ik`]'s output slice: every solution of every built-in model at
+/// a generic pose fits (UR5: 8·2⁵ = 256). Where a joint value sits exactly on a multiple of 2π
+/// that spans its whole range (UR5 at q = 0: −2π, 0, 2π) there can be more, up to
+/// [`Arm::max_solutions`]; [`IkCount::truncated`] says so.
+pub const MAX_IK_SOLUTIONS: usize = 256;
+
+/// Number of base solutions an analytic solver can return.
+pub(crate) const MAX_BASE: usize = 8;
+
+/// Joint values of a base solution (user values, wrapped into (−π, π]).
+pub(crate) type Base = [Real; 6];
+
+/// Solutions closer than this (rad, per joint, modulo 2π) are one solution.
+const DUPLICATE_TOL: Real = 1e-9;
+/// A solution up to this far (rad) beyond a limit is clamped onto the limit; rounding of the
+/// closed forms must not drop a configuration that lies exactly on a limit.
+const LIMIT_TOL: Real = 1e-10;
+/// Largest allowed FK difference (m, rad) between solver and chain in [`Arm::new`].
+const MATCH_TOL: Real = 1e-9;
+
+/// The analytic solver of an [`Arm`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum IkSolver {
+    /// No analytic inverse kinematics ([`Arm::ik`] returns [`KinematicsError::NoSolver`]).
+    None,
+    /// Ortho-parallel arm with a spherical wrist. Wrist singularity: q4 keeps its reference
+    /// value; shoulder singularity: q1 keeps its reference value.
+    Opw(OpwParameters),
+    /// Universal Robots type arm (three parallel axes, offset wrist). Wrist singularity
+    /// (sin q5 = 0): q6 keeps its reference value.
+    Ur(UrParameters),
+}
+
+impl IkSolver {
+    fn validate(&self) -> Result<(), KinematicsError> {
+        match self {
+            IkSolver::None => Ok(()),
+            IkSolver::Opw(p) => p.validate(),
+            IkSolver::Ur(p) => p.validate(),
+        }
+    }
+
+    /// Pose of the solver's end frame in its base frame at user joint values `q` (6 values).
+    /// `None` for [`IkSolver::None`].
+    pub fn fk(&self, q: &[Real; 6]) -> Option<Iso3> {
+        match self {
+            IkSolver::None => None,
+            IkSolver::Opw(p) => Some(p.fk(q)),
+            IkSolver::Ur(p) => Some(p.fk(q)),
+        }
+    }
+
+    /// Base solutions for the flange pose (`r`, `p`), user values wrapped into (−π, π].
+    fn solve(&self, target: &Iso3, reference: &Base, out: &mut [Base; MAX_BASE]) -> usize {
+        match self {
+            IkSolver::None => 0,
+            IkSolver::Opw(o) => o.solve(target, reference, out),
+            IkSolver::Ur(u) => u.solve(target, reference, out),
+        }
+    }
+}
+
+/// Options of [`Arm::ik`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct IkOptions {
+    /// The current or preferred configuration: singular continua take their free joint from it,
+    /// and with `all_turns == false` each solution is the 2π variant nearest to it. `None` means
+    /// all zeros.
+    pub reference: Option<Joints>,
+    /// `false`: one solution per analytic branch (the 2π variant nearest to the reference);
+    /// `true` ([`IkOptions::all`]): every 2π variant within the limits.
+    pub all_turns: bool,
+}
+
+impl IkOptions {
+    /// Every solution within the limits, singular joints at 0.
+    pub const fn all() -> IkOptions {
+        IkOptions {
+            reference: None,
+            all_turns: true,
+        }
+    }
+
+    /// At most one solution per analytic branch (up to 8), nearest to `reference`.
+    pub const fn nearest(reference: Joints) -> IkOptions {
+        IkOptions {
+            reference: Some(reference),
+            all_turns: false,
+        }
+    }
+}
+
+/// What [`Arm::ik`] found.
+#[must_use = "`found > written` means solutions were dropped for lack of space"]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct IkCount {
+    /// Solutions written to the output slice (its first `written` entries).
+    pub written: usize,
+    /// Solutions that exist within the limits; more than `written` when the slice was short.
+    pub found: usize,
+}
+
+impl IkCount {
+    /// True when the output slice could not hold every solution.
+    pub fn truncated(&self) -> bool {
+        self.found > self.written
+    }
+}
+
+/// A robot arm: a [`Chain`] and its analytic [`IkSolver`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Arm {
+    name: &'static str,
+    chain: Chain,
+    solver: IkSolver,
+}
+
+/// Fixed test configurations for [`Arm::new`]'s consistency check (user values, radians).
+const CHECK_CONFIGS: [[Real; 6]; 4] = [
+    [0.0; 6],
+    [0.3, -0.7, 1.1, -2.1, 0.9, 2.6],
+    [-2.5, 1.3, -0.4, 0.8, -1.7, -0.3],
+    [1.9, 0.2, 2.4, 3.0, 0.4, -2.9],
+];
+
+impl Arm {
+    /// An arm from a chain and a solver. With a solver, the chain must have 6 revolute joints and
+    /// the solver's forward kinematics (base link → flange) must equal the chain's to 1e-9 at a
+    /// few fixed configurations, else [`KinematicsError::SolverMismatch`].
+    pub fn new(name: &'static str, chain: Chain, solver: IkSolver) -> Result<Arm, KinematicsError> {
+        solver.validate()?;
+        if !matches!(solver, IkSolver::None) {
+            if chain.dof() != 6 || chain.joints().iter().any(|j| j.kind != JointKind::Revolute) {
+                return Err(KinematicsError::SolverMismatch);
+            }
+            for q in &CHECK_CONFIGS {
+                let a = chain.flange_local(q);
+                let b = solver.fk(q).ok_or(KinematicsError::SolverMismatch)?;
+                if !is_finite_iso(&b)
+                    || (a.translation.vector - b.translation.vector).norm() > MATCH_TOL
+                    || a.rotation.angle_to(&b.rotation) > MATCH_TOL
+                {
+                    return Err(KinematicsError::SolverMismatch);
+                }
+            }
+        }
+        Ok(Arm {
+            name,
+            chain,
+            solver,
+        })
+    }
+
+    /// The robot's name.
+    pub fn name(&self) -> &'static str {
+        self.name
+    }
+
+    /// The kinematic chain.
+    pub fn chain(&self) -> &Chain {
+        &self.chain
+    }
+
+    /// The analytic solver.
+    pub fn solver(&self) -> &IkSolver {
+        &self.solver
+    }
+
+    /// The same arm with another base (world ← base link).
+    pub fn with_base(mut self, base: Iso3) -> Result<Arm, KinematicsError> {
+        self.chain = self.chain.with_base(base)?;
+        Ok(self)
+    }
+
+    /// The same arm with another tool (flange → TCP); IK then solves for the TCP.
+    pub fn with_tool(mut self, tool: Iso3) -> Result<Arm, KinematicsError> {
+        self.chain = self.chain.with_tool(tool)?;
+        Ok(self)
+    }
+
+    /// TCP pose in the world (see [`Chain::fk`]).
+    pub fn fk(&self, q: &[Real]) -> Result<Iso3, KinematicsError> {
+        self.chain.fk(q)
+    }
+
+    /// An upper bound on the number of solutions [`Arm::ik`] can find with `all_turns`:
+    /// `8 · Π_i (⌊(max_i − min_i)/2π⌋ + 1)`.
+    pub fn max_solutions(&self) -> usize {
+        self.chain.joints().iter().fold(MAX_BASE, |n, j| {
+            let span = j.max - j.min;
+            let turns = if span.is_finite() {
+                libm::floor(span / (2.0 * PI)) as usize + 1
+            } else {
+                1
+            };
+            n.saturating_mul(turns)
+        })
+    }
+
+    /// Every joint configuration within the limits whose TCP is at `pose` (world), written to
+    /// `out` in a deterministic order (analytic branch, then 2π variants ascending). Bad input
+    /// (non-finite pose, reference of the wrong length) is an error; an unreachable pose is
+    /// `Ok` with `found == 0`.
+    pub fn ik(
+        &self,
+        pose: &Iso3,
+        options: &IkOptions,
+        out: &mut [Joints],
+    ) -> Result<IkCount, KinematicsError> {
+        if matches!(self.solver, IkSolver::None) {
+            return Err(KinematicsError::NoSolver);
+        }
+        if !is_finite_iso(pose) {
+            return Err(KinematicsError::NonFinite);
+        }
+        let mut reference: Base = [0.0; 6];
+        if let Some(r) = &options.reference {
+            if r.dof() != 6 {
+                return Err(KinematicsError::DofMismatch {
+                    expected: 6,
+                    got: r.dof() as u8,
+                });
+            }
+            if r.iter().any(|v| !v.is_finite()) {
+                return Err(KinematicsError::NonFinite);
+            }
+            reference.copy_from_slice(r);
+        }
+        // The solver works on the flange in the base-link frame: base⁻¹ · pose · tool⁻¹.
+        let target = self.chain.base().inverse() * pose * self.chain.tool().inverse();
+        let mut base = [[0.0; 6]; MAX_BASE];
+        let n = self.solver.solve(&target, &reference, &mut base);
+        let mut count = IkCount::default();
+        for i in 0..n {
+            if base[..i].iter().any(|b| same_modulo_2pi(b, &base[i])) {
+                continue;
+            }
+            self.expand(&base[i], &reference, options.all_turns, out, &mut count);
+        }
+        Ok(count)
+    }
+
+    /// Writes every limit-respecting 2π variant of `sol` (or the nearest one) to `out`.
+    fn expand(
+        &self,
+        sol: &Base,
+        reference: &Base,
+        all_turns: bool,
+        out: &mut [Joints],
+        count: &mut IkCount,
+    ) {
+        let joints = self.chain.joints();
+        // Per joint, the first admissible value and how many 2π steps above it remain admissible.
+        let mut first = [0.0; 6];
+        let mut turns = [0usize; 6];
+        for i in 0..6 {
+            let (lo, hi) = (joints[i].min - LIMIT_TOL, joints[i].max + LIMIT_TOL);
+            let v = sol[i];
+            let k0 = libm::ceil((lo - v) / (2.0 * PI));
+            let k1 = libm::floor((hi - v) / (2.0 * PI));
+            if k1.is_nan() || k0.is_nan() || k1 < k0 {
+                return; // no variant of this joint within its limits
+            }
+            first[i] = v + k0 * 2.0 * PI;
+            turns[i] = (k1 - k0) as usize + 1;
+            if !all_turns {
+                // Nearest admissible variant to the reference.
+                let k = libm::round((reference[i] - first[i]) / (2.0 * PI));
+                let k = if k < 0.0 {
+                    0.0
+                } else {
+                    k.min((turns[i] - 1) as Real)
+                };
+                first[i] += k * 2.0 * PI;
+                turns[i] = 1;
+            }
+        }
+        let mut digit = [0usize; 6];
+        loop {
+            if count.written < out.len() {
+                let mut q = Joints::zeros(6);
+                for i in 0..6 {
+                    let v = first[i] + digit[i] as Real * 2.0 * PI;
+                    q[i] = v.clamp(joints[i].min, joints[i].max);
+                }
+                out[count.written] = q;
+                count.written += 1;
+            }
+            count.found += 1;
+            // Mixed-radix increment, last joint fastest.
+            let mut i = 6;
+            loop {
+                if i == 0 {
+                    return;
+                }
+                i -= 1;
+                digit[i] += 1;
+                if digit[i] < turns[i] {
+                    break;
+                }
+                digit[i] = 0;
+            }
+        }
+    }
+}
+
+fn same_modulo_2pi(a: &Base, b: &Base) -> bool {
+    a.iter()
+        .zip(b)
+        .all(|(x, y)| wrap_angle(x - y).abs() <= DUPLICATE_TOL)
+}
+
+/// `acos` of a cosine that rounding may have pushed slightly past ±1; `None` when it is
+/// clearly out of range (the pose is out of reach for this branch).
+#[inline]
+pub(crate) fn acos_clamped(c: Real) -> Option<Real> {
+    const SLACK: Real = 1e-10;
+    if !(-1.0 - SLACK..=1.0 + SLACK).contains(&c) {
+        None
+    } else {
+        Some(libm::acos(c.clamp(-1.0, 1.0)))
+    }
+}
+
+/// Maps a user value to the solver's internal angle and back, `internal = sign·q − offset`
+/// (the OPW convention) or `internal = sign·q + offset` (DH), with `sign = ±1`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct JointMap {
+    pub sign: [Real; 6],
+    /// Added to `sign·q` to get the internal angle.
+    pub add: [Real; 6],
+}
+
+impl JointMap {
+    #[inline]
+    pub fn internal(self, q: &Base) -> Base {
+        core::array::from_fn(|i| self.sign[i] * q[i] + self.add[i])
+    }
+
+    #[inline]
+    pub fn user(self, t: &Base) -> Base {
+        core::array::from_fn(|i| wrap_angle((t[i] - self.add[i]) * self.sign[i]))
+    }
+}
+
+pub(crate) fn check_map(sign: &[Real; 6], offsets: &[Real; 6]) -> Result<(), KinematicsError> {
+    if offsets.iter().any(|v| !v.is_finite()) {
+        return Err(KinematicsError::NonFinite);
+    }
+    if sign.iter().any(|&s| s != 1.0 && s != -1.0) {
+        return Err(KinematicsError::InvalidParameter);
+    }
+    Ok(())
+}
