@@ -424,7 +424,7 @@ pub fn capsule_capsule(hla: f64, ra: f64, pa: &Iso3, hlb: f64, rb: f64, pb: &Iso
 pub fn cylinder_box(hl: f64, r: f64, pa: &Iso3, h: &Vec3, pb: &Iso3) -> Exact {
     // Box points expressed in the cylinder frame.
     let rel = pa.inverse() * pb;
-    let centre_in_box = pb.inverse() * pa.translation.vector;
+    let centre_in_box = pb.inverse() * Point3::from(pa.translation.vector);
     if centre_in_box.x.abs() <= h.x && centre_in_box.y.abs() <= h.y && centre_in_box.z.abs() <= h.z
     {
         return Exact::colliding();
@@ -529,8 +529,14 @@ mod tests {
         let e = cylinder_box(0.1, 0.1, &cyl, &h, &Iso3::identity());
         let want = ((0.2f64).powi(2) + (0.2f64).powi(2)).sqrt();
         assert!((e.distance - want).abs() < 1e-13, "{e:?} {want}");
-        // Inside.
+        // Inside, and far from the box's origin (the centre test must use the full pose).
         assert!(cylinder_box(0.01, 0.01, &Iso3::identity(), &h, &Iso3::identity()).colliding);
+        let box_pose = iso([2.0, -1.0, 0.5], [0.3, 0.2, 0.1]);
+        let inside = iso([2.0, -1.0, 0.5], [1.0, 0.0, 0.0]);
+        assert!(cylinder_box(0.01, 0.01, &inside, &h, &box_pose).colliding);
+        let outside = iso([0.0, 0.0, 0.0], [0.0, 0.0, 0.0]);
+        let far = cylinder_box(0.01, 0.01, &outside, &h, &box_pose);
+        assert!(!far.colliding && far.distance > 1.5, "{far:?}");
     }
 
     #[test]

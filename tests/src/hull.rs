@@ -20,6 +20,13 @@ fn normal(p: &[Point3], f: [usize; 3]) -> Vec3 {
     (p[f[1]] - p[f[0]]).cross(&(p[f[2]] - p[f[0]]))
 }
 
+/// The unit normal of a face, zero for a degenerate one (which then sees no point).
+fn unit_normal(p: &[Point3], f: [usize; 3]) -> Vec3 {
+    let n = normal(p, f);
+    let len = n.norm();
+    if len > 0.0 { n / len } else { Vec3::zeros() }
+}
+
 /// The convex hull of `points`, or `None` when they are (nearly) degenerate or the hull fails
 /// validation. Points closer than `1e-12 ×` the set's size to a face plane count as inside.
 pub fn convex_hull(points: &[Point3]) -> Option<Hull> {
@@ -71,6 +78,7 @@ pub fn convex_hull(points: &[Point3]) -> Option<Hull> {
         }
     }
 
+    let mut normals: Vec<Vec3> = faces.iter().map(|&f| unit_normal(points, f)).collect();
     let in_tetra = [i0, i1, i2, i3];
     for k in 0..n {
         if in_tetra.contains(&k) {
@@ -79,11 +87,8 @@ pub fn convex_hull(points: &[Point3]) -> Option<Hull> {
         let p = points[k];
         let visible: Vec<bool> = faces
             .iter()
-            .map(|&f| {
-                let nf = normal(points, f);
-                let len = nf.norm();
-                len > 0.0 && nf.dot(&(p - points[f[0]])) / len > eps
-            })
+            .zip(&normals)
+            .map(|(f, nf)| nf.dot(&(p - points[f[0]])) > eps)
             .collect();
         if !visible.iter().any(|&v| v) {
             continue;
@@ -100,16 +105,20 @@ pub fn convex_hull(points: &[Point3]) -> Option<Hull> {
             .copied()
             .filter(|&(u, v)| !vis_edges.contains(&(v, u)))
             .collect();
-        let mut next: Vec<[usize; 3]> = faces
-            .iter()
-            .zip(&visible)
-            .filter(|(_, v)| !**v)
-            .map(|(f, _)| *f)
-            .collect();
+        let mut next = Vec::with_capacity(faces.len() + horizon.len());
+        let mut next_normals = Vec::with_capacity(faces.len() + horizon.len());
+        for ((f, nf), v) in faces.iter().zip(&normals).zip(&visible) {
+            if !v {
+                next.push(*f);
+                next_normals.push(*nf);
+            }
+        }
         for (u, v) in horizon {
             next.push([u, v, k]);
+            next_normals.push(unit_normal(points, [u, v, k]));
         }
         faces = next;
+        normals = next_normals;
     }
 
     // Compact the vertex set.

@@ -82,8 +82,21 @@ pub enum Solid {
 }
 
 impl Solid {
-    /// The mgp shape (borrowing the vertex data).
+    /// The mgp shape (borrowing the vertex data); a convex polyhedron is given its raw points
+    /// (interior points and duplicates included), without faces.
     pub fn shape(&self) -> Shape<'_> {
+        self.shape_as(false)
+    }
+
+    /// The mgp shape; with `hull`, a convex polyhedron is given exactly what FCL gets: the hull
+    /// vertices and triangles.
+    pub fn shape_as(&self, hull: bool) -> Shape<'_> {
+        if let (true, Solid::Convex(c)) = (hull, self) {
+            return Shape::Convex(
+                ConvexPolyhedron::with_faces(&c.hull.vertices[..], &c.hull.tris[..])
+                    .expect("polyhedron"),
+            );
+        }
         match self {
             Solid::Sphere(r) => Shape::Sphere(Sphere::new(*r).expect("radius")),
             Solid::Cuboid(h) => Shape::Cuboid(Cuboid::new(*h).expect("box")),
@@ -145,6 +158,39 @@ impl Solid {
             Solid::Convex(c) => Some(Polytope::new(&c.hull.vertices, &c.hull.tris, pose)),
             _ => None,
         }
+    }
+
+    /// The point of the shape placed by `pose` farthest along the world direction `dir` (an
+    /// implementation of its own, independent of mgp's support functions).
+    pub fn support(&self, pose: &Iso3, dir: &Vec3) -> Point3 {
+        let d = pose.rotation.inverse() * dir;
+        let sgn = |x: Real| if x < 0.0 { -1.0 } else { 1.0 };
+        let unit = if d.norm() > 0.0 {
+            d.normalize()
+        } else {
+            Vec3::zeros()
+        };
+        let local = match self {
+            Solid::Sphere(r) => Point3::from(unit * *r),
+            Solid::Cuboid(h) => Point3::new(sgn(d.x) * h.x, sgn(d.y) * h.y, sgn(d.z) * h.z),
+            Solid::Capsule(hl, r) => Point3::new(0.0, 0.0, sgn(d.z) * hl) + unit * *r,
+            Solid::Cylinder(hl, r) => {
+                let rho = (d.x * d.x + d.y * d.y).sqrt();
+                let (x, y) = if rho > 0.0 {
+                    (d.x / rho * r, d.y / rho * r)
+                } else {
+                    (0.0, 0.0)
+                };
+                Point3::new(x, y, sgn(d.z) * hl)
+            }
+            Solid::Convex(c) => *c
+                .hull
+                .vertices
+                .iter()
+                .max_by(|p, q| p.coords.dot(&d).total_cmp(&q.coords.dot(&d)))
+                .expect("non-empty hull"),
+        };
+        pose * local
     }
 
     /// How far `p` (world) lies outside the shape placed by `pose` (≤ 0 inside; for polytopes
@@ -214,6 +260,24 @@ impl Pair {
                 exact::polytope_polytope(&pa, &pb)
             }
         }
+    }
+
+    /// A bracket `[lower, upper]` of the true distance certified from a separated answer's
+    /// closest points `pa`, `pb`: the plane normal to `pb − pa` separates the shapes by at least
+    /// `lower` (support functions), and `upper = |pb − pa|` when both points lie on their shapes
+    /// (within 1e-12 m; otherwise `upper` is infinite).
+    pub fn certify(&self, pa: &Point3, pb: &Point3) -> (Real, Real) {
+        let w = pb - pa;
+        let len = w.norm();
+        if len == 0.0 {
+            return (0.0, Real::INFINITY);
+        }
+        let n = w / len;
+        let lower = n.dot(&self.b.support(&self.pose_b, &-n).coords)
+            - n.dot(&self.a.support(&self.pose_a, &n).coords);
+        let on_shapes = self.a.outside_by(&self.pose_a, pa) <= 1e-12
+            && self.b.outside_by(&self.pose_b, pb) <= 1e-12;
+        (lower, if on_shapes { len } else { Real::INFINITY })
     }
 
     /// FCL objects for both shapes, posed.
@@ -325,6 +389,12 @@ fn seed_for(seed: u64, combo: Combo, index: usize) -> u64 {
 
 /// Pair number `index` of `combo` for `seed`: deterministic, independent of the other pairs.
 pub fn pair(combo: Combo, seed: u64, index: usize) -> Pair {
+    pair_and_fcl(combo, seed, index).0
+}
+
+/// Like [`pair`], also returning the posed FCL objects built while placing it (FCL's convex
+/// set-up is costly, so the tests reuse them).
+pub fn pair_and_fcl(combo: Combo, seed: u64, index: usize) -> (Pair, (FclObject, FclObject)) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed_for(seed, combo, index));
     let (ka, kb) = match combo {
         Combo::ConvexConvex => (b'v', b'v'),
@@ -363,7 +433,8 @@ pub fn pair(combo: Combo, seed: u64, index: usize) -> Pair {
         let shift = w / len * (r.distance - target);
         pose_b.translation.vector -= shift;
     }
-    Pair {
+    fb.set_pose(&pose_b);
+    let p = Pair {
         combo,
         index,
         a,
@@ -371,7 +442,8 @@ pub fn pair(combo: Combo, seed: u64, index: usize) -> Pair {
         b,
         pose_b,
         target_gap: gap,
-    }
+    };
+    (p, (fa, fb))
 }
 
 #[cfg(test)]

@@ -1,0 +1,353 @@
+//! mgp against FCL 0.7 on ≥ 100,000 random pairs per shape combination (issue 2).
+//!
+//! Pass criteria: |d_mgp − d_fcl| ≤ 1e-6 m when separated, the same collision answer except
+//! within 1e-9 m of contact. FCL 0.7 is itself wrong in places, so every disagreement is settled
+//! by the exact reference (`mgp_tests::exact`), and the test passes only if mgp agrees with the
+//! reference on every settled case. In addition, every 50th pair is checked against the reference
+//! whatever FCL says, and every separated answer's closest points are checked (`|p_a − p_b| = d`,
+//! each point on its shape).
+//!
+//! Each settled case is written to `$CARGO_TARGET_TMPDIR/fcl-disagreements-<combo>.txt`
+//! (i.e. `target/tmp/` under the cargo target directory) and summarised on stdout (run with
+//! `--nocapture` to see it). Debug builds run 2,000 pairs per combination; `--release` runs the
+//! full 100,000.
+//!
+//! Without libfcl-dev this file does not build: `build.rs` stops with the install command.
+
+use core::fmt::Write as _;
+use std::time::Instant;
+
+use mgp_core::geometry::{Cuboid, Separation, Shape, Sphere, distance};
+use mgp_core::math::{Iso3, Point3, Rot3, Vec3};
+use mgp_tests::check::{Answer, CONTACT_TOL, agree, error};
+use mgp_tests::fcl::FclObject;
+use mgp_tests::pairs::{Combo, pair_and_fcl};
+
+const SEED: u64 = 0x6d67_7032_6663_6c00;
+const PAIRS: usize = if cfg!(debug_assertions) {
+    2_000
+} else {
+    100_000
+};
+/// Every `SUBSET`-th pair is compared with the exact reference regardless of FCL.
+const SUBSET: usize = 50;
+/// Closest points must be this close to their shapes and to the reported distance, metres.
+const POINT_TOL: f64 = 1e-9;
+
+#[derive(Default)]
+struct Summary {
+    pairs: usize,
+    mgp_errors: usize,
+    mgp_colliding: usize,
+    within_1mm: usize,
+    disagreements: usize,
+    fcl_right: usize,
+    mgp_right: usize,
+    both_right: usize,
+    neither_right: usize,
+    worst_fcl_settled: f64,
+    worst_mgp_settled: f64,
+    subset_checked: usize,
+    subset_mgp_wrong: usize,
+    worst_mgp_subset: f64,
+    worst_fcl_subset: f64,
+    worst_mgp_vs_fcl_agreeing: f64,
+    point_failures: usize,
+    worst_cert_width: f64,
+    failures: Vec<String>,
+    log: String,
+}
+
+fn run(combo: Combo) -> Summary {
+    let start = Instant::now();
+    // MGP_FCL_PAIRS shortens a run while developing; the default is the full count.
+    let n = std::env::var("MGP_FCL_PAIRS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(PAIRS);
+    let mut s = Summary {
+        pairs: n,
+        ..Summary::default()
+    };
+    for i in 0..n {
+        let (p, (fa, fb)) = pair_and_fcl(combo, SEED, i);
+        let fd = fa.distance(&fb);
+        let fc = fa.collide(&fb);
+        // Odd pairs give mgp exactly FCL's input (hull vertices and faces); even pairs the raw
+        // points, interior ones and duplicates included.
+        let hull_input = i % 2 == 1;
+        let (sa, sb) = (p.a.shape_as(hull_input), p.b.shape_as(hull_input));
+        let m = distance(&sa, &p.pose_a, &sb, &p.pose_b);
+        let am = Answer::mgp(&m);
+        let af = Answer::fcl(&fd);
+        // FCL's boolean collision answer, with its distance as the claim when it says "apart".
+        let afc = Answer {
+            distance: fd.distance.max(0.0),
+            colliding: fc,
+        };
+        if m.is_err() {
+            s.mgp_errors += 1;
+        }
+        if am.colliding {
+            s.mgp_colliding += 1;
+        } else if am.distance <= 1e-3 {
+            s.within_1mm += 1;
+        }
+
+        let dist_disagree = !agree(am, af);
+        let coll_disagree = am.colliding != fc && {
+            let claim = if am.colliding {
+                afc.distance
+            } else {
+                am.distance
+            };
+            // An FCL "apart" with a non-positive distance is inconsistent: settle it too.
+            claim > CONTACT_TOL || (!fc && fd.is_colliding())
+        };
+        let in_subset = i % SUBSET == 0;
+        if dist_disagree || coll_disagree || in_subset {
+            let e = p.exact();
+            let ae = Answer::exact(&e);
+            let mgp_ok = agree(am, ae);
+            let fcl_ok = agree(af, ae) && agree(afc, ae);
+            let em = error(am, ae);
+            // The reference's own certificate: a separating plane from its closest points.
+            let cert = if e.colliding {
+                String::from("overlap")
+            } else {
+                let (lo, hi) = p.certify(&e.point_a, &e.point_b);
+                // At contact the direction pb − pa is rounding noise: widths count from 1e-8 m.
+                if e.distance >= 1e-8 {
+                    s.worst_cert_width = s.worst_cert_width.max(hi - lo);
+                }
+                if !(lo - 1e-12 <= e.distance && e.distance <= hi + 1e-12) {
+                    s.failures.push(format!(
+                        "{} #{i}: the exact reference {:.12e} is outside its certificate \
+                         [{lo:.12e}, {hi:.12e}]",
+                        combo.name(),
+                        e.distance
+                    ));
+                }
+                format!("certified in [{lo:.12e}, {hi:.12e}]")
+            };
+            let ef = error(af, ae);
+            if in_subset {
+                s.subset_checked += 1;
+                s.worst_mgp_subset = s.worst_mgp_subset.max(em);
+                s.worst_fcl_subset = s.worst_fcl_subset.max(ef);
+                if !mgp_ok {
+                    s.subset_mgp_wrong += 1;
+                }
+            }
+            if dist_disagree || coll_disagree {
+                s.disagreements += 1;
+                s.worst_fcl_settled = s.worst_fcl_settled.max(ef);
+                s.worst_mgp_settled = s.worst_mgp_settled.max(em);
+                match (mgp_ok, fcl_ok) {
+                    (true, true) => s.both_right += 1,
+                    (true, false) => s.mgp_right += 1,
+                    (false, true) => s.fcl_right += 1,
+                    (false, false) => s.neither_right += 1,
+                }
+            }
+            if dist_disagree || coll_disagree || !mgp_ok {
+                let _ = writeln!(
+                    s.log,
+                    "{} #{i}: {}{}mgp {} | fcl dist {:.12e} collide {fc} | exact {} ({}) | \
+                     err mgp {em:.3e} fcl {ef:.3e} | right: mgp {mgp_ok} fcl {fcl_ok}\n  \
+                     a = {:?} at {:?}\n  b = {:?} at {:?}",
+                    combo.name(),
+                    if dist_disagree { "distance " } else { "" },
+                    if coll_disagree { "collision " } else { "" },
+                    fmt_mgp(&m),
+                    fd.distance,
+                    fmt_answer(ae),
+                    cert,
+                    p.a,
+                    p.pose_a,
+                    p.b,
+                    p.pose_b,
+                );
+            }
+            if !mgp_ok {
+                s.failures.push(format!(
+                    "{} #{i}: mgp {} but exact {} (fcl {:.12e}, collide {fc})",
+                    combo.name(),
+                    fmt_mgp(&m),
+                    fmt_answer(ae),
+                    fd.distance
+                ));
+            }
+        } else if !am.colliding && !af.colliding {
+            s.worst_mgp_vs_fcl_agreeing = s
+                .worst_mgp_vs_fcl_agreeing
+                .max((am.distance - af.distance).abs());
+        }
+
+        // Closest points of a separated answer: |p_a − p_b| = d, each point on its own shape.
+        if let Ok(Separation::Separated(c)) = &m {
+            let gap = (c.point_b - c.point_a).norm();
+            let out_a = p.a.outside_by(&p.pose_a, &c.point_a);
+            let out_b = p.b.outside_by(&p.pose_b, &c.point_b);
+            if (gap - c.distance).abs() > POINT_TOL
+                || out_a > POINT_TOL
+                || out_b > POINT_TOL
+                || c.distance.is_nan()
+                || c.distance <= 0.0
+            {
+                s.point_failures += 1;
+                s.failures.push(format!(
+                    "{} #{i}: closest points {:?} {:?}: |pa-pb| = {gap:.12e} vs d = {:.12e}, \
+                     outside a by {out_a:.3e}, b by {out_b:.3e}",
+                    combo.name(),
+                    c.point_a,
+                    c.point_b,
+                    c.distance
+                ));
+            }
+        }
+    }
+    let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("fcl-disagreements-{}.txt", combo.name()));
+    std::fs::write(&path, &s.log).expect("write the disagreement log");
+    println!(
+        "{:<16} pairs {:>6} ({} mgp-colliding, {} within 1 mm, {} mgp errors) | FCL disagreements \
+         {:>4}: mgp right {}, FCL right {}, both within tolerance {}, neither {} | worst settled \
+         err mgp {:.2e} FCL {:.2e} | agreeing pairs worst |mgp-fcl| {:.2e} | subset {} vs exact: \
+         mgp wrong {}, worst mgp {:.2e} FCL {:.2e} | closest-point failures {} | reference \
+         certificate width (d ≥ 1e-8) ≤ {:.1e} | {:.1} s | {}",
+        combo.name(),
+        s.pairs,
+        s.mgp_colliding,
+        s.within_1mm,
+        s.mgp_errors,
+        s.disagreements,
+        s.mgp_right,
+        s.fcl_right,
+        s.both_right,
+        s.neither_right,
+        s.worst_mgp_settled,
+        s.worst_fcl_settled,
+        s.worst_mgp_vs_fcl_agreeing,
+        s.subset_checked,
+        s.subset_mgp_wrong,
+        s.worst_mgp_subset,
+        s.worst_fcl_subset,
+        s.point_failures,
+        s.worst_cert_width,
+        start.elapsed().as_secs_f64(),
+        path.display(),
+    );
+    s
+}
+
+fn fmt_mgp(m: &Result<Separation, mgp_core::geometry::GeometryError>) -> String {
+    match m {
+        Ok(Separation::Separated(c)) => format!("{:.12e}", c.distance),
+        Ok(Separation::Colliding) => "colliding".into(),
+        Err(e) => format!("error ({e})"),
+    }
+}
+
+fn fmt_answer(a: Answer) -> String {
+    if a.colliding {
+        "colliding".into()
+    } else {
+        format!("{:.12e}", a.distance)
+    }
+}
+
+fn check(combo: Combo) {
+    let s = run(combo);
+    let shown: Vec<&String> = s.failures.iter().take(10).collect();
+    assert!(
+        s.failures.is_empty(),
+        "{}: {} failures (mgp disagrees with the exact reference, or bad closest points); first:\n{}",
+        combo.name(),
+        s.failures.len(),
+        shown
+            .iter()
+            .map(|f| f.as_str())
+            .collect::<Vec<_>>()
+            .join("\n")
+    );
+    // The distribution promised by the generator: many pairs within 1 mm of contact.
+    assert!(
+        s.within_1mm + s.mgp_colliding >= s.pairs / 5,
+        "{}: too few near-contact pairs",
+        combo.name()
+    );
+}
+
+#[test]
+fn convex_convex() {
+    check(Combo::ConvexConvex);
+}
+
+#[test]
+fn box_box() {
+    check(Combo::BoxBox);
+}
+
+#[test]
+fn capsule_box() {
+    check(Combo::CapsuleBox);
+}
+
+#[test]
+fn capsule_capsule() {
+    check(Combo::CapsuleCapsule);
+}
+
+#[test]
+fn sphere_convex() {
+    check(Combo::SphereConvex);
+}
+
+#[test]
+fn cylinder_box() {
+    check(Combo::CylinderBox);
+}
+
+/// The bindings themselves, against closed forms: FCL's full side lengths, the world frame of its
+/// nearest points, capsule and cylinder axes along z.
+#[test]
+fn fcl_bindings_match_closed_forms() {
+    let at = |x: f64, y: f64, z: f64, r: Rot3| Iso3::from_parts(Vec3::new(x, y, z).into(), r);
+    let id = Rot3::identity();
+    let quarter_x = Rot3::from_euler_angles(core::f64::consts::FRAC_PI_2, 0.0, 0.0);
+    let mut sphere = FclObject::sphere(0.1);
+    sphere.set_pose(&at(1.0, 2.0, 3.0, id));
+    let mut cube = FclObject::cuboid([0.1, 0.2, 0.3]);
+    cube.set_pose(&at(1.5, 2.0, 3.0, id));
+    let d = sphere.distance(&cube);
+    assert!((d.distance - 0.3).abs() < 1e-9, "{d:?}");
+    assert!(
+        (d.point_a - Point3::new(1.1, 2.0, 3.0)).norm() < 1e-6,
+        "{d:?}"
+    );
+    assert!(
+        (d.point_b - Point3::new(1.4, 2.0, 3.0)).norm() < 1e-6,
+        "{d:?}"
+    );
+    assert!(!sphere.collide(&cube));
+    // A capsule along z (half-length 0.2, r 0.05) above the box top (z = 3.3): 0.25 apart.
+    let mut cap = FclObject::capsule(0.2, 0.05);
+    cap.set_pose(&at(1.5, 2.0, 3.3 + 0.25 + 0.2 + 0.05, id));
+    assert!((cap.distance(&cube).distance - 0.25).abs() < 1e-6);
+    // The same capsule turned onto the y axis lies flat: its lowest point is z − r.
+    cap.set_pose(&at(1.5, 2.0, 3.3 + 0.3, quarter_x));
+    assert!((cap.distance(&cube).distance - 0.25).abs() < 1e-6);
+    let mut cyl = FclObject::cylinder(0.2, 0.05);
+    cyl.set_pose(&at(1.5, 2.0, 3.3 + 0.2 + 0.1, id));
+    assert!((cyl.distance(&cube).distance - 0.1).abs() < 1e-6);
+    cyl.set_pose(&at(1.5, 2.0, 3.3, id));
+    assert!(cyl.collide(&cube));
+    // And mgp's own shapes, to make sure the stubs and dispatch are wired (not a correctness check).
+    let _ = distance(
+        &Shape::Sphere(Sphere::new(0.1).unwrap()),
+        &at(0.0, 0.0, 0.0, id),
+        &Shape::Cuboid(Cuboid::new(Vec3::new(0.1, 0.1, 0.1)).unwrap()),
+        &at(1.0, 0.0, 0.0, id),
+    );
+}
