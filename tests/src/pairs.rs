@@ -263,18 +263,36 @@ impl Pair {
     }
 
     /// A bracket `[lower, upper]` of the true distance certified from a separated answer's
-    /// closest points `pa`, `pb`: the plane normal to `pb − pa` separates the shapes by at least
-    /// `lower` (support functions), and `upper = |pb − pa|` when both points lie on their shapes
-    /// (within 1e-12 m; otherwise `upper` is infinite).
+    /// closest points `pa`, `pb`: `upper = |pb − pa|` when both points lie on their shapes
+    /// (within 1e-12 m; otherwise infinite), and `lower` the largest gap between the shapes'
+    /// support planes over a few directions: `pb − pa` itself and, because near contact that
+    /// direction is mostly rounding noise, the shapes' own face normals and axes.
     pub fn certify(&self, pa: &Point3, pb: &Point3) -> (Real, Real) {
         let w = pb - pa;
         let len = w.norm();
         if len == 0.0 {
             return (0.0, Real::INFINITY);
         }
-        let n = w / len;
-        let lower = n.dot(&self.b.support(&self.pose_b, &-n).coords)
-            - n.dot(&self.a.support(&self.pose_a, &n).coords);
+        let mut dirs = vec![w / len];
+        for (solid, pose) in [(&self.a, &self.pose_a), (&self.b, &self.pose_b)] {
+            match solid {
+                Solid::Cuboid(_) | Solid::Cylinder(..) | Solid::Capsule(..) => {
+                    for k in 0..3 {
+                        dirs.push(pose.rotation * Vec3::ith(k, 1.0));
+                    }
+                }
+                _ => {}
+            }
+        }
+        let lower = dirs
+            .iter()
+            .map(|d| {
+                // Orient each direction from A towards B.
+                let n = if d.dot(&w) < 0.0 { -d } else { *d };
+                n.dot(&self.b.support(&self.pose_b, &-n).coords)
+                    - n.dot(&self.a.support(&self.pose_a, &n).coords)
+            })
+            .fold(Real::NEG_INFINITY, Real::max);
         let on_shapes = self.a.outside_by(&self.pose_a, pa) <= 1e-12
             && self.b.outside_by(&self.pose_b, pb) <= 1e-12;
         (lower, if on_shapes { len } else { Real::INFINITY })

@@ -41,6 +41,10 @@ struct Summary {
     mgp_colliding: usize,
     within_1mm: usize,
     disagreements: usize,
+    fcl_conflicts: usize,
+    fcl_conflicts_near_contact: usize,
+    distance_disagreements: usize,
+    collision_disagreements: usize,
     fcl_right: usize,
     mgp_right: usize,
     both_right: usize,
@@ -95,17 +99,20 @@ fn run(combo: Combo) -> Summary {
         }
 
         let dist_disagree = !agree(am, af);
-        let coll_disagree = am.colliding != fc && {
-            let claim = if am.colliding {
-                afc.distance
-            } else {
-                am.distance
-            };
-            // An FCL "apart" with a non-positive distance is inconsistent: settle it too.
-            claim > CONTACT_TOL || (!fc && fd.is_colliding())
+        // The collision answers differ, and the side saying "apart" claims more than 1e-9 m.
+        // When it is FCL's collide() saying "apart" while FCL's own distance() says "colliding",
+        // there is no claimed distance: FCL contradicts itself, settled by the reference too.
+        let (coll_disagree, fcl_conflict) = if am.colliding == fc {
+            (false, false)
+        } else if !am.colliding {
+            (am.distance > CONTACT_TOL, false)
+        } else if !fd.is_colliding() {
+            (fd.distance > CONTACT_TOL, false)
+        } else {
+            (false, true)
         };
         let in_subset = i % SUBSET == 0;
-        if dist_disagree || coll_disagree || in_subset {
+        if dist_disagree || coll_disagree || fcl_conflict || in_subset {
             let e = p.exact();
             let ae = Answer::exact(&e);
             let mgp_ok = agree(am, ae);
@@ -116,8 +123,8 @@ fn run(combo: Combo) -> Summary {
                 String::from("overlap")
             } else {
                 let (lo, hi) = p.certify(&e.point_a, &e.point_b);
-                // At contact the direction pb − pa is rounding noise: widths count from 1e-8 m.
-                if e.distance >= 1e-8 {
+                // At contact the direction pb − pa is rounding noise: widths count from 1e-6 m.
+                if e.distance >= 1e-6 {
                     s.worst_cert_width = s.worst_cert_width.max(hi - lo);
                 }
                 if !(lo - 1e-12 <= e.distance && e.distance <= hi + 1e-12) {
@@ -141,6 +148,8 @@ fn run(combo: Combo) -> Summary {
             }
             if dist_disagree || coll_disagree {
                 s.disagreements += 1;
+                s.distance_disagreements += usize::from(dist_disagree);
+                s.collision_disagreements += usize::from(coll_disagree && !dist_disagree);
                 s.worst_fcl_settled = s.worst_fcl_settled.max(ef);
                 s.worst_mgp_settled = s.worst_mgp_settled.max(em);
                 match (mgp_ok, fcl_ok) {
@@ -150,15 +159,25 @@ fn run(combo: Combo) -> Summary {
                     (false, false) => s.neither_right += 1,
                 }
             }
-            if dist_disagree || coll_disagree || !mgp_ok {
+            if fcl_conflict && !dist_disagree && !coll_disagree {
+                s.fcl_conflicts += 1;
+                s.fcl_conflicts_near_contact +=
+                    usize::from(ae.colliding || ae.distance <= CONTACT_TOL);
+            }
+            if dist_disagree || coll_disagree || fcl_conflict || !mgp_ok {
                 let _ = writeln!(
                     s.log,
-                    "{} #{i}: {}{}mgp {} | fcl dist {:.12e} collide {fc} | exact {} ({}) | \
+                    "{} #{i}: {}{}{}mgp {} | fcl dist {:.12e} collide {fc} | exact {} ({}) | \
                      err mgp {em:.3e} fcl {ef:.3e} | right: mgp {mgp_ok} fcl {fcl_ok}\n  \
                      a = {:?} at {:?}\n  b = {:?} at {:?}",
                     combo.name(),
                     if dist_disagree { "distance " } else { "" },
                     if coll_disagree { "collision " } else { "" },
+                    if fcl_conflict {
+                        "fcl-self-contradiction "
+                    } else {
+                        ""
+                    },
                     fmt_mgp(&m),
                     fd.distance,
                     fmt_answer(ae),
@@ -210,33 +229,42 @@ fn run(combo: Combo) -> Summary {
     let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
         .join(format!("fcl-disagreements-{}.txt", combo.name()));
     std::fs::write(&path, &s.log).expect("write the disagreement log");
+    // One block per combination, printed whole so that parallel tests do not interleave lines.
     println!(
-        "{:<16} pairs {:>6} ({} mgp-colliding, {} within 1 mm, {} mgp errors) | FCL disagreements \
-         {:>4}: mgp right {}, FCL right {}, both within tolerance {}, neither {} | worst settled \
-         err mgp {:.2e} FCL {:.2e} | agreeing pairs worst |mgp-fcl| {:.2e} | subset {} vs exact: \
-         mgp wrong {}, worst mgp {:.2e} FCL {:.2e} | closest-point failures {} | reference \
-         certificate width (d ≥ 1e-8) ≤ {:.1e} | {:.1} s | {}",
-        combo.name(),
-        s.pairs,
-        s.mgp_colliding,
-        s.within_1mm,
-        s.mgp_errors,
-        s.disagreements,
-        s.mgp_right,
-        s.fcl_right,
-        s.both_right,
-        s.neither_right,
-        s.worst_mgp_settled,
-        s.worst_fcl_settled,
-        s.worst_mgp_vs_fcl_agreeing,
-        s.subset_checked,
-        s.subset_mgp_wrong,
-        s.worst_mgp_subset,
-        s.worst_fcl_subset,
-        s.point_failures,
-        s.worst_cert_width,
-        start.elapsed().as_secs_f64(),
-        path.display(),
+        "{name}: {pairs} pairs in {secs:.1} s ({col} colliding per mgp, {near} within 1 mm, {err} mgp \
+         errors)\n  FCL disagreements beyond tolerance: {dis} ({dd} in distance, {cd} in the \
+         collision answer); settled by the exact reference: mgp right {mr}, FCL right {fr}, both \
+         within tolerance {br}, neither {nr}; worst error among them: mgp {wm:.2e} m, FCL {wf:.2e} m\n  \
+         pairs where they agree: worst |mgp - FCL| {wa:.2e} m\n  every {SUBSET}th pair vs the \
+         exact reference ({sc} pairs): mgp wrong {sw}, worst error mgp {swm:.2e} m, FCL {swf:.2e} m\n  \
+         FCL contradicting itself (collide() apart, distance() colliding): {fc} pairs, {fcn} of them \
+         colliding or within 1e-9 m per the reference\n  closest-point failures {pf}; reference certificate width (d >= 1e-6 m) <= {cw:.1e} m\n  \
+         cases: {path}",
+        name = combo.name(),
+        pairs = s.pairs,
+        secs = start.elapsed().as_secs_f64(),
+        col = s.mgp_colliding,
+        near = s.within_1mm,
+        err = s.mgp_errors,
+        dis = s.disagreements,
+        dd = s.distance_disagreements,
+        cd = s.collision_disagreements,
+        mr = s.mgp_right,
+        fr = s.fcl_right,
+        br = s.both_right,
+        nr = s.neither_right,
+        wm = s.worst_mgp_settled,
+        wf = s.worst_fcl_settled,
+        wa = s.worst_mgp_vs_fcl_agreeing,
+        sc = s.subset_checked,
+        sw = s.subset_mgp_wrong,
+        swm = s.worst_mgp_subset,
+        swf = s.worst_fcl_subset,
+        pf = s.point_failures,
+        fc = s.fcl_conflicts,
+        fcn = s.fcl_conflicts_near_contact,
+        cw = s.worst_cert_width,
+        path = path.display(),
     );
     s
 }
