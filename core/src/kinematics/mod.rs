@@ -192,13 +192,24 @@ impl DerefMut for Joints {
     }
 }
 
-/// Wraps an angle into (−π, π].
+/// Wraps an angle into (−π, π] (fast path for the common |a| ≤ 3π).
 #[inline]
 pub(crate) fn wrap_angle(a: Real) -> Real {
-    use core::f64::consts::PI;
-    let mut r = libm::remainder(a, 2.0 * PI);
+    use core::f64::consts::{PI, TAU};
+    if a > -PI && a <= PI {
+        return a;
+    }
+    let mut r = if a > PI && a <= 3.0 * PI {
+        a - TAU
+    } else if a <= -PI && a > -3.0 * PI {
+        a + TAU
+    } else {
+        libm::remainder(a, TAU)
+    };
     if r <= -PI {
-        r += 2.0 * PI;
+        r += TAU;
+    } else if r > PI {
+        r -= TAU;
     }
     r
 }

@@ -19,7 +19,7 @@ pub use ur::UrParameters;
 
 use super::{Chain, JointKind, Joints, KinematicsError, wrap_angle};
 use crate::math::{Iso3, Real, is_finite_iso};
-use core::f64::consts::PI;
+use core::f64::consts::{PI, TAU};
 
 /// A convenient length for [`Arm::ik`]'s output slice: every solution of every built-in model at
 /// a generic pose fits (UR5: 8·2⁵ = 256). Where a joint value sits exactly on a multiple of 2π
@@ -277,40 +277,56 @@ impl Arm {
         // Per joint, the first admissible value and how many 2π steps above it remain admissible.
         let mut first = [0.0; 6];
         let mut turns = [0usize; 6];
+        let mut total: usize = 1;
         for i in 0..6 {
             let (lo, hi) = (joints[i].min - LIMIT_TOL, joints[i].max + LIMIT_TOL);
             let v = sol[i];
-            let k0 = libm::ceil((lo - v) / (2.0 * PI));
-            let k1 = libm::floor((hi - v) / (2.0 * PI));
+            if !(lo.is_finite() && hi.is_finite()) {
+                // An unlimited (continuous) joint has infinitely many turns: report one, the
+                // principal value, or with `all_turns == false` the one nearest the reference.
+                let k = if all_turns {
+                    0.0
+                } else {
+                    floor_fast((reference[i] - v) / TAU + 0.5)
+                };
+                let w = v + k * TAU;
+                if w < lo || w > hi {
+                    return;
+                }
+                first[i] = w;
+                turns[i] = 1;
+                continue;
+            }
+            let k0 = -floor_fast((v - lo) / TAU);
+            let k1 = floor_fast((hi - v) / TAU);
             if k1.is_nan() || k0.is_nan() || k1 < k0 {
                 return; // no variant of this joint within its limits
             }
-            first[i] = v + k0 * 2.0 * PI;
-            turns[i] = (k1 - k0) as usize + 1;
+            first[i] = v + k0 * TAU;
+            turns[i] = if all_turns { (k1 - k0) as usize + 1 } else { 1 };
             if !all_turns {
                 // Nearest admissible variant to the reference.
-                let k = libm::round((reference[i] - first[i]) / (2.0 * PI));
-                let k = if k < 0.0 {
-                    0.0
-                } else {
-                    k.min((turns[i] - 1) as Real)
-                };
-                first[i] += k * 2.0 * PI;
-                turns[i] = 1;
+                let k = floor_fast((reference[i] - first[i]) / TAU + 0.5).clamp(0.0, k1 - k0);
+                first[i] += k * TAU;
             }
+            total = total.saturating_mul(turns[i]);
+        }
+        count.found = count.found.saturating_add(total);
+        if count.written >= out.len() {
+            return; // counted, no room to write
         }
         let mut digit = [0usize; 6];
         loop {
-            if count.written < out.len() {
-                let mut q = Joints::zeros(6);
-                for i in 0..6 {
-                    let v = first[i] + digit[i] as Real * 2.0 * PI;
-                    q[i] = v.clamp(joints[i].min, joints[i].max);
-                }
-                out[count.written] = q;
-                count.written += 1;
+            let mut q = Joints::zeros(6);
+            for i in 0..6 {
+                let v = first[i] + digit[i] as Real * TAU;
+                q[i] = v.clamp(joints[i].min, joints[i].max);
             }
-            count.found += 1;
+            out[count.written] = q;
+            count.written += 1;
+            if count.written == out.len() {
+                return;
+            }
             // Mixed-radix increment, last joint fastest.
             let mut i = 6;
             loop {
@@ -328,10 +344,24 @@ impl Arm {
     }
 }
 
+/// `floor` without a libm call for the small values of turn counts (exact for |x| < 2⁵²;
+/// infinities and NaN go through `libm::floor`).
+#[inline]
+fn floor_fast(x: Real) -> Real {
+    if x.abs() < 4.0e15 {
+        let t = x as i64 as Real;
+        if t > x { t - 1.0 } else { t }
+    } else {
+        libm::floor(x)
+    }
+}
+
+/// Both solutions are wrapped into (−π, π], so their difference lies in (−2π, 2π).
 fn same_modulo_2pi(a: &Base, b: &Base) -> bool {
-    a.iter()
-        .zip(b)
-        .all(|(x, y)| wrap_angle(x - y).abs() <= DUPLICATE_TOL)
+    a.iter().zip(b).all(|(x, y)| {
+        let d = (x - y).abs();
+        d <= DUPLICATE_TOL || d >= 2.0 * PI - DUPLICATE_TOL
+    })
 }
 
 /// `acos` of a cosine that rounding may have pushed slightly past ±1; `None` when it is

@@ -115,7 +115,11 @@ impl OpwParameters {
             * Iso3::translation(0.0, 0.0, self.c4)
     }
 
-    /// Base solutions (user values in (−π, π]) for the end frame `(r, p)`.
+    /// Base solutions (user values in (−π, π]) for the end frame `target`.
+    ///
+    /// Sines and cosines of intermediate angles are formed algebraically from the vectors they
+    /// are the angles of (angle addition on unit vectors), so each output angle costs one
+    /// `atan2` and no `sin`/`cos`: about 22 `atan2` per call.
     pub(crate) fn solve(
         &self,
         target: &Iso3,
@@ -133,7 +137,9 @@ impl OpwParameters {
         let cy = p.y - c4 * r[(1, 2)];
         let cz = p.z - c4 * r[(2, 2)];
 
-        // Shoulder: in the frame turned by q1 the wrist centre is at (±√(cx²+cy²−b²), b).
+        // Shoulder: in the frame turned by q1 the wrist centre is at (±n, b), n = √(cx²+cy²−b²):
+        // θ1_i = atan2(cy, cx) − atan2(b, n) (wrist centre in front),
+        // θ1_ii = atan2(cy, cx) + atan2(b, n) − π (behind, the "overhead" branch).
         let rho2 = cx * cx + cy * cy;
         let n2 = rho2 - b * b;
         if n2 < -1e-12 * (1.0 + rho2) {
@@ -141,54 +147,104 @@ impl OpwParameters {
         }
         let n = libm::sqrt(n2.max(0.0));
         let rho = libm::sqrt(rho2);
-        let tmp2 = libm::atan2(b, n);
-        // θ1_i = atan2(cy, cx) − atan2(b, n): wrist centre in front;
-        // θ1_ii = atan2(cy, cx) + atan2(b, n) − π: behind (the "overhead" branch).
-        let tmp1 = if rho < SHOULDER_SINGULAR && b == 0.0 {
-            ref_int[0] // shoulder singularity: q1 free, keep the reference
+        // (cos, sin) of atan2(cy, cx); at the shoulder singularity (b = 0, wrist centre on the
+        // axis of joint 1) q1 is free and keeps its reference.
+        let dir = if rho < SHOULDER_SINGULAR && b == 0.0 {
+            let (s, c) = libm::sincos(ref_int[0]);
+            (c, s)
+        } else if rho > 0.0 {
+            (cx / rho, cy / rho)
         } else {
-            libm::atan2(cy, cx)
+            (1.0, 0.0)
         };
-        let shoulder = [(tmp1 - tmp2, n - a1), (tmp1 + tmp2 - PI, -n - a1)];
+        // (cos, sin) of atan2(b, n), with √(n² + b²) = ρ (or 1 when ρ = 0, then b = n = 0).
+        let rn = if rho > 0.0 { rho } else { 1.0 };
+        let (cb, sb) = if rho > 0.0 {
+            (n / rn, b / rn)
+        } else {
+            (1.0, 0.0)
+        };
+        let shoulder = [
+            // q1 = dir − β: (cos, sin) = dir · conj(β)
+            (dir.0 * cb + dir.1 * sb, dir.1 * cb - dir.0 * sb, n - a1),
+            // q1 = dir + β − π: −(dir · β)
+            (
+                -(dir.0 * cb - dir.1 * sb),
+                -(dir.1 * cb + dir.0 * sb),
+                -n - a1,
+            ),
+        ];
 
         let k2 = a2 * a2 + c3 * c3;
         let k = libm::sqrt(k2);
-        let psi3 = libm::atan2(a2, c3);
+        // (cos, sin) of ψ3 = atan2(a2, c3).
+        let (cpsi, spsi) = (c3 / k, a2 / k);
         let z = cz - c1;
         let mut count = 0;
-        for &(q1, x) in &shoulder {
+        for &(cq1, sq1, x) in &shoulder {
+            let q1 = libm::atan2(sq1, cq1);
             // Planar elbow triangle of joint 2, joint 3 and the wrist centre at (x, z):
-            // cos(q3 + ψ3) = (s² − c2² − κ²) / (2·c2·κ), ψ3 = atan2(a2, c3), κ² = a2² + c3².
+            // cos φ = (s² − c2² − κ²) / (2·c2·κ) with φ = q3 + ψ3, κ² = a2² + c3².
             let s2 = x * x + z * z;
-            let Some(phi) = acos_clamped((s2 - c2 * c2 - k2) / (2.0 * c2 * k)) else {
+            let s = libm::sqrt(s2);
+            let cphi = (s2 - c2 * c2 - k2) / (2.0 * c2 * k);
+            if acos_clamped(cphi).is_none() || s == 0.0 {
                 continue;
-            };
-            let elbows: [Real; 2] = [phi, -phi];
-            let n_elbows = if phi == 0.0 || phi == PI { 1 } else { 2 };
-            for &phi in &elbows[..n_elbows] {
-                let q3 = phi - psi3;
-                let (sp, cp) = libm::sincos(phi);
-                // (x, z) = Ry(q2)·(c2 + κ cos φ, κ sin φ) seen as (z, x): q2 = atan2(x, z) − atan2(κ sin φ, c2 + κ cos φ).
-                let q2 = libm::atan2(x, z) - libm::atan2(k * sp, c2 + k * cp);
+            }
+            let cphi = cphi.clamp(-1.0, 1.0);
+            let sphi_abs = libm::sqrt((1.0 - cphi * cphi).max(0.0));
+            // (cos, sin) of α = atan2(x, z), the direction of the wrist centre seen from joint 2.
+            let (ca, sa) = (z / s, x / s);
+            let n_elbows = if sphi_abs == 0.0 { 1 } else { 2 };
+            for sphi in [sphi_abs, -sphi_abs].into_iter().take(n_elbows) {
+                // q3 = φ − ψ3.
+                let cq3 = cphi * cpsi + sphi * spsi;
+                let sq3 = sphi * cpsi - cphi * spsi;
+                // (x, z) = Ry(q2)·(c2 + κ cos φ, κ sin φ) read as (z, x):
+                // q2 = α − β with β = atan2(κ sin φ, c2 + κ cos φ), |(…)| = s.
+                let (cbeta, sbeta) = ((c2 + k * cphi) / s, k * sphi / s);
+                let cq2 = ca * cbeta + sa * sbeta;
+                let sq2 = sa * cbeta - ca * sbeta;
+                let q2 = libm::atan2(sq2, cq2);
+                let q3 = libm::atan2(sq3, cq3);
+                // q23 = q2 + q3.
+                let c23 = cq2 * cq3 - sq2 * sq3;
+                let s23 = sq2 * cq3 + cq2 * sq3;
                 // Wrist: R_ce = (Rz(q1)·Ry(q2+q3))ᵀ·R = Rz(q4)·Ry(q5)·Rz(q6) (ZYZ Euler angles).
-                let (s1, c1_) = libm::sincos(q1);
-                let (s23, c23) = libm::sincos(q2 + q3);
-                let m = wrist_matrix(r, s1, c1_, s23, c23);
+                let m = wrist_matrix(r, sq1, cq1, s23, c23);
                 let sq5 = libm::sqrt(m[0][2] * m[0][2] + m[1][2] * m[1][2]);
-                let q5 = libm::atan2(sq5, m[2][2]);
-                let wrists: [(Real, Real); 2] = if sq5 > WRIST_SINGULAR {
-                    let q4 = libm::atan2(m[1][2], m[0][2]);
-                    [(q4, q5), (q4 + PI, -q5)]
+                let (q4, c4, s4, s5, c5) = if sq5 > WRIST_SINGULAR {
+                    (
+                        libm::atan2(m[1][2], m[0][2]),
+                        m[0][2] / sq5,
+                        m[1][2] / sq5,
+                        sq5,
+                        m[2][2],
+                    )
                 } else {
                     // Singular: q4 keeps the reference, q5 is the signed projection of the z
                     // column onto q4's direction (error ≤ sin q5 < WRIST_SINGULAR), q6 absorbs
                     // the rest. Both flips give this one solution (the duplicate is dropped).
                     let (s4, c4) = libm::sincos(ref_int[3]);
-                    let q5 = libm::atan2(c4 * m[0][2] + s4 * m[1][2], m[2][2]);
-                    [(ref_int[3], q5), (ref_int[3], q5)]
+                    let proj = c4 * m[0][2] + s4 * m[1][2];
+                    (ref_int[3], c4, s4, proj, m[2][2])
                 };
-                for &(q4, q5) in &wrists {
-                    let q6 = residual_q6(&m, q4, q5);
+                let q5 = libm::atan2(s5, c5);
+                // q6 from Ry(q5)ᵀ·Rz(q4)ᵀ·R_ce = Rz(q6): atan2 of its entries (1,0) and (0,0);
+                // computing q6 from the chosen q4 keeps the pose exact where q4 is
+                // ill-conditioned (near q5 = 0). The norm of (s5, c5) cancels in atan2.
+                let m00 = c5 * (c4 * m[0][0] + s4 * m[1][0]) - s5 * m[2][0];
+                let m10 = -s4 * m[0][0] + c4 * m[1][0];
+                let q6 = libm::atan2(m10, m00);
+                let singular = sq5 <= WRIST_SINGULAR;
+                // The flipped wrist (q4 + π, −q5, q6 + π) is the same rotation.
+                let flips = if singular { 1 } else { 2 };
+                for f in 0..flips {
+                    let (q4, q5, q6) = if f == 0 {
+                        (q4, q5, q6)
+                    } else {
+                        (q4 + PI, -q5, q6 + PI)
+                    };
                     if count < MAX_BASE {
                         out[count] = map.user(&[q1, q2, q3, q4, q5, q6]);
                         count += 1;
@@ -214,16 +270,4 @@ fn wrist_matrix(r: &Mat3, s1: Real, c1: Real, s23: Real, c23: Real) -> [[Real; 3
     let c: [[Real; 3]; 3] = core::array::from_fn(|j| row([r[(0, j)], r[(1, j)], r[(2, j)]]));
     // c[j] is column j of the product; return rows.
     core::array::from_fn(|i| [c[0][i], c[1][i], c[2][i]])
-}
-
-/// q6 such that `Rz(q4)·Ry(q5)·Rz(q6)` best matches `m` given q4 and q5:
-/// `Ry(q5)ᵀ·Rz(q4)ᵀ·m = Rz(q6)`, so q6 = atan2(entry (1,0), entry (0,0)). Computing q6 from
-/// the chosen q4 keeps the pose exact even where q4 is ill-conditioned (near q5 = 0).
-#[inline]
-fn residual_q6(m: &[[Real; 3]; 3], q4: Real, q5: Real) -> Real {
-    let (s4, c4) = libm::sincos(q4);
-    let (s5, c5) = libm::sincos(q5);
-    let m00 = c5 * (c4 * m[0][0] + s4 * m[1][0]) - s5 * m[2][0];
-    let m10 = -s4 * m[0][0] + c4 * m[1][0];
-    libm::atan2(m10, m00)
 }

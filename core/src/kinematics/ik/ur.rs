@@ -16,7 +16,7 @@ use super::{Base, JointMap, MAX_BASE, acos_clamped, check_map};
 use crate::kinematics::KinematicsError;
 use crate::kinematics::chain::axis_angle;
 use crate::math::{Iso3, Real, Vec3};
-use core::f64::consts::{FRAC_PI_2, PI};
+use core::f64::consts::FRAC_PI_2;
 use nalgebra::Translation3;
 
 /// Below this `sin θ5` the wrist is singular (axis 6 parallel to axes 2–4) and θ6 is taken from
@@ -110,7 +110,8 @@ impl UrParameters {
         let map = self.map();
         let ref_int = map.internal(reference);
         let (d1, a2, a3, d4, d5, d6) = (self.d1, self.a2, self.a3, self.d4, self.d5, self.d6);
-        // θ1: p05·z1 = d4 with p05 = p − d6·z6.
+        // θ1: p05·z1 = d4 with p05 = p − d6·z6 = ρ(cos ψ, sin ψ):
+        // θ1 = ψ + asin(d4/ρ) or ψ + π − asin(d4/ρ).
         let px = p.x - d6 * r[(0, 2)];
         let py = p.y - d6 * r[(1, 2)];
         let rho = libm::sqrt(px * px + py * py);
@@ -118,50 +119,70 @@ impl UrParameters {
         if sa.is_nan() || sa.abs() > 1.0 + 1e-12 {
             return 0; // wrist inside the cylinder of radius |d4| about joint 1 (or ρ = 0)
         }
-        let asin = libm::asin(sa.clamp(-1.0, 1.0));
-        let psi = libm::atan2(py, px);
+        let sa = sa.clamp(-1.0, 1.0);
+        let ca = libm::sqrt((1.0 - sa * sa).max(0.0));
+        let (cpsi, spsi) = (px / rho, py / rho);
+        let n_shoulders = if ca == 0.0 { 1 } else { 2 };
+        // Columns n, o, a of R.
+        let col = |j: usize| Vec3::new(r[(0, j)], r[(1, j)], r[(2, j)]);
+        let (nn, oo, aa) = (col(0), col(1), col(2));
         let mut count = 0;
-        for q1 in [psi + asin, psi + PI - asin] {
-            let (s1, c1) = libm::sincos(q1);
-            // z1 row of R16: (n·z1, o·z1, a·z1) = (s5 c6, −s5 s6, c5).
-            let u = r[(0, 0)] * s1 - r[(1, 0)] * c1;
-            let v = r[(0, 1)] * s1 - r[(1, 1)] * c1;
-            let w = r[(0, 2)] * s1 - r[(1, 2)] * c1;
+        for &ca in [ca, -ca].iter().take(n_shoulders) {
+            // (cos, sin) of ψ + a, with (cos a, sin a) = (±√(1 − sa²), sa).
+            let c1 = cpsi * ca - spsi * sa;
+            let s1 = spsi * ca + cpsi * sa;
+            let q1 = libm::atan2(s1, c1);
+            // z1 row of R16: (n·z1, o·z1, a·z1) = (s5 c6, −s5 s6, c5), z1 = (s1, −c1, 0).
+            let u = nn.x * s1 - nn.y * c1;
+            let v = oo.x * s1 - oo.y * c1;
+            let w = aa.x * s1 - aa.y * c1;
             let s5 = libm::sqrt(u * u + v * v);
-            for sigma in [1.0, -1.0] {
-                let (q5, q6) = if s5 > WRIST_SINGULAR {
-                    (
-                        libm::atan2(sigma * s5, w),
-                        libm::atan2(-sigma * v, sigma * u),
-                    )
+            let singular = s5 <= WRIST_SINGULAR;
+            let n_sigma = if singular { 1 } else { 2 };
+            for &sigma in [1.0, -1.0].iter().take(n_sigma) {
+                let (s5s, c6, s6) = if !singular {
+                    (sigma * s5, sigma * u / s5, -sigma * v / s5)
                 } else {
                     // Singular: θ6 keeps the reference, θ5 is the signed projection of
-                    // (u, v) onto (cos θ6, −sin θ6) (error ≤ s5), θ2–θ4 absorb the rest; both
-                    // σ give this one solution (the duplicate is dropped).
+                    // (u, v) onto (cos θ6, −sin θ6) (error ≤ s5), θ2–θ4 absorb the rest; the
+                    // other σ gives the same solution.
                     let (s6, c6) = libm::sincos(ref_int[5]);
-                    (libm::atan2(u * c6 - v * s6, w), ref_int[5])
+                    (u * c6 - v * s6, c6, s6)
                 };
-                // T14 = T01⁻¹ · T06 · T56⁻¹ · T45⁻¹.
-                let t14 = dh(q1, d1, 0.0, FRAC_PI_2).inverse()
-                    * *target
-                    * dh(q6, d6, 0.0, 0.0).inverse()
-                    * dh(q5, d5, 0.0, -FRAC_PI_2).inverse();
-                let x = t14.translation.vector.x;
-                let y = t14.translation.vector.y;
+                let q5 = libm::atan2(s5s, w);
+                let q6 = if singular {
+                    ref_int[5]
+                } else {
+                    libm::atan2(s6, c6)
+                };
+                // (cos, sin) of θ5 (|(s5s, w)| = 1 up to rounding, or the projection).
+                let n5 = libm::sqrt(s5s * s5s + w * w);
+                let (s5n, c5n) = (s5s / n5, w / n5);
+                // Frame-4 origin: T46 = T45·T56 has R46ᵀ·p46 = (−s6 d5, −c6 d5, d6), so
+                // p04 = p + d5·(s6·n + c6·o) − d6·a; then p14 = R01ᵀ·(p04 − d1·e_z) with
+                // R01 = Rz(θ1)·Rx(90°) = [x1 = (c1, s1, 0), y1 = e_z, z1].
+                let p04 = p + (nn * s6 + oo * c6) * d5 - aa * d6;
+                let (dx, dy, dz) = (p04.x, p04.y, p04.z - d1);
+                let x = c1 * dx + s1 * dy;
+                let y = dz;
                 // Elbow: x² + y² = a2² + a3² + 2·a2·a3·cos θ3.
-                let Some(e) = acos_clamped((x * x + y * y - a2 * a2 - a3 * a3) / (2.0 * a2 * a3))
-                else {
+                let d = (x * x + y * y - a2 * a2 - a3 * a3) / (2.0 * a2 * a3);
+                let Some(e) = acos_clamped(d) else {
                     continue;
                 };
-                // θ234 from the first column of R14 = Rz(θ234)·Rx(90°): (cos θ234, sin θ234, 0).
-                let c0 = t14.rotation * Vec3::x();
-                let q234 = libm::atan2(c0.y, c0.x);
-                let elbows: [Real; 2] = [e, -e];
-                let n_elbows = if e == 0.0 || e == PI { 1 } else { 2 };
-                for &q3 in &elbows[..n_elbows] {
-                    let (s3, c3) = libm::sincos(q3);
-                    // (x, y) = Rz(θ2)·(a2 + a3 cos θ3, a3 sin θ3).
-                    let q2 = libm::atan2(y, x) - libm::atan2(a3 * s3, a2 + a3 * c3);
+                // θ234 from the first column of R14 = R01ᵀ·R·R46ᵀ·e_x = Rz(θ234)·Rx(90°)·e_x
+                // = (cos θ234, sin θ234, 0), where R46ᵀ·e_x = (c5 c6, −c5 s6, −s5).
+                let g = nn * (c5n * c6) - oo * (c5n * s6) - aa * s5n;
+                let q234 = libm::atan2(g.z, c1 * g.x + s1 * g.y);
+                let rr = libm::sqrt(x * x + y * y);
+                let (cal, sal) = (x / rr, y / rr);
+                let c3 = d.clamp(-1.0, 1.0);
+                let s3_abs = libm::sqrt((1.0 - c3 * c3).max(0.0));
+                let n_elbows = if s3_abs == 0.0 { 1 } else { 2 };
+                for (q3, s3) in [(e, s3_abs), (-e, -s3_abs)].into_iter().take(n_elbows) {
+                    // (x, y) = Rz(θ2)·(a2 + a3 cos θ3, a3 sin θ3): θ2 = α − β, |β vector| = r.
+                    let (cb, sb) = ((a2 + a3 * c3) / rr, a3 * s3 / rr);
+                    let q2 = libm::atan2(sal * cb - cal * sb, cal * cb + sal * sb);
                     let q4 = q234 - q2 - q3;
                     if count < MAX_BASE {
                         out[count] = map.user(&[q1, q2, q3, q4, q5, q6]);
