@@ -4,8 +4,10 @@
 //! within 1e-9 m of contact. FCL 0.7 is itself wrong in places, so every disagreement is settled
 //! by the exact reference (`mgp_tests::exact`), and the test passes only if mgp agrees with the
 //! reference on every settled case. In addition, every 50th pair is checked against the reference
-//! whatever FCL says, and every separated answer's closest points are checked (`|p_a − p_b| = d`,
-//! each point on its shape).
+//! whatever FCL says, every separated answer's closest points are checked (`|p_a − p_b| = d`,
+//! each point on its shape), and `distance_bounded` is run on every pair at a threshold between
+//! 1e-4 and 1 m (an exact answer must agree with the reference; a lower bound must be ≥ the
+//! threshold and ≤ the reference distance).
 //!
 //! Each settled case is written to `$CARGO_TARGET_TMPDIR/fcl-disagreements-<combo>.txt`
 //! (i.e. `target/tmp/` under the cargo target directory) and summarised on stdout (run with
@@ -17,9 +19,11 @@
 use core::fmt::Write as _;
 use std::time::Instant;
 
-use mgp_core::geometry::{Cuboid, Separation, Shape, Sphere, distance};
+use mgp_core::geometry::{
+    Bounded, Cuboid, GeometryError, Separation, Shape, Sphere, distance, distance_bounded,
+};
 use mgp_core::math::{Iso3, Point3, Rot3, Vec3};
-use mgp_tests::check::{Answer, CONTACT_TOL, agree, error};
+use mgp_tests::check::{Answer, CONTACT_TOL, DIST_TOL, agree, error};
 use mgp_tests::fcl::FclObject;
 use mgp_tests::pairs::{Combo, pair_and_fcl};
 
@@ -57,6 +61,7 @@ struct Summary {
     worst_fcl_subset: f64,
     worst_mgp_vs_fcl_agreeing: f64,
     point_failures: usize,
+    bounded_early: usize,
     worst_cert_width: f64,
     failures: Vec<String>,
     log: String,
@@ -112,9 +117,12 @@ fn run(combo: Combo) -> Summary {
             (false, true)
         };
         let in_subset = i % SUBSET == 0;
+        // The independent answer for this pair: FCL's when it agrees with mgp, else the exact one.
+        let mut reference = af;
         if dist_disagree || coll_disagree || fcl_conflict || in_subset {
             let e = p.exact();
             let ae = Answer::exact(&e);
+            reference = ae;
             let mgp_ok = agree(am, ae);
             let fcl_ok = agree(af, ae) && agree(afc, ae);
             let em = error(am, ae);
@@ -203,6 +211,29 @@ fn run(combo: Combo) -> Summary {
                 .max((am.distance - af.distance).abs());
         }
 
+        // The bounded query at a threshold from 1e-4 to 1 m: an exact answer must agree with the
+        // reference, a lower bound must reach the threshold and not exceed the true distance.
+        let threshold = 10f64.powf(-4.0 + 4.0 * unit_hash(i));
+        let bounded = distance_bounded(&sa, &p.pose_a, &sb, &p.pose_b, threshold);
+        let bounded_ok = match &bounded {
+            Ok(Bounded::Exact(sep)) => agree(Answer::mgp(&Ok(*sep)), reference),
+            Ok(Bounded::AtLeast(lb)) => {
+                *lb >= threshold && !reference.colliding && *lb <= reference.distance + DIST_TOL
+            }
+            Err(_) => agree(Answer::mgp(&Err(GeometryError::NoConvergence)), reference),
+        };
+        if matches!(bounded, Ok(Bounded::AtLeast(_))) {
+            s.bounded_early += 1;
+        }
+        if !bounded_ok {
+            s.failures.push(format!(
+                "{} #{i}: distance_bounded(threshold {threshold:.6e}) = {bounded:?}, but the \
+                 reference says {}",
+                combo.name(),
+                fmt_answer(reference)
+            ));
+        }
+
         // Closest points of a separated answer: |p_a − p_b| = d, each point on its own shape.
         if let Ok(Separation::Separated(c)) = &m {
             let gap = (c.point_b - c.point_a).norm();
@@ -238,7 +269,8 @@ fn run(combo: Combo) -> Summary {
          pairs where they agree: worst |mgp - FCL| {wa:.2e} m\n  every {SUBSET}th pair vs the \
          exact reference ({sc} pairs): mgp wrong {sw}, worst error mgp {swm:.2e} m, FCL {swf:.2e} m\n  \
          FCL contradicting itself (collide() apart, distance() colliding): {fc} pairs, {fcn} of them \
-         colliding or within 1e-9 m per the reference\n  closest-point failures {pf}; reference certificate width (d >= 1e-6 m) <= {cw:.1e} m\n  \
+         colliding or within 1e-9 m per the reference\n  distance_bounded stopped early (lower bound ≥ threshold) on {be} pairs, all checked\n  \
+         closest-point failures {pf}; reference certificate width (d >= 1e-6 m) <= {cw:.1e} m\n  \
          cases: {path}",
         name = combo.name(),
         pairs = s.pairs,
@@ -261,6 +293,7 @@ fn run(combo: Combo) -> Summary {
         swm = s.worst_mgp_subset,
         swf = s.worst_fcl_subset,
         pf = s.point_failures,
+        be = s.bounded_early,
         fc = s.fcl_conflicts,
         fcn = s.fcl_conflicts_near_contact,
         cw = s.worst_cert_width,
@@ -269,7 +302,12 @@ fn run(combo: Combo) -> Summary {
     s
 }
 
-fn fmt_mgp(m: &Result<Separation, mgp_core::geometry::GeometryError>) -> String {
+/// A number in [0, 1) from the pair index (golden-ratio hashing), for per-pair thresholds.
+fn unit_hash(i: usize) -> f64 {
+    ((i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 11) as f64 / (1u64 << 53) as f64
+}
+
+fn fmt_mgp(m: &Result<Separation, GeometryError>) -> String {
     match m {
         Ok(Separation::Separated(c)) => format!("{:.12e}", c.distance),
         Ok(Separation::Colliding) => "colliding".into(),
