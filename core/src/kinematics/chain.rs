@@ -218,6 +218,10 @@ pub struct Chain {
     base: Iso3,
     flange: Iso3,
     tool: Iso3,
+    /// Joint `i`'s origin (child) is exactly the identity: FK skips the product (standard DH
+    /// rows have identity origins, URDF joints identity children).
+    origin_identity: [bool; MAX_DOF],
+    child_identity: [bool; MAX_DOF],
 }
 
 impl Chain {
@@ -235,9 +239,13 @@ impl Chain {
             return Err(KinematicsError::NonFinite);
         }
         let mut all = [joints[0]; MAX_DOF];
+        let mut origin_identity = [false; MAX_DOF];
+        let mut child_identity = [false; MAX_DOF];
         for (i, j) in joints.iter().enumerate() {
             j.validate(i)?;
             all[i] = *j;
+            origin_identity[i] = j.origin == Iso3::identity();
+            child_identity[i] = j.child == Iso3::identity();
         }
         Ok(Chain {
             joints: all,
@@ -245,6 +253,8 @@ impl Chain {
             base,
             flange: Iso3::identity(),
             tool,
+            origin_identity,
+            child_identity,
         })
     }
 
@@ -357,10 +367,28 @@ impl Chain {
     #[inline]
     pub(crate) fn flange_local(&self, q: &[Real]) -> Iso3 {
         let mut t = Iso3::identity();
-        for (j, &v) in self.joints().iter().zip(q) {
-            t *= j.transform(v);
+        for (i, &v) in q.iter().enumerate().take(self.dof()) {
+            self.apply(&mut t, i, v);
         }
         t * self.flange
+    }
+
+    /// `t ← t · origin_i · motion_i(q) · child_i`, skipping identity factors and multiplying the
+    /// motion as a pure rotation or translation.
+    #[inline]
+    fn apply(&self, t: &mut Iso3, i: usize, q: Real) {
+        let j = &self.joints[i];
+        if !self.origin_identity[i] {
+            *t *= j.origin;
+        }
+        let v = j.sign * q + j.offset;
+        match j.kind {
+            JointKind::Revolute => t.rotation *= axis_angle(&j.axis, v),
+            JointKind::Prismatic => t.translation.vector += t.rotation * (j.axis * v),
+        }
+        if !self.child_identity[i] {
+            *t *= j.child;
+        }
     }
 
     /// TCP pose in the world: `base · Π_i [origin_i · motion_i · child_i] · flange · tool`.
@@ -387,8 +415,8 @@ impl Chain {
         }
         let mut t = self.base;
         links[0] = t;
-        for (i, (j, &v)) in self.joints().iter().zip(q).enumerate() {
-            t *= j.transform(v);
+        for (i, &v) in q.iter().enumerate() {
+            self.apply(&mut t, i, v);
             links[i + 1] = t;
         }
         Ok(t * self.flange * self.tool)
