@@ -39,4 +39,7 @@ pub mod geometry;
 pub mod kinematics;
 pub mod math;
 pub mod models;
+pub mod robot;
 pub mod storage;
+#[cfg(feature = "std")]
+pub mod urdf;

@@ -1,0 +1,429 @@
+//! Conservative convex hulls with a bounded vertex count (needs `alloc`).
+//!
+//! Collision meshes have hundreds to tens of thousands of vertices; the lowest level of the
+//! distance hierarchy wants a few dozen. [`bounded_hull`] returns a convex polyhedron with at
+//! most `max_vertices` vertices that **contains** the input points (an outer approximation, so a
+//! distance to it never exceeds the distance to the mesh):
+//!
+//! 1. Candidate planes are support planes of the points (each touches the point set and has all
+//!    points on its inner side): one per distinct triangle normal of the mesh, whose planes
+//!    include every hull facet lying on a mesh face, plus 1,026 directions spread evenly over the
+//!    sphere for the facets that bridge concavities.
+//! 2. Starting from the bounding box, a cutting-plane loop repeatedly takes the polytope vertex
+//!    farthest outside the points (measured as the largest violation of a candidate plane) and
+//!    cuts it off with that plane; the polytope is kept as the intersection of its half-spaces,
+//!    updated incrementally. It stops when no vertex sticks out by more than 1e-9 of the size
+//!    (the polytope is then the hull, up to the candidate directions) or when the next cut would
+//!    exceed `max_vertices` (after trying a few other cuts).
+//! 3. The vertices are inflated by a relative 1e-9 about their centroid, which absorbs the
+//!    rounding of the plane intersections.
+//!
+//! Because every plane is a support plane, the result is tight where it touches the points; its
+//! remaining slack is reported by [`HullReport::max_excess`]. The cost is
+//! `O(C·N + iterations·(V·C + m³))` for `N` points, `C` candidates, `m` planes and `V` vertices.
+
+use crate::math::{Point3, Real, Vec3};
+use alloc::collections::BTreeSet;
+use alloc::vec::Vec;
+use core::fmt;
+
+/// Errors of [`bounded_hull`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum HullError {
+    /// No points were given.
+    Empty,
+    /// A coordinate is NaN or infinite.
+    NonFinite,
+    /// `max_vertices` is below 8 (the bounding box needs 8).
+    TooFewVertices,
+}
+
+impl fmt::Display for HullError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            HullError::Empty => "no points to take the hull of",
+            HullError::NonFinite => "a point coordinate is not finite",
+            HullError::TooFewVertices => "a hull needs a vertex budget of at least 8",
+        })
+    }
+}
+
+impl core::error::Error for HullError {}
+
+/// The result of [`bounded_hull`].
+#[derive(Debug, Clone)]
+pub struct HullReport {
+    /// The hull vertices (at most the budget), containing every input point.
+    pub vertices: Vec<Point3>,
+    /// The largest amount by which a vertex sticks out of a candidate support plane: an estimate
+    /// (a lower bound) of how far the outer approximation reaches beyond the true hull.
+    pub max_excess: Real,
+}
+
+// Plain arrays in the inner loops: several times faster than nalgebra in unoptimized builds.
+type V3 = [Real; 3];
+
+#[inline]
+fn dot(a: &V3, b: &V3) -> Real {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+#[inline]
+fn cross(a: &V3, b: &V3) -> V3 {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+#[inline]
+fn dist(a: &V3, b: &V3) -> Real {
+    let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    libm::sqrt(dot(&d, &d))
+}
+
+#[derive(Clone, Copy)]
+struct Plane {
+    n: V3,
+    h: Real,
+}
+
+/// Directions spread evenly over the sphere (a Fibonacci lattice).
+fn sphere_directions(k: usize, out: &mut Vec<V3>) {
+    let golden = core::f64::consts::PI * (3.0 - libm::sqrt(5.0));
+    for i in 0..k {
+        let z = 1.0 - 2.0 * (i as Real + 0.5) / k as Real;
+        let r = libm::sqrt((1.0 - z * z).max(0.0));
+        let phi = golden * i as Real;
+        out.push([r * libm::cos(phi), r * libm::sin(phi), z]);
+    }
+}
+
+fn solve3(a: &Plane, b: &Plane, c: &Plane) -> Option<V3> {
+    // Cramer's rule: x = (h_a (n_b × n_c) + h_b (n_c × n_a) + h_c (n_a × n_b)) / det.
+    let bc = cross(&b.n, &c.n);
+    let det = dot(&a.n, &bc);
+    if det.abs() < 1e-12 {
+        return None;
+    }
+    let ca = cross(&c.n, &a.n);
+    let ab = cross(&a.n, &b.n);
+    Some(core::array::from_fn(|k| {
+        (bc[k] * a.h + ca[k] * b.h + ab[k] * c.h) / det
+    }))
+}
+
+/// The vertices of the intersection of `planes` after adding `planes[last]` to a polytope whose
+/// vertices (for `planes[..last]`) are `old`. `slack` is generous on purpose: accepting a
+/// slightly infeasible point only enlarges the polytope, losing a true vertex would shrink it.
+fn cut(planes: &[Plane], old: &[V3], slack: Real) -> Vec<V3> {
+    let q = planes.len() - 1;
+    let pq = planes[q];
+    let inside = |p: &V3| planes.iter().all(|pl| dot(&pl.n, p) <= pl.h + slack);
+    let mut out: Vec<V3> = old
+        .iter()
+        .copied()
+        .filter(|v| dot(&pq.n, v) <= pq.h + slack)
+        .collect();
+    for i in 0..q {
+        for j in (i + 1)..q {
+            if let Some(p) = solve3(&planes[i], &planes[j], &pq)
+                && inside(&p)
+                && !out.iter().any(|v| dist(v, &p) <= slack)
+            {
+                out.push(p);
+            }
+        }
+    }
+    out
+}
+
+/// A convex polyhedron with at most `max_vertices` vertices containing `points` (see the module
+/// doc). `normals` are optional face normals of the mesh the points come from (any length, need
+/// not be unit; zero or non-finite ones are skipped); they make the hull tight on flat faces.
+pub fn bounded_hull(
+    points: &[Point3],
+    normals: &[Vec3],
+    max_vertices: usize,
+) -> Result<HullReport, HullError> {
+    if points.is_empty() {
+        return Err(HullError::Empty);
+    }
+    if !points
+        .iter()
+        .all(|p| p.coords.iter().all(|c| c.is_finite()))
+    {
+        return Err(HullError::NonFinite);
+    }
+    if max_vertices < 8 {
+        return Err(HullError::TooFewVertices);
+    }
+    let pts: Vec<V3> = points.iter().map(|p| [p.x, p.y, p.z]).collect();
+    // Distinct candidate directions: mesh normals (quantized to ~1e-6 rad) and the sphere lattice.
+    let mut dirs: Vec<V3> = Vec::new();
+    let mut seen = BTreeSet::new();
+    for n in normals {
+        let l = n.norm();
+        if !(l.is_finite() && l > 0.0) {
+            continue;
+        }
+        let u = [n.x / l, n.y / l, n.z / l];
+        let key = u.map(|c| libm::round(c * 1e6) as i64);
+        if seen.insert(key) {
+            dirs.push(u);
+        }
+    }
+    sphere_directions(1026, &mut dirs);
+    let cand: Vec<Plane> = dirs
+        .iter()
+        .map(|n| Plane {
+            n: *n,
+            h: pts
+                .iter()
+                .map(|p| dot(n, p))
+                .fold(Real::NEG_INFINITY, Real::max),
+        })
+        .collect();
+
+    let (mut lo, mut hi) = (pts[0], pts[0]);
+    for p in &pts {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let size = dist(&lo, &hi).max(1e-9);
+    let slack = 1e-9 * size;
+    let tol = 1e-9 * size;
+
+    let mut planes: Vec<Plane> = Vec::new();
+    for k in 0..3 {
+        let mut e = [0.0; 3];
+        e[k] = 1.0;
+        planes.push(Plane { n: e, h: hi[k] });
+        e[k] = -1.0;
+        planes.push(Plane { n: e, h: -lo[k] });
+    }
+    let mut verts: Vec<V3> = Vec::new();
+    for x in [lo[0], hi[0]] {
+        for y in [lo[1], hi[1]] {
+            for z in [lo[2], hi[2]] {
+                let p = [x, y, z];
+                if !verts.iter().any(|v| dist(v, &p) <= slack) {
+                    verts.push(p);
+                }
+            }
+        }
+    }
+    let mut banned = alloc::vec![false; cand.len()];
+    let mut rejections = 0;
+    let mut max_excess;
+    loop {
+        // The (vertex, candidate) pair with the largest violation.
+        let mut best = (0.0, usize::MAX);
+        max_excess = 0.0;
+        for v in &verts {
+            for (c, pl) in cand.iter().enumerate() {
+                let e = dot(&pl.n, v) - pl.h;
+                if e > max_excess {
+                    max_excess = e;
+                }
+                if !banned[c] && e > best.0 {
+                    best = (e, c);
+                }
+            }
+        }
+        if best.1 == usize::MAX || best.0 <= tol {
+            break;
+        }
+        planes.push(cand[best.1]);
+        let next = cut(&planes, &verts, slack);
+        if next.len() > max_vertices {
+            planes.pop();
+            banned[best.1] = true;
+            rejections += 1;
+            if rejections > 16 {
+                break;
+            }
+            continue;
+        }
+        // A used plane is satisfied by every vertex from now on; never pick it again.
+        banned[best.1] = true;
+        verts = next;
+    }
+
+    // Verify: every point must satisfy every facet plane of the hull of the vertices. Rounding
+    // (or a vertex lost to degeneracy) shows up as a violation `e` on a facet at distance `h`
+    // from the centroid; scaling about the centroid by `1 + max(e / h)` covers it.
+    let n = verts.len() as Real;
+    let c: V3 = core::array::from_fn(|k| verts.iter().map(|v| v[k]).sum::<Real>() / n);
+    let rel: Vec<V3> = verts
+        .iter()
+        .map(|v| core::array::from_fn(|k| v[k] - c[k]))
+        .collect();
+    let facets = facets_of(&rel);
+    let mut scale: Real = 1.0 + 1e-9;
+    for (nrm, h) in &facets {
+        let e = pts
+            .iter()
+            .map(|p| nrm[0] * (p[0] - c[0]) + nrm[1] * (p[1] - c[1]) + nrm[2] * (p[2] - c[2]) - h)
+            .fold(0.0, Real::max);
+        if e > 0.0 {
+            scale = scale.max(1.0 + 1e-9 + (e + 1e-12 * size) / h.max(1e-12 * size));
+        }
+    }
+    let vertices = rel
+        .iter()
+        .map(|d| {
+            Point3::new(
+                c[0] + d[0] * scale,
+                c[1] + d[1] * scale,
+                c[2] + d[2] * scale,
+            )
+        })
+        .collect();
+    Ok(HullReport {
+        vertices,
+        max_excess,
+    })
+}
+
+/// Facet planes `(unit normal, offset)` of the hull of `v` by brute force over triples, with
+/// near-duplicate planes merged.
+fn facets_of(v: &[V3]) -> Vec<(V3, Real)> {
+    let n = v.len();
+    let scale = v
+        .iter()
+        .map(|p| libm::sqrt(dot(p, p)))
+        .fold(0.0, Real::max)
+        .max(1e-9);
+    let eps = 1e-10 * scale;
+    let mut out: Vec<(V3, Real)> = Vec::new();
+    for i in 0..n {
+        for j in (i + 1)..n {
+            let a: V3 = core::array::from_fn(|k| v[j][k] - v[i][k]);
+            for k in (j + 1)..n {
+                let b: V3 = core::array::from_fn(|m| v[k][m] - v[i][m]);
+                let nrm = cross(&a, &b);
+                let l = libm::sqrt(dot(&nrm, &nrm));
+                if l <= 1e-12 * scale * scale {
+                    continue;
+                }
+                let mut u = nrm.map(|x| x / l);
+                let mut h = dot(&u, &v[i]);
+                let (mut above, mut below) = (false, false);
+                for p in v {
+                    let d = dot(&u, p) - h;
+                    above |= d > eps;
+                    below |= d < -eps;
+                    if above && below {
+                        break;
+                    }
+                }
+                if above && below {
+                    continue;
+                }
+                if above {
+                    u = u.map(|x| -x);
+                    h = -h;
+                }
+                if !out
+                    .iter()
+                    .any(|(m, g)| dist(m, &u) < 1e-9 && (g - h).abs() < eps)
+                {
+                    out.push((u, h));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The facet planes `(unit normal, offset)` of the convex hull of `vertices`, by brute force over
+/// vertex triples (`O(V⁴)`; meant for checking small hulls), near-duplicates merged. A point `p`
+/// is inside the hull when `n·p ≤ offset` for every plane.
+pub fn facet_planes(vertices: &[Point3]) -> Vec<(Vec3, Real)> {
+    let v: Vec<V3> = vertices.iter().map(|p| [p.x, p.y, p.z]).collect();
+    facets_of(&v)
+        .into_iter()
+        .map(|(n, h)| (Vec3::new(n[0], n[1], n[2]), h))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lcg(s: &mut u64) -> Real {
+        *s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*s >> 11) as Real / (1u64 << 53) as Real
+    }
+
+    fn contains(planes: &[(Vec3, Real)], p: &Point3, tol: Real) -> bool {
+        planes.iter().all(|(n, h)| n.dot(&p.coords) <= h + tol)
+    }
+
+    #[test]
+    fn box_points_give_the_box() {
+        let mut pts = Vec::new();
+        for x in [-1.0, 2.0] {
+            for y in [0.0, 0.5] {
+                for z in [-0.1, 0.1] {
+                    pts.push(Point3::new(x, y, z));
+                }
+            }
+        }
+        pts.push(Point3::new(0.0, 0.25, 0.0));
+        let h = bounded_hull(&pts, &[], 64).unwrap();
+        assert_eq!(h.vertices.len(), 8);
+        assert!(h.max_excess < 1e-9);
+    }
+
+    #[test]
+    fn hull_contains_random_clouds_within_budget() {
+        let mut s = 3;
+        for budget in [8, 16, 32, 64] {
+            let pts: Vec<Point3> = (0..400)
+                .map(|_| {
+                    // An ellipsoid-ish cloud.
+                    let v = Vec3::new(lcg(&mut s) - 0.5, lcg(&mut s) - 0.5, lcg(&mut s) - 0.5);
+                    Point3::from(Vec3::new(v.x * 1.0, v.y * 0.3, v.z * 0.2) / v.norm().max(0.3))
+                })
+                .collect();
+            let h = bounded_hull(&pts, &[], budget).unwrap();
+            assert!(h.vertices.len() <= budget);
+            let planes = facet_planes(&h.vertices);
+            assert!(!planes.is_empty());
+            for p in &pts {
+                assert!(
+                    contains(&planes, p, 1e-12),
+                    "budget {budget}: {p:?} outside"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn bad_input_is_an_error() {
+        assert_eq!(bounded_hull(&[], &[], 64).err(), Some(HullError::Empty));
+        let p = [Point3::new(Real::NAN, 0.0, 0.0)];
+        assert_eq!(bounded_hull(&p, &[], 64).err(), Some(HullError::NonFinite));
+        assert_eq!(
+            bounded_hull(&[Point3::origin()], &[], 7).err(),
+            Some(HullError::TooFewVertices)
+        );
+        // A single point and a flat set still work.
+        assert!(bounded_hull(&[Point3::origin()], &[], 8).is_ok());
+        let flat = [
+            Point3::origin(),
+            Point3::new(1.0, 0.0, 0.0),
+            Point3::new(0.0, 1.0, 0.0),
+        ];
+        let h = bounded_hull(&flat, &[], 16).unwrap();
+        assert!(h.vertices.len() <= 16);
+    }
+}

@@ -1,0 +1,364 @@
+//! The robot's workspace model: per-link geometry, the tool and the self-collision pairs.
+//!
+//! The paper (section 2.4) models every arm segment twice: by *r*-cylinders (capsules), whose two
+//! describing points transform quickly and bound the segment for the upper levels of the distance
+//! hierarchy, and by convex polyhedra for the lowest, exact level. Here a link is a list of
+//! [`Part`]s; each part is one convex shape (a polyhedron or a primitive) placed in the link frame,
+//! together with the capsule ([`LinkCapsule`]) that contains it.
+//!
+//! Bodies are numbered along the chain: `0` is the base, `i` the link moved by joint `i`
+//! (`1..=n`), and `n + 1` the tool, which rides on link `n` (the flange) but is a body of its own
+//! so that tool–arm pairs can be checked ([`RobotGeometry::tool_body`]).
+//!
+//! The self-collision pairs are decided off-line ([`self_collision`]): adjacent bodies are
+//! excluded, pairs that cannot meet within the joint limits are excluded by deterministic
+//! sampling, SRDF `disable_collisions` entries are honoured by the importer; the rest are checked
+//! on-line like robot–obstacle pairs (the paper's footnote to section 2.4).
+//!
+//! All data can be borrowed from `static`s ([`builtin`] has the six built-in arms) or, with
+//! `alloc`, owned (the URDF importer builds owned geometry).
+
+pub mod builtin;
+pub mod geometry;
+#[cfg(feature = "alloc")]
+pub mod hull;
+pub mod self_collision;
+
+pub use geometry::{LinkCapsule, fit_capsule};
+
+use crate::geometry::{Capsule, ConvexPolyhedron, Cuboid, Cylinder, GeometryError, Shape, Sphere};
+use crate::kinematics::Chain;
+use crate::math::{Iso3, Point3, Real, Vec3, is_finite_iso};
+use crate::storage::Slice;
+use core::fmt;
+
+/// The most joints a chain may have (a 6-axis arm on a track plus one spare).
+pub const MAX_JOINTS: usize = 8;
+/// The most bodies a robot has: the base, [`MAX_JOINTS`] links and the tool.
+pub const MAX_BODIES: usize = MAX_JOINTS + 2;
+/// The most body pairs: `MAX_BODIES · (MAX_BODIES − 1) / 2`.
+pub const MAX_PAIRS: usize = MAX_BODIES * (MAX_BODIES - 1) / 2;
+
+/// Errors of the robot layer: inconsistent geometry or self-collision input.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum RobotError {
+    /// A shape of a part is invalid.
+    Geometry(GeometryError),
+    /// More than [`MAX_JOINTS`] joints, or link lists that do not match the joint count.
+    DofMismatch,
+    /// A body index in a pair is out of range, or a pair names one body twice.
+    InvalidPair,
+    /// A pose, limit or radius is NaN or infinite.
+    NonFinite,
+    /// A joint range has `min > max`.
+    InvalidLimits,
+    /// The forward kinematics callback failed for a sampled configuration.
+    Kinematics,
+}
+
+impl From<GeometryError> for RobotError {
+    fn from(e: GeometryError) -> Self {
+        RobotError::Geometry(e)
+    }
+}
+
+impl fmt::Display for RobotError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            RobotError::Geometry(e) => write!(f, "invalid link geometry: {e}"),
+            RobotError::DofMismatch => {
+                f.write_str("the link geometry does not match the joint count (or > 8 joints)")
+            }
+            RobotError::InvalidPair => {
+                f.write_str("a self-collision pair names a body that does not exist (or one twice)")
+            }
+            RobotError::NonFinite => f.write_str("a pose, limit or radius is not finite"),
+            RobotError::InvalidLimits => f.write_str("a joint range has min > max"),
+            RobotError::Kinematics => f.write_str("forward kinematics failed for a sample"),
+        }
+    }
+}
+
+impl core::error::Error for RobotError {}
+
+/// The convex shape of a [`Part`], in the part's own frame (placed by [`Part::pose`]).
+///
+/// Unlike [`Shape`] this is plain data that can live in a `static`; [`Part::shape`] turns it into
+/// a [`Shape`] for the distance queries.
+#[derive(Debug, Clone)]
+pub enum PartGeometry<'a> {
+    /// The convex hull of these vertices.
+    Convex(Slice<'a, Point3>),
+    /// A box with these half-extents.
+    Cuboid(Vec3),
+    /// A flat-capped cylinder along local `z`.
+    Cylinder {
+        /// Half the length.
+        half_length: Real,
+        /// The radius.
+        radius: Real,
+    },
+    /// A ball around the local origin.
+    Sphere(Real),
+    /// A capsule along local `z` (hand-made models built from capsules only).
+    Capsule {
+        /// Half the length of the core segment.
+        half_length: Real,
+        /// The radius.
+        radius: Real,
+    },
+}
+
+/// One convex piece of a link: its shape, where it sits in the link frame, and the capsule
+/// (in link coordinates) that contains it.
+#[derive(Debug, Clone)]
+pub struct Part<'a> {
+    /// The pose of the shape's frame in the link frame.
+    pub pose: Iso3,
+    /// The shape.
+    pub geometry: PartGeometry<'a>,
+    /// A capsule around the shape, in link coordinates (the paper's *r*-cylinder).
+    pub capsule: LinkCapsule,
+}
+
+impl Part<'_> {
+    /// The shape as a [`Shape`] borrowing this part's vertices (its frame is [`Part::pose`]).
+    pub fn shape(&self) -> Result<Shape<'_>, GeometryError> {
+        Ok(match &self.geometry {
+            PartGeometry::Convex(v) => Shape::Convex(ConvexPolyhedron::new(&v[..])?),
+            PartGeometry::Cuboid(h) => Shape::Cuboid(Cuboid::new(*h)?),
+            PartGeometry::Cylinder {
+                half_length,
+                radius,
+            } => Shape::Cylinder(Cylinder::new(*half_length, *radius)?),
+            PartGeometry::Sphere(r) => Shape::Sphere(Sphere::new(*r)?),
+            PartGeometry::Capsule {
+                half_length,
+                radius,
+            } => Shape::Capsule(Capsule::new(*half_length, *radius)?),
+        })
+    }
+
+    /// The capsule as a shape and its pose in the link frame.
+    pub fn capsule_shape(&self) -> Result<(Capsule, Iso3), GeometryError> {
+        self.capsule.to_shape()
+    }
+
+    /// The number of vertices of a polyhedral part (0 for primitives).
+    pub fn vertex_count(&self) -> usize {
+        match &self.geometry {
+            PartGeometry::Convex(v) => v.len(),
+            _ => 0,
+        }
+    }
+}
+
+/// The geometry of one body (base, link or tool): its convex parts, in the body's frame.
+#[derive(Debug, Clone)]
+pub struct LinkGeometry<'a> {
+    /// The convex parts; empty for a body without geometry.
+    pub parts: Slice<'a, Part<'a>>,
+}
+
+impl<'a> LinkGeometry<'a> {
+    /// A body without geometry.
+    pub const EMPTY: LinkGeometry<'static> = LinkGeometry {
+        parts: Slice::Borrowed(&[]),
+    };
+
+    /// True when the body has no geometry (it is never in a collision pair).
+    pub fn is_empty(&self) -> bool {
+        self.parts.is_empty()
+    }
+
+    /// The largest distance of any point of the body from the body frame's origin: a bound from
+    /// the part capsules (each capsule is inside the ball of radius `max(|a|, |b|) + r`).
+    pub fn outer_radius(&self) -> Real {
+        self.parts
+            .iter()
+            .map(|p| p.capsule.a.coords.norm().max(p.capsule.b.coords.norm()) + p.capsule.radius)
+            .fold(0.0, Real::max)
+    }
+}
+
+/// The tool mounted on the flange (the frame of the last link).
+#[derive(Debug, Clone)]
+pub struct Tool<'a> {
+    /// The tool geometry, in the flange frame.
+    pub geometry: LinkGeometry<'a>,
+    /// The tool centre point (TCP) in the flange frame.
+    pub tcp: Iso3,
+}
+
+impl Tool<'_> {
+    /// No tool: no geometry, TCP at the flange.
+    pub fn none() -> Tool<'static> {
+        Tool {
+            geometry: LinkGeometry::EMPTY,
+            tcp: Iso3::identity(),
+        }
+    }
+
+    /// The paper's r_S,d, the outer hull radius of the tool: the radius of a ball around the
+    /// flange origin that contains the tool geometry and the TCP (used by the discretization's
+    /// l_i and s_i, section 2.2 and 2.4).
+    pub fn outer_radius(&self) -> Real {
+        self.geometry
+            .outer_radius()
+            .max(self.tcp.translation.vector.norm())
+    }
+}
+
+/// Two bodies whose distance is checked on-line (indices as in the module doc, `0 < 1`).
+pub type BodyPair = [u8; 2];
+
+/// The geometry of a robot: one [`LinkGeometry`] per body of the chain (base and links), the
+/// tool, and the body pairs checked for self-collision.
+#[derive(Debug, Clone)]
+pub struct RobotGeometry<'a> {
+    /// Base (`links[0]`) and links `1..=n`, each in its link frame of the chain's forward
+    /// kinematics.
+    pub links: Slice<'a, LinkGeometry<'a>>,
+    /// The tool on the flange (link `n`).
+    pub tool: Tool<'a>,
+    /// The self-collision pairs checked on-line (sorted, each `[i, j]` with `i < j`).
+    pub self_collision: Slice<'a, BodyPair>,
+}
+
+impl RobotGeometry<'_> {
+    /// The number of joints `n` (`links.len() − 1`).
+    pub fn dof(&self) -> usize {
+        self.links.len().saturating_sub(1)
+    }
+
+    /// The body index of the tool, `n + 1`.
+    pub fn tool_body(&self) -> usize {
+        self.links.len()
+    }
+
+    /// The number of bodies, `n + 2` (base, links, tool).
+    pub fn body_count(&self) -> usize {
+        self.links.len() + 1
+    }
+
+    /// The geometry of body `i` (the tool for `i = n + 1`), or `None` out of range.
+    pub fn body(&self, i: usize) -> Option<&LinkGeometry<'_>> {
+        if i < self.links.len() {
+            Some(&self.links[i])
+        } else if i == self.links.len() {
+            Some(&self.tool.geometry)
+        } else {
+            None
+        }
+    }
+
+    /// The frame body `i` is expressed in: link `i`, the flange for the tool.
+    pub fn body_frame(&self, i: usize) -> usize {
+        i.min(self.dof())
+    }
+
+    /// Checks sizes, poses, shapes and pair indices.
+    pub fn validate(&self) -> Result<(), RobotError> {
+        if self.links.is_empty() || self.dof() > MAX_JOINTS {
+            return Err(RobotError::DofMismatch);
+        }
+        for b in 0..self.body_count() {
+            for p in self.body(b).into_iter().flat_map(|g| g.parts.iter()) {
+                if !is_finite_iso(&p.pose) {
+                    return Err(RobotError::NonFinite);
+                }
+                p.shape()?;
+                p.capsule.to_shape()?;
+            }
+        }
+        if !is_finite_iso(&self.tool.tcp) {
+            return Err(RobotError::NonFinite);
+        }
+        let n = self.body_count();
+        for &[i, j] in self.self_collision.iter() {
+            if i >= j || j as usize >= n {
+                return Err(RobotError::InvalidPair);
+            }
+        }
+        Ok(())
+    }
+
+    /// The total number of polyhedron vertices (a size measure).
+    pub fn vertex_count(&self) -> usize {
+        (0..self.body_count())
+            .filter_map(|b| self.body(b))
+            .flat_map(|g| g.parts.iter())
+            .map(Part::vertex_count)
+            .sum()
+    }
+}
+
+/// A robot: its kinematic chain and its workspace geometry, every body in the chain's link
+/// frames ([`Chain::fk_links`]).
+#[derive(Debug, Clone)]
+pub struct Robot<'a> {
+    chain: Chain,
+    geometry: RobotGeometry<'a>,
+}
+
+impl<'a> Robot<'a> {
+    /// A robot from a chain and geometry with one link per joint (plus the base); checks the
+    /// geometry ([`RobotGeometry::validate`]).
+    pub fn new(chain: Chain, geometry: RobotGeometry<'a>) -> Result<Robot<'a>, RobotError> {
+        if geometry.dof() != chain.dof() {
+            return Err(RobotError::DofMismatch);
+        }
+        geometry.validate()?;
+        Ok(Robot { chain, geometry })
+    }
+
+    /// The kinematic chain.
+    pub fn chain(&self) -> &Chain {
+        &self.chain
+    }
+
+    /// The geometry.
+    pub fn geometry(&self) -> &RobotGeometry<'a> {
+        &self.geometry
+    }
+
+    /// The pose of every body `0..=n + 1` in the world for `q` (the tool body rides on the
+    /// flange link). `poses` needs at least `n + 2` entries.
+    pub fn body_poses(&self, q: &[Real], poses: &mut [Iso3]) -> Result<(), RobotError> {
+        let n = self.chain.dof();
+        if poses.len() < n + 2 {
+            return Err(RobotError::DofMismatch);
+        }
+        self.chain
+            .fk_links(q, poses)
+            .map_err(|_| RobotError::Kinematics)?;
+        poses[n + 1] = poses[n];
+        Ok(())
+    }
+
+    /// Decides the self-collision pairs by sampling the chain's joint ranges (see
+    /// [`self_collision`]); `disabled` are pairs excluded by the caller.
+    pub fn decide_self_collision(
+        &self,
+        disabled: &[BodyPair],
+        options: &self_collision::SamplingOptions,
+    ) -> Result<self_collision::PairTable, RobotError> {
+        let (lo, hi) = self.chain.limits();
+        let mut limits = [(0.0, 0.0); MAX_JOINTS];
+        for i in 0..self.chain.dof() {
+            limits[i] = (lo[i], hi[i]);
+        }
+        let chain = &self.chain;
+        self_collision::decide_pairs(
+            &self.geometry,
+            &limits[..chain.dof()],
+            |q, f| {
+                // Link frames relative to the base: the decision does not depend on placement.
+                chain.fk_links(q, f).is_ok()
+            },
+            disabled,
+            options,
+        )
+    }
+}

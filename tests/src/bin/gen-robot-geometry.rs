@@ -1,0 +1,668 @@
+//! Generates mgp's built-in robot geometry from the URDFs in `robots/`, and small helpers.
+//!
+//! ```text
+//! cargo run --release -p mgp-tests --bin gen-robot-geometry -- builtin robots core/src/robot/builtin
+//! cargo run --release -p mgp-tests --bin gen-robot-geometry -- report robots
+//! cargo run --release -p mgp-tests --bin gen-robot-geometry -- reduce IN.stl OUT.stl [VERTICES]
+//! ```
+//!
+//! `builtin` imports the KR 16-2, KR 120 R2500 pro, IRB 2400 and UR5 (arm only, without the
+//! gripper and its 0.9144 m mount) and writes one Rust file per robot with `static` hull vertices
+//! and capsules per link; `report` prints what the import produces; `reduce` replaces a large
+//! STL by its conservative hull (used for the two 2 MB Robotiq meshes shipped in `robots/`).
+
+use mgp_core::kinematics::Chain;
+use mgp_core::math::{Iso3, Point3, Real};
+use mgp_core::models::Model;
+use mgp_core::robot::hull::{bounded_hull, facet_planes};
+use mgp_core::robot::self_collision::{PairStatus, SamplingOptions, SplitMix64};
+use mgp_core::robot::{LinkCapsule, LinkGeometry, Part, PartGeometry, Robot, RobotGeometry, Tool};
+use mgp_core::storage::Slice;
+use mgp_core::urdf::{ImportOptions, ImportedRobot, import_urdf, stl::parse_stl};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// One robot to import: folder, URDF, SRDF, module name, display name.
+pub struct Source {
+    /// Folder under `robots/`.
+    pub dir: &'static str,
+    /// URDF file in it.
+    pub urdf: &'static str,
+    /// SRDF file in it, if any.
+    pub srdf: Option<&'static str>,
+    /// The built-in module name.
+    pub module: &'static str,
+    /// The upstream repository and package.
+    pub origin: &'static str,
+}
+
+const SOURCES: [Source; 4] = [
+    Source {
+        dir: "kuka_kr16_2",
+        urdf: "kr16_2.urdf",
+        srdf: None,
+        module: "kr16_2",
+        origin: "ros-industrial/kuka_experimental, kuka_kr16_support",
+    },
+    Source {
+        dir: "kuka_kr120r2500pro",
+        urdf: "kr120r2500pro.urdf",
+        srdf: None,
+        module: "kr120r2500pro",
+        origin: "ros-industrial/kuka_experimental, kuka_kr120_support",
+    },
+    Source {
+        dir: "abb_irb2400",
+        urdf: "irb2400.urdf",
+        srdf: None,
+        module: "irb2400",
+        origin: "ros-industrial/abb, abb_irb2400_support",
+    },
+    Source {
+        dir: "ur5_robotiq85",
+        urdf: "ur5.urdf",
+        srdf: Some("ur5.srdf"),
+        module: "ur5",
+        origin: "KavrakiLab/vamp, resources/ur5",
+    },
+];
+
+fn import(root: &Path, s: &Source) -> Result<ImportedRobot, String> {
+    let dir = root.join(s.dir);
+    let opts = ImportOptions {
+        package_root: Some(dir.clone()),
+        srdf: s.srdf.map(|f| dir.join(f)),
+        ..ImportOptions::default()
+    };
+    import_urdf(dir.join(s.urdf), &opts).map_err(|e| e.to_string())
+}
+
+fn report(root: &Path) -> Result<(), String> {
+    for s in &SOURCES {
+        let r = import(root, s)?;
+        println!(
+            "== {} ({}), {} joints, TCP link {}",
+            r.name,
+            s.urdf,
+            r.dof(),
+            r.tcp_link
+        );
+        for (b, links) in r.body_links.iter().enumerate() {
+            let g = r.geometry.body(b).ok_or("body")?;
+            let verts: usize = g.parts.iter().map(|p| p.vertex_count()).sum();
+            println!(
+                "  body {b}: {:?}: {} parts, {verts} hull vertices",
+                links,
+                g.parts.len()
+            );
+        }
+        for p in &r.parts {
+            println!(
+                "    {:<40} body {} mesh {:>6} tris {:>6} verts -> hull {:>3} (excess {:.4} m)",
+                p.link, p.body, p.mesh_triangles, p.mesh_vertices, p.hull_vertices, p.hull_excess
+            );
+        }
+        println!(
+            "  tool outer radius r_S,d = {:.4} m",
+            r.geometry.tool.outer_radius()
+        );
+        let t = &r.pairs;
+        for i in 0..t.bodies() {
+            for j in (i + 1)..t.bodies() {
+                let st = t.status(i, j).ok_or("pair")?;
+                if st != PairStatus::NoGeometry && st != PairStatus::Adjacent {
+                    println!(
+                        "    pair {i}-{j}: {st:?} (min sampled distance {:.5} m, {} collisions / {})",
+                        t.min_distance(i, j),
+                        t.collisions(i, j),
+                        t.samples()
+                    );
+                }
+            }
+        }
+        println!("  checked pairs: {:?}", &r.geometry.self_collision[..]);
+    }
+    Ok(())
+}
+
+fn reduce(input: &Path, output: &Path, max: usize) -> Result<(), String> {
+    let bytes = std::fs::read(input).map_err(|e| format!("{}: {e}", input.display()))?;
+    let mesh = parse_stl(&bytes, mgp_core::math::Vec3::repeat(1.0))?;
+    let hull = bounded_hull(&mesh.vertices, &mesh.normals, max).map_err(|e| e.to_string())?;
+    // Push every vertex 1 µm away from the centroid so the f32 file still contains the mesh.
+    let c0 = hull
+        .vertices
+        .iter()
+        .fold(mgp_core::math::Vec3::zeros(), |s, p| s + p.coords)
+        / hull.vertices.len() as Real;
+    let v: Vec<Point3> = hull
+        .vertices
+        .iter()
+        .map(|p| {
+            let d = p.coords - c0;
+            Point3::from(p.coords + d.normalize() * 1e-6 * Real::from(u8::from(d.norm() > 0.0)))
+        })
+        .collect();
+    let v = &v;
+    // Triangles of every facet (brute force over vertex triples; coplanar triples all appear).
+    let mut tris: Vec<[Point3; 3]> = Vec::new();
+    let planes = facet_planes(v);
+    for (n, h) in &planes {
+        let on: Vec<Point3> = v
+            .iter()
+            .copied()
+            .filter(|p| (n.dot(&p.coords) - h).abs() < 1e-9)
+            .collect();
+        if on.len() < 3 {
+            continue;
+        }
+        // Fan around the centroid, sorted by angle, oriented along n.
+        let c = on
+            .iter()
+            .fold(mgp_core::math::Vec3::zeros(), |s, p| s + p.coords)
+            / on.len() as Real;
+        let u = (on[0].coords - c).normalize();
+        let w = n.cross(&u);
+        let mut ring: Vec<(Real, Point3)> = on
+            .iter()
+            .map(|p| ((p.coords - c).dot(&w).atan2((p.coords - c).dot(&u)), *p))
+            .collect();
+        ring.sort_by(|a, b| a.0.total_cmp(&b.0));
+        ring.dedup_by(|a, b| (a.1 - b.1).norm() < 1e-12);
+        for k in 1..ring.len().saturating_sub(1) {
+            tris.push([ring[0].1, ring[k].1, ring[k + 1].1]);
+        }
+    }
+    let mut out = vec![0u8; 80];
+    let head = format!(
+        "mgp hull of {} ({} vertices)",
+        input.file_name().and_then(|f| f.to_str()).unwrap_or(""),
+        v.len()
+    );
+    out[..head.len().min(80)].copy_from_slice(&head.as_bytes()[..head.len().min(80)]);
+    out.extend_from_slice(&(tris.len() as u32).to_le_bytes());
+    for t in &tris {
+        let n = (t[1] - t[0]).cross(&(t[2] - t[0])).normalize();
+        for x in [n.x, n.y, n.z] {
+            out.extend_from_slice(&(x as f32).to_le_bytes());
+        }
+        for p in t {
+            for x in [p.x, p.y, p.z] {
+                out.extend_from_slice(&(x as f32).to_le_bytes());
+            }
+        }
+        out.extend_from_slice(&[0, 0]);
+    }
+    std::fs::write(output, &out).map_err(|e| format!("{}: {e}", output.display()))?;
+    println!(
+        "{} -> {}: {} triangles, {} -> {} vertices, excess {:.5} m",
+        input.display(),
+        output.display(),
+        tris.len(),
+        mesh.vertices.len(),
+        v.len(),
+        hull.max_excess
+    );
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let res = match args.first().map(String::as_str) {
+        Some("report") if args.len() == 2 => report(Path::new(&args[1])),
+        Some("reduce") if args.len() >= 3 => {
+            let max = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(128);
+            reduce(Path::new(&args[1]), Path::new(&args[2]), max)
+        }
+        Some("builtin") if args.len() == 3 => builtin(Path::new(&args[1]), &PathBuf::from(&args[2])),
+        _ => Err("usage: gen-robot-geometry (report ROBOTS | builtin ROBOTS OUT_DIR | reduce IN OUT [N])".into()),
+    };
+    match res {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// The constant offsets `O_i` (URDF link frame in the model's link frame `i`) and the base
+/// placement `W` (model base in the URDF root) with `T_urdf_i(q) = W · T_model_i(q) · O_i`,
+/// checked at random configurations; `None` if no candidate `W` makes every `O_i` constant.
+/// How far the URDF and the model may disagree: the UR5 URDF writes π/2 as 1.570796325
+/// (1.8e-9 rad off), so 1e-9 is too strict for it.
+const FRAME_TOL: Real = 1e-7;
+
+fn frame_offsets(r: &ImportedRobot, chain: &Chain) -> Option<(Iso3, Vec<Iso3>)> {
+    let n = r.dof();
+    // Where the URDF `base_link` is in the root frame (the UR5 is mounted on `offset_link`).
+    let b = r
+        .link_pose("base_link")
+        .map_or(Iso3::identity(), |(_, p)| p);
+    let half_turn = Iso3::from_parts(
+        nalgebra::Translation3::identity(),
+        mgp_core::math::Rot3::from_axis_angle(
+            &mgp_core::math::Vec3::z_axis(),
+            std::f64::consts::PI,
+        ),
+    );
+    let (lo, hi) = chain.limits();
+    let mut rng = SplitMix64(42);
+    'w: for w in [Iso3::identity(), b, b * half_turn] {
+        let mut offsets: Vec<Iso3> = Vec::new();
+        for k in 0..20 {
+            let q: Vec<Real> = (0..n)
+                .map(|i| {
+                    if k == 0 {
+                        0.0
+                    } else {
+                        lo[i] + (hi[i] - lo[i]) * rng.next_unit()
+                    }
+                })
+                .collect();
+            let mut tu = vec![Iso3::identity(); n + 1];
+            let mut tm = vec![Iso3::identity(); n + 1];
+            if !r.forward(&q, &mut tu) || chain.fk_links(&q, &mut tm).is_err() {
+                return None;
+            }
+            for i in 0..=n {
+                let o = tm[i].inverse() * w.inverse() * tu[i];
+                if k == 0 {
+                    offsets.push(o);
+                } else if (o.translation.vector - offsets[i].translation.vector).norm() > FRAME_TOL
+                    || o.rotation.angle_to(&offsets[i].rotation) > FRAME_TOL
+                {
+                    continue 'w;
+                }
+            }
+        }
+        return Some((w, offsets));
+    }
+    None
+}
+
+fn transform_link(g: &LinkGeometry<'_>, o: &Iso3) -> LinkGeometry<'static> {
+    let parts: Vec<Part<'static>> = g
+        .parts
+        .iter()
+        .map(|p| {
+            let geometry = match &p.geometry {
+                PartGeometry::Convex(v) => {
+                    PartGeometry::Convex(Slice::from(v.iter().map(|x| o * x).collect::<Vec<_>>()))
+                }
+                PartGeometry::Cuboid(h) => PartGeometry::Cuboid(*h),
+                PartGeometry::Cylinder {
+                    half_length,
+                    radius,
+                } => PartGeometry::Cylinder {
+                    half_length: *half_length,
+                    radius: *radius,
+                },
+                PartGeometry::Sphere(r) => PartGeometry::Sphere(*r),
+                PartGeometry::Capsule {
+                    half_length,
+                    radius,
+                } => PartGeometry::Capsule {
+                    half_length: *half_length,
+                    radius: *radius,
+                },
+            };
+            let pose = if matches!(p.geometry, PartGeometry::Convex(_)) {
+                p.pose
+            } else {
+                o * p.pose
+            };
+            Part {
+                pose,
+                geometry,
+                capsule: p.capsule.transformed(o),
+            }
+        })
+        .collect();
+    LinkGeometry {
+        parts: Slice::from(parts),
+    }
+}
+
+fn f(x: Real) -> String {
+    // Shortest round-trip representation, always with a decimal point or exponent.
+    let s = format!("{x:?}");
+    if s.contains('.') || s.contains('e') || s.contains("inf") || s.contains("NaN") {
+        s
+    } else {
+        format!("{s}.0")
+    }
+}
+
+fn pt(p: &Point3) -> String {
+    format!("p({}, {}, {})", f(p.x), f(p.y), f(p.z))
+}
+
+/// Writes one generated module.
+fn emit(
+    out: &Path,
+    module: &str,
+    header: &str,
+    names: &[String],
+    links: &[LinkGeometry<'_>],
+    pairs: &[[u8; 2]],
+) -> Result<(), String> {
+    let mut s = String::new();
+    let _ = writeln!(s, "{header}");
+    let _ = writeln!(
+        s,
+        "//! Generated by `cargo run --release -p mgp-tests --bin gen-robot-geometry -- builtin robots"
+    );
+    let _ = writeln!(s, "//! core/src/robot/builtin`; do not edit.\n");
+    // Exact values print as they are (e.g. 0.7071067811865476), which clippy mistakes for
+    // approximations of constants.
+    let _ = writeln!(s, "#![allow(clippy::approx_constant)]\n");
+    let any = |f: fn(&PartGeometry<'_>) -> bool| {
+        links
+            .iter()
+            .flat_map(|l| l.parts.iter())
+            .any(|p| f(&p.geometry))
+    };
+    let hulls = any(|g| matches!(g, PartGeometry::Convex(_)));
+    let caps = any(|g| matches!(g, PartGeometry::Capsule { .. }));
+    let mut uses = vec![];
+    if caps {
+        uses.push("capsule");
+    }
+    if hulls {
+        uses.push("hull");
+    }
+    uses.extend(["link", "p"]);
+    if caps {
+        uses.push("pose");
+    }
+    uses.push("robot");
+    let _ = writeln!(s, "use super::{{{}}};", uses.join(", "));
+    if hulls {
+        let _ = writeln!(s, "use crate::math::Point3;");
+    }
+    let _ = writeln!(
+        s,
+        "use crate::robot::{{LinkGeometry, Part, RobotGeometry}};\n"
+    );
+    let _ = writeln!(
+        s,
+        "/// The bodies: base, then the links moved by joints 1 to {}.",
+        links.len() - 1
+    );
+    let quoted: Vec<String> = names.iter().map(|n| format!("\"{n}\"")).collect();
+    let _ = writeln!(
+        s,
+        "pub(super) static LINK_NAMES: [&str; {}] = [{}];\n",
+        names.len(),
+        quoted.join(", ")
+    );
+    for (i, l) in links.iter().enumerate() {
+        for (k, part) in l.parts.iter().enumerate() {
+            if let PartGeometry::Convex(v) = &part.geometry {
+                let _ = writeln!(
+                    s,
+                    "#[rustfmt::skip]\nstatic V{i}_{k}: [Point3; {}] = [",
+                    v.len()
+                );
+                for x in v.iter() {
+                    let _ = writeln!(s, "    {},", pt(x));
+                }
+                let _ = writeln!(s, "];\n");
+            }
+        }
+        let _ = writeln!(
+            s,
+            "#[rustfmt::skip]\nstatic PARTS{i}: [Part<'static>; {}] = [",
+            l.parts.len()
+        );
+        for (k, part) in l.parts.iter().enumerate() {
+            let c = &part.capsule;
+            match &part.geometry {
+                PartGeometry::Convex(_) => {
+                    let _ = writeln!(
+                        s,
+                        "    hull(&V{i}_{k}, {}, {}, {}),",
+                        pt(&c.a),
+                        pt(&c.b),
+                        f(c.radius)
+                    );
+                }
+                PartGeometry::Capsule { half_length, .. } => {
+                    let t = part.pose.translation.vector;
+                    let q = part.pose.rotation.quaternion();
+                    let _ = writeln!(
+                        s,
+                        "    capsule(pose([{}, {}, {}], [{}, {}, {}, {}]), {}, {}, {}, {}),",
+                        f(t.x),
+                        f(t.y),
+                        f(t.z),
+                        f(q.w),
+                        f(q.i),
+                        f(q.j),
+                        f(q.k),
+                        f(*half_length),
+                        pt(&c.a),
+                        pt(&c.b),
+                        f(c.radius)
+                    );
+                }
+                _ => return Err("only hulls and capsules are emitted".into()),
+            }
+        }
+        let _ = writeln!(s, "];\n");
+    }
+    let _ = writeln!(
+        s,
+        "#[rustfmt::skip]\nstatic LINKS: [LinkGeometry<'static>; {}] = [",
+        links.len()
+    );
+    for i in 0..links.len() {
+        let _ = writeln!(s, "    link(&PARTS{i}),");
+    }
+    let _ = writeln!(s, "];\n");
+    let ps: Vec<String> = pairs.iter().map(|[a, b]| format!("[{a}, {b}]")).collect();
+    let _ = writeln!(
+        s,
+        "/// The self-collision pairs checked on-line (decided off-line by sampling)."
+    );
+    let _ = writeln!(
+        s,
+        "#[rustfmt::skip]\nstatic PAIRS: [[u8; 2]; {}] = [{}];\n",
+        pairs.len(),
+        ps.join(", ")
+    );
+    let _ = writeln!(s, "/// The geometry (no tool).");
+    let _ = writeln!(
+        s,
+        "pub(super) static GEOMETRY: RobotGeometry<'static> = robot(&LINKS, &PAIRS);"
+    );
+    let path = out.join(format!("{module}.rs"));
+    std::fs::write(&path, s).map_err(|e| format!("{}: {e}", path.display()))?;
+    let verts: usize = links
+        .iter()
+        .flat_map(|l| l.parts.iter())
+        .map(|p| p.vertex_count())
+        .sum();
+    println!(
+        "wrote {} ({} links, {verts} vertices, {} pairs: {:?})",
+        path.display(),
+        links.len(),
+        pairs.len(),
+        pairs
+    );
+    Ok(())
+}
+
+fn decide(
+    chain: &Chain,
+    links: &[LinkGeometry<'static>],
+    disabled: &[[u8; 2]],
+) -> Result<Vec<[u8; 2]>, String> {
+    let geometry = RobotGeometry {
+        links: Slice::from(links.to_vec()),
+        tool: Tool::none(),
+        self_collision: Slice::from(Vec::new()),
+    };
+    let robot = Robot::new(*chain, geometry).map_err(|e| e.to_string())?;
+    let t = robot
+        .decide_self_collision(disabled, &SamplingOptions::default())
+        .map_err(|e| e.to_string())?;
+    Ok(t.checked_pairs().to_vec())
+}
+
+fn model_of(module: &str) -> Model {
+    match module {
+        "kr16_2" => Model::KukaKr16_2,
+        "kr120r2500pro" => Model::KukaKr120R2500Pro,
+        "irb2400" => Model::AbbIrb2400,
+        _ => Model::Ur5,
+    }
+}
+
+fn builtin(root: &Path, out: &Path) -> Result<(), String> {
+    for s in &SOURCES {
+        let r = import(root, s)?;
+        let model = model_of(s.module);
+        let arm = model.arm();
+        let chain = arm.chain();
+        let (_, offsets) = frame_offsets(&r, chain).ok_or_else(|| {
+            format!(
+                "{}: URDF and model frames are not related by constant offsets",
+                s.module
+            )
+        })?;
+        let n = r.dof();
+        let links: Vec<LinkGeometry<'static>> = (0..=n)
+            .map(|i| transform_link(&r.geometry.links[i], &offsets[i]))
+            .collect();
+        // SRDF pairs among the arm bodies (the tool is not part of the built-in).
+        let disabled: Vec<[u8; 2]> = match s.srdf {
+            Some(f) => mgp_core::urdf::srdf_disabled(&root.join(s.dir).join(f), &r)
+                .map_err(|e| e.to_string())?
+                .into_iter()
+                .filter(|[a, b]| (*a as usize) <= n && (*b as usize) <= n)
+                .collect(),
+            None => Vec::new(),
+        };
+        let pairs = decide(chain, &links, &disabled)?;
+        let names: Vec<String> = (0..=n)
+            .map(|i| {
+                if i == 0 {
+                    r.body_links[0]
+                        .iter()
+                        .find(|l| l.contains("base_link"))
+                        .unwrap_or(&r.body_links[0][0])
+                        .clone()
+                } else {
+                    r.joints[i - 1].child.clone()
+                }
+            })
+            .collect();
+        let licence = root.join(s.dir).join(if s.dir.starts_with("ur5") {
+            "LICENSE.txt"
+        } else {
+            "LICENSE"
+        });
+        let header = format!(
+            "//! {} link geometry: conservative hulls (≤ 64 vertices) of the collision meshes of\n\
+             //! `robots/{}/{}` (from {}; Apache-2.0, see `{}`),\n\
+             //! with the capsule around each, in the link frames of `crate::models`.",
+            arm.name(),
+            s.dir,
+            s.urdf,
+            s.origin,
+            licence
+                .strip_prefix(root.parent().unwrap_or(root))
+                .unwrap_or(&licence)
+                .display()
+        );
+        emit(out, s.module, &header, &names, &links, &pairs)?;
+    }
+    for (model, module, radii) in [
+        (
+            Model::Puma260,
+            "puma260",
+            [0.09, 0.06, 0.05, 0.04, 0.035, 0.03, 0.025],
+        ),
+        (
+            Model::Puma560,
+            "puma560",
+            [0.2, 0.12, 0.1, 0.08, 0.06, 0.05, 0.04],
+        ),
+    ] {
+        let arm = model.arm();
+        let chain = arm.chain();
+        let links = puma_links(chain, &radii)?;
+        let pairs = decide(chain, &links, &[])?;
+        let names: Vec<String> = (0..=6)
+            .map(|i| {
+                if i == 0 {
+                    "base".to_string()
+                } else {
+                    format!("link_{i}")
+                }
+            })
+            .collect();
+        let header = format!(
+            "//! {} link geometry, hand-made: capsules along the DH segments of `crate::models`\n\
+             //! (the joint-axis offset `d` and the link length `a` of every link), radii\n\
+             //! {radii:?} m (base, links 1–6) chosen by eye from the robot's proportions.",
+            arm.name()
+        );
+        emit(out, module, &header, &names, &links, &pairs)?;
+    }
+    Ok(())
+}
+
+/// Capsules along the DH segments: link `i` spans from its joint axis (the origin of frame
+/// `i − 1`) along `d_i` and then `a_i` to the origin of frame `i`; the base is a pedestal from
+/// the floor to 40 % of the shoulder height.
+fn puma_links(chain: &Chain, radii: &[Real; 7]) -> Result<Vec<LinkGeometry<'static>>, String> {
+    let mut links = Vec::new();
+    let cap = |a: Point3, b: Point3, r: Real| -> Result<Part<'static>, String> {
+        let lc = LinkCapsule { a, b, radius: r };
+        let (shape, pose) = lc.to_shape().map_err(|e| e.to_string())?;
+        Ok(Part {
+            pose,
+            geometry: PartGeometry::Capsule {
+                half_length: shape.half_length(),
+                radius: r,
+            },
+            capsule: lc,
+        })
+    };
+    let j1 = &chain.joints()[0];
+    let shoulder = (j1.child * Point3::origin()).coords.norm();
+    links.push(LinkGeometry {
+        parts: Slice::from(vec![cap(
+            Point3::new(0.0, 0.0, radii[0]),
+            Point3::new(0.0, 0.0, 0.4 * shoulder),
+            radii[0],
+        )?]),
+    });
+    for (i, j) in chain.joints().iter().enumerate() {
+        let r = radii[i + 1];
+        let inv = j.child.inverse();
+        let p = inv * Point3::origin(); // the joint axis point (frame i − 1 origin after the motion)
+        // After Tz(d): `child = Tz(d)·Tx(a)·Rx(α)`, so that point is `child⁻¹ · Tz(d) · 0`.
+        let d = j.child.translation.vector;
+        let q = inv * Point3::from(j.axis * d.dot(&j.axis));
+        let o = Point3::origin();
+        let mut parts = Vec::new();
+        if (q - p).norm() > 1e-9 {
+            parts.push(cap(p, q, r)?);
+        }
+        if (o - q).norm() > 1e-9 {
+            parts.push(cap(q, o, r)?);
+        }
+        if parts.is_empty() {
+            parts.push(cap(o, o, r)?);
+        }
+        links.push(LinkGeometry {
+            parts: Slice::from(parts),
+        });
+    }
+    Ok(links)
+}

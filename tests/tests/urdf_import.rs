@@ -1,0 +1,505 @@
+//! URDF import on the robots shipped in `robots/` (copies of the upstream URDFs and meshes), and
+//! cross-checks against the built-in models.
+//!
+//! - every URDF imports into a 6-joint chain with one hull per link (≤ 64 vertices);
+//! - every hull contains every vertex of its mesh (checked against the hull's facets found by
+//!   brute force, independent of the cutting-plane construction), every capsule its part;
+//! - the URDF chain's link frames equal the built-in models' (`mgp_core::models`) at random
+//!   configurations: identical frames for the KUKA and ABB arms (URDF-style models), constant
+//!   offsets for the UR5 (a DH model);
+//! - self-collision pairs exclude adjacent bodies, honour the UR5's SRDF and drop the ABB wrist
+//!   pair whose hulls overlap by construction;
+//! - bad input is an error naming the file and the element.
+
+use mgp_core::kinematics::Chain;
+use mgp_core::math::{Iso3, Point3, Real, Rot3, Vec3};
+use mgp_core::models::Model;
+use mgp_core::robot::hull::facet_planes;
+use mgp_core::robot::self_collision::{PairStatus, SamplingOptions, SplitMix64};
+use mgp_core::robot::{PartGeometry, builtin};
+use mgp_core::urdf::stl::parse_stl;
+use mgp_core::urdf::{ImportOptions, ImportedRobot, UrdfErrorKind, import_urdf, import_urdf_str};
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+struct Case {
+    dir: &'static str,
+    urdf: &'static str,
+    srdf: Option<&'static str>,
+    model: Model,
+}
+
+const CASES: [Case; 4] = [
+    Case {
+        dir: "kuka_kr16_2",
+        urdf: "kr16_2.urdf",
+        srdf: None,
+        model: Model::KukaKr16_2,
+    },
+    Case {
+        dir: "kuka_kr120r2500pro",
+        urdf: "kr120r2500pro.urdf",
+        srdf: None,
+        model: Model::KukaKr120R2500Pro,
+    },
+    Case {
+        dir: "abb_irb2400",
+        urdf: "irb2400.urdf",
+        srdf: None,
+        model: Model::AbbIrb2400,
+    },
+    Case {
+        dir: "ur5_robotiq85",
+        urdf: "ur5.urdf",
+        srdf: Some("ur5.srdf"),
+        model: Model::Ur5,
+    },
+];
+
+fn robots() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots")
+}
+
+fn options(c: &Case, samples: u32) -> ImportOptions {
+    let dir = robots().join(c.dir);
+    ImportOptions {
+        package_root: Some(dir.clone()),
+        srdf: c.srdf.map(|s| dir.join(s)),
+        sampling: SamplingOptions {
+            samples,
+            ..SamplingOptions::default()
+        },
+        ..ImportOptions::default()
+    }
+}
+
+/// Each robot imported once for all tests (1,000 self-collision samples: unoptimized test
+/// builds are slow; the generator uses the default 5,000).
+fn import(c: &Case) -> &'static ImportedRobot {
+    static ROBOTS: OnceLock<Vec<ImportedRobot>> = OnceLock::new();
+    let all = ROBOTS.get_or_init(|| {
+        CASES
+            .iter()
+            .map(|c| {
+                let dir = robots().join(c.dir);
+                match import_urdf(dir.join(c.urdf), &options(c, 1000)) {
+                    Ok(r) => r,
+                    Err(e) => panic!("{e}"),
+                }
+            })
+            .collect()
+    });
+    &all[CASES.iter().position(|x| x.urdf == c.urdf).unwrap()]
+}
+
+fn random_q(chain: &Chain, rng: &mut SplitMix64) -> Vec<Real> {
+    let (lo, hi) = chain.limits();
+    (0..chain.dof())
+        .map(|i| lo[i] + (hi[i] - lo[i]) * rng.next_unit())
+        .collect()
+}
+
+fn close(a: &Iso3, b: &Iso3) -> (Real, Real) {
+    (
+        (a.translation.vector - b.translation.vector).norm(),
+        a.rotation.angle_to(&b.rotation),
+    )
+}
+
+#[test]
+fn every_urdf_imports_into_a_six_axis_chain_with_bounded_hulls() {
+    for c in &CASES {
+        let r = import(c);
+        assert_eq!(r.dof(), 6, "{}", c.urdf);
+        assert_eq!(r.geometry.body_count(), 8);
+        assert_eq!(r.tcp_link, "tool0");
+        for b in 0..=6 {
+            let g = r.geometry.body(b).unwrap();
+            assert!(!g.is_empty(), "{}: body {b} has no geometry", c.urdf);
+        }
+        for p in &r.parts {
+            assert!(
+                p.hull_vertices <= 64,
+                "{}: {} has {}",
+                c.urdf,
+                p.link,
+                p.hull_vertices
+            );
+            if p.mesh.is_some() {
+                assert!(p.hull_vertices >= 8 && p.mesh_triangles > 0);
+            }
+        }
+        r.robot().unwrap();
+    }
+}
+
+#[test]
+fn hulls_contain_their_meshes_and_capsules_their_parts() {
+    for c in &CASES {
+        let r = import(c);
+        let mut k = 0;
+        for b in 0..r.geometry.body_count() {
+            for part in r.geometry.body(b).unwrap().parts.iter() {
+                let info = &r.parts[k];
+                k += 1;
+                assert_eq!(info.body, b);
+                match &part.geometry {
+                    PartGeometry::Convex(v) => {
+                        for p in v.iter() {
+                            assert!(part.capsule.signed_distance(p) <= 0.0, "{}", info.link);
+                        }
+                        // Every mesh vertex (in the body frame) inside the hull's facets. These
+                        // URDFs place their meshes without a collision <origin>.
+                        let (_, link_pose) = r.link_pose(&info.link).unwrap();
+                        let bytes = std::fs::read(info.mesh.as_ref().unwrap()).unwrap();
+                        let mesh = parse_stl(&bytes, Vec3::repeat(1.0)).unwrap();
+                        let planes = facet_planes(v);
+                        assert!(planes.len() >= 4);
+                        for m in &mesh.vertices {
+                            let p = link_pose * m;
+                            let worst = planes
+                                .iter()
+                                .map(|(n, h)| n.dot(&p.coords) - h)
+                                .fold(Real::NEG_INFINITY, Real::max);
+                            assert!(
+                                worst <= 1e-9,
+                                "{}: mesh vertex {worst} m outside",
+                                info.link
+                            );
+                        }
+                    }
+                    PartGeometry::Cuboid(h) => {
+                        for sx in [-1.0, 1.0] {
+                            for sy in [-1.0, 1.0] {
+                                for sz in [-1.0, 1.0] {
+                                    let corner =
+                                        part.pose * Point3::new(sx * h.x, sy * h.y, sz * h.z);
+                                    assert!(part.capsule.signed_distance(&corner) <= 0.0);
+                                }
+                            }
+                        }
+                    }
+                    other => panic!("unexpected part {other:?}"),
+                }
+            }
+        }
+        assert_eq!(k, r.parts.len());
+    }
+}
+
+#[test]
+fn urdf_frames_match_the_builtin_kuka_and_abb_models() {
+    let mut rng = SplitMix64(7);
+    for c in CASES.iter().filter(|c| c.model != Model::Ur5) {
+        let r = import(c);
+        let arm = c.model.arm();
+        let model = arm.chain();
+        let urdf = r.chain().unwrap();
+        let mut worst: (Real, Real) = (0.0, 0.0);
+        for _ in 0..1000 {
+            let q = random_q(model, &mut rng);
+            let mut a = [Iso3::identity(); 7];
+            let mut b = [Iso3::identity(); 7];
+            let mut own = [Iso3::identity(); 7];
+            let tcp_model = model.fk_links(&q, &mut a).unwrap();
+            let tcp_urdf = urdf.fk_links(&q, &mut b).unwrap();
+            assert!(r.forward(&q, &mut own));
+            for i in 0..7 {
+                let (dt, dr) = close(&a[i], &b[i]);
+                let (et, er) = close(&own[i], &b[i]);
+                worst = (worst.0.max(dt).max(et), worst.1.max(dr).max(er));
+            }
+            let (dt, dr) = close(&tcp_model, &tcp_urdf);
+            worst = (worst.0.max(dt), worst.1.max(dr));
+        }
+        assert!(worst.0 < 1e-9 && worst.1 < 1e-9, "{}: {worst:?}", c.urdf);
+        // The limits agree too (same xacros).
+        let (lo_m, hi_m) = model.limits();
+        for (i, j) in r.joints.iter().enumerate() {
+            assert!((j.limits.0 - lo_m[i]).abs() < 1e-3 && (j.limits.1 - hi_m[i]).abs() < 1e-3);
+        }
+    }
+}
+
+#[test]
+fn urdf_frames_of_the_ur5_are_the_dh_frames_up_to_constant_offsets() {
+    // The DH base is the URDF base_link turned by π about z; every URDF link frame is a fixed
+    // transform of its DH frame. The URDF writes π/2 as 1.570796325 (1.8e-9 rad off), so the
+    // offsets are constant to ~1e-8 rather than 1e-9.
+    let c = &CASES[3];
+    let r = import(c);
+    let arm = c.model.arm();
+    let model = arm.chain();
+    let (_, base_link) = r.link_pose("base_link").unwrap();
+    let w = base_link
+        * Iso3::from_parts(
+            Vec3::zeros().into(),
+            Rot3::from_axis_angle(&Vec3::z_axis(), std::f64::consts::PI),
+        );
+    let mut rng = SplitMix64(9);
+    let mut first: Option<Vec<Iso3>> = None;
+    let mut worst: (Real, Real) = (0.0, 0.0);
+    for _ in 0..1000 {
+        let q = random_q(model, &mut rng);
+        let mut a = [Iso3::identity(); 7];
+        let mut b = [Iso3::identity(); 7];
+        model.fk_links(&q, &mut a).unwrap();
+        assert!(r.forward(&q, &mut b));
+        let offs: Vec<Iso3> = (0..7)
+            .map(|i| a[i].inverse() * w.inverse() * b[i])
+            .collect();
+        match &first {
+            None => first = Some(offs),
+            Some(f) => {
+                for i in 0..7 {
+                    let (dt, dr) = close(&f[i], &offs[i]);
+                    worst = (worst.0.max(dt), worst.1.max(dr));
+                }
+            }
+        }
+    }
+    assert!(worst.0 < 1e-8 && worst.1 < 1e-8, "{worst:?}");
+    // Frame 0: the DH base itself.
+    let f = first.unwrap();
+    assert!(close(&f[0], &w.inverse()).0 < 1e-12);
+}
+
+#[test]
+fn self_collision_pairs_are_sensible() {
+    for c in &CASES {
+        let r = import(c);
+        let t = &r.pairs;
+        let n = r.geometry.body_count();
+        for i in 0..n {
+            for j in (i + 1)..n {
+                let s = t.status(i, j).unwrap();
+                if j == i + 1 && s != PairStatus::NoGeometry {
+                    assert_eq!(s, PairStatus::Adjacent, "{} {i}-{j}", c.urdf);
+                }
+            }
+        }
+        for &[i, j] in r.geometry.self_collision.iter() {
+            assert!(j > i + 1, "{}: adjacent pair {i}-{j} checked", c.urdf);
+            assert_eq!(t.status(i as usize, j as usize), Some(PairStatus::Check));
+        }
+        // The base and the wrist can meet on every one of these arms.
+        assert!(r.geometry.self_collision.contains(&[0, 5]), "{}", c.urdf);
+        // The tool body has geometry only on the UR5 (the gripper).
+        let tool = r.geometry.tool_body();
+        assert_eq!(r.geometry.tool.geometry.is_empty(), c.model != Model::Ur5);
+        if c.model == Model::Ur5 {
+            // SRDF: wrist_1–wrist_3 "Never"; the gripper checked against the upper arm.
+            assert_eq!(t.status(4, 6), Some(PairStatus::Disabled));
+            assert_eq!(t.status(2, tool), Some(PairStatus::Check));
+            assert!(r.geometry.tool.outer_radius() > 0.2);
+        }
+        if c.model == Model::AbbIrb2400 {
+            // link_6 sits inside link_4's fork: their hulls always overlap.
+            assert_eq!(t.status(4, 6), Some(PairStatus::Always));
+        }
+    }
+}
+
+#[test]
+fn builtin_geometry_agrees_with_the_import() {
+    // The generated built-in hulls are the imported ones (in the model frames): same vertex
+    // counts per link for the URDF robots.
+    for c in &CASES {
+        let r = import(c);
+        let g = builtin::geometry(c.model);
+        for i in 0..=6 {
+            let a: usize = r.geometry.links[i]
+                .parts
+                .iter()
+                .map(|p| p.vertex_count())
+                .sum();
+            let b: usize = g.links[i].parts.iter().map(|p| p.vertex_count()).sum();
+            assert_eq!(a, b, "{} link {i}", c.urdf);
+        }
+        let names = builtin::link_names(c.model);
+        for (i, j) in r.joints.iter().enumerate() {
+            assert_eq!(names[i + 1], j.child);
+        }
+    }
+}
+
+fn write_tmp(name: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("mgp-urdf-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+const TWO_LINKS: &str = r#"<robot name="t">
+  <link name="a"><collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision></link>
+  <link name="b"><collision><origin xyz="0 0 0.2"/><geometry><cylinder radius="0.05" length="0.4"/></geometry></collision></link>
+  <link name="c"><collision><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 0 0.1"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1"/></joint>
+  <joint name="j2" type="JTYPE"><parent link="b"/><child link="c"/><origin xyz="0 0 0.4" rpy="0 0 0"/>
+    <axis xyz="0 1 0"/>LIMIT</joint>
+</robot>"#;
+
+fn two_links(jtype: &str, limit: &str) -> String {
+    TWO_LINKS.replace("JTYPE", jtype).replace("LIMIT", limit)
+}
+
+#[test]
+fn primitives_and_joint_types_import() {
+    let o = ImportOptions {
+        sampling: SamplingOptions {
+            samples: 100,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let dir = std::env::temp_dir();
+    for (ty, lim) in [
+        ("revolute", r#"<limit lower="-2" upper="2"/>"#),
+        ("continuous", ""),
+        ("prismatic", r#"<limit lower="0" upper="0.3"/>"#),
+    ] {
+        let r = import_urdf_str(&two_links(ty, lim), Path::new("t.urdf"), &dir, &o).unwrap();
+        assert_eq!(r.dof(), 2);
+        let g = &r.geometry;
+        assert!(matches!(
+            g.links[0].parts[0].geometry,
+            PartGeometry::Cuboid(_)
+        ));
+        assert!(matches!(
+            g.links[1].parts[0].geometry,
+            PartGeometry::Cylinder { .. }
+        ));
+        assert!(matches!(
+            g.links[2].parts[0].geometry,
+            PartGeometry::Sphere(_)
+        ));
+        // The cylinder's capsule contains its rims.
+        let cyl = &g.links[1].parts[0];
+        for k in 0..64 {
+            let a = k as Real * std::f64::consts::TAU / 64.0;
+            for z in [-0.2, 0.2] {
+                let p = cyl.pose * Point3::new(0.05 * a.cos(), 0.05 * a.sin(), z);
+                assert!(cyl.capsule.signed_distance(&p) <= 1e-12);
+            }
+        }
+    }
+    // A fixed second joint: one movable joint, link c is the tool.
+    let r = import_urdf_str(&two_links("fixed", ""), Path::new("t.urdf"), &dir, &o).unwrap();
+    assert_eq!(r.dof(), 1);
+    assert!(!r.geometry.tool.geometry.is_empty());
+}
+
+#[test]
+fn bad_input_is_a_clear_error() {
+    let o = ImportOptions::default();
+    let dir = std::env::temp_dir();
+    let err = |text: &str| import_urdf_str(text, Path::new("bad.urdf"), &dir, &o).unwrap_err();
+
+    let e = err("<robot><link name='a'></robot>");
+    assert_eq!(e.kind, UrdfErrorKind::Xml);
+    assert!(e.to_string().starts_with("bad.urdf: "), "{e}");
+
+    let e = err(&two_links("floating", ""));
+    assert_eq!(e.kind, UrdfErrorKind::Unsupported);
+    assert!(e.element.contains("joint name=\"j2\""), "{e}");
+
+    let e = err(&two_links("revolute", ""));
+    assert_eq!(e.kind, UrdfErrorKind::Missing);
+    assert!(
+        e.to_string().contains("j2") && e.to_string().contains("limit"),
+        "{e}"
+    );
+
+    let e = err(&two_links("revolute", r#"<limit lower="1" upper="-1"/>"#));
+    assert_eq!(e.kind, UrdfErrorKind::BadValue);
+
+    let e = err(&two_links("revolute", r#"<limit lower="x" upper="1"/>"#));
+    assert_eq!(e.kind, UrdfErrorKind::BadNumber);
+    assert!(
+        e.element.contains("<limit>") && e.message.contains("lower"),
+        "{e}"
+    );
+
+    let e = err(&TWO_LINKS
+        .replace(r#"xyz="0 0 0.4""#, r#"xyz="0 0 nan""#)
+        .replace("JTYPE", "fixed")
+        .replace("LIMIT", ""));
+    assert_eq!(e.kind, UrdfErrorKind::BadNumber);
+
+    // Two movable branches: not a serial chain.
+    let tree = two_links("revolute", r#"<limit lower="-1" upper="1"/>"#).replace(
+        "</robot>",
+        r#"<link name="d"/><joint name="j3" type="revolute"><parent link="a"/><child link="d"/><limit lower="0" upper="1"/></joint></robot>"#,
+    );
+    let e = err(&tree);
+    assert_eq!(e.kind, UrdfErrorKind::NotSerialChain);
+    assert!(e.message.contains("serial chain"), "{e}");
+
+    // Two roots.
+    let e = err(&two_links("revolute", r#"<limit lower="-1" upper="1"/>"#)
+        .replace("</robot>", r#"<link name="e"/></robot>"#));
+    assert_eq!(e.kind, UrdfErrorKind::NotSerialChain);
+
+    // A joint to a missing link.
+    let e = err(&two_links("revolute", r#"<limit lower="-1" upper="1"/>"#)
+        .replace(r#"<child link="c"/>"#, r#"<child link="zz"/>"#));
+    assert_eq!(e.kind, UrdfErrorKind::NotSerialChain);
+    assert!(e.message.contains("zz"));
+
+    // A missing mesh: the shipped original ABB file names link_2_whole.stl, which upstream does
+    // not ship.
+    let dir = robots().join("abb_irb2400");
+    let o = ImportOptions {
+        package_root: Some(dir.clone()),
+        ..Default::default()
+    };
+    let e = import_urdf(dir.join("irb2400.orig.urdf"), &o).unwrap_err();
+    assert_eq!(e.kind, UrdfErrorKind::MissingMesh);
+    assert!(e.file.ends_with("irb2400.orig.urdf"));
+    assert!(
+        e.element.contains("link_2") && e.message.contains("link_2_whole.stl"),
+        "{e}"
+    );
+
+    // A package nobody maps.
+    let e = import_urdf(dir.join("irb2400.urdf"), &ImportOptions::default()).unwrap_err();
+    assert_eq!(e.kind, UrdfErrorKind::MissingMesh);
+    assert!(e.message.contains("abb_irb2400_support"), "{e}");
+
+    // A malformed mesh.
+    let stl = write_tmp(
+        "broken.stl",
+        "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0\n",
+    );
+    let urdf = write_tmp(
+        "broken.urdf",
+        &format!(
+            r#"<robot name="b"><link name="a"><collision><geometry><mesh filename="file://{}"/></geometry></collision></link>
+            <link name="b"/><joint name="j" type="continuous"><parent link="a"/><child link="b"/></joint></robot>"#,
+            stl.display()
+        ),
+    );
+    let e = import_urdf(&urdf, &ImportOptions::default()).unwrap_err();
+    assert_eq!(e.kind, UrdfErrorKind::BadMesh);
+    assert!(
+        e.file.ends_with("broken.stl") && e.element.contains("broken.urdf"),
+        "{e}"
+    );
+
+    // An SRDF naming an unknown link.
+    let c = &CASES[0];
+    let srdf = write_tmp(
+        "bad.srdf",
+        r#"<robot name="x"><disable_collisions link1="link_1" link2="nope" reason="Never"/></robot>"#,
+    );
+    let mut o = options(c, 0);
+    o.srdf = Some(srdf);
+    let e = import_urdf(robots().join(c.dir).join(c.urdf), &o).unwrap_err();
+    assert_eq!(e.kind, UrdfErrorKind::UnknownLink);
+    assert!(
+        e.file.ends_with("bad.srdf") && e.message.contains("nope"),
+        "{e}"
+    );
+}
