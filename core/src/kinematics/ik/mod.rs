@@ -406,3 +406,134 @@ pub(crate) fn check_map(sign: &[Real; 6], offsets: &[Real; 6]) -> Result<(), Kin
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::Joint;
+    use crate::math::Vec3;
+    use crate::models;
+
+    #[test]
+    fn arm_errors() {
+        let kuka = models::kuka_kr16_2();
+        let IkSolver::Opw(p) = *kuka.solver() else {
+            panic!("OPW model")
+        };
+        // A chain of the wrong shape for the solver.
+        let j = Joint::revolute(Iso3::identity(), Vec3::z(), -1.0, 1.0);
+        let five = Chain::new(&[j; 5], Iso3::identity(), Iso3::identity()).unwrap();
+        assert_eq!(
+            Arm::new("x", five, IkSolver::Opw(p)),
+            Err(KinematicsError::SolverMismatch)
+        );
+        // Bad parameters.
+        let bad = |f: fn(&mut OpwParameters)| {
+            let mut q = p;
+            f(&mut q);
+            Arm::new("x", *kuka.chain(), IkSolver::Opw(q))
+        };
+        assert_eq!(bad(|q| q.c2 = 0.0), Err(KinematicsError::InvalidParameter));
+        assert_eq!(
+            bad(|q| q.signs[2] = 2.0),
+            Err(KinematicsError::InvalidParameter)
+        );
+        assert_eq!(bad(|q| q.c4 = Real::NAN), Err(KinematicsError::NonFinite));
+        assert_eq!(
+            bad(|q| q.offsets[0] = Real::INFINITY),
+            Err(KinematicsError::NonFinite)
+        );
+        let ur = models::ur5();
+        let IkSolver::Ur(u) = *ur.solver() else {
+            panic!("UR model")
+        };
+        let mut u0 = u;
+        u0.d4 = 0.0;
+        assert_eq!(
+            Arm::new("x", *ur.chain(), IkSolver::Ur(u0)),
+            Err(KinematicsError::InvalidParameter)
+        );
+        // No solver: FK works, IK says so.
+        let none = Arm::new("x", *kuka.chain(), IkSolver::None).unwrap();
+        let mut out = [Joints::default(); 8];
+        assert!(none.fk(&[0.0; 6]).is_ok());
+        assert_eq!(
+            none.ik(&Iso3::identity(), &IkOptions::all(), &mut out),
+            Err(KinematicsError::NoSolver)
+        );
+        assert_eq!(none.solver().fk(&[0.0; 6]), None);
+        // Errors display without panicking.
+        let mut buf = [0u8; 128];
+        let mut w = Writer(&mut buf, 0);
+        core::fmt::write(
+            &mut w,
+            format_args!("{}", KinematicsError::InvalidLimits { joint: 2 }),
+        )
+        .unwrap();
+        assert_eq!(
+            &w.0[..w.1],
+            b"joint 3 has its lower limit above its upper limit"
+        );
+    }
+
+    struct Writer<'a>(&'a mut [u8], usize);
+    impl core::fmt::Write for Writer<'_> {
+        fn write_str(&mut self, s: &str) -> core::fmt::Result {
+            let b = s.as_bytes();
+            self.0[self.1..self.1 + b.len()].copy_from_slice(b);
+            self.1 += b.len();
+            Ok(())
+        }
+    }
+
+    /// Wrist centre on the axis of joint 1 (b = 0 arms): q1 is free and keeps the reference.
+    #[test]
+    fn shoulder_singularity_keeps_reference_q1() {
+        let mut out = [Joints::default(); 256];
+        let mut tested = 0;
+        for arm in [
+            models::kuka_kr16_2(),
+            models::kuka_kr120_r2500pro(),
+            models::abb_irb2400(),
+        ] {
+            let IkSolver::Opw(p) = *arm.solver() else {
+                panic!("OPW model")
+            };
+            // Internal angles: wrist centre horizontal offset a1 + c2 sin q2 + κ sin(q2+q3+ψ3) = 0.
+            let q2 = -0.3;
+            let k = libm::hypot(p.a2, p.c3);
+            let psi3 = libm::atan2(p.a2, p.c3);
+            let q3 = libm::asin((-p.a1 - p.c2 * libm::sin(q2)) / k) - q2 - psi3;
+            let internal = [0.7, q2, q3, 0.4, 0.9, -0.2];
+            // User values: q_user = (q_opw + offset)·sign.
+            let user: [Real; 6] =
+                core::array::from_fn(|i| (internal[i] + p.offsets[i]) * p.signs[i]);
+            let q = Joints::from_slice(&user).unwrap();
+            if !arm.chain().within_limits(&q) {
+                continue;
+            }
+            let pose = arm.fk(&q).unwrap();
+            let n = arm
+                .ik(
+                    &pose,
+                    &IkOptions {
+                        reference: Some(q),
+                        all_turns: true,
+                    },
+                    &mut out,
+                )
+                .unwrap();
+            assert!(n.written > 0);
+            let hit = out[..n.written]
+                .iter()
+                .any(|s| s.iter().zip(q.iter()).all(|(a, b)| (a - b).abs() < 1e-6));
+            assert!(hit, "{}: original not among {n:?}", arm.name());
+            tested += 1;
+            for s in &out[..n.written] {
+                let e = arm.fk(s).unwrap();
+                assert!((e.translation.vector - pose.translation.vector).norm() < 1e-9);
+            }
+        }
+        assert_eq!(tested, 3);
+    }
+}
