@@ -63,6 +63,8 @@ fn robots() -> PathBuf {
 fn options(c: &Case, samples: u32) -> ImportOptions {
     let dir = robots().join(c.dir);
     ImportOptions {
+        // The built-in models' budget, so that the import can be compared with them.
+        max_hull_vertices: 64,
         package_root: Some(dir.clone()),
         srdf: c.srdf.map(|s| dir.join(s)),
         sampling: SamplingOptions {

@@ -38,13 +38,13 @@ use crate::robot::{
     RobotGeometry, Tool, fit_capsule,
 };
 use crate::storage::Slice;
-use core::fmt;
 use alloc::borrow::ToOwned;
 use alloc::collections::BTreeMap;
 use alloc::format;
-use std::path::{Path, PathBuf};
 use alloc::string::{String, ToString};
 use alloc::vec::Vec;
+use core::fmt;
+use std::path::{Path, PathBuf};
 
 /// What went wrong in an import.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -108,7 +108,8 @@ pub struct ImportOptions {
     pub packages: Vec<(String, PathBuf)>,
     /// A fallback directory for `package://` paths (see the module doc).
     pub package_root: Option<PathBuf>,
-    /// The vertex budget of each mesh hull (default 64).
+    /// The vertex budget of each mesh hull (default 128: on the shipped robots the hull then
+    /// reaches at most 11 mm beyond the mesh, against 32 mm with 64; the built-in models use 64).
     pub max_hull_vertices: usize,
     /// The link whose frame is the TCP (default `tool0` if fixed below the last movable link).
     pub tcp_link: Option<String>,
@@ -123,7 +124,7 @@ impl Default for ImportOptions {
         ImportOptions {
             packages: Vec::new(),
             package_root: None,
-            max_hull_vertices: 64,
+            max_hull_vertices: 128,
             tcp_link: None,
             srdf: None,
             sampling: SamplingOptions::default(),

@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! cargo run --release -p mgp-tests --bin gen-robot-geometry -- builtin robots core/src/robot/builtin
-//! cargo run --release -p mgp-tests --bin gen-robot-geometry -- report robots
+//! cargo run --release -p mgp-tests --bin gen-robot-geometry -- report robots [HULL_VERTICES]
 //! cargo run --release -p mgp-tests --bin gen-robot-geometry -- reduce IN.stl OUT.stl [VERTICES]
 //! ```
 //!
@@ -69,8 +69,13 @@ const SOURCES: [Source; 4] = [
 ];
 
 fn import(root: &Path, s: &Source) -> Result<ImportedRobot, String> {
+    import_with(root, s, 64)
+}
+
+fn import_with(root: &Path, s: &Source, hull_vertices: usize) -> Result<ImportedRobot, String> {
     let dir = root.join(s.dir);
     let opts = ImportOptions {
+        max_hull_vertices: hull_vertices,
         package_root: Some(dir.clone()),
         srdf: s.srdf.map(|f| dir.join(f)),
         ..ImportOptions::default()
@@ -78,9 +83,9 @@ fn import(root: &Path, s: &Source) -> Result<ImportedRobot, String> {
     import_urdf(dir.join(s.urdf), &opts).map_err(|e| e.to_string())
 }
 
-fn report(root: &Path) -> Result<(), String> {
+fn report(root: &Path, hull_vertices: usize) -> Result<(), String> {
     for s in &SOURCES {
-        let r = import(root, s)?;
+        let r = import_with(root, s, hull_vertices)?;
         println!(
             "== {} ({}), {} joints, TCP link {}",
             r.name,
@@ -210,13 +215,16 @@ fn reduce(input: &Path, output: &Path, max: usize) -> Result<(), String> {
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let res = match args.first().map(String::as_str) {
-        Some("report") if args.len() == 2 => report(Path::new(&args[1])),
+        Some("report") if args.len() >= 2 => {
+            let n = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(128);
+            report(Path::new(&args[1]), n)
+        }
         Some("reduce") if args.len() >= 3 => {
             let max = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(128);
             reduce(Path::new(&args[1]), Path::new(&args[2]), max)
         }
         Some("builtin") if args.len() == 3 => builtin(Path::new(&args[1]), &PathBuf::from(&args[2])),
-        _ => Err("usage: gen-robot-geometry (report ROBOTS | builtin ROBOTS OUT_DIR | reduce IN OUT [N])".into()),
+        _ => Err("usage: gen-robot-geometry (report ROBOTS [N] | builtin ROBOTS OUT_DIR | reduce IN OUT [N])".into()),
     };
     match res {
         Ok(()) => ExitCode::SUCCESS,
