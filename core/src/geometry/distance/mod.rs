@@ -121,10 +121,12 @@ pub fn distance(
     b: &Shape<'_>,
     pose_b: &Iso3,
 ) -> Result<Separation, GeometryError> {
-    match query(a, pose_a, b, pose_b, Real::INFINITY)? {
-        Bounded::Exact(s) => Ok(s),
+    let r = query(a, pose_a, b, pose_b, Real::INFINITY)?;
+    match r.kind {
+        Kind::Separated => Ok(Separation::Separated(r.closest())),
+        Kind::Colliding => Ok(Separation::Colliding),
         // An infinite threshold is never reached by a finite lower bound.
-        Bounded::AtLeast(_) => Err(GeometryError::NoConvergence),
+        Kind::AtLeast => Err(GeometryError::NoConvergence),
     }
 }
 
@@ -139,16 +141,66 @@ pub fn distance_bounded(
     pose_b: &Iso3,
     threshold: Real,
 ) -> Result<Bounded, GeometryError> {
-    query(a, pose_a, b, pose_b, threshold)
+    let r = query(a, pose_a, b, pose_b, threshold)?;
+    Ok(match r.kind {
+        Kind::Separated => Bounded::Exact(Separation::Separated(r.closest())),
+        Kind::Colliding => Bounded::Exact(Separation::Colliding),
+        Kind::AtLeast => Bounded::AtLeast(r.distance),
+    })
 }
 
+/// The internal answer: plain fields, turned into the public enums once at the end (moving
+/// nested enums between layouts costs more than the closed forms themselves).
+#[derive(Clone, Copy)]
+struct Raw {
+    kind: Kind,
+    distance: Real,
+    pa: Vec3,
+    pb: Vec3,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Separated,
+    Colliding,
+    AtLeast,
+}
+
+impl Raw {
+    const COLLIDING: Raw = Raw {
+        kind: Kind::Colliding,
+        distance: 0.0,
+        pa: Vec3::new(0.0, 0.0, 0.0),
+        pb: Vec3::new(0.0, 0.0, 0.0),
+    };
+
+    #[inline]
+    fn at_least(d: Real) -> Raw {
+        Raw {
+            kind: Kind::AtLeast,
+            distance: d,
+            ..Raw::COLLIDING
+        }
+    }
+
+    #[inline]
+    fn closest(&self) -> Closest {
+        Closest {
+            distance: self.distance,
+            point_a: Point3::from(self.pa),
+            point_b: Point3::from(self.pb),
+        }
+    }
+}
+
+#[inline(always)]
 fn query(
     a: &Shape<'_>,
     pose_a: &Iso3,
     b: &Shape<'_>,
     pose_b: &Iso3,
     threshold: Real,
-) -> Result<Bounded, GeometryError> {
+) -> Result<Raw, GeometryError> {
     if !is_finite_iso(pose_a) || !is_finite_iso(pose_b) || threshold.is_nan() {
         return Err(GeometryError::NonFinite);
     }
@@ -161,16 +213,11 @@ fn query(
 
 /// The closest points exchanged, for an answer computed with the arguments swapped.
 #[inline]
-fn swapped(r: Bounded) -> Bounded {
-    match r {
-        Bounded::Exact(Separation::Separated(c)) => {
-            Bounded::Exact(Separation::Separated(Closest {
-                distance: c.distance,
-                point_a: c.point_b,
-                point_b: c.point_a,
-            }))
-        }
-        other => other,
+fn swapped(r: Raw) -> Raw {
+    Raw {
+        pa: r.pb,
+        pb: r.pa,
+        ..r
     }
 }
 
@@ -249,13 +296,14 @@ fn canonical_order(a: &Shape<'_>, pa: &Iso3, b: &Shape<'_>, pb: &Iso3) -> Orderi
 }
 
 /// The pair with `rank(a) ≤ rank(b)`.
+#[inline(always)]
 fn ordered(
     a: &Shape<'_>,
     pa: &Iso3,
     b: &Shape<'_>,
     pb: &Iso3,
     threshold: Real,
-) -> Result<Bounded, GeometryError> {
+) -> Result<Raw, GeometryError> {
     use Shape as S;
     Ok(match (a, b) {
         (S::Sphere(x), S::Sphere(y)) => {
@@ -292,7 +340,7 @@ fn ordered(
             closed(d, rb * p + tb, rb * q + tb, threshold)
         }
         (S::Sphere(x), S::Convex(y)) => swapped(gjk_pair(
-            &poly(y),
+            &poly(y, b),
             pb,
             0.0,
             &PointCore,
@@ -324,7 +372,7 @@ fn ordered(
         (S::Capsule(x), S::Convex(y)) => {
             let seg = SegmentCore(x.half_length());
             swapped(gjk_pair(
-                &poly(y),
+                &poly(y, b),
                 pb,
                 0.0,
                 &seg,
@@ -352,7 +400,7 @@ fn ordered(
             threshold,
         )?,
         (S::Cuboid(x), S::Convex(y)) => swapped(gjk_pair(
-            &poly(y),
+            &poly(y, b),
             pb,
             0.0,
             &BoxCore(x.half_extents()),
@@ -370,7 +418,7 @@ fn ordered(
             threshold,
         )?,
         (S::Cylinder(x), S::Convex(y)) => swapped(gjk_pair(
-            &poly(y),
+            &poly(y, b),
             pb,
             0.0,
             &CylinderCore(x.half_length(), x.radius()),
@@ -378,24 +426,26 @@ fn ordered(
             0.0,
             threshold,
         )?),
-        (S::Convex(x), S::Convex(y)) => gjk_pair(&poly(x), pa, 0.0, &poly(y), pb, 0.0, threshold)?,
-        // rank(a) > rank(b): never reached through `query`, answered by symmetry.
-        _ => swapped(ordered(b, pb, a, pa, threshold)?),
+        (S::Convex(x), S::Convex(y)) => {
+            gjk_pair(&poly(x, a), pa, 0.0, &poly(y, b), pb, 0.0, threshold)?
+        }
+        // rank(a) > rank(b): `query` orders every pair by rank first, so this is unreachable;
+        // an error rather than a panic keeps the function total.
+        _ => return Err(GeometryError::InvalidIndex),
     })
 }
 
-/// A polyhedron's core; its first vertex is the point GJK starts from.
+/// A polyhedron's core; GJK starts from the centre of its local box (`s` is the same shape).
 #[inline]
-fn poly<'s>(p: &'s crate::geometry::ConvexPolyhedron<'_>) -> PolyCore<'s> {
-    let center = p.vertices().first().map_or(Vec3::zeros(), |v| v.coords);
+fn poly<'s>(p: &'s crate::geometry::ConvexPolyhedron<'_>, s: &Shape<'_>) -> PolyCore<'s> {
     PolyCore {
         vertices: p.vertices(),
-        center,
+        center: s.local_aabb().center().coords,
     }
 }
 
 /// The local `z` axis of `pose` in the world (third column of its rotation).
-#[inline]
+#[inline(always)]
 fn axis_z(pose: &Iso3) -> Vec3 {
     let q = pose.rotation.coords; // (i, j, k, w)
     let (x, y, z, w) = (q.x, q.y, q.z, q.w);
@@ -407,12 +457,12 @@ fn axis_z(pose: &Iso3) -> Vec3 {
 }
 
 /// Core closest points `ca`, `cb` grown by the radii `ra`, `rb`: (distance, point a, point b).
-#[inline]
+#[inline(always)]
 fn with_margins(ca: Vec3, cb: Vec3, ra: Real, rb: Real) -> (Real, Vec3, Vec3) {
     let diff = cb - ca;
     let dc = libm::sqrt(diff.norm_squared());
     if dc > 0.0 {
-        let u = diff / dc;
+        let u = diff * (1.0 / dc);
         (dc - ra - rb, ca + u * ra, cb - u * rb)
     } else {
         (-(ra + rb), ca, cb)
@@ -420,18 +470,19 @@ fn with_margins(ca: Vec3, cb: Vec3, ra: Real, rb: Real) -> (Real, Vec3, Vec3) {
 }
 
 /// The answer of a closed form: exact distance `d` and world closest points.
-#[inline]
-fn closed(d: Real, pa: Vec3, pb: Vec3, threshold: Real) -> Bounded {
+#[inline(always)]
+fn closed(d: Real, pa: Vec3, pb: Vec3, threshold: Real) -> Raw {
     if !(d > CONTACT_TOL) {
-        Bounded::Exact(Separation::Colliding)
+        Raw::COLLIDING
     } else if d >= threshold {
-        Bounded::AtLeast(d)
+        Raw::at_least(d)
     } else {
-        Bounded::Exact(Separation::Separated(Closest {
+        Raw {
+            kind: Kind::Separated,
             distance: d,
-            point_a: Point3::from(pa),
-            point_b: Point3::from(pb),
-        }))
+            pa,
+            pb,
+        }
     }
 }
 
@@ -446,11 +497,11 @@ fn gjk_pair<A: Core, B: Core>(
     pb: &Iso3,
     mb: Real,
     threshold: Real,
-) -> Result<Bounded, GeometryError> {
+) -> Result<Raw, GeometryError> {
     let rel = Rigid::relative(pa, pb);
     Ok(match gjk::gjk(a, b, &rel, ma + mb, threshold)? {
-        Outcome::Colliding => Bounded::Exact(Separation::Colliding),
-        Outcome::AtLeast(lb) => Bounded::AtLeast(lb),
+        Outcome::Colliding => Raw::COLLIDING,
+        Outcome::AtLeast(lb) => Raw::at_least(lb),
         Outcome::Separated {
             distance,
             pa: ca,
@@ -460,13 +511,14 @@ fn gjk_pair<A: Core, B: Core>(
             let (_, p, q) = with_margins(ca, cb, ma, mb);
             let d = distance - ma - mb;
             if !(d > CONTACT_TOL) {
-                Bounded::Exact(Separation::Colliding)
+                Raw::COLLIDING
             } else {
-                Bounded::Exact(Separation::Separated(Closest {
+                Raw {
+                    kind: Kind::Separated,
                     distance: d,
-                    point_a: pa * Point3::from(p),
-                    point_b: pa * Point3::from(q),
-                }))
+                    pa: pa.transform_point(&Point3::from(p)).coords,
+                    pb: pa.transform_point(&Point3::from(q)).coords,
+                }
             }
         }
     })

@@ -7,7 +7,7 @@
 use crate::math::{Real, Vec3};
 
 /// The point of the cylinder (`h`, `r`, axis `z`) nearest to `p`, all in the cylinder's frame.
-#[inline]
+#[inline(always)]
 pub(crate) fn point_cylinder(p: &Vec3, h: Real, r: Real) -> Vec3 {
     let rho2 = p.x * p.x + p.y * p.y;
     let (x, y) = if rho2 > r * r {

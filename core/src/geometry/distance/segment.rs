@@ -1,10 +1,11 @@
 //! Closest points between points and segments: the cores of spheres and capsules.
 //!
 //! Segment–segment minimizes the convex quadratic `|p0 + s·d1 − q0 − t·d2|²` over the unit
-//! square. The stationary point is taken when it lies inside; otherwise (or when the segments are
-//! nearly parallel, where the stationary point is ill-conditioned or not unique) the minimum lies
-//! on an edge of the square, i.e. it is one of four point–segment distances. Each candidate is a
-//! real pair of points, so the answer is exact up to rounding, parallel segments included.
+//! square. The stationary point is taken when it lies inside; otherwise the minimum lies on an
+//! edge of the square facing it, a point–segment distance. When the segments are nearly parallel
+//! (the stationary point ill-conditioned or not unique) all four edges are compared with it.
+//! Each candidate is a real pair of points, so the answer is exact up to rounding, parallel
+//! segments included.
 
 // `!(x > y)` is deliberate: a NaN must take the conservative branch.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -16,7 +17,7 @@ use crate::math::{Real, Vec3};
 const NEAR_PARALLEL: Real = 1e-6;
 
 /// The point of segment `[p0, p1]` nearest to `x`, as the parameter `t ∈ [0, 1]`.
-#[inline]
+#[inline(always)]
 pub(crate) fn point_segment_param(p0: &Vec3, p1: &Vec3, x: &Vec3) -> Real {
     let d = p1 - p0;
     let dd = d.norm_squared();
@@ -27,13 +28,14 @@ pub(crate) fn point_segment_param(p0: &Vec3, p1: &Vec3, x: &Vec3) -> Real {
 }
 
 /// The point of segment `[p0, p1]` nearest to `x`.
-#[inline]
+#[inline(always)]
 pub(crate) fn point_segment(p0: &Vec3, p1: &Vec3, x: &Vec3) -> Vec3 {
     let t = point_segment_param(p0, p1, x);
     p0 + (p1 - p0) * t
 }
 
 /// The closest points `(on [p0,p1], on [q0,q1])` of two segments.
+#[inline(always)]
 pub(crate) fn segment_segment(p0: &Vec3, p1: &Vec3, q0: &Vec3, q1: &Vec3) -> (Vec3, Vec3) {
     let d1 = p1 - p0;
     let d2 = q1 - q0;
@@ -43,36 +45,53 @@ pub(crate) fn segment_segment(p0: &Vec3, p1: &Vec3, q0: &Vec3, q1: &Vec3) -> (Ve
     // |d1×d2|² = a·e − (d1·d2)², without the cancellation of the latter form.
     let n = d1.cross(&d2);
     let nn = n.norm_squared();
-    let mut best: Option<(Vec3, Vec3, Real)> = None;
+    let near_parallel = !(nn > NEAR_PARALLEL * a * e);
+    // Which edges of the parameter square can hold the minimum: for a convex quadratic whose
+    // stationary point lies outside, only edges facing that point (and all four when the
+    // stationary point is unreliable).
+    let mut edges = [near_parallel; 4]; // s = 0, s = 1, t = 0, t = 1
+    let mut best: Option<(Real, Real, Real)> = None;
     if nn > 0.0 {
         // Stationary point: s = (b·f − c·e)/den, t = (a·f − b·c)/den, via Lagrange's identity.
-        let s = -n.dot(&r.cross(&d2)) / nn;
-        let t = -n.dot(&r.cross(&d1)) / nn;
+        let inv = 1.0 / nn;
+        let s = -n.dot(&r.cross(&d2)) * inv;
+        let t = -n.dot(&r.cross(&d1)) * inv;
         if (0.0..=1.0).contains(&s) && (0.0..=1.0).contains(&t) {
-            let p = p0 + d1 * s;
-            let q = q0 + d2 * t;
-            if nn > NEAR_PARALLEL * a * e {
-                return (p, q);
+            if !near_parallel {
+                return (p0 + d1 * s, q0 + d2 * t);
             }
-            best = Some((p, q, (p - q).norm_squared()));
+            best = Some((s, t, (r + d1 * s - d2 * t).norm_squared()));
+        } else if !near_parallel {
+            edges = [s < 0.0, s > 1.0, t < 0.0, t > 1.0];
         }
     }
-    // The minimum is on the boundary of the parameter square: four point–segment cases.
-    let cands = [
-        (*p0, point_segment(q0, q1, p0)),
-        (*p1, point_segment(q0, q1, p1)),
-        (point_segment(p0, p1, q0), *q0),
-        (point_segment(p0, p1, q1), *q1),
-    ];
-    for (p, q) in cands {
-        let d = (p - q).norm_squared();
+    // Minima along the edges: a point against a segment, from the dot products.
+    let b = d1.dot(&d2);
+    let c = d1.dot(&r);
+    let f = d2.dot(&r);
+    let inv_a = if a > 0.0 { 1.0 / a } else { 0.0 };
+    let inv_e = if e > 0.0 { 1.0 / e } else { 0.0 };
+    let mut consider = |s: Real, t: Real| {
+        let d = (r + d1 * s - d2 * t).norm_squared();
         match best {
             Some((_, _, bd)) if bd <= d => {}
-            _ => best = Some((p, q, d)),
+            _ => best = Some((s, t, d)),
         }
+    };
+    if edges[0] {
+        consider(0.0, (f * inv_e).clamp(0.0, 1.0));
+    }
+    if edges[1] {
+        consider(1.0, ((f + b) * inv_e).clamp(0.0, 1.0));
+    }
+    if edges[2] {
+        consider((-c * inv_a).clamp(0.0, 1.0), 0.0);
+    }
+    if edges[3] {
+        consider(((b - c) * inv_a).clamp(0.0, 1.0), 1.0);
     }
     match best {
-        Some((p, q, _)) => (p, q),
+        Some((s, t, _)) => (p0 + d1 * s, q0 + d2 * t),
         None => (*p0, *q0),
     }
 }

@@ -10,7 +10,7 @@
 use crate::math::{Real, Vec3};
 
 /// `p` clamped into the box `[−h, h]`: the box point nearest to `p`.
-#[inline]
+#[inline(always)]
 pub(crate) fn clamp_to_box(p: &Vec3, h: &Vec3) -> Vec3 {
     Vec3::new(
         p.x.clamp(-h.x, h.x),
@@ -20,13 +20,14 @@ pub(crate) fn clamp_to_box(p: &Vec3, h: &Vec3) -> Vec3 {
 }
 
 /// `f'(t)/2` at the point `p = p(t)` with direction `d`.
-#[inline]
+#[inline(always)]
 fn slope(p: &Vec3, d: &Vec3, h: &Vec3) -> Real {
     let g = p - clamp_to_box(p, h);
     g.dot(d)
 }
 
 /// The parameter `t ∈ [0, 1]` of the point of segment `p0 + t·d` nearest to the box `[−h, h]`.
+#[inline(never)]
 pub(crate) fn segment_box_param(p0: &Vec3, d: &Vec3, h: &Vec3) -> Real {
     if slope(p0, d, h) >= 0.0 {
         return 0.0;
@@ -93,7 +94,7 @@ pub(crate) fn segment_box_param(p0: &Vec3, d: &Vec3, h: &Vec3) -> Real {
 }
 
 /// The closest points `(on the segment, on the box)` of segment `[p0, p1]` and box `[−h, h]`.
-#[inline]
+#[inline(always)]
 pub(crate) fn segment_box(p0: &Vec3, p1: &Vec3, h: &Vec3) -> (Vec3, Vec3) {
     let d = p1 - p0;
     let t = segment_box_param(p0, &d, h);
