@@ -1,6 +1,6 @@
 //! ns per forward-kinematics and per inverse-kinematics call for every built-in model.
 //!
-//! `cargo run --release -p mgp-tests --bin kinematics-bench`
+//! `cargo run --release -p mgp-tests --bin kinematics-bench [-- MODEL_KEY...]` (default: all)
 //!
 //! - FK: TCP pose from the chain (`Arm::fk`); FK links: every link frame (`Chain::fk_links`).
 //! - IK base: every analytic branch, one 2π variant each (`IkOptions::nearest`, ≤ 8 solutions).
@@ -48,7 +48,11 @@ fn main() {
         "model", "FK ns", "links ns", "IK base", "sols", "IK all", "sols", "rs-opw ns"
     );
     let mut out = vec![Joints::default(); 4096];
-    for m in Model::ALL {
+    let only: Vec<String> = std::env::args().skip(1).collect();
+    for m in Model::ALL
+        .into_iter()
+        .filter(|m| only.is_empty() || only.iter().any(|k| k == m.key()))
+    {
         let arm = m.arm();
         let mut rng = ChaCha8Rng::seed_from_u64(1);
         let qs: Vec<Joints> = (0..N)

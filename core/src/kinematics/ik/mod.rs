@@ -27,6 +27,9 @@ use core::f64::consts::{PI, TAU};
 /// [`Arm::max_solutions`]; [`IkCount::truncated`] says so.
 pub const MAX_IK_SOLUTIONS: usize = 256;
 
+/// 1/(2π): turn counts multiply instead of divide (8 solutions × 6 joints × 3 per call).
+const INV_TAU: Real = 1.0 / TAU;
+
 /// Number of base solutions an analytic solver can return.
 pub(crate) const MAX_BASE: usize = 8;
 
@@ -251,7 +254,14 @@ impl Arm {
             reference.copy_from_slice(r);
         }
         // The solver works on the flange in the base-link frame: base⁻¹ · pose · tool⁻¹.
-        let target = self.chain.base().inverse() * pose * self.chain.tool().inverse();
+        let (base, tool) = (self.chain.base(), self.chain.tool());
+        let id = Iso3::identity();
+        let target = match (*base == id, *tool == id) {
+            (true, true) => *pose,
+            (true, false) => pose * tool.inverse(),
+            (false, true) => base.inverse() * pose,
+            (false, false) => base.inverse() * pose * tool.inverse(),
+        };
         let mut base = [[0.0; 6]; MAX_BASE];
         let n = self.solver.solve(&target, &reference, &mut base);
         let mut count = IkCount::default();
@@ -287,7 +297,7 @@ impl Arm {
                 let k = if all_turns {
                     0.0
                 } else {
-                    floor_fast((reference[i] - v) / TAU + 0.5)
+                    floor_fast((reference[i] - v) * INV_TAU + 0.5)
                 };
                 let w = v + k * TAU;
                 if w < lo || w > hi {
@@ -297,8 +307,8 @@ impl Arm {
                 turns[i] = 1;
                 continue;
             }
-            let k0 = -floor_fast((v - lo) / TAU);
-            let k1 = floor_fast((hi - v) / TAU);
+            let k0 = -floor_fast((v - lo) * INV_TAU);
+            let k1 = floor_fast((hi - v) * INV_TAU);
             if k1.is_nan() || k0.is_nan() || k1 < k0 {
                 return; // no variant of this joint within its limits
             }
@@ -306,7 +316,7 @@ impl Arm {
             turns[i] = if all_turns { (k1 - k0) as usize + 1 } else { 1 };
             if !all_turns {
                 // Nearest admissible variant to the reference.
-                let k = floor_fast((reference[i] - first[i]) / TAU + 0.5).clamp(0.0, k1 - k0);
+                let k = floor_fast((reference[i] - first[i]) * INV_TAU + 0.5).clamp(0.0, k1 - k0);
                 first[i] += k * TAU;
             }
             total = total.saturating_mul(turns[i]);

@@ -119,7 +119,7 @@ impl OpwParameters {
     ///
     /// Sines and cosines of intermediate angles are formed algebraically from the vectors they
     /// are the angles of (angle addition on unit vectors), so each output angle costs one
-    /// `atan2` and no `sin`/`cos`: about 22 `atan2` per call.
+    /// `atan2` and no `sin`/`cos`: 2 `acos` and about 18 `atan2` per call.
     pub(crate) fn solve(
         &self,
         target: &Iso3,
@@ -179,24 +179,38 @@ impl OpwParameters {
         let k = libm::sqrt(k2);
         // (cos, sin) of ψ3 = atan2(a2, c3).
         let (cpsi, spsi) = (c3 / k, a2 / k);
+        let psi3 = if a2 == 0.0 { 0.0 } else { libm::atan2(a2, c3) };
         let z = cz - c1;
         let mut count = 0;
-        for &(cq1, sq1, x) in &shoulder {
-            let q1 = libm::atan2(sq1, cq1);
+        let mut q1_front = 0.0;
+        for (si, &(cq1, sq1, x)) in shoulder.iter().enumerate() {
+            // Without a lateral offset the back branch is the front one turned by π.
+            let q1 = if si == 1 && b == 0.0 {
+                q1_front - PI
+            } else {
+                libm::atan2(sq1, cq1)
+            };
+            q1_front = q1;
             // Planar elbow triangle of joint 2, joint 3 and the wrist centre at (x, z):
             // cos φ = (s² − c2² − κ²) / (2·c2·κ) with φ = q3 + ψ3, κ² = a2² + c3².
             let s2 = x * x + z * z;
             let s = libm::sqrt(s2);
             let cphi = (s2 - c2 * c2 - k2) / (2.0 * c2 * k);
-            if acos_clamped(cphi).is_none() || s == 0.0 {
+            let Some(phi) = acos_clamped(cphi) else {
                 continue;
+            };
+            if s == 0.0 {
+                continue; // wrist centre on joint 2: a continuum of q2 (measure zero), skipped
             }
             let cphi = cphi.clamp(-1.0, 1.0);
             let sphi_abs = libm::sqrt((1.0 - cphi * cphi).max(0.0));
             // (cos, sin) of α = atan2(x, z), the direction of the wrist centre seen from joint 2.
             let (ca, sa) = (z / s, x / s);
             let n_elbows = if sphi_abs == 0.0 { 1 } else { 2 };
-            for sphi in [sphi_abs, -sphi_abs].into_iter().take(n_elbows) {
+            for (sphi, q3) in [(sphi_abs, phi - psi3), (-sphi_abs, -phi - psi3)]
+                .into_iter()
+                .take(n_elbows)
+            {
                 // q3 = φ − ψ3.
                 let cq3 = cphi * cpsi + sphi * spsi;
                 let sq3 = sphi * cpsi - cphi * spsi;
@@ -206,7 +220,6 @@ impl OpwParameters {
                 let cq2 = ca * cbeta + sa * sbeta;
                 let sq2 = sa * cbeta - ca * sbeta;
                 let q2 = libm::atan2(sq2, cq2);
-                let q3 = libm::atan2(sq3, cq3);
                 // q23 = q2 + q3.
                 let c23 = cq2 * cq3 - sq2 * sq3;
                 let s23 = sq2 * cq3 + cq2 * sq3;
