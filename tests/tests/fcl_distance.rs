@@ -7,7 +7,8 @@
 //! whatever FCL says, every separated answer's closest points are checked (`|p_a − p_b| = d`,
 //! each point on its shape), and `distance_bounded` is run on every pair at a threshold between
 //! 1e-4 and 1 m (an exact answer must agree with the reference; a lower bound must be ≥ the
-//! threshold and ≤ the reference distance).
+//! threshold and ≤ the reference distance). Half the pairs are asked in the swapped order (b, a),
+//! half give mgp the raw points of convex shapes rather than their hull.
 //!
 //! Each settled case is written to `$CARGO_TARGET_TMPDIR/fcl-disagreements-<combo>.txt`
 //! (i.e. `target/tmp/` under the cargo target directory) and summarised on stdout (run with
@@ -20,7 +21,7 @@ use core::fmt::Write as _;
 use std::time::Instant;
 
 use mgp_core::geometry::{
-    Bounded, Cuboid, GeometryError, Separation, Shape, Sphere, distance, distance_bounded,
+    Bounded, Closest, Cuboid, GeometryError, Separation, Shape, Sphere, distance, distance_bounded,
 };
 use mgp_core::math::{Iso3, Point3, Rot3, Vec3};
 use mgp_tests::check::{Answer, CONTACT_TOL, DIST_TOL, agree, error};
@@ -86,7 +87,13 @@ fn run(combo: Combo) -> Summary {
         // points, interior ones and duplicates included.
         let hull_input = i % 2 == 1;
         let (sa, sb) = (p.a.shape_as(hull_input), p.b.shape_as(hull_input));
-        let m = distance(&sa, &p.pose_a, &sb, &p.pose_b);
+        // Pairs 2, 3 (mod 4) ask mgp in the other order (box–capsule, ...) and swap back.
+        let swap = i % 4 >= 2;
+        let m = if swap {
+            distance(&sb, &p.pose_b, &sa, &p.pose_a).map(unswap)
+        } else {
+            distance(&sa, &p.pose_a, &sb, &p.pose_b)
+        };
         let am = Answer::mgp(&m);
         let af = Answer::fcl(&fd);
         // FCL's boolean collision answer, with its distance as the claim when it says "apart".
@@ -214,7 +221,11 @@ fn run(combo: Combo) -> Summary {
         // The bounded query at a threshold from 1e-4 to 1 m: an exact answer must agree with the
         // reference, a lower bound must reach the threshold and not exceed the true distance.
         let threshold = 10f64.powf(-4.0 + 4.0 * unit_hash(i));
-        let bounded = distance_bounded(&sa, &p.pose_a, &sb, &p.pose_b, threshold);
+        let bounded = if swap {
+            distance_bounded(&sb, &p.pose_b, &sa, &p.pose_a, threshold)
+        } else {
+            distance_bounded(&sa, &p.pose_a, &sb, &p.pose_b, threshold)
+        };
         let bounded_ok = match &bounded {
             Ok(Bounded::Exact(sep)) => agree(Answer::mgp(&Ok(*sep)), reference),
             Ok(Bounded::AtLeast(lb)) => {
@@ -300,6 +311,18 @@ fn run(combo: Combo) -> Summary {
         path = path.display(),
     );
     s
+}
+
+/// The answer for (b, a) as one for (a, b).
+fn unswap(s: Separation) -> Separation {
+    match s {
+        Separation::Separated(c) => Separation::Separated(Closest {
+            distance: c.distance,
+            point_a: c.point_b,
+            point_b: c.point_a,
+        }),
+        Separation::Colliding => Separation::Colliding,
+    }
 }
 
 /// A number in [0, 1) from the pair index (golden-ratio hashing), for per-pair thresholds.
