@@ -304,24 +304,57 @@ fn self_collision_pairs_are_sensible() {
 
 #[test]
 fn builtin_geometry_agrees_with_the_import() {
-    // The generated built-in hulls are the imported ones (in the model frames): same vertex
-    // counts per link for the URDF robots.
+    // The generated built-in hulls are the imported ones moved into the model's link frames:
+    // placed by each chain's forward kinematics, every vertex lands on the same world point
+    // (the UR5's DH base is the URDF base_link turned by π about z).
+    let mut rng = SplitMix64(11);
     for c in &CASES {
         let r = import(c);
         let g = builtin::geometry(c.model);
-        for i in 0..=6 {
-            let a: usize = r.geometry.links[i]
-                .parts
-                .iter()
-                .map(|p| p.vertex_count())
-                .sum();
-            let b: usize = g.links[i].parts.iter().map(|p| p.vertex_count()).sum();
-            assert_eq!(a, b, "{} link {i}", c.urdf);
-        }
+        let arm = c.model.arm();
+        let model = arm.chain();
+        let w = if c.model == Model::Ur5 {
+            let (_, b) = r.link_pose("base_link").unwrap();
+            b * Iso3::from_parts(
+                Vec3::zeros().into(),
+                Rot3::from_axis_angle(&Vec3::z_axis(), std::f64::consts::PI),
+            )
+        } else {
+            Iso3::identity()
+        };
         let names = builtin::link_names(c.model);
         for (i, j) in r.joints.iter().enumerate() {
             assert_eq!(names[i + 1], j.child);
         }
+        let mut worst: Real = 0.0;
+        for _ in 0..20 {
+            let q = random_q(model, &mut rng);
+            let mut tm = [Iso3::identity(); 7];
+            let mut tu = [Iso3::identity(); 7];
+            model.fk_links(&q, &mut tm).unwrap();
+            assert!(r.forward(&q, &mut tu));
+            for i in 0..=6 {
+                let (a, b) = (&r.geometry.links[i].parts, &g.links[i].parts);
+                assert_eq!(a.len(), b.len(), "{} link {i}", c.urdf);
+                for (pa, pb) in a.iter().zip(b.iter()) {
+                    let (PartGeometry::Convex(va), PartGeometry::Convex(vb)) =
+                        (&pa.geometry, &pb.geometry)
+                    else {
+                        panic!("{}: link {i} is not a hull", c.urdf);
+                    };
+                    assert_eq!(va.len(), vb.len(), "{} link {i}", c.urdf);
+                    for (x, y) in va.iter().zip(vb.iter()) {
+                        worst = worst.max((tu[i] * x - w * (tm[i] * y)).norm());
+                    }
+                    let (ca, cb) = (
+                        pa.capsule.transformed(&tu[i]),
+                        pb.capsule.transformed(&(w * tm[i])),
+                    );
+                    worst = worst.max((ca.a - cb.a).norm()).max((ca.b - cb.b).norm());
+                }
+            }
+        }
+        assert!(worst < 1e-8, "{}: built-in vertices {worst} m off", c.urdf);
     }
 }
 
