@@ -20,6 +20,9 @@
 //! kinematics with every solution ([`kinematics::Arm`]); [`models`] the built-in robots;
 //! [`discretization`] the paper's C-space discretization (section 2.2) and the per-joint lengths
 //! of its free test (section 2.4).
+//! [`robot`] is a robot's workspace model: per-link capsules and convex hulls, the tool and the
+//! self-collision pairs ([`robot::builtin`] for the built-in models); `urdf` (with `std`)
+//! imports all of it from URDF and SRDF files.
 //!
 //! ## Not supported (yet)
 //! Penetration depth, non-convex shapes other than as unions of convex parts, continuous
