@@ -175,6 +175,9 @@ impl UrParameters {
                 let g = nn * (c5n * c6) - oo * (c5n * s6) - aa * s5n;
                 let q234 = libm::atan2(g.z, c1 * g.x + s1 * g.y);
                 let rr = libm::sqrt(x * x + y * y);
+                if rr == 0.0 {
+                    continue; // wrist on joint 2 (|a2| = |a3| folded): a continuum, skipped
+                }
                 let (cal, sal) = (x / rr, y / rr);
                 let c3 = d.clamp(-1.0, 1.0);
                 let s3_abs = libm::sqrt((1.0 - c3 * c3).max(0.0));
