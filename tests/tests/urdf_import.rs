@@ -538,3 +538,70 @@ fn bad_input_is_a_clear_error() {
         "{e}"
     );
 }
+
+#[test]
+fn segment_and_tool_radii_contain_the_geometry_in_every_sampled_configuration() {
+    // ρ_k (for the discretization's reach bounds) checked through forward kinematics: every
+    // vertex of link k stays within ρ_k of the world segment from joint k's frame origin to
+    // joint k + 1's (the flange for the last link); the tool within r_S,d of the flange.
+    let mut robots: Vec<mgp_core::robot::Robot<'static>> =
+        CASES.iter().map(|c| import(c).robot().unwrap()).collect();
+    for m in Model::ALL {
+        robots.push(builtin::robot_model(m).unwrap());
+    }
+    let mut rng = SplitMix64(5);
+    for robot in &robots {
+        let chain = robot.chain();
+        let joints = chain.joints();
+        let n = chain.dof();
+        let rho = robot.segment_radii();
+        let r_tool = robot.tool_radius();
+        assert_eq!(rho.len(), n);
+        for _ in 0..50 {
+            let q = random_q(chain, &mut rng);
+            let mut t = [Iso3::identity(); 7];
+            chain.fk_links(&q, &mut t).unwrap();
+            let flange = t[n] * chain.flange() * Point3::origin();
+            for k in 1..=n {
+                let start = t[k - 1] * joints[k - 1].origin * Point3::origin();
+                let end = if k < n {
+                    t[k] * joints[k].origin * Point3::origin()
+                } else {
+                    flange
+                };
+                for part in robot.geometry().links[k].parts.iter() {
+                    let pts: Vec<(Point3, Real)> = match &part.geometry {
+                        PartGeometry::Convex(v) => v.iter().map(|p| (t[k] * p, 0.0)).collect(),
+                        _ => vec![
+                            (t[k] * part.capsule.a, part.capsule.radius),
+                            (t[k] * part.capsule.b, part.capsule.radius),
+                        ],
+                    };
+                    for (p, r) in pts {
+                        let d = mgp_core::robot::geometry::point_segment_distance(&p, &start, &end);
+                        assert!(
+                            d + r <= rho[k - 1] + 1e-9,
+                            "link {k}: {} > {}",
+                            d + r,
+                            rho[k - 1]
+                        );
+                    }
+                }
+            }
+            for part in robot.geometry().tool.geometry.parts.iter() {
+                if let PartGeometry::Convex(v) = &part.geometry {
+                    for p in v.iter() {
+                        assert!((t[n] * p - flange).norm() <= r_tool + 1e-9);
+                    }
+                }
+            }
+        }
+    }
+    // The UR5's gripper reaches about 0.2 m beyond tool0.
+    let ur5 = import(&CASES[3]).robot().unwrap();
+    assert!(
+        ur5.tool_radius() > 0.15 && ur5.tool_radius() < 0.4,
+        "{}",
+        ur5.tool_radius()
+    );
+}

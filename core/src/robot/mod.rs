@@ -337,6 +337,87 @@ impl<'a> Robot<'a> {
         Ok(())
     }
 
+    /// The points of every part of body `b` that bound it: hull vertices, or for primitives the
+    /// two ends of their capsule, with the capsule radius to add (0 for hull vertices).
+    fn bounding_points(&self, b: usize, mut f: impl FnMut(Point3, Real)) {
+        for part in self
+            .geometry
+            .body(b)
+            .into_iter()
+            .flat_map(|g| g.parts.iter())
+        {
+            match &part.geometry {
+                PartGeometry::Convex(v) => v.iter().for_each(|p| f(part.pose * p, 0.0)),
+                _ => {
+                    f(part.capsule.a, part.capsule.radius);
+                    f(part.capsule.b, part.capsule.radius);
+                }
+            }
+        }
+    }
+
+    /// The radius `ρ_k` of the capsule about link `k`'s stretched skeleton (from joint `k`'s
+    /// frame origin to joint `k + 1`'s, or to the flange origin for the last link) that contains
+    /// the link's geometry, for every link `k = 1..=n` (index `k − 1`): the segment radii of
+    /// `discretization::Reach::with_segment_radii`. For a prismatic joint the skeleton's first end
+    /// slides in the link; the radius covers both ends of the travel (distance to the segment is
+    /// convex in that end, so the extremes bound every value between). Infinite travel gives
+    /// `∞`.
+    pub fn segment_radii(&self) -> heapless::Vec<Real, MAX_JOINTS> {
+        let joints = self.chain.joints();
+        let n = joints.len();
+        let mut out = heapless::Vec::new();
+        for k in 1..=n {
+            let j = &joints[k - 1];
+            let inv = j.child.inverse();
+            // Joint k's frame origin in link k's frame, at the ends of a prismatic travel.
+            let mut starts = [Point3::origin(); 2];
+            match j.kind {
+                crate::kinematics::JointKind::Revolute => starts = [inv * Point3::origin(); 2],
+                crate::kinematics::JointKind::Prismatic => {
+                    for (s, q) in starts.iter_mut().zip([j.min, j.max]) {
+                        let v = j.sign * q + j.offset;
+                        *s = inv * Point3::from(-j.axis * v);
+                    }
+                }
+            }
+            let end = if k < n {
+                joints[k].origin * Point3::origin()
+            } else {
+                self.chain.flange() * Point3::origin()
+            };
+            let mut rho: Real = 0.0;
+            self.bounding_points(k, |p, r| {
+                for s in &starts {
+                    rho = rho.max(geometry::point_segment_distance(&p, s, &end) + r);
+                }
+            });
+            if starts
+                .iter()
+                .any(|s| !s.coords.iter().all(|c| c.is_finite()))
+            {
+                rho = Real::INFINITY;
+            }
+            // Cannot overflow: n ≤ MAX_JOINTS.
+            let _ = out.push(rho);
+        }
+        out
+    }
+
+    /// The paper's r_S,d for this chain: the radius of the ball about the chain's flange origin
+    /// ([`Chain::flange`], e.g. `tool0`) containing the tool geometry and the TCP
+    /// ([`Chain::tool`]); the `tool_radius` of `discretization::Reach`.
+    pub fn tool_radius(&self) -> Real {
+        let f = self.chain.flange() * Point3::origin();
+        let mut r = self.chain.tool().translation.vector.norm();
+        self.bounding_points(self.geometry.tool_body(), |p, rad| {
+            r = r.max((p - f).norm() + rad)
+        });
+        // The geometry's own TCP, if it differs from the chain's tool.
+        let tcp = self.geometry.tool.tcp * Point3::origin();
+        r.max((tcp - f).norm())
+    }
+
     /// Decides the self-collision pairs by sampling the chain's joint ranges (see
     /// [`self_collision`]); `disabled` are pairs excluded by the caller.
     pub fn decide_self_collision(

@@ -108,9 +108,12 @@ fn report(root: &Path, hull_vertices: usize) -> Result<(), String> {
                 p.link, p.body, p.mesh_triangles, p.mesh_vertices, p.hull_vertices, p.hull_excess
             );
         }
+        let robot = r.robot().map_err(|e| e.to_string())?;
+        let rho: Vec<String> = robot.segment_radii().iter().map(|x| format!("{x:.3}")).collect();
         println!(
-            "  tool outer radius r_S,d = {:.4} m",
-            r.geometry.tool.outer_radius()
+            "  segment radii rho_k = [{}] m, tool radius r_S,d about tool0 = {:.4} m",
+            rho.join(", "),
+            robot.tool_radius()
         );
         let t = &r.pairs;
         for i in 0..t.bodies() {
