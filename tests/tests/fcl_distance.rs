@@ -3,7 +3,7 @@
 //! Pass criteria: |d_mgp − d_fcl| ≤ 1e-6 m when separated, the same collision answer except
 //! within 1e-9 m of contact. FCL 0.7 is itself wrong in places, so every disagreement is settled
 //! by the exact reference (`mgp_tests::exact`), and the test passes only if mgp agrees with the
-//! reference on every settled case. In addition, every 50th pair is checked against the reference
+//! reference on every settled case. In addition, every 49th pair is checked against the reference
 //! whatever FCL says, every separated answer's closest points are checked (`|p_a − p_b| = d`,
 //! each point on its shape), and `distance_bounded` is run on every pair at a threshold between
 //! 1e-4 and 1 m (an exact answer must agree with the reference; a lower bound must be ≥ the
@@ -34,8 +34,9 @@ const PAIRS: usize = if cfg!(debug_assertions) {
 } else {
     100_000
 };
-/// Every `SUBSET`-th pair is compared with the exact reference regardless of FCL.
-const SUBSET: usize = 50;
+/// Every `SUBSET`-th pair is compared with the exact reference regardless of FCL (odd, so that
+/// the subset covers both input forms and both argument orders).
+const SUBSET: usize = 49;
 /// Closest points must be this close to their shapes and to the reported distance, metres.
 const POINT_TOL: f64 = 1e-9;
 
