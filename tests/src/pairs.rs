@@ -31,6 +31,9 @@ pub enum Combo {
     SphereConvex,
     /// A cylinder and a box.
     CylinderBox,
+    /// Two convex polyhedra, at least one given by a degenerate point set (coplanar faces,
+    /// collinear and duplicate points, thin slabs). Not one of the six issue-2 combinations.
+    DegenerateConvex,
 }
 
 impl Combo {
@@ -53,6 +56,7 @@ impl Combo {
             Combo::CapsuleCapsule => "capsule-capsule",
             Combo::SphereConvex => "sphere-convex",
             Combo::CylinderBox => "cylinder-box",
+            Combo::DegenerateConvex => "degenerate-convex",
         }
     }
 }
@@ -371,12 +375,75 @@ fn random_convex(rng: &mut ChaCha8Rng) -> ConvexData {
     }
 }
 
+/// A point set whose hull has coplanar faces, with collinear, coplanar-interior and duplicate
+/// points on top: box corners, regular prisms and pyramids, thin slabs.
+fn degenerate_convex(rng: &mut ChaCha8Rng) -> ConvexData {
+    loop {
+        let semi = Vec3::new(dim(rng), dim(rng), dim(rng));
+        let mut pts: Vec<Point3> = Vec::new();
+        match rng.random_range(0..4u8) {
+            0 => {
+                // A box given by its corners.
+                for i in 0..8 {
+                    let s = |bit: usize| if i & bit != 0 { 1.0 } else { -1.0 };
+                    pts.push(Point3::new(s(1) * semi.x, s(2) * semi.y, s(4) * semi.z));
+                }
+            }
+            1 | 2 => {
+                // A regular k-gon prism (1) or pyramid (2): coplanar caps.
+                let k = rng.random_range(3..=16usize);
+                let tau = core::f64::consts::TAU;
+                for j in 0..k {
+                    let t = tau * j as Real / k as Real;
+                    pts.push(Point3::new(semi.x * t.cos(), semi.x * t.sin(), -semi.z));
+                }
+                let base = pts.clone();
+                if rng.random_bool(0.5) {
+                    for p in base {
+                        pts.push(Point3::new(p.x, p.y, semi.z));
+                    }
+                } else {
+                    pts.push(Point3::new(0.0, 0.0, semi.z));
+                }
+            }
+            _ => {
+                // A thin slab: ellipsoid points squashed to a thickness of 1e-3 of its size.
+                let n = rng.random_range(6..=40usize);
+                let flat = Vec3::new(semi.x, semi.y, 1e-3 * semi.x.max(semi.y));
+                for _ in 0..n {
+                    pts.push(Point3::from(random_unit(rng).component_mul(&flat)));
+                }
+            }
+        }
+        let Some(hull) = convex_hull(&pts) else {
+            continue;
+        };
+        // mgp also gets midpoints of vertex pairs (collinear or coplanar with the hull, or
+        // interior), the centroid, and duplicates.
+        let mut points = pts.clone();
+        for _ in 0..rng.random_range(0..8usize) {
+            let (i, j) = (
+                rng.random_range(0..pts.len()),
+                rng.random_range(0..pts.len()),
+            );
+            points.push(Point3::from((pts[i].coords + pts[j].coords) * 0.5));
+        }
+        for _ in 0..rng.random_range(0..4usize) {
+            points.push(pts[rng.random_range(0..pts.len())]);
+        }
+        if hull.validate(&points, 1e-12) {
+            return ConvexData { points, hull };
+        }
+    }
+}
+
 fn random_solid(rng: &mut ChaCha8Rng, kind: u8) -> Solid {
     match kind {
         b's' => Solid::Sphere(dim(rng)),
         b'b' => Solid::Cuboid(Vec3::new(dim(rng), dim(rng), dim(rng))),
         b'c' => Solid::Capsule(dim(rng), dim(rng)),
         b'y' => Solid::Cylinder(dim(rng), dim(rng)),
+        b'd' => Solid::Convex(degenerate_convex(rng)),
         _ => Solid::Convex(random_convex(rng)),
     }
 }
@@ -421,6 +488,7 @@ pub fn pair_and_fcl(combo: Combo, seed: u64, index: usize) -> (Pair, (FclObject,
         Combo::CapsuleCapsule => (b'c', b'c'),
         Combo::SphereConvex => (b's', b'v'),
         Combo::CylinderBox => (b'y', b'b'),
+        Combo::DegenerateConvex => (b'd', if rng.random_bool(0.5) { b'd' } else { b'v' }),
     };
     let a = random_solid(&mut rng, ka);
     let b = random_solid(&mut rng, kb);

@@ -69,13 +69,13 @@ struct Summary {
     log: String,
 }
 
-fn run(combo: Combo) -> Summary {
+fn run(combo: Combo, pairs: usize) -> Summary {
     let start = Instant::now();
     // MGP_FCL_PAIRS shortens a run while developing; the default is the full count.
     let n = std::env::var("MGP_FCL_PAIRS")
         .ok()
         .and_then(|v| v.parse().ok())
-        .unwrap_or(PAIRS);
+        .unwrap_or(pairs);
     let mut s = Summary {
         pairs: n,
         ..Summary::default()
@@ -348,7 +348,11 @@ fn fmt_answer(a: Answer) -> String {
 }
 
 fn check(combo: Combo) {
-    let s = run(combo);
+    check_n(combo, PAIRS);
+}
+
+fn check_n(combo: Combo, pairs: usize) {
+    let s = run(combo, pairs);
     let shown: Vec<&String> = s.failures.iter().take(10).collect();
     assert!(
         s.failures.is_empty(),
@@ -440,4 +444,11 @@ fn fcl_bindings_match_closed_forms() {
         &Shape::Cuboid(Cuboid::new(Vec3::new(0.1, 0.1, 0.1)).unwrap()),
         &at(1.0, 0.0, 0.0, id),
     );
+}
+
+/// Beyond the six combinations: polyhedra from degenerate point sets (boxes and prisms given by
+/// their corners, with coplanar faces; collinear, coplanar and duplicate points; thin slabs).
+#[test]
+fn degenerate_convex() {
+    check_n(Combo::DegenerateConvex, PAIRS / 5);
 }
