@@ -23,9 +23,10 @@
 //! ## Accuracy and limits
 //! Closed forms are exact up to rounding. GJK stops when its duality gap is below
 //! [`GJK_RELATIVE_TOLERANCE`] times the distance (polytopes usually terminate exactly, on a
-//! repeated support point); curved shapes (cylinders) converge to that tolerance. Pairs closer
-//! than [`CONTACT_TOLERANCE`] are reported colliding: that is below the resolution of metre-scale
-//! `f64` coordinates. If GJK cannot reach its tolerance within [`GJK_MAX_ITERATIONS`] (or rounding
+//! repeated support point); curved shapes (cylinders) converge to that tolerance, or to about
+//! 1e-10 m where rounding limits the certificate. Pairs closer than [`CONTACT_TOLERANCE`]
+//! (0.1 nm) are reported colliding: near that gap GJK's dual bound on curved shapes is at the
+//! level of rounding noise, so "touching" is the honest answer. If GJK cannot reach its tolerance within [`GJK_MAX_ITERATIONS`] (or rounding
 //! stalls it with a large gap) the query returns [`GeometryError::NoConvergence`], never a
 //! distance it cannot vouch for; a caller that needs a safe answer treats that as colliding.
 //!
@@ -49,8 +50,9 @@ use gjk::{BoxCore, Core, CylinderCore, Outcome, PointCore, PolyCore, Rigid, Segm
 
 pub use gjk::{MAX_ITERATIONS as GJK_MAX_ITERATIONS, REL_TOL as GJK_RELATIVE_TOLERANCE};
 
-/// Shapes closer than this (metres) are reported as [`Separation::Colliding`].
-pub const CONTACT_TOLERANCE: Real = 1e-12;
+/// Shapes closer than this (metres) are reported as [`Separation::Colliding`] (treated as
+/// touching; conservative for a planner).
+pub const CONTACT_TOLERANCE: Real = 1e-10;
 pub(crate) const CONTACT_TOL: Real = CONTACT_TOLERANCE;
 
 /// The closest points of a separated pair, in world coordinates.

@@ -194,6 +194,22 @@ fn touching_and_overlapping_are_colliding() {
         .unwrap()
         .is_colliding()
     );
+    // Within the contact tolerance: touching. Just beyond it: separated, exactly.
+    let near = 1.0 + 0.5 * CONTACT_TOLERANCE;
+    assert!(
+        distance(&sphere(0.5), &at(near, 0., 0.), &unit, &o)
+            .unwrap()
+            .is_colliding()
+    );
+    assert!(
+        distance(&unit, &at(near, 0., 0.), &unit, &o)
+            .unwrap()
+            .is_colliding()
+    );
+    let d = dist(&unit, &at(1.0 + 1e-9, 0.2, 0.), &unit, &o);
+    assert!((d - 1e-9).abs() < 1e-15, "{d}");
+    let d = dist(&capsule(1.0, 0.5), &at(1.0 + 1e-9, 0.2, 0.), &unit, &o);
+    assert!((d - 1e-9).abs() < 1e-15, "{d}");
     // Nested: a small sphere inside a big box.
     assert!(
         distance(&sphere(0.1), &o, &cuboid(5., 5., 5.), &o)
@@ -392,7 +408,7 @@ fn randomized_certificates_for_every_pair() {
                     let gap =
                         world_support(&b, &pb, &-u).dot(&u) - world_support(&a, &pa, &u).dot(&u);
                     assert!(
-                        gap <= 1e-12,
+                        gap <= CONTACT_TOLERANCE + 1e-12,
                         "separating axis {u:?} gap {gap} {a:?} {pa:?} {b:?} {pb:?}"
                     );
                 }
