@@ -8,6 +8,9 @@
 //! - rs-opw: `rs-opw-kinematics` `inverse` (≤ 8 solutions, no limits) for the OPW arms, as a
 //!   peer (it verifies each solution with its own FK).
 //!
+//! Times are thread CPU time (best of 5 runs of 20,000 calls), so other processes on the
+//! machine inflate them less than wall time.
+//!
 //! Anchor from the issue: a few hundred ns per OPW IK call in C++ (opw_kinematics).
 
 use mgp_core::kinematics::{IkOptions, IkSolver, Joints};
@@ -26,18 +29,40 @@ use std::time::Instant;
 const N: usize = 20_000;
 const REPEAT: usize = 5;
 
-/// Best of `REPEAT` runs over all inputs, in ns per call.
+/// CPU time of the calling thread (ns): unlike wall time it excludes the time other processes
+/// hold the core, which on a shared machine dominates the variance.
+fn thread_cpu_ns() -> u128 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid, writable timespec; the clock id is a constant Linux supports.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    if rc != 0 {
+        return 0;
+    }
+    ts.tv_sec as u128 * 1_000_000_000 + ts.tv_nsec as u128
+}
+
+/// Best of `REPEAT` runs over all inputs, in thread-CPU ns per call (wall ns if the CPU clock
+/// is unavailable).
 fn time<F: FnMut(usize) -> usize>(mut f: F) -> (Real, usize) {
     let mut best = Real::INFINITY;
     let mut count = 0;
     for _ in 0..REPEAT {
-        let t = Instant::now();
+        let (wall, cpu) = (Instant::now(), thread_cpu_ns());
         count = 0;
         for i in 0..N {
             count += f(i);
         }
         black_box(count);
-        best = best.min(t.elapsed().as_nanos() as Real / N as Real);
+        let dc = thread_cpu_ns().saturating_sub(cpu);
+        let ns = if dc > 0 {
+            dc
+        } else {
+            wall.elapsed().as_nanos()
+        };
+        best = best.min(ns as Real / N as Real);
     }
     (best, count)
 }

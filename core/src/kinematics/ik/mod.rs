@@ -78,11 +78,17 @@ impl IkSolver {
     }
 
     /// Base solutions for the flange pose (`r`, `p`), user values wrapped into (−π, π].
-    fn solve(&self, target: &Iso3, reference: &Base, out: &mut [Base; MAX_BASE]) -> usize {
+    fn solve(
+        &self,
+        target: &Iso3,
+        reference: &Base,
+        window: &Window,
+        out: &mut [Base; MAX_BASE],
+    ) -> usize {
         match self {
             IkSolver::None => 0,
-            IkSolver::Opw(o) => o.solve(target, reference, out),
-            IkSolver::Ur(u) => u.solve(target, reference, out),
+            IkSolver::Opw(o) => o.solve(target, reference, window, out),
+            IkSolver::Ur(u) => u.solve(target, reference, window, out),
         }
     }
 }
@@ -263,7 +269,9 @@ impl Arm {
             (false, false) => base.inverse() * pose * tool.inverse(),
         };
         let mut base = [[0.0; 6]; MAX_BASE];
-        let n = self.solver.solve(&target, &reference, &mut base);
+        let n = self
+            .solver
+            .solve(&target, &reference, &self.window(), &mut base);
         let mut count = IkCount::default();
         for i in 0..n {
             if base[..i].iter().any(|b| same_modulo_2pi(b, &base[i])) {
@@ -272,6 +280,14 @@ impl Arm {
             self.expand(&base[i], &reference, options.all_turns, out, &mut count);
         }
         Ok(count)
+    }
+
+    fn window(&self) -> Window {
+        let j = self.chain.joints();
+        Window {
+            lo: core::array::from_fn(|i| j[i].min - LIMIT_TOL),
+            hi: core::array::from_fn(|i| j[i].max + LIMIT_TOL),
+        }
     }
 
     /// Writes every limit-respecting 2π variant of `sol` (or the nearest one) to `out`.
@@ -395,7 +411,33 @@ pub(crate) struct JointMap {
     pub add: [Real; 6],
 }
 
+/// Joint limits (user values, with [`LIMIT_TOL`]) for pruning branches early in the solvers.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Window {
+    lo: [Real; 6],
+    hi: [Real; 6],
+}
+
+impl Window {
+    /// True when some 2π variant of the wrapped user value `v` of joint `i` is within limits.
+    #[inline]
+    pub fn admits(&self, i: usize, v: Real) -> bool {
+        let (lo, hi) = (self.lo[i], self.hi[i]);
+        if !(lo.is_finite() && hi.is_finite()) {
+            return true; // unlimited: checked exactly in `expand`
+        }
+        // ⌊(hi − v)/2π⌋ ≥ ⌈(lo − v)/2π⌉
+        floor_fast((hi - v) * INV_TAU) >= -floor_fast((v - lo) * INV_TAU)
+    }
+}
+
 impl JointMap {
+    /// User value of joint `i` for internal angle `t`, wrapped into (−π, π].
+    #[inline]
+    pub fn user1(self, i: usize, t: Real) -> Real {
+        wrap_angle((t - self.add[i]) * self.sign[i])
+    }
+
     #[inline]
     pub fn internal(self, q: &Base) -> Base {
         core::array::from_fn(|i| self.sign[i] * q[i] + self.add[i])

@@ -13,7 +13,7 @@
 //! Joint convention as in `robot-params.toml` (and `opw_kinematics`, `rs-opw-kinematics`):
 //! `q_opw[i] = sign[i]·q_user[i] − offset[i]`.
 
-use super::{Base, JointMap, MAX_BASE, acos_clamped, check_map};
+use super::{Base, JointMap, MAX_BASE, Window, acos_clamped, check_map};
 use crate::kinematics::KinematicsError;
 use crate::kinematics::chain::axis_angle;
 use crate::math::{Iso3, Mat3, Real, Vec3};
@@ -124,6 +124,7 @@ impl OpwParameters {
         &self,
         target: &Iso3,
         reference: &Base,
+        window: &Window,
         out: &mut [Base; MAX_BASE],
     ) -> usize {
         let r = &target.rotation.to_rotation_matrix().into_inner();
@@ -191,6 +192,10 @@ impl OpwParameters {
                 libm::atan2(sq1, cq1)
             };
             q1_front = q1;
+            // Branches outside the limits are pruned as early as they are known.
+            if !window.admits(0, map.user1(0, q1)) {
+                continue;
+            }
             // Planar elbow triangle of joint 2, joint 3 and the wrist centre at (x, z):
             // cos φ = (s² − c2² − κ²) / (2·c2·κ) with φ = q3 + ψ3, κ² = a2² + c3².
             let s2 = x * x + z * z;
@@ -220,6 +225,9 @@ impl OpwParameters {
                 let cq2 = ca * cbeta + sa * sbeta;
                 let sq2 = sa * cbeta - ca * sbeta;
                 let q2 = libm::atan2(sq2, cq2);
+                if !window.admits(1, map.user1(1, q2)) || !window.admits(2, map.user1(2, q3)) {
+                    continue;
+                }
                 // q23 = q2 + q3.
                 let c23 = cq2 * cq3 - sq2 * sq3;
                 let s23 = sq2 * cq3 + cq2 * sq3;

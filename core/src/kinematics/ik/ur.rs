@@ -12,7 +12,7 @@
 //! - the z1 row of R16 is `(sin θ5 cos θ6, −sin θ5 sin θ6, cos θ5)`, giving θ5 (±) and θ6;
 //! - the rest is the planar 3R problem `T14 = Rz(θ2)·Tx(a2)·Rz(θ3)·Tx(a3)·Rz(θ4)·Tz(d4)·Rx(90°)`.
 
-use super::{Base, JointMap, MAX_BASE, acos_clamped, check_map};
+use super::{Base, JointMap, MAX_BASE, Window, acos_clamped, check_map};
 use crate::kinematics::KinematicsError;
 use crate::kinematics::chain::axis_angle;
 use crate::math::{Iso3, Real, Vec3};
@@ -103,6 +103,7 @@ impl UrParameters {
         &self,
         target: &Iso3,
         reference: &Base,
+        window: &Window,
         out: &mut [Base; MAX_BASE],
     ) -> usize {
         let r = &target.rotation.to_rotation_matrix().into_inner();
@@ -132,6 +133,10 @@ impl UrParameters {
             let c1 = cpsi * ca - spsi * sa;
             let s1 = spsi * ca + cpsi * sa;
             let q1 = libm::atan2(s1, c1);
+            // Branches outside the limits are pruned as early as they are known.
+            if !window.admits(0, map.user1(0, q1)) {
+                continue;
+            }
             // z1 row of R16: (n·z1, o·z1, a·z1) = (s5 c6, −s5 s6, c5), z1 = (s1, −c1, 0).
             let u = nn.x * s1 - nn.y * c1;
             let v = oo.x * s1 - oo.y * c1;
@@ -150,6 +155,9 @@ impl UrParameters {
                     (u * c6 - v * s6, c6, s6)
                 };
                 let q5 = libm::atan2(s5s, w);
+                if !window.admits(4, map.user1(4, q5)) {
+                    continue;
+                }
                 let q6 = if singular {
                     ref_int[5]
                 } else {
