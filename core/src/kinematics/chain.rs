@@ -328,7 +328,7 @@ impl Chain {
         Ok(self)
     }
 
-    /// Lower and upper limits of every joint (user values), written into `min` and `max`.
+    /// Lower and upper limits of every joint (user values), as `(min, max)`.
     pub fn limits(&self) -> (Joints, Joints) {
         let mut lo = Joints::zeros(self.dof());
         let mut hi = Joints::zeros(self.dof());
