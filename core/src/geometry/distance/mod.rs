@@ -22,15 +22,24 @@
 //!
 //! ## Accuracy and limits
 //! Closed forms are exact up to rounding. GJK stops when its duality gap is below
-//! [`GJK_RELATIVE_TOLERANCE`] times the distance (polytopes usually terminate exactly, on a
-//! repeated support point); curved shapes (cylinders) converge to that tolerance, or to about
-//! 1e-10 m where rounding limits the certificate. Pairs closer than [`CONTACT_TOLERANCE`]
-//! (0.1 nm) are reported colliding: near that gap GJK's dual bound on curved shapes is at the
-//! level of rounding noise, so "touching" is the honest answer. If GJK cannot reach its tolerance within [`GJK_MAX_ITERATIONS`] (or rounding
-//! stalls it with a large gap) the query returns [`GeometryError::NoConvergence`], never a
-//! distance it cannot vouch for; a caller that needs a safe answer treats that as colliding.
+//! [`GJK_RELATIVE_TOLERANCE`] times the distance; polytopes usually terminate exactly, on a
+//! repeated support point (errors ~1e-15 m against brute force). Curved shapes (cylinders)
+//! converge to that tolerance, or to ~1e-10 m where rounding limits the certificate.
 //!
-//! No query allocates; GJK's simplex is a fixed array on the stack.
+//! Pairs closer than [`CONTACT_TOLERANCE`] (0.1 nm) are reported colliding: at that gap the dual
+//! bound of curved shapes is rounding noise, so "touching" is the honest (and conservative)
+//! answer. If GJK cannot certify its answer within [`GJK_MAX_ITERATIONS`] (or rounding stalls it
+//! with a large gap), or the coordinates overflow, the query returns
+//! [`GeometryError::NoConvergence`], never a distance it cannot vouch for; a caller that needs a
+//! safe answer treats that as colliding. Not computed: penetration depth, closest points of
+//! colliding pairs.
+//!
+//! ## Cost
+//! No query allocates; GJK's simplex is a fixed array on the stack and each shape's support is
+//! evaluated in its own frame (only the direction is rotated). Polyhedron supports are linear
+//! scans (no adjacency is stored), about 0.7 ns per vertex. Measured on the cross-validation
+//! pairs: capsule–box ~60 ns, capsule–capsule ~50 ns, box–box ~300 ns, convex–convex
+//! (4–64 vertices, near contact included) ~1 µs.
 
 // `!(x > y)` is deliberate: a NaN must take the conservative branch.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -125,6 +134,8 @@ pub fn distance(
 ) -> Result<Separation, GeometryError> {
     let r = query(a, pose_a, b, pose_b, Real::INFINITY)?;
     match r.kind {
+        // Finite poses can still overflow (coordinates near 1e300): no distance to vouch for.
+        _ if !r.distance.is_finite() => Err(GeometryError::NoConvergence),
         Kind::Separated => Ok(Separation::Separated(r.closest())),
         Kind::Colliding => Ok(Separation::Colliding),
         // An infinite threshold is never reached by a finite lower bound.
@@ -144,6 +155,9 @@ pub fn distance_bounded(
     threshold: Real,
 ) -> Result<Bounded, GeometryError> {
     let r = query(a, pose_a, b, pose_b, threshold)?;
+    if !r.distance.is_finite() {
+        return Err(GeometryError::NoConvergence);
+    }
     Ok(match r.kind {
         Kind::Separated => Bounded::Exact(Separation::Separated(r.closest())),
         Kind::Colliding => Bounded::Exact(Separation::Colliding),

@@ -491,3 +491,78 @@ fn gjk_agrees_with_closed_forms() {
         assert!((d1 - d2).abs() < 1e-12, "{d1} {d2}");
     }
 }
+
+#[test]
+fn bounded_agrees_with_exact_on_random_pairs() {
+    let mut rng = ChaCha8Rng::seed_from_u64(23);
+    let mut buf_a = [Point3::origin(); 64];
+    let mut buf_b = [Point3::origin(); 64];
+    let mut early = 0;
+    for iter in 0..5_000 {
+        let a = random_shape(&mut rng, iter % 5, &mut buf_a);
+        let b = random_shape(&mut rng, (iter / 5) % 5, &mut buf_b);
+        let (pa, pb) = (random_pose(&mut rng, 1.0), random_pose(&mut rng, 1.0));
+        let exact = distance(&a, &pa, &b, &pb).unwrap().distance();
+        let threshold = rng.random_range(-0.1..1.5);
+        match distance_bounded(&a, &pa, &b, &pb, threshold).unwrap() {
+            Bounded::AtLeast(lb) => {
+                early += 1;
+                assert!(
+                    lb >= threshold && lb > 0.0 && lb <= exact + 1e-12,
+                    "{lb} {threshold} {exact}"
+                );
+            }
+            Bounded::Exact(s) => {
+                assert!(
+                    (s.distance() - exact).abs() <= 1e-9 * (1.0 + exact),
+                    "{s:?} {exact}"
+                );
+                // Exact above the threshold only within the iteration's tolerance.
+                assert!(s.distance() < threshold + 1e-9 * (1.0 + exact) || s.is_colliding());
+            }
+        }
+    }
+    assert!(early > 500, "{early}");
+}
+
+#[test]
+fn degenerate_dimensions_and_scales() {
+    let o = at(0., 0., 0.);
+    // A zero box is a point, a zero-radius capsule a segment, a zero-length capsule a sphere.
+    let point_box = cuboid(0., 0., 0.);
+    let d = dist(&point_box, &at(0., 3., 4.), &sphere(1.0), &o);
+    assert!((d - 4.0).abs() < 1e-15);
+    let seg = capsule(1.0, 0.0);
+    let d = dist(&seg, &at(2.0, 0., 0.), &cuboid(0.5, 0.5, 0.5), &o);
+    assert!((d - 1.5).abs() < 1e-15);
+    let ball = capsule(0.0, 0.3);
+    let d = dist(&ball, &at(0., 0., 2.0), &sphere(0.2), &o);
+    assert!((d - 1.5).abs() < 1e-15);
+    // A flat box (a square) and a disc (zero-length cylinder) through GJK.
+    let square = cuboid(0.5, 0.5, 0.0);
+    let disc = cylinder(0.0, 0.5);
+    let d = dist(&square, &o, &disc, &at(0., 0., 0.7));
+    assert!((d - 0.7).abs() < 1e-12);
+    // A needle (zero-radius cylinder) beside a box.
+    let needle = cylinder(1.0, 0.0);
+    let d = dist(&needle, &at(1.5, 0.0, 0.0), &cuboid(0.5, 0.5, 0.5), &o);
+    assert!((d - 1.0).abs() < 1e-12);
+    // Small shapes far from the origin: 1 cm cubes 1 mm apart at 100 m.
+    let cube = cuboid(0.005, 0.005, 0.005);
+    let d = dist(&cube, &at(100.0, 0., 0.), &cube, &at(100.011, 0.002, 0.));
+    assert!((d - 0.001).abs() < 1e-12, "{d}");
+    // Coordinates whose squares overflow: an error, not an infinite distance or a panic.
+    let far = at(1e300, -1e300, 1e300);
+    assert_eq!(
+        distance(&cube, &far, &cube, &o),
+        Err(GeometryError::NoConvergence)
+    );
+    assert_eq!(
+        distance(&sphere(1.0), &far, &sphere(1.0), &o),
+        Err(GeometryError::NoConvergence)
+    );
+    assert_eq!(
+        distance(&capsule(1.0, 1.0), &far, &cube, &o),
+        Err(GeometryError::NoConvergence)
+    );
+}
