@@ -355,7 +355,7 @@ fn revolute_step(l: Real, dx_max: Real) -> Result<Real, KinematicsError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kinematics::Joints;
+    use crate::kinematics::{Joint, Joints};
     use crate::math::{Iso3, Point3};
     use crate::models::{self, Model};
     use rand::{Rng, SeedableRng};
@@ -457,27 +457,29 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(0x5eed);
         let r_tool = 0.15;
         let rho = [0.02, 0.05, 0.0, 0.03, 0.01, 0.04];
-        for m in Model::ALL {
-            let arm = m.arm();
-            let chain = arm
-                .chain()
-                .with_tool(Iso3::translation(0.0, 0.0, 0.12))
-                .unwrap();
-            let reach = Reach::with_segment_radii(&chain, &rho, r_tool).unwrap();
+        let rho = [rho[0], rho[1], rho[2], rho[3], rho[4], rho[5], 0.02];
+        let mut chains: [(&str, Chain); 7] = [("", *models::puma260().chain()); 7];
+        for (c, m) in chains.iter_mut().zip(Model::ALL) {
+            *c = (m.key(), *m.arm().chain());
+        }
+        chains[6] = ("kr16 on a track", kr16_on_track());
+        for (key, chain) in chains {
+            let chain = chain.with_tool(Iso3::translation(0.0, 0.0, 0.12)).unwrap();
+            let reach = Reach::with_segment_radii(&chain, &rho[..chain.dof()], r_tool).unwrap();
             let n = chain.dof();
             let joints = chain.joints();
             let mut worst: Real = 0.0;
             for _ in 0..4000 {
                 let mut q = Joints::zeros(n);
-                let mut phi = [0.0; 6];
+                let mut phi = [0.0; 7];
                 let mut q2 = Joints::zeros(n);
                 for i in 0..n {
                     q[i] = rng.random_range(joints[i].min..=joints[i].max);
                     phi[i] = rng.random_range(0.0..0.2);
                     q2[i] = q[i] + rng.random_range(-phi[i]..=phi[i]);
                 }
-                let mut a = [Iso3::identity(); 7];
-                let mut b = [Iso3::identity(); 7];
+                let mut a = [Iso3::identity(); 8];
+                let mut b = [Iso3::identity(); 8];
                 chain.fk_links(&q, &mut a).unwrap();
                 chain.fk_links(&q2, &mut b).unwrap();
                 for k in 0..n {
@@ -499,8 +501,7 @@ mod tests {
                     let bound = reach.segment_motion_bound(k, &phi[..n]).unwrap();
                     assert!(
                         moved.norm() <= bound + 1e-12,
-                        "{} seg {k}: {} > {bound}",
-                        m.key(),
+                        "{key} seg {k}: {} > {bound}",
                         moved.norm()
                     );
                     if bound > 0.0 {
@@ -509,7 +510,7 @@ mod tests {
                 }
             }
             // The bound is not vacuous: some samples come within a factor 3 of it.
-            assert!(worst > 0.3, "{}: worst ratio {worst}", m.key());
+            assert!(worst > 0.3, "{key}: worst ratio {worst}");
         }
     }
 
@@ -539,6 +540,39 @@ mod tests {
                 let moved = ((fb * local) - (fa * local)).norm();
                 assert!(moved <= dx + 1e-12, "{} joint {i}: {moved}", m.key());
             }
+        }
+    }
+
+    /// A KR 16-2 on a 3 m linear track along x (7 axes; the track is joint 1).
+    fn kr16_on_track() -> Chain {
+        let arm = models::kuka_kr16_2();
+        let mut joints = [Joint::prismatic(Iso3::identity(), Vec3::x(), 0.0, 3.0); 7];
+        joints[1..].copy_from_slice(arm.chain().joints());
+        Chain::new(&joints, Iso3::identity(), Iso3::identity())
+            .and_then(|c| c.with_flange(*arm.chain().flange()))
+            .unwrap()
+    }
+
+    #[test]
+    fn track_fk_and_optimal_step() {
+        let track = kr16_on_track();
+        let arm = models::kuka_kr16_2();
+        let q6 = [0.3, -0.8, 0.9, 1.1, -0.4, 2.0];
+        let q7 = [1.7, 0.3, -0.8, 0.9, 1.1, -0.4, 2.0];
+        // Hand composition: the track translates the whole arm along x.
+        let expect = Iso3::translation(1.7, 0.0, 0.0) * arm.fk(&q6).unwrap();
+        let got = track.fk(&q7).unwrap();
+        assert!((got.translation.vector - expect.translation.vector).norm() < 1e-14);
+        assert!((got.rotation.coords - expect.rotation.coords).norm() < 1e-14);
+        let reach = Reach::new(&track, 0.1).unwrap();
+        assert_eq!(reach.free_test_length(0), Some(1.0));
+        let d = Discretization::optimal(&track, &reach, 0.01).unwrap();
+        assert_eq!(d.steps()[0], 0.01); // prismatic: Δq = Δx_max
+        assert_eq!(d.intervals()[0], 300);
+        // The arm's own joints see the same reach as without the track.
+        let alone = Reach::new(arm.chain(), 0.1).unwrap();
+        for i in 0..6 {
+            assert_eq!(reach.joint_reach(i + 1), alone.joint_reach(i));
         }
     }
 

@@ -443,6 +443,52 @@ mod tests {
         }
     }
 
+    /// Modified DH: the Armstrong–Khatib–Burdick PUMA 560 (`[robot.puma560.dh_modified_akb]`)
+    /// against its OPW fit from the note of `[robot.puma560.opw]` (b = −0.1501, c1 = 0,
+    /// c3 = 0.4331, offsets [180, 90, −90, 0, 0, 0]°, same signs, end frame Rz(180°)).
+    /// `Arm::new` accepts the pair only if both give the same flange pose.
+    #[test]
+    fn modified_dh_puma560_matches_its_opw_fit() {
+        let a = [0.0, 0.0, 0.4318, -0.0203, 0.0, 0.0];
+        let alpha = [0.0, -90.0, 0.0, 90.0, -90.0, 90.0];
+        let d = [0.0, 0.2435, -0.0934, 0.4331, 0.0, 0.0];
+        let joints: [Joint; 6] = core::array::from_fn(|i| {
+            Joint::dh(
+                DhConvention::Modified,
+                JointKind::Revolute,
+                a[i],
+                Real::to_radians(alpha[i]),
+                d[i],
+                0.0,
+                -3.0,
+                3.0,
+            )
+        });
+        let flange = urdf_origin([0.0; 3], [0.0, 0.0, core::f64::consts::PI]);
+        let chain = Chain::new(&joints, Iso3::identity(), Iso3::identity())
+            .and_then(|c| c.with_flange(flange))
+            .unwrap();
+        let opw = |a2: Real| {
+            IkSolver::Opw(OpwParameters::from_deg(
+                0.0,
+                a2,
+                -0.1501,
+                0.0,
+                0.4318,
+                0.4331,
+                0.0,
+                [180.0, 90.0, -90.0, 0.0, 0.0, 0.0],
+                [1, -1, -1, 1, -1, 1],
+            ))
+        };
+        // The elbow offset a_{3} = −0.0203 of the modified table is a2 = +0.0203 in OPW.
+        assert!(Arm::new("akb", chain, opw(0.0203)).is_ok());
+        assert_eq!(
+            Arm::new("akb", chain, opw(-0.0203)),
+            Err(KinematicsError::SolverMismatch)
+        );
+    }
+
     #[test]
     fn wrong_parameters_are_a_mismatch() {
         // The "published-wrong" kind of error: a2 with the wrong sign.
