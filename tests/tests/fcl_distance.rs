@@ -13,7 +13,7 @@
 //! Each settled case is written to `$CARGO_TARGET_TMPDIR/fcl-disagreements-<combo>.txt`
 //! (i.e. `target/tmp/` under the cargo target directory) and summarised on stdout (run with
 //! `--nocapture` to see it). Debug builds run 2,000 pairs per combination; `--release` runs the
-//! full 100,000.
+//! full 100,000 (`MGP_FCL_PAIRS=N` overrides the count while developing).
 //!
 //! Without libfcl-dev this file does not build: `build.rs` stops with the install command.
 
