@@ -144,7 +144,7 @@ fn main() {
             })
             .collect();
         // TODO(coordinator): add the hierarchy report here, as
-        //   ,"hierarchy":<mgp_tests::cell::hierarchy_report() as JSON>
+        //   ,"hierarchy":<mgp_tests::cell::hierarchy_report().to_json()>
         // (pair tests of the hierarchical query against the flat all-pairs count on a
         // robot-versus-cell example).
         let hierarchy = hierarchy_json();
@@ -184,6 +184,6 @@ fn main() {
 
 /// The `"hierarchy"` field of the JSON output: empty until the robot-versus-cell report is wired.
 fn hierarchy_json() -> String {
-    // TODO(coordinator): format!(",\"hierarchy\":{}", mgp_tests::cell::hierarchy_report())
+    // TODO(coordinator): format!(",\"hierarchy\":{}", mgp_tests::cell::hierarchy_report().to_json())
     String::new()
 }
