@@ -303,11 +303,10 @@ fn self_collision_pairs_are_sensible() {
 }
 
 #[test]
-fn builtin_geometry_agrees_with_the_import() {
-    // The generated built-in hulls are the imported ones moved into the model's link frames:
-    // placed by each chain's forward kinematics, every vertex lands on the same world point
-    // (the UR5's DH base is the URDF base_link turned by π about z).
-    let mut rng = SplitMix64(11);
+fn builtin_hulls_contain_the_urdf_meshes() {
+    // The generated built-in hulls, moved from the model's link frames into the URDF's (through
+    // both chains' forward kinematics at q = 0; the UR5's DH base is the URDF base_link turned
+    // by π about z), contain every vertex of the link's mesh; so do their capsules.
     for c in &CASES {
         let r = import(c);
         let g = builtin::geometry(c.model);
@@ -326,35 +325,43 @@ fn builtin_geometry_agrees_with_the_import() {
         for (i, j) in r.joints.iter().enumerate() {
             assert_eq!(names[i + 1], j.child);
         }
-        let mut worst: Real = 0.0;
-        for _ in 0..20 {
-            let q = random_q(model, &mut rng);
-            let mut tm = [Iso3::identity(); 7];
-            let mut tu = [Iso3::identity(); 7];
-            model.fk_links(&q, &mut tm).unwrap();
-            assert!(r.forward(&q, &mut tu));
-            for i in 0..=6 {
-                let (a, b) = (&r.geometry.links[i].parts, &g.links[i].parts);
-                assert_eq!(a.len(), b.len(), "{} link {i}", c.urdf);
-                for (pa, pb) in a.iter().zip(b.iter()) {
-                    let (PartGeometry::Convex(va), PartGeometry::Convex(vb)) =
-                        (&pa.geometry, &pb.geometry)
-                    else {
-                        panic!("{}: link {i} is not a hull", c.urdf);
-                    };
-                    assert_eq!(va.len(), vb.len(), "{} link {i}", c.urdf);
-                    for (x, y) in va.iter().zip(vb.iter()) {
-                        worst = worst.max((tu[i] * x - w * (tm[i] * y)).norm());
-                    }
-                    let (ca, cb) = (
-                        pa.capsule.transformed(&tu[i]),
-                        pb.capsule.transformed(&(w * tm[i])),
-                    );
-                    worst = worst.max((ca.a - cb.a).norm()).max((ca.b - cb.b).norm());
-                }
+        let q = [0.0; 6];
+        let mut tm = [Iso3::identity(); 7];
+        let mut tu = [Iso3::identity(); 7];
+        model.fk_links(&q, &mut tm).unwrap();
+        assert!(r.forward(&q, &mut tu));
+        for i in 0..=6 {
+            let to_urdf = tu[i].inverse() * w * tm[i];
+            let parts = &g.links[i].parts;
+            assert_eq!(parts.len(), 1, "{} link {i}", c.urdf);
+            let PartGeometry::Convex(v) = &parts[0].geometry else {
+                panic!("{}: link {i} is not a hull", c.urdf);
+            };
+            assert!(v.len() <= 64);
+            let hull: Vec<Point3> = v.iter().map(|p| to_urdf * p).collect();
+            let cap = parts[0].capsule.transformed(&to_urdf);
+            let planes = facet_planes(&hull);
+            let info = r.parts.iter().find(|p| p.body == i).unwrap();
+            let (_, link_pose) = r.link_pose(&info.link).unwrap();
+            let mesh = parse_stl(
+                &std::fs::read(info.mesh.as_ref().unwrap()).unwrap(),
+                Vec3::repeat(1.0),
+            )
+            .unwrap();
+            for m in &mesh.vertices {
+                let p = link_pose * m;
+                let worst = planes
+                    .iter()
+                    .map(|(n, h)| n.dot(&p.coords) - h)
+                    .fold(Real::NEG_INFINITY, Real::max);
+                assert!(
+                    worst <= 1e-9,
+                    "{} link {i}: mesh vertex {worst} m outside",
+                    c.urdf
+                );
+                assert!(cap.signed_distance(&p) <= 1e-9);
             }
         }
-        assert!(worst < 1e-8, "{}: built-in vertices {worst} m off", c.urdf);
     }
 }
 

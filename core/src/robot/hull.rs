@@ -29,7 +29,8 @@
 //!
 //! Measured on the shipped robots (`gen-robot-geometry report robots N`): with 64 vertices the
 //! excess is 1–18 mm on the KR 16-2, IRB 2400 and UR5 links and up to 32 mm on the 1.2 m links
-//! of the KR 120; with 128 vertices at most 4 mm, and 11 mm on the KR 120.
+//! of the KR 120; three rounds of [`bounded_hull_polished`] bring that to 1–13 mm and 24 mm;
+//! with 128 vertices (unpolished) it is at most 4 mm, and 11 mm on the KR 120.
 
 use crate::math::{Point3, Real, Vec3};
 use alloc::collections::BTreeSet;
@@ -157,6 +158,19 @@ pub fn bounded_hull(
     normals: &[Vec3],
     max_vertices: usize,
 ) -> Result<HullReport, HullError> {
+    bounded_hull_polished(points, normals, max_vertices, 0)
+}
+
+/// [`bounded_hull`] followed by up to `rounds` rounds of local search: each plane in turn is
+/// dropped and the cutting-plane loop refills the vertex budget; the swap is kept when the
+/// largest excess shrinks. Each round costs about `m` times the plain construction (`m` planes),
+/// so this is meant for off-line generation (the built-in models use it).
+pub fn bounded_hull_polished(
+    points: &[Point3],
+    normals: &[Vec3],
+    max_vertices: usize,
+    rounds: usize,
+) -> Result<HullReport, HullError> {
     if points.is_empty() {
         return Err(HullError::Empty);
     }
@@ -169,134 +183,226 @@ pub fn bounded_hull(
     if max_vertices < 8 {
         return Err(HullError::TooFewVertices);
     }
-    let pts: Vec<V3> = points.iter().map(|p| [p.x, p.y, p.z]).collect();
-    // Distinct candidate directions: mesh normals (quantized to ~1e-6 rad) and the sphere lattice.
-    let mut dirs: Vec<V3> = Vec::new();
-    let mut seen = BTreeSet::new();
-    for n in normals {
-        let l = n.norm();
-        if !(l.is_finite() && l > 0.0) {
-            continue;
-        }
-        let u = [n.x / l, n.y / l, n.z / l];
-        let key = u.map(|c| libm::round(c * 1e6) as i64);
-        if seen.insert(key) {
-            dirs.push(u);
-        }
-    }
-    sphere_directions(1026, &mut dirs);
-    let cand: Vec<Plane> = dirs
-        .iter()
-        .map(|n| Plane {
-            n: *n,
-            h: pts
-                .iter()
-                .map(|p| dot(n, p))
-                .fold(Real::NEG_INFINITY, Real::max),
-        })
-        .collect();
-
-    let (mut lo, mut hi) = (pts[0], pts[0]);
-    for p in &pts {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
-    let size = dist(&lo, &hi).max(1e-9);
-    let slack = 1e-9 * size;
-    let tol = 1e-9 * size;
-
-    let mut planes: Vec<Plane> = Vec::new();
-    for k in 0..3 {
-        let mut e = [0.0; 3];
-        e[k] = 1.0;
-        planes.push(Plane { n: e, h: hi[k] });
-        e[k] = -1.0;
-        planes.push(Plane { n: e, h: -lo[k] });
-    }
-    let mut verts: Vec<V3> = Vec::new();
-    for x in [lo[0], hi[0]] {
-        for y in [lo[1], hi[1]] {
-            for z in [lo[2], hi[2]] {
-                let p = [x, y, z];
-                if !verts.iter().any(|v| dist(v, &p) <= slack) {
-                    verts.push(p);
-                }
+    let b = Builder::new(points, normals, max_vertices);
+    let (mut ids, mut verts) = (Vec::new(), b.box_vertices());
+    let mut excess = b.greedy(&mut ids, &mut verts, &alloc::vec![false; b.cand.len()]);
+    for _ in 0..rounds {
+        let mut improved = false;
+        let mut k = 0;
+        while k < ids.len() {
+            let dropped = ids[k];
+            let mut trial: Vec<usize> = ids.clone();
+            trial.remove(k);
+            let mut v = b.rebuild(&trial);
+            let mut banned = alloc::vec![false; b.cand.len()];
+            banned[dropped] = true;
+            let e = if v.len() <= max_vertices {
+                b.greedy(&mut trial, &mut v, &banned)
+            } else {
+                Real::INFINITY
+            };
+            if e < excess * (1.0 - 1e-6) {
+                (ids, verts, excess) = (trial, v, e);
+                improved = true;
             }
+            k += 1;
         }
-    }
-    let mut banned = alloc::vec![false; cand.len()];
-    let mut rejections = 0;
-    let mut max_excess;
-    loop {
-        // The (vertex, candidate) pair with the largest violation.
-        let mut best = (0.0, usize::MAX);
-        max_excess = 0.0;
-        for v in &verts {
-            for (c, pl) in cand.iter().enumerate() {
-                let e = dot(&pl.n, v) - pl.h;
-                if e > max_excess {
-                    max_excess = e;
-                }
-                if !banned[c] && e > best.0 {
-                    best = (e, c);
-                }
-            }
-        }
-        if best.1 == usize::MAX || best.0 <= tol {
+        if !improved {
             break;
         }
-        planes.push(cand[best.1]);
-        let next = cut(&planes, &verts, slack);
-        if next.len() > max_vertices {
-            planes.pop();
-            banned[best.1] = true;
-            rejections += 1;
-            if rejections > 16 {
-                break;
+    }
+    Ok(HullReport {
+        vertices: b.verified(&verts),
+        max_excess: excess,
+    })
+}
+
+struct Builder {
+    pts: Vec<V3>,
+    cand: Vec<Plane>,
+    lo: V3,
+    hi: V3,
+    size: Real,
+    max_vertices: usize,
+}
+
+impl Builder {
+    fn new(points: &[Point3], normals: &[Vec3], max_vertices: usize) -> Builder {
+        let pts: Vec<V3> = points.iter().map(|p| [p.x, p.y, p.z]).collect();
+        // Distinct candidate directions: mesh normals (quantized to ~1e-6 rad) and the sphere
+        // lattice.
+        let mut dirs: Vec<V3> = Vec::new();
+        let mut seen = BTreeSet::new();
+        for n in normals {
+            let l = n.norm();
+            if !(l.is_finite() && l > 0.0) {
+                continue;
             }
-            continue;
+            let u = [n.x / l, n.y / l, n.z / l];
+            let key = u.map(|c| libm::round(c * 1e6) as i64);
+            if seen.insert(key) {
+                dirs.push(u);
+            }
         }
-        // A used plane is satisfied by every vertex from now on; never pick it again.
-        banned[best.1] = true;
-        verts = next;
+        sphere_directions(1026, &mut dirs);
+        let cand: Vec<Plane> = dirs
+            .iter()
+            .map(|n| Plane {
+                n: *n,
+                h: pts
+                    .iter()
+                    .map(|p| dot(n, p))
+                    .fold(Real::NEG_INFINITY, Real::max),
+            })
+            .collect();
+        let (mut lo, mut hi) = (pts[0], pts[0]);
+        for p in &pts {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        let size = dist(&lo, &hi).max(1e-9);
+        Builder {
+            pts,
+            cand,
+            lo,
+            hi,
+            size,
+            max_vertices,
+        }
     }
 
-    // Verify: every point must satisfy every facet plane of the hull of the vertices. Rounding
-    // (or a vertex lost to degeneracy) shows up as a violation `e` on a facet at distance `h`
-    // from the centroid; scaling about the centroid by `1 + max(e / h)` covers it.
-    let n = verts.len() as Real;
-    let c: V3 = core::array::from_fn(|k| verts.iter().map(|v| v[k]).sum::<Real>() / n);
-    let rel: Vec<V3> = verts
-        .iter()
-        .map(|v| core::array::from_fn(|k| v[k] - c[k]))
-        .collect();
-    let facets = facets_of(&rel);
-    let mut scale: Real = 1.0 + 1e-9;
-    for (nrm, h) in &facets {
-        let e = pts
-            .iter()
-            .map(|p| nrm[0] * (p[0] - c[0]) + nrm[1] * (p[1] - c[1]) + nrm[2] * (p[2] - c[2]) - h)
-            .fold(0.0, Real::max);
-        if e > 0.0 {
-            scale = scale.max(1.0 + 1e-9 + (e + 1e-12 * size) / h.max(1e-12 * size));
+    fn slack(&self) -> Real {
+        1e-9 * self.size
+    }
+
+    fn box_planes(&self) -> Vec<Plane> {
+        let mut planes = Vec::new();
+        for k in 0..3 {
+            let mut e = [0.0; 3];
+            e[k] = 1.0;
+            planes.push(Plane {
+                n: e,
+                h: self.hi[k],
+            });
+            e[k] = -1.0;
+            planes.push(Plane {
+                n: e,
+                h: -self.lo[k],
+            });
+        }
+        planes
+    }
+
+    fn box_vertices(&self) -> Vec<V3> {
+        let mut verts: Vec<V3> = Vec::new();
+        for x in [self.lo[0], self.hi[0]] {
+            for y in [self.lo[1], self.hi[1]] {
+                for z in [self.lo[2], self.hi[2]] {
+                    let p = [x, y, z];
+                    if !verts.iter().any(|v| dist(v, &p) <= self.slack()) {
+                        verts.push(p);
+                    }
+                }
+            }
+        }
+        verts
+    }
+
+    fn planes_of(&self, ids: &[usize]) -> Vec<Plane> {
+        let mut planes = self.box_planes();
+        planes.extend(ids.iter().map(|&i| self.cand[i]));
+        planes
+    }
+
+    /// The vertices of the box cut by the candidate planes `ids`, in order.
+    fn rebuild(&self, ids: &[usize]) -> Vec<V3> {
+        let planes = self.planes_of(ids);
+        let mut verts = self.box_vertices();
+        for m in 7..=planes.len() {
+            verts = cut(&planes[..m], &verts, self.slack());
+        }
+        verts
+    }
+
+    /// The cutting-plane loop from the polytope `(ids, verts)`; returns the final excess.
+    fn greedy(&self, ids: &mut Vec<usize>, verts: &mut Vec<V3>, banned: &[bool]) -> Real {
+        let mut banned = banned.to_vec();
+        for &i in ids.iter() {
+            banned[i] = true;
+        }
+        let mut planes = self.planes_of(ids);
+        let tol = 1e-9 * self.size;
+        let mut rejections = 0;
+        loop {
+            // The (vertex, candidate) pair with the largest violation.
+            let mut best = (0.0, usize::MAX);
+            let mut max_excess: Real = 0.0;
+            for v in verts.iter() {
+                for (c, pl) in self.cand.iter().enumerate() {
+                    let e = dot(&pl.n, v) - pl.h;
+                    max_excess = max_excess.max(e);
+                    if !banned[c] && e > best.0 {
+                        best = (e, c);
+                    }
+                }
+            }
+            if best.1 == usize::MAX || best.0 <= tol {
+                return max_excess;
+            }
+            planes.push(self.cand[best.1]);
+            let next = cut(&planes, verts, self.slack());
+            // A candidate tried once is never tried again: used, every vertex satisfies it.
+            banned[best.1] = true;
+            if next.len() > self.max_vertices {
+                planes.pop();
+                rejections += 1;
+                if rejections > 16 {
+                    return max_excess;
+                }
+                continue;
+            }
+            ids.push(best.1);
+            *verts = next;
         }
     }
-    let vertices = rel
-        .iter()
-        .map(|d| {
-            Point3::new(
-                c[0] + d[0] * scale,
-                c[1] + d[1] * scale,
-                c[2] + d[2] * scale,
-            )
-        })
-        .collect();
-    Ok(HullReport {
-        vertices,
-        max_excess,
-    })
+
+    /// Verification: every point must satisfy every facet plane of the hull of the vertices.
+    /// Rounding (or a vertex lost to degeneracy) shows up as a violation `e` on a facet at
+    /// distance `h` from the centroid; scaling about the centroid by `1 + max(e / h)` covers it.
+    fn verified(&self, verts: &[V3]) -> Vec<Point3> {
+        let n = verts.len() as Real;
+        let c: V3 = core::array::from_fn(|k| verts.iter().map(|v| v[k]).sum::<Real>() / n);
+        let rel: Vec<V3> = verts
+            .iter()
+            .map(|v| core::array::from_fn(|k| v[k] - c[k]))
+            .collect();
+        let facets = facets_of(&rel);
+        let size = self.size;
+        let mut scale: Real = 1.0 + 1e-9;
+        for (nrm, h) in &facets {
+            let e = self
+                .pts
+                .iter()
+                .map(|p| {
+                    nrm[0] * (p[0] - c[0]) + nrm[1] * (p[1] - c[1]) + nrm[2] * (p[2] - c[2]) - h
+                })
+                .fold(0.0, Real::max);
+            if e > 0.0 {
+                scale = scale.max(1.0 + 1e-9 + (e + 1e-12 * size) / h.max(1e-12 * size));
+            }
+        }
+        rel.iter()
+            .map(|d| {
+                Point3::new(
+                    c[0] + d[0] * scale,
+                    c[1] + d[1] * scale,
+                    c[2] + d[2] * scale,
+                )
+            })
+            .collect()
+    }
 }
 
 /// Facet planes `(unit normal, offset)` of the hull of `v` by brute force over triples, with

@@ -31,7 +31,7 @@ pub mod stl;
 
 use crate::kinematics::{Chain, Joint, KinematicsError};
 use crate::math::{Iso3, Point3, Real, Rot3, Vec3};
-use crate::robot::hull::{HullError, bounded_hull};
+use crate::robot::hull::{HullError, bounded_hull_polished};
 use crate::robot::self_collision::{PairTable, SamplingOptions, decide_pairs};
 use crate::robot::{
     BodyPair, LinkCapsule, LinkGeometry, MAX_JOINTS, Part, PartGeometry, Robot, RobotError,
@@ -111,6 +111,10 @@ pub struct ImportOptions {
     /// The vertex budget of each mesh hull (default 128: on the shipped robots the hull then
     /// reaches at most 11 mm beyond the mesh, against 32 mm with 64; the built-in models use 64).
     pub max_hull_vertices: usize,
+    /// Rounds of local search that tighten each hull
+    /// ([`bounded_hull_polished`](crate::robot::hull::bounded_hull_polished); default 0: it costs
+    /// about a second per mesh and round in a release build).
+    pub hull_polish_rounds: usize,
     /// The link whose frame is the TCP (default `tool0` if fixed below the last movable link).
     pub tcp_link: Option<String>,
     /// The SRDF whose `disable_collisions` are honoured, if any.
@@ -125,6 +129,7 @@ impl Default for ImportOptions {
             packages: Vec::new(),
             package_root: None,
             max_hull_vertices: 128,
+            hull_polish_rounds: 0,
             tcp_link: None,
             srdf: None,
             sampling: SamplingOptions::default(),
@@ -621,13 +626,14 @@ fn parse_collision(
             let pts: Vec<Point3> = mesh.vertices.iter().map(|p| pose * p).collect();
             let nrm: Vec<Vec3> = mesh.normals.iter().map(|n| pose.rotation * n).collect();
             let hull =
-                bounded_hull(&pts, &nrm, opts.max_hull_vertices).map_err(|e: HullError| {
-                    ctx.err(
-                        UrdfErrorKind::BadMesh,
-                        describe(s),
-                        format!("mesh {}: {e}", path.display()),
-                    )
-                })?;
+                bounded_hull_polished(&pts, &nrm, opts.max_hull_vertices, opts.hull_polish_rounds)
+                    .map_err(|e: HullError| {
+                        ctx.err(
+                            UrdfErrorKind::BadMesh,
+                            describe(s),
+                            format!("mesh {}: {e}", path.display()),
+                        )
+                    })?;
             info.mesh = Some(path);
             info.mesh_triangles = mesh.triangles;
             info.mesh_vertices = mesh.vertices.len();

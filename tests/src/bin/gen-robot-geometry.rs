@@ -68,14 +68,16 @@ const SOURCES: [Source; 4] = [
     },
 ];
 
-fn import(root: &Path, s: &Source) -> Result<ImportedRobot, String> {
-    import_with(root, s, 64)
-}
-
-fn import_with(root: &Path, s: &Source, hull_vertices: usize) -> Result<ImportedRobot, String> {
+fn import_with(
+    root: &Path,
+    s: &Source,
+    hull_vertices: usize,
+    polish: usize,
+) -> Result<ImportedRobot, String> {
     let dir = root.join(s.dir);
     let opts = ImportOptions {
         max_hull_vertices: hull_vertices,
+        hull_polish_rounds: polish,
         package_root: Some(dir.clone()),
         srdf: s.srdf.map(|f| dir.join(f)),
         ..ImportOptions::default()
@@ -85,7 +87,7 @@ fn import_with(root: &Path, s: &Source, hull_vertices: usize) -> Result<Imported
 
 fn report(root: &Path, hull_vertices: usize) -> Result<(), String> {
     for s in &SOURCES {
-        let r = import_with(root, s, hull_vertices)?;
+        let r = import_with(root, s, hull_vertices, 0)?;
         println!(
             "== {} ({}), {} joints, TCP link {}",
             r.name,
@@ -109,7 +111,11 @@ fn report(root: &Path, hull_vertices: usize) -> Result<(), String> {
             );
         }
         let robot = r.robot().map_err(|e| e.to_string())?;
-        let rho: Vec<String> = robot.segment_radii().iter().map(|x| format!("{x:.3}")).collect();
+        let rho: Vec<String> = robot
+            .segment_radii()
+            .iter()
+            .map(|x| format!("{x:.3}"))
+            .collect();
         println!(
             "  segment radii rho_k = [{}] m, tool radius r_S,d about tool0 = {:.4} m",
             rho.join(", "),
@@ -534,7 +540,8 @@ fn model_of(module: &str) -> Model {
 
 fn builtin(root: &Path, out: &Path) -> Result<(), String> {
     for s in &SOURCES {
-        let r = import(root, s)?;
+        // 64 vertices, tightened by three rounds of local search (about a minute in all).
+        let r = import_with(root, s, 64, 3)?;
         let model = model_of(s.module);
         let arm = model.arm();
         let chain = arm.chain();
@@ -577,9 +584,10 @@ fn builtin(root: &Path, out: &Path) -> Result<(), String> {
             "LICENSE"
         });
         let header = format!(
-            "//! {} link geometry: conservative hulls (≤ 64 vertices) of the collision meshes of\n\
-             //! `robots/{}/{}` (from {}; Apache-2.0, see `{}`),\n\
-             //! with the capsule around each, in the link frames of `crate::models`.",
+            "//! {} link geometry: conservative hulls (≤ 64 vertices, tightened by 3 polish\n\
+             //! rounds) of the collision meshes of `robots/{}/{}`, with the capsule around\n\
+             //! each, in the link frames of `crate::models`.\n\
+             //! Source: {}; Apache-2.0, see `{}`.",
             arm.name(),
             s.dir,
             s.urdf,
@@ -590,6 +598,13 @@ fn builtin(root: &Path, out: &Path) -> Result<(), String> {
                 .display()
         );
         emit(out, s.module, &header, &names, &links, &pairs)?;
+        let excess: Vec<String> = r
+            .parts
+            .iter()
+            .filter(|p| p.body <= n)
+            .map(|p| format!("{:.1}", p.hull_excess * 1e3))
+            .collect();
+        println!("  hull excess per link (mm): [{}]", excess.join(", "));
     }
     for (model, module, radii) in [
         (

@@ -4,8 +4,9 @@
 //! The KUKA KR 16-2, KR 120 R2500 pro, ABB IRB 2400 and UR5 geometry is generated from the
 //! collision meshes of their URDFs (in `robots/`, Apache-2.0, see each file's header) by
 //! `cargo run --release -p mgp-tests --bin gen-robot-geometry -- builtin robots
-//! core/src/robot/builtin`: per link one conservative hull of at most 64 vertices and the
-//! capsule around it, and the self-collision pairs decided by sampling the model's joint ranges
+//! core/src/robot/builtin`: per link one conservative hull of at most 64 vertices (tightened by
+//! three rounds of [`bounded_hull_polished`](super::hull::bounded_hull_polished), with `alloc`)
+//! and the capsule around it, and the self-collision pairs decided by sampling the model's joint ranges
 //! (SRDF honoured for the UR5). The UR5 is the bare arm (no gripper, no mount) in its DH frames.
 //! The PUMA 260 and 560 have no meshes here: their geometry is hand-made from capsules along the
 //! DH segments (radii chosen by eye from the robots' proportions), by the same generator.
