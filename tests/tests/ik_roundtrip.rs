@@ -5,11 +5,40 @@
 //!
 //! 100,000 configurations per model in release builds (`cargo test --release`), 3,000 in debug.
 
+use mgp_core::discretization::{Discretization, Reach};
 use mgp_core::kinematics::{Arm, IkOptions, Joints};
 use mgp_core::math::{Iso3, Real};
 use mgp_core::models::Model;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+
+/// Counts heap allocations per thread (tests run in parallel threads; only the measured thread's
+/// own allocations count).
+struct Counting;
+thread_local! {
+    static ALLOCATIONS: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
+}
+
+// SAFETY: forwards to the system allocator; the counter is a const-initialized thread local,
+// which never allocates.
+unsafe impl std::alloc::GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        // SAFETY: same contract as the caller's.
+        unsafe { std::alloc::System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { std::alloc::System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(|c| c.get())
+}
 
 const SAMPLES: usize = if cfg!(debug_assertions) {
     3_000
@@ -293,4 +322,34 @@ fn bad_input_is_an_error() {
     let pose = arm.fk(&q).unwrap();
     let n = arm.ik(&pose, &IkOptions::all(), &mut out[..2]).unwrap();
     assert!(n.truncated() && n.written == 2 && n.found > 2);
+}
+
+/// FK, IK, reach bounds and discretization make no heap allocation.
+#[test]
+fn kinematics_does_not_allocate() {
+    let arms: Vec<Arm> = Model::ALL.iter().map(|m| m.arm()).collect();
+    let mut out = vec![Joints::default(); 512];
+    let mut links = [Iso3::identity(); 9];
+    let q = Joints::from_slice(&[0.3, -0.6, 0.9, 1.2, -0.7, 0.4]).unwrap();
+    let before = allocations();
+    let mut sum = 0.0;
+    for arm in &arms {
+        let pose = arm.fk(&q).unwrap();
+        sum += arm
+            .chain()
+            .fk_links(&q, &mut links)
+            .unwrap()
+            .translation
+            .vector
+            .x;
+        let n = arm.ik(&pose, &IkOptions::all(), &mut out).unwrap();
+        let m = arm.ik(&pose, &IkOptions::nearest(q), &mut out).unwrap();
+        sum += (n.found + m.found) as Real;
+        let reach = Reach::new(arm.chain(), 0.1).unwrap();
+        let d = Discretization::optimal(arm.chain(), &reach, 0.01).unwrap();
+        sum += d.log10_size() + reach.segment_motion_bound(5, &d.half_steps()[..6]).unwrap();
+    }
+    let after = allocations();
+    assert!(sum.is_finite());
+    assert_eq!(after - before, 0, "kinematics allocated");
 }
