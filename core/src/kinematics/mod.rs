@@ -17,6 +17,23 @@
 //!
 //! Built-in robots live in [`crate::models`].
 //!
+//! ```
+//! use mgp_core::kinematics::{IkOptions, Joints, MAX_IK_SOLUTIONS};
+//! use mgp_core::models;
+//!
+//! let arm = models::kuka_kr16_2();
+//! let q = [0.1, -0.9, 1.2, 0.3, 0.8, -0.5];
+//! let pose = arm.fk(&q)?;
+//! let mut solutions = [Joints::default(); MAX_IK_SOLUTIONS];
+//! let n = arm.ik(&pose, &IkOptions::all(), &mut solutions)?;
+//! assert!(!n.truncated());
+//! // Every solution reaches the pose; `q` is one of them.
+//! assert!(solutions[..n.written].iter().any(|s| {
+//!     s.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-9)
+//! }));
+//! # Ok::<(), mgp_core::kinematics::KinematicsError>(())
+//! ```
+//!
 //! ## Conventions
 //! Lengths in metres, angles in radians. A joint's *user* value `q` (the controller's, and the
 //! one limits are given in) moves the joint by `sign·q + offset` about (or along) its axis.
