@@ -9,7 +9,7 @@
 //!   arenas live in storage the caller provides. The `alloc` feature only adds owned variants of
 //!   that storage; nothing grows behind the caller's back.
 //! - **Exact or conservative, never wrong.** A distance is exact to ~1e-10 relative, or the query
-//!   says it could not decide ([`geometry::DistanceError`]); a collision is never reported as free.
+//!   says it could not decide ([`geometry::GeometryError::NoConvergence`]); a collision is never reported as free.
 //! - **Deterministic.** All math goes through `libm`, so results are bit-identical on every target.
 //!
 //! ## The data path

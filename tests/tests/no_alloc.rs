@@ -70,5 +70,10 @@ fn distance_queries_do_not_allocate() {
     }
     let after = ALLOCATIONS.load(Ordering::SeqCst);
     std::hint::black_box(checksum);
-    assert_eq!(after - before, 0, "distance queries allocated {} times", after - before);
+    assert_eq!(
+        after - before,
+        0,
+        "distance queries allocated {} times",
+        after - before
+    );
 }

@@ -114,7 +114,11 @@ impl Obb {
     /// The box `center ± half_extents` in the frame `pose`.
     #[inline]
     pub fn new(pose: Iso3, center: Vec3, half_extents: Vec3) -> Self {
-        Obb { pose, center, half_extents }
+        Obb {
+            pose,
+            center,
+            half_extents,
+        }
     }
 
     /// The centre in world coordinates.

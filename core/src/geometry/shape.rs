@@ -38,7 +38,9 @@ pub struct Sphere {
 impl Sphere {
     /// A sphere; `radius` must be finite and ≥ 0 (0 is a point).
     pub fn new(radius: Real) -> Result<Self, GeometryError> {
-        Ok(Sphere { radius: check_dim(radius)? })
+        Ok(Sphere {
+            radius: check_dim(radius)?,
+        })
     }
     /// The radius.
     #[inline]
@@ -78,7 +80,10 @@ pub struct Capsule {
 impl Capsule {
     /// A capsule with the core segment of length `2·half_length` along local `z`.
     pub fn new(half_length: Real, radius: Real) -> Result<Self, GeometryError> {
-        Ok(Capsule { half_length: check_dim(half_length)?, radius: check_dim(radius)? })
+        Ok(Capsule {
+            half_length: check_dim(half_length)?,
+            radius: check_dim(radius)?,
+        })
     }
     /// Half the length of the core segment.
     #[inline]
@@ -93,7 +98,10 @@ impl Capsule {
     /// The endpoints of the core segment in the local frame: `(-h·z, +h·z)`.
     #[inline]
     pub fn segment(&self) -> (Point3, Point3) {
-        (Point3::new(0.0, 0.0, -self.half_length), Point3::new(0.0, 0.0, self.half_length))
+        (
+            Point3::new(0.0, 0.0, -self.half_length),
+            Point3::new(0.0, 0.0, self.half_length),
+        )
     }
 }
 
@@ -107,7 +115,10 @@ pub struct Cylinder {
 impl Cylinder {
     /// A cylinder of length `2·half_length` and radius `radius`.
     pub fn new(half_length: Real, radius: Real) -> Result<Self, GeometryError> {
-        Ok(Cylinder { half_length: check_dim(half_length)?, radius: check_dim(radius)? })
+        Ok(Cylinder {
+            half_length: check_dim(half_length)?,
+            radius: check_dim(radius)?,
+        })
     }
     /// Half the length.
     #[inline]
@@ -138,11 +149,18 @@ impl<'a> ConvexPolyhedron<'a> {
         if vertices.is_empty() {
             return Err(GeometryError::EmptyPolyhedron);
         }
-        if !vertices.iter().all(|p| p.coords.iter().all(|c| c.is_finite())) {
+        if !vertices
+            .iter()
+            .all(|p| p.coords.iter().all(|c| c.is_finite()))
+        {
             return Err(GeometryError::NonFinite);
         }
         let local_aabb = Aabb::from_points(&vertices);
-        Ok(ConvexPolyhedron { vertices, faces: None, local_aabb })
+        Ok(ConvexPolyhedron {
+            vertices,
+            faces: None,
+            local_aabb,
+        })
     }
 
     /// The hull of `vertices` with its triangular faces; every index must be in range.
@@ -219,8 +237,11 @@ impl Shape<'_> {
             }
             Shape::Cylinder(c) => {
                 let r = libm::sqrt(dir.x * dir.x + dir.y * dir.y);
-                let (x, y) =
-                    if r > 0.0 { (dir.x / r * c.radius, dir.y / r * c.radius) } else { (0.0, 0.0) };
+                let (x, y) = if r > 0.0 {
+                    (dir.x / r * c.radius, dir.y / r * c.radius)
+                } else {
+                    (0.0, 0.0)
+                };
                 Point3::new(x, y, sign(dir.z) * c.half_length)
             }
             Shape::Convex(p) => p.vertices[p.support_index(dir)],
@@ -254,9 +275,10 @@ impl Shape<'_> {
     /// capsules and cylinders; for polyhedra the box around their transformed local box.
     pub fn world_aabb(&self, pose: &Iso3) -> Aabb {
         match self {
-            Shape::Sphere(s) => {
-                Aabb::from_center_half(Point3::from(pose.translation.vector), Vec3::repeat(s.radius))
-            }
+            Shape::Sphere(s) => Aabb::from_center_half(
+                Point3::from(pose.translation.vector),
+                Vec3::repeat(s.radius),
+            ),
             Shape::Capsule(c) => {
                 let (a, b) = c.segment();
                 let mut bb = Aabb::empty();
@@ -329,7 +351,10 @@ mod tests {
             Cuboid::new(Vec3::new(1.0, Real::INFINITY, 1.0)),
             Err(GeometryError::NonFinite)
         );
-        assert_eq!(ConvexPolyhedron::new(&[][..]).err(), Some(GeometryError::EmptyPolyhedron));
+        assert_eq!(
+            ConvexPolyhedron::new(&[][..]).err(),
+            Some(GeometryError::EmptyPolyhedron)
+        );
         let v = [Point3::origin(); 3];
         assert_eq!(
             ConvexPolyhedron::with_faces(&v, &[[0, 1, 3]]).err(),
