@@ -497,6 +497,18 @@ fn emit(
     );
     let path = out.join(format!("{module}.rs"));
     std::fs::write(&path, s).map_err(|e| format!("{}: {e}", path.display()))?;
+    // Formatted like the rest of the crate, so that `cargo fmt --check` passes on the output.
+    match std::process::Command::new("rustfmt")
+        .args(["--edition", "2024"])
+        .arg(&path)
+        .status()
+    {
+        Ok(st) if st.success() => {}
+        _ => eprintln!(
+            "warning: rustfmt failed on {}; run it by hand",
+            path.display()
+        ),
+    }
     let verts: usize = links
         .iter()
         .flat_map(|l| l.parts.iter())
