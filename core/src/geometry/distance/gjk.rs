@@ -4,7 +4,7 @@
 //! GJK walks a simplex of support points of the Minkowski difference `D = A − B` towards the
 //! origin. Each step gives an upper bound `|v|` (a point of `D`) and a lower bound `v·w/|v|`
 //! (`w` the support point of `D` in direction `−v`); the loop stops when the gap between them is
-//! below [`REL_TOL`]`·|v|`. The simplex lives in fixed arrays on the stack.
+//! below [`REL_TOL`]`·|v|` (or 1e-11 m). The simplex lives in fixed arrays on the stack.
 //!
 //! Robustness:
 //! - barycentric coordinates come from signed areas/volumes of small differences (the projection
@@ -27,6 +27,9 @@ use crate::math::{Iso3, Mat3, Point3, Real, Vec3};
 
 /// Relative duality-gap tolerance: `|v| − v·w/|v| ≤ REL_TOL·|v|` ends the iteration.
 pub const REL_TOL: Real = 1e-10;
+/// ... and so does a gap below 1e-11 m whatever the distance: far below the accuracy anyone
+/// needs, and it spares curved shapes (linear convergence) ~20 % of their iterations near contact.
+const ABS_GAP: Real = 1e-11;
 /// A stalled iteration (rounding stopped `|v|` from decreasing) is still accepted when its gap is
 /// below this relative tolerance.
 const STALL_REL_TOL: Real = 1e-9;
@@ -372,10 +375,11 @@ fn triangle(w: &[Vec3; 4], i: usize, j: usize, k: usize) -> Sub {
     let in2 = c2 * mu >= 0.0;
     let in3 = c3 * mu >= 0.0;
     if in1 && in2 && in3 && mu != 0.0 {
+        let inv = 1.0 / mu;
         let mut lambda = [0.0; 4];
-        lambda[i] = c1 / mu;
-        lambda[j] = c2 / mu;
-        lambda[k] = c3 / mu;
+        lambda[i] = c1 * inv;
+        lambda[j] = c2 * inv;
+        lambda[k] = c3 * inv;
         return Sub {
             v: p,
             lambda,
@@ -556,7 +560,8 @@ pub(crate) fn gjk<A: Core, B: Core>(
             }
         }
         gap = vn - best_lb;
-        if gap <= REL_TOL * vn || gap <= abs_tol || s.w[..s.n.min(4)].contains(&w) {
+        if gap <= REL_TOL * vn || gap <= abs_tol || gap <= ABS_GAP || s.w[..s.n.min(4)].contains(&w)
+        {
             return finish(&s, vn, gap, margin, scale);
         }
         let n = s.n.min(3);
@@ -607,7 +612,11 @@ fn finish(
     // error ~ε·scale/|v| and the dual bound one ~ε·scale²/|v|: for near-contact pairs that noise,
     // not the iteration, limits the certified gap (|v| itself stays accurate to ~ε·scale).
     let noise = NOISE_FACTOR * Real::EPSILON * scale * scale / vn;
-    if gap <= STALL_REL_TOL * vn || gap <= STALL_ABS_FACTOR * scale || gap <= noise {
+    if gap <= STALL_REL_TOL * vn
+        || gap <= STALL_ABS_FACTOR * scale
+        || gap <= noise
+        || gap <= ABS_GAP
+    {
         if vn - margin <= CONTACT_TOL {
             return Ok(Outcome::Colliding);
         }

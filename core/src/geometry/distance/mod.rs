@@ -22,9 +22,9 @@
 //!
 //! ## Accuracy and limits
 //! Closed forms are exact up to rounding. GJK stops when its duality gap is below
-//! [`GJK_RELATIVE_TOLERANCE`] times the distance; polytopes usually terminate exactly, on a
-//! repeated support point (errors ~1e-15 m against brute force). Curved shapes (cylinders)
-//! converge to that tolerance, or to ~1e-10 m where rounding limits the certificate.
+//! [`GJK_RELATIVE_TOLERANCE`] times the distance (or 1e-11 m); polytopes usually terminate
+//! exactly, on a repeated support point (errors ~1e-15 m against brute force). Curved shapes
+//! (cylinders) converge to that tolerance, or to ~1e-10 m where rounding limits the certificate.
 //!
 //! Pairs closer than [`CONTACT_TOLERANCE`] (0.1 nm) are reported colliding: at that gap the dual
 //! bound of curved shapes is rounding noise, so "touching" is the honest (and conservative)
