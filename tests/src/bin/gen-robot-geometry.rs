@@ -538,6 +538,16 @@ fn decide(
     let t = robot
         .decide_self_collision(disabled, &SamplingOptions::default())
         .map_err(|e| e.to_string())?;
+    let mut excluded = Vec::new();
+    for i in 0..t.bodies() {
+        for j in (i + 2)..t.bodies() {
+            match t.status(i, j) {
+                Some(PairStatus::Check) | Some(PairStatus::NoGeometry) | None => {}
+                Some(st) => excluded.push(format!("{i}-{j} {st:?}")),
+            }
+        }
+    }
+    println!("  excluded non-adjacent pairs: {}", excluded.join(", "));
     Ok(t.checked_pairs().to_vec())
 }
 
@@ -622,12 +632,12 @@ fn builtin(root: &Path, out: &Path) -> Result<(), String> {
         (
             Model::Puma260,
             "puma260",
-            [0.09, 0.06, 0.05, 0.04, 0.035, 0.03, 0.025],
+            [0.09, 0.06, 0.05, 0.04, 0.035, 0.04, 0.025],
         ),
         (
             Model::Puma560,
             "puma560",
-            [0.2, 0.12, 0.1, 0.08, 0.06, 0.05, 0.04],
+            [0.2, 0.12, 0.1, 0.08, 0.06, 0.07, 0.04],
         ),
     ] {
         let arm = model.arm();
@@ -644,9 +654,11 @@ fn builtin(root: &Path, out: &Path) -> Result<(), String> {
             })
             .collect();
         let header = format!(
-            "//! {} link geometry, hand-made: capsules along the DH segments of `crate::models`\n\
-             //! (the joint-axis offset `d` and the link length `a` of every link), radii\n\
-             //! {radii:?} m (base, links 1–6) chosen by eye from the robot's proportions.",
+            "//! {} link geometry, hand-made from capsules in the DH frames of `crate::models`:\n\
+             //! a pedestal, the column and upper arm along the `d` and `a` of links 1–3, the\n\
+             //! forearm along joint 4's axis (first half on link 3, second half on link 4, which\n\
+             //! is the same space for every q4), a wrist ball on link 5 and the flange on link 6.\n\
+             //! Radii {radii:?} m (base, links 1–6), chosen by eye from the robot's proportions.",
             arm.name()
         );
         emit(out, module, &header, &names, &links, &pairs)?;
@@ -654,11 +666,8 @@ fn builtin(root: &Path, out: &Path) -> Result<(), String> {
     Ok(())
 }
 
-/// Capsules along the DH segments: link `i` spans from its joint axis (the origin of frame
-/// `i − 1`) along `d_i` and then `a_i` to the origin of frame `i`; the base is a pedestal from
-/// the floor to 40 % of the shoulder height.
+/// Hand-made capsules for a PUMA (standard DH, spherical wrist; see the generated header).
 fn puma_links(chain: &Chain, radii: &[Real; 7]) -> Result<Vec<LinkGeometry<'static>>, String> {
-    let mut links = Vec::new();
     let cap = |a: Point3, b: Point3, r: Real| -> Result<Part<'static>, String> {
         let lc = LinkCapsule { a, b, radius: r };
         let (shape, pose) = lc.to_shape().map_err(|e| e.to_string())?;
@@ -671,8 +680,15 @@ fn puma_links(chain: &Chain, radii: &[Real; 7]) -> Result<Vec<LinkGeometry<'stat
             capsule: lc,
         })
     };
-    let j1 = &chain.joints()[0];
-    let shoulder = (j1.child * Point3::origin()).coords.norm();
+    let j = chain.joints();
+    // The point at height t on joint k's axis (z of its joint frame), in link k's frame; fixed in
+    // link k for any joint value.
+    let on_axis = |k: usize, t: Real| j[k - 1].child.inverse() * Point3::new(0.0, 0.0, t);
+    // d and a of the standard DH row k: child = Tz(d)·Tx(a)·Rx(α).
+    let d = |k: usize| j[k - 1].child.translation.vector.z;
+    let o = Point3::origin();
+    let mut links = Vec::new();
+    let shoulder = d(1);
     links.push(LinkGeometry {
         parts: Slice::from(vec![cap(
             Point3::new(0.0, 0.0, radii[0]),
@@ -680,27 +696,49 @@ fn puma_links(chain: &Chain, radii: &[Real; 7]) -> Result<Vec<LinkGeometry<'stat
             radii[0],
         )?]),
     });
-    for (i, j) in chain.joints().iter().enumerate() {
-        let r = radii[i + 1];
-        let inv = j.child.inverse();
-        let p = inv * Point3::origin(); // the joint axis point (frame i − 1 origin after the motion)
-        // After Tz(d): `child = Tz(d)·Tx(a)·Rx(α)`, so that point is `child⁻¹ · Tz(d) · 0`.
-        let d = j.child.translation.vector;
-        let q = inv * Point3::from(j.axis * d.dot(&j.axis));
-        let o = Point3::origin();
+    // Links 1–3: the d segment along the joint axis, then the a segment to the frame origin.
+    for k in 1..=3 {
+        let (p, q) = (on_axis(k, 0.0), on_axis(k, d(k)));
         let mut parts = Vec::new();
         if (q - p).norm() > 1e-9 {
-            parts.push(cap(p, q, r)?);
+            parts.push(cap(p, q, radii[k])?);
         }
         if (o - q).norm() > 1e-9 {
-            parts.push(cap(q, o, r)?);
+            parts.push(cap(q, o, radii[k])?);
         }
         if parts.is_empty() {
-            parts.push(cap(o, o, r)?);
+            parts.push(cap(o, o, radii[k])?);
         }
         links.push(LinkGeometry {
             parts: Slice::from(parts),
         });
     }
+    // The forearm lies on joint 4's axis: z of frame 3 (joint 4's origin is the identity).
+    let d4 = d(4);
+    let r5 = radii[5];
+    links[3] = LinkGeometry {
+        parts: Slice::from(
+            links[3]
+                .parts
+                .iter()
+                .cloned()
+                .chain([cap(o, Point3::new(0.0, 0.0, 0.5 * d4), radii[3])?])
+                .collect::<Vec<_>>(),
+        ),
+    };
+    links.push(LinkGeometry {
+        parts: Slice::from(vec![cap(
+            on_axis(4, 0.5 * d4),
+            on_axis(4, d4 - r5),
+            radii[4],
+        )?]),
+    });
+    links.push(LinkGeometry {
+        parts: Slice::from(vec![cap(o, o, r5)?]),
+    });
+    let flange = d(6).max(r5 + 0.02);
+    links.push(LinkGeometry {
+        parts: Slice::from(vec![cap(on_axis(6, r5), on_axis(6, flange), radii[6])?]),
+    });
     Ok(links)
 }
