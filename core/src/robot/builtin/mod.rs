@@ -8,8 +8,9 @@
 //! three rounds of [`bounded_hull_polished`](super::hull::bounded_hull_polished), with `alloc`)
 //! and the capsule around it, and the self-collision pairs decided by sampling the model's joint ranges
 //! (SRDF honoured for the UR5). The UR5 is the bare arm (no gripper, no mount) in its DH frames.
-//! The PUMA 260 and 560 have no meshes here: their geometry is hand-made from capsules along the
-//! DH segments (radii chosen by eye from the robots' proportions), by the same generator.
+//! The PUMA 260 and 560 have no meshes here: their geometry is hand-made from capsules in the DH
+//! frames (pedestal, column, upper arm, forearm along joint 4's axis, wrist ball, flange; radii
+//! chosen by eye from the robots' proportions), by the same generator.
 //! No tool is mounted; attach one with [`with_tool`].
 
 use super::{LinkGeometry, Part, PartGeometry, Robot, RobotError, RobotGeometry, Tool};
