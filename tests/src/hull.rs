@@ -222,6 +222,30 @@ mod tests {
     }
 
     #[test]
+    fn coplanar_faces_collinear_and_duplicate_points() {
+        // An exact cube (coplanar quads) plus edge midpoints, face centres and a duplicate.
+        let mut pts: Vec<Point3> = (0..8)
+            .map(|i| Point3::new((i & 1) as f64, ((i >> 1) & 1) as f64, (i >> 2) as f64))
+            .collect();
+        pts.push(Point3::new(0.5, 0.0, 0.0));
+        pts.push(Point3::new(0.5, 0.5, 1.0));
+        pts.push(pts[3]);
+        let h = convex_hull(&pts).expect("hull");
+        assert_eq!(h.vertices.len(), 8);
+        assert_eq!(h.tris.len(), 12);
+        // A hexagonal prism: two coplanar caps of six points each.
+        let hex: Vec<Point3> = (0..12)
+            .map(|j| {
+                let t = core::f64::consts::TAU * (j % 6) as f64 / 6.0;
+                Point3::new(t.cos(), t.sin(), if j < 6 { -0.3 } else { 0.3 })
+            })
+            .collect();
+        let h = convex_hull(&hex).expect("hull");
+        assert_eq!(h.vertices.len(), 12);
+        assert_eq!(h.tris.len(), 20);
+    }
+
+    #[test]
     fn degenerate_sets_are_rejected() {
         let flat: Vec<Point3> = (0..10)
             .map(|i| Point3::new(i as f64, (i * i) as f64, 0.0))
