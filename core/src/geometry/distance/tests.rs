@@ -566,3 +566,91 @@ fn degenerate_dimensions_and_scales() {
         Err(GeometryError::NoConvergence)
     );
 }
+
+/// Shapes from 1 mm to 2 m with aspect ratios up to 1000, polyhedra of up to 128 points on
+/// ellipsoids (every point a vertex) or in boxes.
+fn extreme_shape<'a>(rng: &mut ChaCha8Rng, kind: usize, buf: &'a mut [Point3; 128]) -> Shape<'a> {
+    let size = |rng: &mut ChaCha8Rng| libm::exp(rng.random_range(libm::log(1e-3)..libm::log(1.0)));
+    match kind {
+        0 => Shape::Sphere(Sphere::new(size(rng)).unwrap()),
+        1 => Shape::Capsule(Capsule::new(size(rng), size(rng)).unwrap()),
+        2 => Shape::Cuboid(Cuboid::new(Vec3::new(size(rng), size(rng), size(rng))).unwrap()),
+        3 => Shape::Cylinder(Cylinder::new(size(rng), size(rng)).unwrap()),
+        _ => {
+            let n = rng.random_range(4..=128usize);
+            let semi = Vec3::new(size(rng), size(rng), size(rng));
+            let surface = rng.random::<bool>();
+            for p in buf.iter_mut().take(n) {
+                let u = if surface {
+                    unit_dir(rng)
+                } else {
+                    Vec3::new(
+                        rng.random_range(-1.0..1.0),
+                        rng.random_range(-1.0..1.0),
+                        rng.random_range(-1.0..1.0),
+                    )
+                };
+                *p = Point3::from(u.component_mul(&semi));
+            }
+            Shape::Convex(ConvexPolyhedron::new(&buf[..n]).unwrap())
+        }
+    }
+}
+
+/// Certificates and near-contact accuracy on extreme shapes (`EXTREME_N=300000` for a longer
+/// run; 300,000 pairs gave a worst near-contact error of 9e-10 m, on cylinders).
+#[test]
+fn extreme_shapes_certificates() {
+    extern crate std;
+    let mut rng = ChaCha8Rng::seed_from_u64(99);
+    let mut buf_a = [Point3::origin(); 128];
+    let mut buf_b = [Point3::origin(); 128];
+    let mut worst: Real = 0.0;
+    for iter in 0..std::env::var("EXTREME_N").map_or(4_000, |x| x.parse().unwrap()) {
+        let (ka, kb) = (iter % 5, (iter / 5) % 5);
+        let a = extreme_shape(&mut rng, ka, &mut buf_a);
+        let b = extreme_shape(&mut rng, kb, &mut buf_b);
+        let pa = random_pose(&mut rng, 1.0);
+        let pb = random_pose(&mut rng, 1.0);
+        let r = distance(&a, &pa, &b, &pb)
+            .unwrap_or_else(|e| panic!("{e:?} {a:?} {pa:?} {b:?} {pb:?}"));
+        let Separation::Separated(c) = r else {
+            continue;
+        };
+        let d = c.distance;
+        let (p, q) = (c.point_a.coords, c.point_b.coords);
+        let n = (q - p) / (q - p).norm();
+        let ha = world_support(&a, &pa, &n).dot(&n) - p.dot(&n);
+        let hb = world_support(&b, &pb, &-n).dot(&-n) + q.dot(&n);
+        // Curved shapes converge to a gap of ~1e-10·d in GJK's best direction; the final
+        // direction's own certificate is looser (second order in its angle error).
+        let tol = if ka == 3 || kb == 3 { 1e-8 } else { 2e-9 };
+        assert!(
+            ha <= tol && hb <= tol,
+            "not optimal: {ha:e} {hb:e} {a:?} {pa:?} {b:?} {pb:?}"
+        );
+        for _ in 0..10 {
+            let u = unit_dir(&mut rng);
+            assert!(p.dot(&u) <= world_support(&a, &pa, &u).dot(&u) + 1e-12);
+            assert!(q.dot(&u) <= world_support(&b, &pb, &u).dot(&u) + 1e-12);
+        }
+        let delta = libm::pow(10.0, -rng.random_range(2.0..8.0));
+        let mut pb2 = pb;
+        pb2.translation.vector -= n * (d - delta);
+        match distance(&a, &pa, &b, &pb2)
+            .unwrap_or_else(|e| panic!("{e:?} {a:?} {pa:?} {b:?} {pb2:?}"))
+        {
+            Separation::Separated(c2) => {
+                let err = (c2.distance - delta).abs();
+                worst = worst.max(err);
+                assert!(
+                    err < 1e-9,
+                    "near contact: {} vs {delta:e} {a:?} {b:?}",
+                    c2.distance
+                );
+            }
+            Separation::Colliding => panic!("gap {delta:e} reported colliding {a:?} {b:?}"),
+        }
+    }
+    std::println!("worst near-contact error {worst:e}");
+}
