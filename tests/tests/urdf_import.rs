@@ -612,3 +612,67 @@ fn segment_and_tool_radii_contain_the_geometry_in_every_sampled_configuration() 
         ur5.tool_radius()
     );
 }
+
+#[test]
+fn robot_geometry_builds_a_collision_class_for_self_collision_queries() {
+    // Every robot becomes a hierarchy class (whose constructor checks, independently, that each
+    // capsule contains its part); the self-collision pairs queried through the hierarchy agree
+    // with a brute-force minimum over the part pairs.
+    use mgp_core::geometry::hierarchy::{
+        Class, HierarchyStats, Node, group_pairs_distance, nodes_needed,
+    };
+    use mgp_core::geometry::{Separation, distance};
+    let mut robots: Vec<mgp_core::robot::Robot<'static>> =
+        CASES.iter().map(|c| import(c).robot().unwrap()).collect();
+    for m in Model::ALL {
+        robots.push(builtin::robot_model(m).unwrap());
+    }
+    let mut rng = SplitMix64(13);
+    for robot in &robots {
+        let g = robot.geometry();
+        let mut objects: Vec<_> = g.objects().collect::<Result<_, _>>().unwrap();
+        assert_eq!(objects.len(), g.part_count());
+        let mut nodes = vec![Node::EMPTY; nodes_needed(objects.len())];
+        let mut class = Class::new(&mut objects, &mut nodes).unwrap();
+        let pairs: Vec<(u32, u32)> = g
+            .self_collision
+            .iter()
+            .map(|&[a, b]| (a as u32, b as u32))
+            .collect();
+        for _ in 0..5 {
+            let q = random_q(robot.chain(), &mut rng);
+            let mut poses = vec![Iso3::identity(); g.body_count()];
+            robot.body_poses(&q, &mut poses).unwrap();
+            class.set_group_poses(&poses).unwrap();
+            let mut stats = HierarchyStats::default();
+            let h = group_pairs_distance(&class, &pairs, 10.0, &mut stats).unwrap();
+            let mut brute = Real::INFINITY;
+            for &[a, b] in g.self_collision.iter() {
+                for pa in g.body(a as usize).unwrap().parts.iter() {
+                    for pb in g.body(b as usize).unwrap().parts.iter() {
+                        let d = distance(
+                            &pa.shape().unwrap(),
+                            &(poses[a as usize] * pa.pose),
+                            &pb.shape().unwrap(),
+                            &(poses[b as usize] * pb.pose),
+                        )
+                        .unwrap();
+                        brute = brute.min(match d {
+                            Separation::Separated(c) => c.distance,
+                            Separation::Colliding => 0.0,
+                        });
+                    }
+                }
+            }
+            if brute == 0.0 {
+                assert!(h.is_colliding(), "{h:?}");
+            } else {
+                assert!(
+                    (h.distance() - brute).abs() < 1e-6,
+                    "{} vs {brute}",
+                    h.distance()
+                );
+            }
+        }
+    }
+}

@@ -26,6 +26,7 @@ pub mod self_collision;
 
 pub use geometry::{LinkCapsule, fit_capsule};
 
+use crate::geometry::hierarchy::Object;
 use crate::geometry::{Capsule, ConvexPolyhedron, Cuboid, Cylinder, GeometryError, Shape, Sphere};
 use crate::kinematics::Chain;
 use crate::math::{Iso3, Point3, Real, Vec3, is_finite_iso};
@@ -282,6 +283,33 @@ impl RobotGeometry<'_> {
             }
         }
         Ok(())
+    }
+
+    /// The number of parts of all bodies (the objects of [`RobotGeometry::objects`]).
+    pub fn part_count(&self) -> usize {
+        (0..self.body_count())
+            .filter_map(|b| self.body(b))
+            .map(|g| g.parts.len())
+            .sum()
+    }
+
+    /// The robot as objects of a collision class ([`crate::geometry::hierarchy`]): one object per
+    /// part, in group = body index, its shape as the leaf at the part's pose in the body frame
+    /// and its capsule as the coarse shape (the paper's r-cylinder). Place the groups with
+    /// [`Robot::body_poses`] (`Class::set_group_poses`). The objects borrow the vertices here.
+    pub fn objects(&self) -> impl Iterator<Item = Result<Object<'_>, GeometryError>> + '_ {
+        (0..self.body_count()).flat_map(move |b| {
+            self.body(b)
+                .into_iter()
+                .flat_map(|g| g.parts.iter())
+                .map(move |p| {
+                    let (cap, cap_pose) = p.capsule.to_shape()?;
+                    Ok(Object::new(p.shape()?)
+                        .with_offset(p.pose)
+                        .with_coarse(Shape::Capsule(cap), cap_pose)
+                        .in_group(b as u32))
+                })
+        })
     }
 
     /// The total number of polyhedron vertices (a size measure).
