@@ -369,6 +369,7 @@ fn write_tmp(name: &str, text: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("mgp-urdf-test-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join(name);
+    std::fs::create_dir_all(p.parent().unwrap()).unwrap();
     std::fs::write(&p, text).unwrap();
     p
 }
@@ -675,4 +676,88 @@ fn robot_geometry_builds_a_collision_class_for_self_collision_queries() {
             }
         }
     }
+}
+
+#[test]
+fn mesh_scale_origin_and_package_maps_are_applied() {
+    // A 20 mm cube written in millimetres (ASCII STL), scaled by 0.001 and placed by a collision
+    // <origin>: its hull is the 8 transformed corners, exactly (up to the 1e-9 inflation).
+    let mut stl = String::from("solid cube\n");
+    let c = |i: usize| {
+        [
+            (i & 1) as f64 * 20.0 - 10.0,
+            ((i >> 1) & 1) as f64 * 20.0 - 10.0,
+            ((i >> 2) & 1) as f64 * 20.0 - 10.0,
+        ]
+    };
+    // Twelve triangles over the corners (orientation does not matter for the hull).
+    let faces = [
+        [0, 1, 3],
+        [0, 3, 2],
+        [4, 6, 7],
+        [4, 7, 5],
+        [0, 4, 5],
+        [0, 5, 1],
+        [2, 3, 7],
+        [2, 7, 6],
+        [0, 2, 6],
+        [0, 6, 4],
+        [1, 5, 7],
+        [1, 7, 3],
+    ];
+    for f in faces {
+        stl.push_str("facet normal 0 0 0\nouter loop\n");
+        for i in f {
+            let p = c(i);
+            stl.push_str(&format!("vertex {} {} {}\n", p[0], p[1], p[2]));
+        }
+        stl.push_str("endloop\nendfacet\n");
+    }
+    stl.push_str("endsolid cube\n");
+    let dir = write_tmp("pkg/meshes/cube.stl", "")
+        .parent()
+        .unwrap()
+        .parent()
+        .unwrap()
+        .to_path_buf();
+    std::fs::write(dir.join("meshes/cube.stl"), stl).unwrap();
+    let urdf = r#"<robot name="m">
+      <link name="a"/>
+      <link name="b"><collision><origin xyz="0.1 0.2 0.3" rpy="0.3 -0.2 0.5"/>
+        <geometry><mesh filename="package://my_pkg/meshes/cube.stl" scale="0.001 0.001 0.001"/></geometry></collision></link>
+      <joint name="j" type="prismatic"><parent link="a"/><child link="b"/><axis xyz="0 0 2"/><limit lower="0" upper="0.5"/></joint>
+    </robot>"#;
+    let o = ImportOptions {
+        packages: vec![("my_pkg".into(), dir.clone())],
+        sampling: SamplingOptions {
+            samples: 10,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let r = import_urdf_str(urdf, Path::new("m.urdf"), &dir, &o).unwrap();
+    assert_eq!(r.joints[0].axis, Vec3::z());
+    let part = &r.geometry.links[1].parts[0];
+    let PartGeometry::Convex(v) = &part.geometry else {
+        panic!()
+    };
+    assert_eq!(v.len(), 8);
+    let pose = Iso3::from_parts(
+        Vec3::new(0.1, 0.2, 0.3).into(),
+        Rot3::from_euler_angles(0.3, -0.2, 0.5),
+    );
+    for i in 0..8 {
+        let p = c(i);
+        let expected = pose * Point3::new(p[0] * 1e-3, p[1] * 1e-3, p[2] * 1e-3);
+        let nearest = v
+            .iter()
+            .map(|x| (x - expected).norm())
+            .fold(Real::INFINITY, Real::min);
+        assert!(nearest < 1e-9, "corner {i}: {nearest}");
+    }
+    // Without the map the package cannot be resolved.
+    let e =
+        import_urdf_str(urdf, Path::new("m.urdf"), &dir, &ImportOptions::default()).unwrap_err();
+    assert_eq!(e.kind, UrdfErrorKind::MissingMesh);
+    assert!(e.message.contains("my_pkg"), "{e}");
 }
