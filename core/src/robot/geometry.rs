@@ -379,6 +379,7 @@ pub fn fit_capsule(points: &[Point3]) -> Option<LinkCapsule> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::Rot3;
 
     fn lcg(s: &mut u64) -> Real {
         *s = s
@@ -411,6 +412,44 @@ mod tests {
         // this big; ours must not be much larger.
         assert!(c.radius < 0.1 * 1.05 + 1e-9, "{c:?}");
         assert!(c.volume() < capsule_volume(1.0, 0.1) * 1.05);
+    }
+
+    #[test]
+    fn fitted_capsule_is_nearly_as_small_as_the_best_of_many_axes() {
+        // Brute force over 600 axis directions (Fibonacci lattice on the half sphere), each
+        // with the same per-axis fit: the search over a few candidates plus local refinement
+        // must come within 3 % of the best volume.
+        let mut s = 5;
+        for _ in 0..2 {
+            let mut pts = [Point3::origin(); 40];
+            let rot =
+                Rot3::from_euler_angles(lcg(&mut s) * 3.0, lcg(&mut s) * 3.0, lcg(&mut s) * 3.0);
+            for p in pts.iter_mut() {
+                let v = Vec3::new(
+                    lcg(&mut s) - 0.5,
+                    (lcg(&mut s) - 0.5) * 0.4,
+                    (lcg(&mut s) - 0.5) * 0.25,
+                );
+                *p = Point3::from(rot * v);
+            }
+            let c = fit_capsule(&pts).unwrap();
+            let mut best = Real::INFINITY;
+            let k = 600;
+            for i in 0..k {
+                let z = 1.0 - (i as Real + 0.5) / k as Real;
+                let r = libm::sqrt(1.0 - z * z);
+                let phi = 2.399_963_229_728_653 * i as Real;
+                let a = Vec3::new(r * libm::cos(phi), r * libm::sin(phi), z);
+                if let Some(b) = fit_along(&pts, &a).map(|b| cover(&pts, b)) {
+                    best = best.min(b.volume());
+                }
+            }
+            assert!(
+                c.volume() <= best * 1.03,
+                "{} vs brute force {best}",
+                c.volume()
+            );
+        }
     }
 
     #[test]

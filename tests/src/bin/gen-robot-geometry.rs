@@ -104,10 +104,24 @@ fn report(root: &Path, hull_vertices: usize) -> Result<(), String> {
                 g.parts.len()
             );
         }
-        for p in &r.parts {
+        let all_parts: Vec<&Part<'_>> = (0..r.geometry.body_count())
+            .filter_map(|b| r.geometry.body(b))
+            .flat_map(|g| g.parts.iter())
+            .collect();
+        for (p, part) in r.parts.iter().zip(all_parts) {
+            let ratio = match &part.geometry {
+                PartGeometry::Convex(v) => part.capsule.volume() / hull_volume(v),
+                _ => Real::NAN,
+            };
             println!(
-                "    {:<40} body {} mesh {:>6} tris {:>6} verts -> hull {:>3} (excess {:.4} m)",
-                p.link, p.body, p.mesh_triangles, p.mesh_vertices, p.hull_vertices, p.hull_excess
+                "    {:<36} body {} mesh {:>5} tris {:>5} verts -> hull {:>3} (excess {:.4} m), capsule/hull volume {:.2}",
+                p.link,
+                p.body,
+                p.mesh_triangles,
+                p.mesh_vertices,
+                p.hull_vertices,
+                p.hull_excess,
+                ratio
             );
         }
         let robot = r.robot().map_err(|e| e.to_string())?;
@@ -159,35 +173,7 @@ fn reduce(input: &Path, output: &Path, max: usize) -> Result<(), String> {
         })
         .collect();
     let v = &v;
-    // Triangles of every facet (brute force over vertex triples; coplanar triples all appear).
-    let mut tris: Vec<[Point3; 3]> = Vec::new();
-    let planes = facet_planes(v);
-    for (n, h) in &planes {
-        let on: Vec<Point3> = v
-            .iter()
-            .copied()
-            .filter(|p| (n.dot(&p.coords) - h).abs() < 1e-9)
-            .collect();
-        if on.len() < 3 {
-            continue;
-        }
-        // Fan around the centroid, sorted by angle, oriented along n.
-        let c = on
-            .iter()
-            .fold(mgp_core::math::Vec3::zeros(), |s, p| s + p.coords)
-            / on.len() as Real;
-        let u = (on[0].coords - c).normalize();
-        let w = n.cross(&u);
-        let mut ring: Vec<(Real, Point3)> = on
-            .iter()
-            .map(|p| ((p.coords - c).dot(&w).atan2((p.coords - c).dot(&u)), *p))
-            .collect();
-        ring.sort_by(|a, b| a.0.total_cmp(&b.0));
-        ring.dedup_by(|a, b| (a.1 - b.1).norm() < 1e-12);
-        for k in 1..ring.len().saturating_sub(1) {
-            tris.push([ring[0].1, ring[k].1, ring[k + 1].1]);
-        }
-    }
+    let tris = hull_triangles(v);
     let mut out = vec![0u8; 80];
     let head = format!(
         "mgp hull of {} ({} vertices)",
@@ -219,6 +205,54 @@ fn reduce(input: &Path, output: &Path, max: usize) -> Result<(), String> {
         hull.max_excess
     );
     Ok(())
+}
+
+/// The boundary of the hull of `v` as triangles (each facet fanned around its centroid).
+fn hull_triangles(v: &[Point3]) -> Vec<[Point3; 3]> {
+    let mut tris: Vec<[Point3; 3]> = Vec::new();
+    let planes = facet_planes(v);
+    for (n, h) in &planes {
+        let on: Vec<Point3> = v
+            .iter()
+            .copied()
+            .filter(|p| (n.dot(&p.coords) - h).abs() < 1e-9)
+            .collect();
+        if on.len() < 3 {
+            continue;
+        }
+        // Fan around the centroid, sorted by angle, oriented along n.
+        let c = on
+            .iter()
+            .fold(mgp_core::math::Vec3::zeros(), |s, p| s + p.coords)
+            / on.len() as Real;
+        let u = (on[0].coords - c).normalize();
+        let w = n.cross(&u);
+        let mut ring: Vec<(Real, Point3)> = on
+            .iter()
+            .map(|p| ((p.coords - c).dot(&w).atan2((p.coords - c).dot(&u)), *p))
+            .collect();
+        ring.sort_by(|a, b| a.0.total_cmp(&b.0));
+        ring.dedup_by(|a, b| (a.1 - b.1).norm() < 1e-12);
+        for k in 1..ring.len().saturating_sub(1) {
+            tris.push([ring[0].1, ring[k].1, ring[k + 1].1]);
+        }
+    }
+    tris
+}
+
+/// The volume of the hull of `v` (tetrahedra from the centroid over the boundary triangles).
+fn hull_volume(v: &[Point3]) -> Real {
+    if v.is_empty() {
+        return 0.0;
+    }
+    let c = v
+        .iter()
+        .fold(mgp_core::math::Vec3::zeros(), |s, p| s + p.coords)
+        / v.len() as Real;
+    hull_triangles(v)
+        .iter()
+        .map(|t| ((t[0].coords - c).dot(&(t[1].coords - c).cross(&(t[2].coords - c)))).abs() / 6.0)
+        .sum()
 }
 
 fn main() -> ExitCode {
