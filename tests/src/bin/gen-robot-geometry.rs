@@ -731,17 +731,17 @@ fn puma_links(chain: &Chain, radii: &[Real; 7]) -> Result<Vec<LinkGeometry<'stat
         )?]),
     });
     // Links 1–3: the d segment along the joint axis, then the a segment to the frame origin.
-    for k in 1..=3 {
+    for (k, &r) in radii.iter().enumerate().take(4).skip(1) {
         let (p, q) = (on_axis(k, 0.0), on_axis(k, d(k)));
         let mut parts = Vec::new();
         if (q - p).norm() > 1e-9 {
-            parts.push(cap(p, q, radii[k])?);
+            parts.push(cap(p, q, r)?);
         }
         if (o - q).norm() > 1e-9 {
-            parts.push(cap(q, o, radii[k])?);
+            parts.push(cap(q, o, r)?);
         }
         if parts.is_empty() {
-            parts.push(cap(o, o, radii[k])?);
+            parts.push(cap(o, o, r)?);
         }
         links.push(LinkGeometry {
             parts: Slice::from(parts),
