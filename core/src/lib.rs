@@ -23,6 +23,8 @@
 //! [`robot`] is a robot's workspace model: per-link capsules and convex hulls, the tool and the
 //! self-collision pairs ([`robot::builtin`] for the built-in models); `urdf` (with `std`)
 //! imports all of it from URDF and SRDF files.
+//! [`scene`] puts robot and obstacles together, [`collision`] is the free test of a grid node,
+//! [`search`] the point-to-point planner (weighted A*, arena memory, bidirectional, switching).
 //!
 //! ## Not supported (yet)
 //! Penetration depth, non-convex shapes other than as unions of convex parts, continuous
@@ -37,12 +39,15 @@ extern crate alloc;
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod collision;
 pub mod discretization;
 pub mod geometry;
 pub mod kinematics;
 pub mod math;
 pub mod models;
 pub mod robot;
+pub mod scene;
+pub mod search;
 pub mod storage;
 #[cfg(feature = "std")]
 pub mod urdf;

@@ -1,0 +1,410 @@
+//! The free test of a grid node and the verified straight segment (paper, section 2.4).
+//!
+//! ## The free test
+//! A grid node `q` is **free** iff for every check `i` of the scene (a moving body against the
+//! obstacles — the paper's segment distance `d_i` — or a self-collision pair) the distance
+//! exceeds the motion the half-cell neighbourhood allows:
+//!
+//! `d_i(q) > Δd_i = Σ_{j} c_{j,i}·|φ_j|`, `φ = 0.5·Δq`,
+//!
+//! the paper's `Δd_i = s_i·|φ_i|` made conservative for the simultaneous motion of all joints
+//! below segment `i` ([`Reach::segment_motion_bound`](crate::discretization::Reach), whose module
+//! docs prove the bound; a pair adds the bounds of its two bodies). Hence every configuration of
+//! the box `|q'_j − q_j| ≤ φ_j` is collision-free, and so is every straight joint-space move
+//! between two neighbouring free nodes (axis or diagonal neighbours: the first half of the move
+//! lies in the first node's box, the second half in the second's).
+//!
+//! Each check is a hierarchical distance query ([`group_distance`], [`group_pairs_distance`])
+//! with threshold `τ_i = Δd_i + B·m_i` (`m_i` the motion bound of one grid step of the joint that
+//! moves the body most, `B` = [`FreeTestOptions::buffer_steps`]): exact below `τ_i`, a lower bound
+//! above. The test stops at the first check that fails (that check's hit counter counts it).
+//!
+//! ## Distance buffering
+//! Every node keeps the lower bounds `D_i` it established (rounded down to `f32`). For a successor
+//! `s = p + δ` of a free node `p` the distance of check `i` can change by at most
+//! `m_i(δ) = Σ_j c_{j,i}·|δ_j|` along the straight move, so `d_i(s) ≥ D_i(p) − m_i(δ)`. If
+//! `D_i(p) > m_i(δ) + Δd_i` the check passes without a distance computation, and `s` buffers
+//! `D_i(s) = D_i(p) − m_i(δ)` (still a lower bound; it decays along a chain until a computation
+//! refreshes it). Forward kinematics is only run when some check must be computed.
+//!
+//! ## Check order
+//! Initially the paper's segment order 4-6-3-5-2-1 for a 6-axis arm (descending otherwise), the
+//! tool after the last link, the self-collision pairs last; with
+//! [`FreeTestOptions::reorder`] a check that fails moves to the front (last-hit-first).
+//!
+//! ## Verified straight segments
+//! [`FreeTest::segment_free`] checks an arbitrary straight joint-space segment by conservative
+//! advancement: at `q(t)` every check's distance `L_i` is computed (threshold: the motion left to
+//! the segment's end), and `t` advances by `min_i (L_i − ε)/M_i` (`M_i` the motion bound of the
+//! whole segment), so the motion between samples stays below the clearance; it fails when a
+//! clearance drops below `2ε` ([`SEGMENT_CLEARANCE`]) or after [`SEGMENT_MAX_SAMPLES`] samples.
+
+use crate::geometry::GeometryError;
+use crate::geometry::hierarchy::{
+    ClassDistance, HierarchyStats, group_distance, group_pairs_distance,
+};
+use crate::kinematics::MAX_DOF;
+use crate::math::Real;
+use crate::robot::{MAX_BODIES, MAX_PAIRS};
+use crate::scene::{Check, Scene, SceneError};
+
+/// The most checks a scene has: every moving body plus every body pair.
+pub const MAX_CHECKS: usize = MAX_BODIES + MAX_PAIRS;
+
+/// `ε` of the verified segment (m): every sample keeps a clearance above `2ε` and the motion
+/// between samples stays `ε` below the clearance.
+pub const SEGMENT_CLEARANCE: Real = 1e-6;
+
+/// The most samples [`FreeTest::segment_free`] takes before it gives up (reports "not free").
+pub const SEGMENT_MAX_SAMPLES: u32 = 100_000;
+
+/// Options of the free test (the paper's accelerations can be switched off for ablations).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FreeTestOptions {
+    /// Distance buffering: skip a check when the parent's distance proves it.
+    pub buffering: bool,
+    /// Last-hit-first reordering of the checks.
+    pub reorder: bool,
+    /// Start from the paper's order 4-6-3-5-2-1 (else the natural order 1, 2, …, tool, pairs).
+    pub paper_order: bool,
+    /// `B`: the query threshold reaches this many single-joint steps beyond `Δd_i`, so the exact
+    /// distances it returns can be buffered for about `B` steps. 0 = threshold `Δd_i`.
+    pub buffer_steps: Real,
+}
+
+impl Default for FreeTestOptions {
+    fn default() -> Self {
+        FreeTestOptions {
+            buffering: true,
+            reorder: true,
+            paper_order: true,
+            buffer_steps: 4.0,
+        }
+    }
+}
+
+/// What the free test did, accumulated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CollisionStats {
+    /// Nodes tested.
+    pub nodes_tested: u64,
+    /// Nodes found free.
+    pub nodes_free: u64,
+    /// Checks decided by a distance computation.
+    pub computed: u64,
+    /// Checks decided from a buffered distance, without computation.
+    pub skipped: u64,
+    /// Per check (index into [`Scene::checks`]): how often it made a node not free.
+    pub hits: [u64; MAX_CHECKS],
+    /// Distance queries that failed (no convergence); treated as colliding.
+    pub errors: u64,
+    /// Forward kinematics evaluations (configurations placed).
+    pub placements: u64,
+    /// The hierarchy's own counters (leaf, coarse and box tests).
+    pub hierarchy: HierarchyStats,
+}
+
+impl Default for CollisionStats {
+    fn default() -> Self {
+        CollisionStats {
+            nodes_tested: 0,
+            nodes_free: 0,
+            computed: 0,
+            skipped: 0,
+            hits: [0; MAX_CHECKS],
+            errors: 0,
+            placements: 0,
+            hierarchy: HierarchyStats::default(),
+        }
+    }
+}
+
+/// The free test of one scene at one discretization (see the module docs).
+#[derive(Debug, Clone)]
+pub struct FreeTest {
+    dof: usize,
+    checks: heapless::Vec<Check, MAX_CHECKS>,
+    coeff: heapless::Vec<[Real; MAX_DOF], MAX_CHECKS>,
+    /// `Δd_i` of the half-cell box.
+    free_bound: heapless::Vec<Real, MAX_CHECKS>,
+    /// `τ_i`, the query threshold.
+    threshold: heapless::Vec<Real, MAX_CHECKS>,
+    order: heapless::Vec<u8, MAX_CHECKS>,
+    options: FreeTestOptions,
+    /// The statistics so far.
+    pub stats: CollisionStats,
+}
+
+/// What one check at one configuration established.
+enum Verdict {
+    /// A lower bound of the distance (exact when below the threshold).
+    Bound(Real),
+    /// Touching, overlapping, or undecided (an error): not free.
+    Colliding,
+}
+
+impl FreeTest {
+    /// The free test of `scene` for grid steps `steps` (`Δq`, one per joint).
+    pub fn new(
+        scene: &Scene<'_, '_, '_>,
+        steps: &[Real],
+        options: FreeTestOptions,
+    ) -> Result<FreeTest, SceneError> {
+        let n = scene.dof();
+        if steps.len() != n
+            || steps.iter().any(|s| !s.is_finite() || *s <= 0.0)
+            || !(options.buffer_steps.is_finite() && options.buffer_steps >= 0.0)
+        {
+            return Err(SceneError::BadConfiguration);
+        }
+        let mut t = FreeTest {
+            dof: n,
+            checks: heapless::Vec::new(),
+            coeff: heapless::Vec::new(),
+            free_bound: heapless::Vec::new(),
+            threshold: heapless::Vec::new(),
+            order: heapless::Vec::new(),
+            options,
+            stats: CollisionStats::default(),
+        };
+        for c in scene.checks() {
+            let k = scene.motion_coefficients(c);
+            // Δd_i = Σ_j c_{j,i}·φ_j with φ = 0.5·Δq (section 2.4, all joints at once).
+            let dd: Real = (0..n).map(|j| k[j] * 0.5 * steps[j]).sum();
+            let one: Real = (0..n).map(|j| k[j] * steps[j]).fold(0.0, Real::max);
+            // The capacities match Scene's, so these pushes cannot fail.
+            let _ = t.checks.push(*c);
+            let _ = t.coeff.push(k);
+            let _ = t.free_bound.push(dd);
+            let _ = t.threshold.push(dd + options.buffer_steps * one);
+        }
+        t.order = initial_order(&t.checks, n, options.paper_order);
+        Ok(t)
+    }
+
+    /// The number of checks (length of a node's distance buffer).
+    pub fn check_count(&self) -> usize {
+        self.checks.len()
+    }
+
+    /// The checks, in the scene's order (the index of [`CollisionStats::hits`]).
+    pub fn checks(&self) -> &[Check] {
+        &self.checks
+    }
+
+    /// `Δd_i` of check `i`.
+    pub fn free_bound(&self, i: usize) -> Option<Real> {
+        self.free_bound.get(i).copied()
+    }
+
+    /// The current check order (indices into [`FreeTest::checks`]).
+    pub fn order(&self) -> &[u8] {
+        &self.order
+    }
+
+    /// `m_i(δ) = Σ_j c_{j,i}·|δ_j|`: the motion bound of check `i` for the joint move `δ`.
+    #[inline]
+    pub fn motion(&self, i: usize, delta: &[Real]) -> Real {
+        let k = &self.coeff[i];
+        delta
+            .iter()
+            .zip(k.iter())
+            .map(|(d, c)| c * libm::fabs(*d))
+            .sum()
+    }
+
+    /// The free test of configuration `q` (a grid node). `parent`, if given, is a free
+    /// neighbour's buffer and the move `δ = q − q_parent`, for distance buffering. On return
+    /// `out` (length [`FreeTest::check_count`]) holds the lower bounds established (meaningful
+    /// only when the answer is `true`).
+    pub fn node_free(
+        &mut self,
+        scene: &mut Scene<'_, '_, '_>,
+        q: &[Real],
+        parent: Option<(&[f32], &[Real])>,
+        out: &mut [f32],
+    ) -> Result<bool, SceneError> {
+        let m = self.checks.len();
+        if out.len() < m || q.len() != self.dof {
+            return Err(SceneError::BadConfiguration);
+        }
+        self.stats.nodes_tested += 1;
+        let mut placed = false;
+        for pos in 0..m {
+            let i = self.order[pos] as usize;
+            let dd = self.free_bound[i];
+            if self.options.buffering
+                && let Some((buf, delta)) = parent
+            {
+                let carried = buf[i] as Real - self.motion(i, delta);
+                if carried > dd {
+                    self.stats.skipped += 1;
+                    out[i] = round_down(carried);
+                    continue;
+                }
+            }
+            if !placed {
+                scene.set_configuration(q)?;
+                self.stats.placements += 1;
+                placed = true;
+            }
+            self.stats.computed += 1;
+            let v = self.query(scene, i, self.threshold[i]);
+            match v {
+                Verdict::Bound(d) if d > dd => out[i] = round_down(d),
+                _ => {
+                    self.stats.hits[i] += 1;
+                    if self.options.reorder && pos > 0 {
+                        // Last-hit-first: the failing check moves to the front.
+                        self.order[..=pos].rotate_right(1);
+                    }
+                    return Ok(false);
+                }
+            }
+        }
+        self.stats.nodes_free += 1;
+        Ok(true)
+    }
+
+    /// The smallest distance lower bound over all checks at `q` (exact when below `threshold`),
+    /// 0 when some check collides or cannot be decided. Independent of the grid.
+    pub fn clearance(
+        &mut self,
+        scene: &mut Scene<'_, '_, '_>,
+        q: &[Real],
+        threshold: Real,
+    ) -> Result<Real, SceneError> {
+        scene.set_configuration(q)?;
+        self.stats.placements += 1;
+        let mut best = Real::INFINITY;
+        for i in 0..self.checks.len() {
+            self.stats.computed += 1;
+            match self.query(scene, i, threshold.min(best)) {
+                Verdict::Bound(d) => best = best.min(d),
+                Verdict::Colliding => return Ok(0.0),
+            }
+        }
+        Ok(best)
+    }
+
+    /// True when the straight joint-space segment `a → b` is collision-free, verified by
+    /// conservative advancement (module docs). `false` also when a clearance along it is below
+    /// `2·`[`SEGMENT_CLEARANCE`] or the sample limit is reached.
+    pub fn segment_free(
+        &mut self,
+        scene: &mut Scene<'_, '_, '_>,
+        a: &[Real],
+        b: &[Real],
+    ) -> Result<bool, SceneError> {
+        let n = self.dof;
+        if a.len() != n || b.len() != n {
+            return Err(SceneError::BadConfiguration);
+        }
+        let mut delta = [0.0; MAX_DOF];
+        for j in 0..n {
+            delta[j] = b[j] - a[j];
+        }
+        if delta[..n].iter().any(|d| !d.is_finite()) {
+            return Err(SceneError::BadConfiguration);
+        }
+        let mut q = [0.0; MAX_DOF];
+        let mut t: Real = 0.0;
+        for _ in 0..SEGMENT_MAX_SAMPLES {
+            for j in 0..n {
+                q[j] = if t >= 1.0 { b[j] } else { a[j] + t * delta[j] };
+            }
+            scene.set_configuration(&q[..n])?;
+            self.stats.placements += 1;
+            let mut advance = Real::INFINITY;
+            for i in 0..self.checks.len() {
+                let full = self.motion(i, &delta[..n]);
+                let left = full * (1.0 - t).max(0.0);
+                self.stats.computed += 1;
+                let l = match self.query(scene, i, left + 2.0 * SEGMENT_CLEARANCE) {
+                    Verdict::Bound(d) => d,
+                    Verdict::Colliding => return Ok(false),
+                };
+                if l <= 2.0 * SEGMENT_CLEARANCE {
+                    return Ok(false);
+                }
+                if full > 0.0 {
+                    advance = advance.min((l - SEGMENT_CLEARANCE) / full);
+                }
+            }
+            if t >= 1.0 || t + advance >= 1.0 {
+                return Ok(true);
+            }
+            t += advance;
+        }
+        Ok(false)
+    }
+
+    /// One check at the scene's current configuration.
+    fn query(&mut self, scene: &Scene<'_, '_, '_>, i: usize, threshold: Real) -> Verdict {
+        let obstacles = scene.obstacles();
+        let robot = scene.robot_class();
+        let h = &mut self.stats.hierarchy;
+        let r: Result<ClassDistance, GeometryError> = match self.checks[i] {
+            Check::Obstacles { body } => {
+                group_distance(robot, body as u32, obstacles, threshold, h)
+            }
+            Check::SelfPair { a, b } => {
+                group_pairs_distance(robot, &[(a as u32, b as u32)], threshold, h)
+            }
+        };
+        match r {
+            Ok(ClassDistance::Colliding { .. }) => Verdict::Colliding,
+            Ok(d) => Verdict::Bound(d.distance()),
+            Err(_) => {
+                self.stats.errors += 1;
+                Verdict::Colliding
+            }
+        }
+    }
+}
+
+/// The paper's order 4-6-3-5-2-1 for six joints (descending links otherwise), the tool right
+/// after the last link, then the self-collision pairs; or the natural order.
+fn initial_order(checks: &[Check], n: usize, paper: bool) -> heapless::Vec<u8, MAX_CHECKS> {
+    let rank = |c: &Check| -> usize {
+        match *c {
+            Check::Obstacles { body } => {
+                let b = body as usize;
+                if !paper {
+                    return b;
+                }
+                if n == 6 {
+                    // Position in 4-6-(tool)-3-5-2-1.
+                    match b {
+                        4 => 0,
+                        6 => 1,
+                        7 => 2,
+                        3 => 3,
+                        5 => 4,
+                        2 => 5,
+                        _ => 6,
+                    }
+                } else if b > n {
+                    0
+                } else {
+                    1 + n - b
+                }
+            }
+            Check::SelfPair { .. } => MAX_BODIES + 1,
+        }
+    };
+    let mut order: heapless::Vec<u8, MAX_CHECKS> = (0..checks.len() as u8).collect();
+    // Ties by index: pairs keep their scene order, and the order is deterministic.
+    order.sort_unstable_by_key(|&i| (rank(&checks[i as usize]), i));
+    order
+}
+
+/// `d` as an `f32` not above `d` (buffers must stay lower bounds).
+#[inline]
+fn round_down(d: Real) -> f32 {
+    if d >= f32::MAX as Real {
+        return f32::MAX;
+    }
+    let f = d as f32;
+    if f as Real > d { f.next_down() } else { f }
+}

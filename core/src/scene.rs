@@ -1,0 +1,255 @@
+//! A planning scene: the robot as a collision class, the obstacles as another, and the robot's
+//! self-collision pairs (paper, section 2.4 and its footnote).
+//!
+//! The robot class has one object per [`Part`](crate::robot::Part) of every body, grouped by body
+//! index (`0` base, `1..=n` the links, `n + 1` the tool), each part wrapped in its capsule (the
+//! paper's r-cylinder) as the coarse shape unless the part is that capsule already. A
+//! configuration places every group at its body pose ([`Scene::set_configuration`]); the boxes of
+//! the hierarchy are refitted once per configuration.
+//!
+//! What is checked on-line ([`crate::collision`]):
+//! - every moving body with geometry (links `1..=n`, the tool) against the obstacle class: the
+//!   paper's segment distances `d_i` (the tool is an extra "segment" riding on link `n`);
+//! - every self-collision pair of the robot geometry whose bodies both have geometry.
+//!
+//! The base never moves, so base–obstacle contact does not depend on the configuration and is
+//! not checked (a cell whose obstacles overlap the robot base is the caller's modelling choice).
+//!
+//! Storage: the robot's objects and tree nodes live in a [`RobotParts`] the caller keeps (on the
+//! stack: it is a fixed-capacity value), the obstacle class is borrowed.
+
+use crate::discretization::Reach;
+use crate::geometry::hierarchy::{Class, Node, Object, nodes_needed};
+use crate::geometry::{GeometryError, Shape};
+use crate::kinematics::{KinematicsError, MAX_DOF};
+use crate::math::{Iso3, Real};
+use crate::robot::{MAX_BODIES, MAX_PAIRS, PartGeometry, Robot, RobotError};
+use core::fmt;
+
+/// The most parts (convex pieces) a robot may have over all its bodies.
+pub const MAX_ROBOT_PARTS: usize = 64;
+
+/// Errors of the scene layer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum SceneError {
+    /// The robot has more than [`MAX_ROBOT_PARTS`] parts.
+    TooManyParts,
+    /// The robot's geometry is invalid.
+    Robot(RobotError),
+    /// A shape, capsule or hierarchy could not be built.
+    Geometry(GeometryError),
+    /// The reach bounds could not be computed (e.g. an infinite prismatic travel).
+    Kinematics(KinematicsError),
+    /// A configuration has the wrong length or non-finite values.
+    BadConfiguration,
+}
+
+impl From<GeometryError> for SceneError {
+    fn from(e: GeometryError) -> Self {
+        SceneError::Geometry(e)
+    }
+}
+impl From<RobotError> for SceneError {
+    fn from(e: RobotError) -> Self {
+        SceneError::Robot(e)
+    }
+}
+impl From<KinematicsError> for SceneError {
+    fn from(e: KinematicsError) -> Self {
+        SceneError::Kinematics(e)
+    }
+}
+
+impl fmt::Display for SceneError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SceneError::TooManyParts => {
+                write!(
+                    f,
+                    "the robot has more than {MAX_ROBOT_PARTS} geometry parts"
+                )
+            }
+            SceneError::Robot(e) => write!(f, "robot: {e}"),
+            SceneError::Geometry(e) => write!(f, "geometry: {e}"),
+            SceneError::Kinematics(e) => write!(f, "reach bounds: {e}"),
+            SceneError::BadConfiguration => {
+                f.write_str("a configuration has the wrong length or a non-finite value")
+            }
+        }
+    }
+}
+
+impl core::error::Error for SceneError {}
+
+/// Fixed-capacity storage for the robot's collision class: its objects and tree nodes.
+#[derive(Debug)]
+pub struct RobotParts<'r> {
+    objects: heapless::Vec<Object<'r>, MAX_ROBOT_PARTS>,
+    nodes: [Node; nodes_needed(MAX_ROBOT_PARTS)],
+}
+
+impl<'r> RobotParts<'r> {
+    /// One object per part of every body of `robot` (base, links, tool), grouped by body index.
+    pub fn new(robot: &'r Robot<'r>) -> Result<Self, SceneError> {
+        let g = robot.geometry();
+        let mut objects = heapless::Vec::new();
+        for b in 0..g.body_count() {
+            let Some(body) = g.body(b) else { continue };
+            for part in body.parts.iter() {
+                let shape = part.shape()?;
+                let mut o = Object::new(shape).with_offset(part.pose).in_group(b as u32);
+                // A capsule part is its own r-cylinder: a coarse copy would only double the work.
+                if !matches!(part.geometry, PartGeometry::Capsule { .. }) {
+                    let (cap, pose) = part.capsule_shape()?;
+                    o = o.with_coarse(Shape::Capsule(cap), pose);
+                }
+                objects.push(o).map_err(|_| SceneError::TooManyParts)?;
+            }
+        }
+        Ok(RobotParts {
+            objects,
+            nodes: [Node::EMPTY; nodes_needed(MAX_ROBOT_PARTS)],
+        })
+    }
+}
+
+/// One on-line distance check: a moving body against the obstacles, or a self-collision pair.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Check {
+    /// Body `body` (a link `1..=n`, or the tool `n + 1`) against the obstacle class.
+    Obstacles {
+        /// The body index.
+        body: u8,
+    },
+    /// Bodies `a < b` of the robot against each other.
+    SelfPair {
+        /// The first body.
+        a: u8,
+        /// The second body.
+        b: u8,
+    },
+}
+
+/// The robot, its collision class, the obstacles, and the checks made for every configuration.
+#[derive(Debug)]
+pub struct Scene<'a, 'r, 'o> {
+    robot: &'a Robot<'r>,
+    class: Class<'a, 'r>,
+    obstacles: &'a Class<'a, 'o>,
+    checks: heapless::Vec<Check, { MAX_BODIES + MAX_PAIRS }>,
+    reach: Reach,
+    poses: [Iso3; MAX_BODIES],
+}
+
+impl<'a, 'r, 'o> Scene<'a, 'r, 'o> {
+    /// A scene of `robot` (its class in `parts`, built from the same robot) among `obstacles`.
+    ///
+    /// The reach bounds of the free test come from the robot's segment radii and tool radius
+    /// ([`Robot::segment_radii`], [`Robot::tool_radius`]), so they hold for its real geometry.
+    pub fn new(
+        robot: &'a Robot<'r>,
+        parts: &'a mut RobotParts<'r>,
+        obstacles: &'a Class<'a, 'o>,
+    ) -> Result<Self, SceneError> {
+        let class = Class::new(&mut parts.objects[..], &mut parts.nodes[..])?;
+        let n = robot.chain().dof();
+        let g = robot.geometry();
+        let has = |b: usize| class.group_root(b as u32).is_some();
+        let mut checks = heapless::Vec::new();
+        for b in 1..=n + 1 {
+            if has(b) {
+                // Cannot overflow: at most MAX_BODIES bodies.
+                let _ = checks.push(Check::Obstacles { body: b as u8 });
+            }
+        }
+        for &[a, b] in g.self_collision.iter() {
+            if has(a as usize) && has(b as usize) {
+                let _ = checks.push(Check::SelfPair { a, b });
+            }
+        }
+        let radii = robot.segment_radii();
+        let reach = Reach::with_segment_radii(robot.chain(), &radii, robot.tool_radius())?;
+        Ok(Scene {
+            robot,
+            class,
+            obstacles,
+            checks,
+            reach,
+            poses: [Iso3::identity(); MAX_BODIES],
+        })
+    }
+
+    /// The robot.
+    pub fn robot(&self) -> &Robot<'r> {
+        self.robot
+    }
+
+    /// The number of joints.
+    pub fn dof(&self) -> usize {
+        self.robot.chain().dof()
+    }
+
+    /// The robot's collision class (at the last configuration set).
+    pub fn robot_class(&self) -> &Class<'a, 'r> {
+        &self.class
+    }
+
+    /// The obstacle class.
+    pub fn obstacles(&self) -> &Class<'a, 'o> {
+        self.obstacles
+    }
+
+    /// The checks made for every configuration, in their natural order (bodies, then pairs).
+    pub fn checks(&self) -> &[Check] {
+        &self.checks
+    }
+
+    /// The reach bounds behind the free test (built from the robot's real geometry).
+    pub fn reach(&self) -> &Reach {
+        &self.reach
+    }
+
+    /// The motion coefficients of check `c`: its distance changes by at most
+    /// `Σ_j coeff[j]·|δ_j|` when every joint `j` moves by `δ_j` along a straight joint-space line.
+    ///
+    /// - Body `b` against the obstacles: `coeff[j] = c_{j,b}` of
+    ///   [`Reach::segment_motion_bound`] (joints `1..=b`; the tool moves with the last link).
+    /// - A pair `a < b`: joints `1..=a` move both bodies rigidly together and leave their
+    ///   distance unchanged, so only the motion of `b` relative to `a` counts:
+    ///   `coeff[j] = c_{j,b}` for joints `a < j ≤ b` (the same proof as the reach bound, in the
+    ///   frame of body `a`, where the axes of joints `a+1..=b` move with the chain beyond `a`
+    ///   and every point of `b` stays within `r_{j,b}` of axis `j`).
+    pub fn motion_coefficients(&self, c: &Check) -> [Real; MAX_DOF] {
+        let n = self.dof();
+        // Joints (0-based) `from..` moving body `b`, as seen from a body that joints `..from`
+        // carry along.
+        let body = |b: u8, from: usize, out: &mut [Real; MAX_DOF]| {
+            if b == 0 {
+                return;
+            }
+            let k = (b as usize - 1).min(n - 1);
+            for (j, o) in out.iter_mut().enumerate().take(n).skip(from) {
+                *o += self.reach.segment_reach(j, k).unwrap_or(0.0);
+            }
+        };
+        let mut out = [0.0; MAX_DOF];
+        match *c {
+            Check::Obstacles { body: b } => body(b, 0, &mut out),
+            // Body a is moved by joints 1..=a (0-based 0..a); the tool (n + 1) by all joints.
+            Check::SelfPair { a, b } => body(b, (a as usize).min(n), &mut out),
+        }
+        out
+    }
+
+    /// Places the robot at configuration `q` (forward kinematics and one refit of the class).
+    pub fn set_configuration(&mut self, q: &[Real]) -> Result<(), SceneError> {
+        let n = self.dof();
+        if q.len() != n || q.iter().any(|v| !v.is_finite()) {
+            return Err(SceneError::BadConfiguration);
+        }
+        self.robot.body_poses(q, &mut self.poses)?;
+        self.class.set_group_poses(&self.poses[..n + 2])?;
+        Ok(())
+    }
+}

@@ -1,0 +1,474 @@
+//! The search's memory: nodes, OPEN (binary heaps) and CLOSED (an open-addressing hash of packed
+//! grid coordinates), all in one caller-provided block of `u64` words.
+//!
+//! ## Layout
+//! `[ nodes: C × W words | heap: ⌈C/2⌉ words (C u32 slots) | table: H/2 words (H u32 slots) ]`
+//!
+//! - A **node** is `W = ⌈n/4⌉ + 2 + ⌈m/2⌉` words: the grid coordinates (16 bits per joint), the
+//!   parent index and `g` (32 bits each), `h`, the state, the search direction and the index of
+//!   the start or goal it descends from, and the `m` buffered check distances (`f32`, rounded
+//!   down).
+//! - **OPEN**: one slot array of `C` node indices holds up to two binary heaps, list 0 growing
+//!   from the front and list 1 from the back; since every node is in at most one heap they never
+//!   collide.
+//! - **CLOSED**: `H` (a power of two, load ≤ 3/4) slots of `index + 1` (0 = empty), linear
+//!   probing. Every node ever generated is in it, so nothing is generated twice and CLOSED
+//!   nodes are never reopened.
+//!
+//! `C` and `H` are chosen to maximize `C` for the block. Nothing here allocates, and a full block
+//! is reported ([`Full`]), never a panic. Words (not bytes) keep the code free of `unsafe`: the
+//! block is aligned for every field by construction.
+
+use crate::kinematics::MAX_DOF;
+
+/// A grid node: the step index of every joint (`q_j = q_j^min + k_j·Δq_j`).
+pub type GridNode = [u16; MAX_DOF];
+
+/// No node (the parent of a root).
+pub(crate) const NONE: u32 = u32::MAX;
+
+/// The arena is full.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Full;
+
+/// A node's state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum State {
+    /// Generated, in OPEN, not yet tested (lazy collision check).
+    Unchecked = 0,
+    /// Tested free, in OPEN (roots, and nodes tested when the fronts meet).
+    FreeOpen = 1,
+    /// Tested free and expanded.
+    Closed = 2,
+    /// Tested and not free.
+    Colliding = 3,
+}
+
+impl State {
+    fn from_bits(b: u64) -> State {
+        match b & 3 {
+            0 => State::Unchecked,
+            1 => State::FreeOpen,
+            2 => State::Closed,
+            _ => State::Colliding,
+        }
+    }
+}
+
+/// The fields of a node other than its coordinates and distances.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Meta {
+    pub parent: u32,
+    pub g: u32,
+    pub h: u32,
+    pub state: State,
+    /// 0 forward (from a start), 1 backward (from a goal).
+    pub dir: u8,
+    /// The start (forward) or goal (backward) the node descends from.
+    pub root: u8,
+}
+
+/// The arena over one memory block.
+#[derive(Debug)]
+pub(crate) struct Arena<'m> {
+    nodes: &'m mut [u64],
+    heap: &'m mut [u64],
+    table: &'m mut [u64],
+    cap: u32,
+    len: u32,
+    mask: u32,
+    coord_words: usize,
+    dist_words: usize,
+    stride: usize,
+    heap_len: [u32; 2],
+    words: usize,
+}
+
+/// Words per node for `n` joints and `m` buffered distances.
+pub(crate) const fn node_words(n: usize, m: usize) -> usize {
+    n.div_ceil(4) + 2 + m.div_ceil(2)
+}
+
+impl<'m> Arena<'m> {
+    /// An empty arena in `mem` for `n` joints and `m` buffered distances (capacity may be 0).
+    pub fn new(mem: &'m mut [u64], n: usize, m: usize) -> Arena<'m> {
+        let stride = node_words(n, m);
+        let words = mem.len();
+        // Maximize C over table sizes H = 2^k: C = min((T − H/2)/(W + 1/2), 3H/4).
+        let (mut best_c, mut best_h) = (0usize, 2usize);
+        for k in 1..32 {
+            let h = 1usize << k;
+            if h / 2 > words {
+                break;
+            }
+            let c = ((words - h / 2) * 2 / (2 * stride + 1))
+                .min(h / 4 * 3)
+                .min(NONE as usize - 1);
+            if c > best_c {
+                best_c = c;
+                best_h = h;
+            }
+        }
+        let (nodes, rest) = mem.split_at_mut(best_c * stride);
+        let (heap, rest) = rest.split_at_mut(best_c.div_ceil(2));
+        let table_words = if best_c == 0 { 0 } else { best_h / 2 };
+        let (table, _) = rest.split_at_mut(table_words);
+        table.fill(0);
+        Arena {
+            nodes,
+            heap,
+            table,
+            cap: best_c as u32,
+            len: 0,
+            mask: (best_h - 1) as u32,
+            coord_words: n.div_ceil(4),
+            dist_words: m.div_ceil(2),
+            stride,
+            heap_len: [0, 0],
+            words,
+        }
+    }
+
+    /// The node capacity `C`.
+    pub fn capacity(&self) -> u32 {
+        self.cap
+    }
+
+    /// Nodes in use.
+    pub fn len(&self) -> u32 {
+        self.len
+    }
+
+    /// Bytes of the block in use: the nodes so far, the heap slots and the whole table.
+    pub fn bytes_used(&self) -> usize {
+        8 * (self.len as usize * self.stride + self.heap.len() + self.table.len())
+    }
+
+    /// Bytes of the block given.
+    pub fn bytes_capacity(&self) -> usize {
+        8 * self.words
+    }
+
+    #[inline]
+    fn rec(&self, i: u32) -> &[u64] {
+        let s = i as usize * self.stride;
+        &self.nodes[s..s + self.stride]
+    }
+
+    #[inline]
+    fn rec_mut(&mut self, i: u32) -> &mut [u64] {
+        let s = i as usize * self.stride;
+        &mut self.nodes[s..s + self.stride]
+    }
+
+    fn pack(&self, k: &GridNode, out: &mut [u64; 2]) {
+        *out = [0; 2];
+        for (j, &v) in k.iter().enumerate() {
+            out[j / 4] |= (v as u64) << (16 * (j % 4));
+        }
+    }
+
+    /// The coordinates of node `i`.
+    pub fn coords(&self, i: u32) -> GridNode {
+        let r = self.rec(i);
+        let mut k = [0u16; MAX_DOF];
+        for (j, v) in k.iter_mut().enumerate().take(4 * self.coord_words) {
+            *v = (r[j / 4] >> (16 * (j % 4))) as u16;
+        }
+        k
+    }
+
+    /// The fields of node `i`.
+    pub fn meta(&self, i: u32) -> Meta {
+        let r = self.rec(i);
+        let (a, b) = (r[self.coord_words], r[self.coord_words + 1]);
+        Meta {
+            parent: a as u32,
+            g: (a >> 32) as u32,
+            h: b as u32,
+            state: State::from_bits(b >> 32),
+            dir: ((b >> 40) & 1) as u8,
+            root: (b >> 48) as u8,
+        }
+    }
+
+    /// Sets the state of node `i`.
+    pub fn set_state(&mut self, i: u32, s: State) {
+        let w = self.coord_words + 1;
+        let r = self.rec_mut(i);
+        r[w] = (r[w] & !(3u64 << 32)) | ((s as u64) << 32);
+    }
+
+    /// Copies node `i`'s buffered distances into `out` (`m` entries).
+    pub fn distances(&self, i: u32, out: &mut [f32]) {
+        let r = &self.rec(i)[self.coord_words + 2..];
+        for (d, v) in out.iter_mut().enumerate() {
+            *v = f32::from_bits((r[d / 2] >> (32 * (d % 2))) as u32);
+        }
+    }
+
+    /// Stores `d` as node `i`'s buffered distances.
+    pub fn set_distances(&mut self, i: u32, d: &[f32]) {
+        let base = self.coord_words + 2;
+        let dw = self.dist_words;
+        let r = &mut self.rec_mut(i)[base..base + dw];
+        r.fill(0);
+        for (j, v) in d.iter().enumerate() {
+            r[j / 2] |= (v.to_bits() as u64) << (32 * (j % 2));
+        }
+    }
+
+    fn hash(&self, key: &[u64; 2]) -> u32 {
+        let mut x: u64 = 0x243f_6a88_85a3_08d3;
+        for w in key.iter().take(self.coord_words) {
+            x = (x ^ w).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+            x ^= x >> 29;
+        }
+        (x >> 16) as u32 & self.mask
+    }
+
+    #[inline]
+    fn slot(&self, s: u32) -> u32 {
+        (self.table[s as usize / 2] >> (32 * (s % 2))) as u32
+    }
+
+    #[inline]
+    fn set_slot(&mut self, s: u32, v: u32) {
+        let w = &mut self.table[s as usize / 2];
+        let sh = 32 * (s % 2);
+        *w = (*w & !(0xffff_ffffu64 << sh)) | ((v as u64) << sh);
+    }
+
+    fn same(&self, i: u32, key: &[u64; 2]) -> bool {
+        self.rec(i)[..self.coord_words] == key[..self.coord_words]
+    }
+
+    /// The node at `k`, if generated.
+    pub fn find(&self, k: &GridNode) -> Option<u32> {
+        if self.cap == 0 {
+            return None;
+        }
+        let mut key = [0; 2];
+        self.pack(k, &mut key);
+        let mut s = self.hash(&key);
+        loop {
+            let v = self.slot(s);
+            if v == 0 {
+                return None;
+            }
+            if self.same(v - 1, &key) {
+                return Some(v - 1);
+            }
+            s = (s + 1) & self.mask;
+        }
+    }
+
+    /// Adds a node at `k` (which must not be present) and returns its index.
+    pub fn insert(&mut self, k: &GridNode, meta: Meta) -> Result<u32, Full> {
+        if self.len >= self.cap {
+            return Err(Full);
+        }
+        let i = self.len;
+        self.len += 1;
+        let mut key = [0; 2];
+        self.pack(k, &mut key);
+        let cw = self.coord_words;
+        let r = self.rec_mut(i);
+        r[..cw].copy_from_slice(&key[..cw]);
+        r[cw] = meta.parent as u64 | ((meta.g as u64) << 32);
+        r[cw + 1] = meta.h as u64
+            | ((meta.state as u64) << 32)
+            | (((meta.dir & 1) as u64) << 40)
+            | ((meta.root as u64) << 48);
+        let mut s = self.hash(&key);
+        // Load ≤ 3/4 by construction, so an empty slot exists.
+        while self.slot(s) != 0 {
+            s = (s + 1) & self.mask;
+        }
+        self.set_slot(s, i + 1);
+        Ok(i)
+    }
+
+    // ---- OPEN: two heaps in one slot array ----
+
+    #[inline]
+    fn hpos(&self, list: usize, p: u32) -> u32 {
+        if list == 0 { p } else { self.cap - 1 - p }
+    }
+
+    #[inline]
+    fn hget(&self, list: usize, p: u32) -> u32 {
+        let s = self.hpos(list, p);
+        (self.heap[s as usize / 2] >> (32 * (s % 2))) as u32
+    }
+
+    #[inline]
+    fn hset(&mut self, list: usize, p: u32, v: u32) {
+        let s = self.hpos(list, p);
+        let w = &mut self.heap[s as usize / 2];
+        let sh = 32 * (s % 2);
+        *w = (*w & !(0xffff_ffffu64 << sh)) | ((v as u64) << sh);
+    }
+
+    /// True when node `a` is to be expanded before `b`: smaller `f = (1−w)·g + w·h`, then
+    /// smaller `h`, then the newer node (deterministic, and deeper first among equals).
+    #[inline]
+    fn before(&self, a: u32, b: u32, w: f64) -> bool {
+        let (ma, mb) = (self.meta(a), self.meta(b));
+        let fa = (1.0 - w) * ma.g as f64 + w * ma.h as f64;
+        let fb = (1.0 - w) * mb.g as f64 + w * mb.h as f64;
+        if fa != fb {
+            return fa < fb;
+        }
+        if ma.h != mb.h {
+            return ma.h < mb.h;
+        }
+        a > b
+    }
+
+    /// Pushes node `i` on OPEN list `list` (room is guaranteed: each node is pushed once).
+    pub fn push(&mut self, list: usize, i: u32, w: f64) {
+        let mut p = self.heap_len[list];
+        self.heap_len[list] += 1;
+        while p > 0 {
+            let up = (p - 1) / 2;
+            let u = self.hget(list, up);
+            if !self.before(i, u, w) {
+                break;
+            }
+            self.hset(list, p, u);
+            p = up;
+        }
+        self.hset(list, p, i);
+    }
+
+    /// Pops the best node of OPEN list `list`.
+    pub fn pop(&mut self, list: usize, w: f64) -> Option<u32> {
+        let len = self.heap_len[list];
+        if len == 0 {
+            return None;
+        }
+        let top = self.hget(list, 0);
+        let last = self.hget(list, len - 1);
+        let len = len - 1;
+        self.heap_len[list] = len;
+        if len > 0 {
+            let mut p = 0;
+            loop {
+                let l = 2 * p + 1;
+                if l >= len {
+                    break;
+                }
+                let r = l + 1;
+                let mut c = l;
+                let mut cv = self.hget(list, l);
+                if r < len {
+                    let rv = self.hget(list, r);
+                    if self.before(rv, cv, w) {
+                        c = r;
+                        cv = rv;
+                    }
+                }
+                if !self.before(cv, last, w) {
+                    break;
+                }
+                self.hset(list, p, cv);
+                p = c;
+            }
+            self.hset(list, p, last);
+        }
+        Some(top)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn meta(g: u32, h: u32) -> Meta {
+        Meta {
+            parent: NONE,
+            g,
+            h,
+            state: State::Unchecked,
+            dir: 0,
+            root: 0,
+        }
+    }
+
+    #[test]
+    fn layout_fits_and_full_is_reported() {
+        for words in [0usize, 1, 5, 17, 100, 1000, 4097] {
+            let mut mem = [7u64; 4097];
+            let mut a = Arena::new(&mut mem[..words], 6, 14);
+            let cap = a.capacity();
+            let stride = node_words(6, 14) as u32;
+            assert!(cap as usize * stride as usize <= words);
+            for i in 0..cap {
+                let mut k = [0u16; MAX_DOF];
+                k[0] = i as u16;
+                k[5] = (i * 7) as u16;
+                assert_eq!(a.insert(&k, meta(i, 0)), Ok(i));
+            }
+            let k = [9999u16; MAX_DOF];
+            assert_eq!(a.insert(&k, meta(0, 0)), Err(Full));
+            for i in 0..cap {
+                let mut k = [0u16; MAX_DOF];
+                k[0] = i as u16;
+                k[5] = (i * 7) as u16;
+                assert_eq!(a.find(&k), Some(i));
+                assert_eq!(a.coords(i)[..6], k[..6]);
+            }
+            assert!(a.bytes_used() <= a.bytes_capacity());
+        }
+    }
+
+    #[test]
+    fn fields_round_trip() {
+        let mut mem = [0u64; 512];
+        let mut a = Arena::new(&mut mem, 7, 5);
+        let k = [1, 2, 3, 65535, 5, 6, 7, 0];
+        let m = Meta {
+            parent: 12345,
+            g: 77,
+            h: 88,
+            state: State::FreeOpen,
+            dir: 1,
+            root: 200,
+        };
+        let i = a.insert(&k, m).unwrap();
+        assert_eq!(a.meta(i), m);
+        assert_eq!(a.coords(i), k);
+        a.set_state(i, State::Colliding);
+        assert_eq!(a.meta(i).state, State::Colliding);
+        assert_eq!(a.meta(i).root, 200);
+        let d = [0.5f32, 1.0, f32::MAX, 0.0, 3.25];
+        a.set_distances(i, &d);
+        let mut out = [0.0f32; 5];
+        a.distances(i, &mut out);
+        assert_eq!(out, d);
+    }
+
+    #[test]
+    fn two_heaps_order_by_f_then_h() {
+        let mut mem = [0u64; 2048];
+        let mut a = Arena::new(&mut mem, 2, 0);
+        let w = 0.5;
+        // (g, h) pairs; f = (g + h)/2.
+        let items = [(0, 9), (4, 2), (1, 1), (3, 3), (2, 2), (5, 0), (0, 4)];
+        for (n, &(g, h)) in items.iter().enumerate() {
+            let k = [n as u16, 0, 0, 0, 0, 0, 0, 0];
+            let i = a.insert(&k, meta(g, h)).unwrap();
+            a.push(n % 2, i, w);
+        }
+        for list in 0..2 {
+            let mut last = (-1.0f64, 0u32);
+            while let Some(i) = a.pop(list, w) {
+                let m = a.meta(i);
+                let f = 0.5 * (m.g + m.h) as f64;
+                assert!(f > last.0 || (f == last.0 && m.h >= last.1));
+                last = (f, m.h);
+            }
+        }
+    }
+}

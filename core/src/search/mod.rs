@@ -1,0 +1,409 @@
+//! Point-to-point planning: weighted A* in the implicit, discretized C-space (paper, sections
+//! 2.3, 3.2 and 3.3).
+//!
+//! ## The grid
+//! Joint `j` takes the values `q_j = q_j^min + k_j·Δq_j`, `k_j = 0..=N_j` (the
+//! [`Discretization`](crate::discretization::Discretization)'s steps and interval counts, all
+//! inside the limits). Nodes are never stored up front: a node is its packed coordinates.
+//! Neighbours differ by one step in one joint (`2n` neighbours).
+//!
+//! ## The search ([`plan`])
+//! - `f = (1 − w)·g + w·h` with `w` = [`PlanOptions::weight`] (0.99 by default), `g` the number
+//!   of steps from the root, `h` the **L1 distance in steps** (`Σ_j |k_j − k_j^goal|`) to the
+//!   nearest target: the exact step count of the obstacle-free grid with this neighbourhood, so
+//!   `g` and `h` are in the same unit. Ties: smaller `h`, then the newer node.
+//! - No reopening: every generated node stays in CLOSED (the hash), a node reached again is
+//!   ignored. Successors enter OPEN unchecked and are tested when expanded (lazy, as in the
+//!   paper); a node that fails the test is marked colliding and never generated again.
+//! - **Goal switching**: `h` is the distance to the nearest of all goals, so the search heads for
+//!   whichever goal is currently closest. **Start switching**: all starts are in OPEN at once.
+//! - **Bidirectional** ([`SearchMode::Bidirectional`]): a forward search from the starts (towards
+//!   the goals) and a backward search from the goals (towards the starts), with one common OPEN
+//!   list or two lists expanded alternately ([`OpenLists`]). They meet when an expansion
+//!   generates a node of the other direction that passes the free test;
+//!   [`Plan::reached_by`] says which direction's expansion did.
+//! - Terminals: continuous start and goal configurations are joined to a grid node by a verified
+//!   straight segment ([`crate::collision::FreeTest::segment_free`]); the nearest corner of the
+//!   surrounding grid cell that passes the free test and the segment check is taken.
+//!
+//! ## Outcomes
+//! [`Status::Found`]; [`Status::NoPath`] when a direction's OPEN list is exhausted: no path
+//! exists through grid nodes that pass the free test (at this resolution); [`Status::BudgetExhausted`]
+//! when the expansion limit or the cancel callback stopped it; [`Status::OutOfMemory`] (a status,
+//! not an error: the paper's "memory overflow", with statistics) when the block is full.
+//! What the caller must fix (a NaN, a goal outside the limits, a start in collision, …) is a
+//! [`PlanError`].
+//!
+//! ## Memory
+//! Everything lives in the caller's block of `u64` words ([`arena`] describes the layout);
+//! [`bytes_per_node`] helps size it. Planning makes no heap allocation.
+
+mod arena;
+mod astar;
+mod smooth;
+
+pub use arena::GridNode;
+pub use astar::plan;
+pub use smooth::{path_length, shortcut};
+
+use crate::collision::{CollisionStats, FreeTestOptions};
+use crate::kinematics::{Joints, MAX_DOF};
+use crate::math::Real;
+use crate::scene::SceneError;
+use arena::Arena;
+use core::fmt;
+
+/// The most start (and the most goal) configurations of one query.
+pub const MAX_TERMINALS: usize = 64;
+
+/// Which way the search runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SearchMode {
+    /// From the starts to the goals.
+    Forward,
+    /// From the goals to the starts.
+    Backward,
+    /// Both at once (paper, section 3.2).
+    Bidirectional(OpenLists),
+}
+
+/// OPEN lists of the bidirectional search.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OpenLists {
+    /// One common list: the best node of either direction is expanded.
+    One,
+    /// One list per direction, expanded alternately.
+    Two,
+}
+
+/// A search direction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Direction {
+    /// From a start.
+    Forward,
+    /// From a goal.
+    Backward,
+}
+
+/// How a search ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    /// A path was found.
+    Found,
+    /// No path exists through free grid nodes at this resolution (OPEN exhausted).
+    NoPath,
+    /// The expansion limit was reached or the cancel callback asked to stop.
+    BudgetExhausted,
+    /// The memory block is full (the paper's memory overflow).
+    OutOfMemory,
+}
+
+/// A start or a goal, by index.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Terminal {
+    /// `starts[i]`.
+    Start(u8),
+    /// `goals[i]`.
+    Goal(u8),
+}
+
+/// What the caller must fix.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum PlanError {
+    /// No starts or no goals, or more than [`MAX_TERMINALS`].
+    TerminalCount,
+    /// A terminal has the wrong number of joints.
+    DofMismatch(Terminal),
+    /// A terminal has a NaN or infinite value.
+    NonFinite(Terminal),
+    /// A terminal is outside the joint limits.
+    OutOfLimits {
+        /// Which terminal.
+        terminal: Terminal,
+        /// The 0-based joint.
+        joint: u8,
+    },
+    /// A terminal configuration collides (or has less than 2 µm clearance).
+    InCollision(Terminal),
+    /// No grid node next to the terminal can be joined to it by a verified segment.
+    NotConnectable(Terminal),
+    /// A weight outside `[0, 1]`, a NaN option, or a discretization of another robot.
+    InvalidOption,
+    /// A joint has more than 65,535 grid intervals.
+    GridTooLarge,
+    /// The output buffer is too short (the length needed).
+    BufferTooSmall(usize),
+    /// The scene failed (geometry or kinematics).
+    Scene(SceneError),
+}
+
+impl From<SceneError> for PlanError {
+    fn from(e: SceneError) -> Self {
+        PlanError::Scene(e)
+    }
+}
+
+impl fmt::Display for Terminal {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Terminal::Start(i) => write!(f, "start {i}"),
+            Terminal::Goal(i) => write!(f, "goal {i}"),
+        }
+    }
+}
+
+impl fmt::Display for PlanError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            PlanError::TerminalCount => write!(
+                f,
+                "a query needs 1 to {MAX_TERMINALS} starts and 1 to {MAX_TERMINALS} goals"
+            ),
+            PlanError::DofMismatch(t) => write!(f, "{t} has the wrong number of joints"),
+            PlanError::NonFinite(t) => write!(f, "{t} has a NaN or infinite joint value"),
+            PlanError::OutOfLimits { terminal, joint } => {
+                write!(f, "{terminal} is outside the limits of joint {}", joint + 1)
+            }
+            PlanError::InCollision(t) => write!(f, "{t} is in collision"),
+            PlanError::NotConnectable(t) => write!(
+                f,
+                "{t} cannot be joined to a free grid node by a collision-free straight move"
+            ),
+            PlanError::InvalidOption => {
+                f.write_str("invalid planner option (weight outside [0, 1], NaN, or wrong DOF)")
+            }
+            PlanError::GridTooLarge => f.write_str("a joint has more than 65535 grid intervals"),
+            PlanError::BufferTooSmall(n) => write!(f, "output buffer too small: {n} needed"),
+            PlanError::Scene(e) => write!(f, "scene: {e}"),
+        }
+    }
+}
+
+impl core::error::Error for PlanError {}
+
+/// Planner options.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanOptions {
+    /// `w` of `f = (1 − w)·g + w·h`, in `[0, 1]`.
+    pub weight: Real,
+    /// Forward, backward or bidirectional.
+    pub mode: SearchMode,
+    /// The free test's options (buffering, check order).
+    pub free_test: FreeTestOptions,
+    /// Stop with [`Status::BudgetExhausted`] after this many expansions.
+    pub max_expansions: Option<u64>,
+}
+
+impl Default for PlanOptions {
+    fn default() -> Self {
+        PlanOptions {
+            weight: 0.99,
+            mode: SearchMode::Forward,
+            free_test: FreeTestOptions::default(),
+            max_expansions: None,
+        }
+    }
+}
+
+/// Search statistics.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanStats {
+    /// Nodes expanded (tested free and their successors generated).
+    pub expanded: u64,
+    /// Nodes generated (entered OPEN), roots included.
+    pub generated: u64,
+    /// Nodes popped that failed the free test.
+    pub colliding: u64,
+    /// Times the nearest target of consecutively expanded nodes changed (goal/start switching).
+    pub target_switches: u64,
+    /// The free test's counters: distance computations done and skipped, per-check hits.
+    pub collision: CollisionStats,
+    /// Bytes of the block in use (nodes so far, heap and hash table).
+    pub bytes_used: usize,
+    /// Bytes of the block.
+    pub bytes_capacity: usize,
+    /// Node capacity of the block.
+    pub node_capacity: u32,
+    /// Nodes stored in the block.
+    pub nodes_used: u32,
+}
+
+/// A finished search: its status, statistics and (when found) the path, read from the arena.
+#[derive(Debug)]
+pub struct Plan<'m> {
+    /// How it ended.
+    pub status: Status,
+    /// The statistics.
+    pub stats: PlanStats,
+    /// For [`Status::Found`]: the direction whose expansion reached the other side (a goal, a
+    /// start, or the other front).
+    pub reached_by: Option<Direction>,
+    /// For [`Status::Found`]: the start the path begins at.
+    pub start_index: Option<u8>,
+    /// For [`Status::Found`]: the goal the path ends at.
+    pub goal_index: Option<u8>,
+    arena: Arena<'m>,
+    /// The forward part ends here (chain back to a start).
+    fwd_end: Option<u32>,
+    /// The backward part begins here (chain on to a goal).
+    bwd_end: Option<u32>,
+    grid: Grid,
+    start_q: Joints,
+    goal_q: Joints,
+}
+
+/// The grid: origin, steps and interval counts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Grid {
+    pub n: usize,
+    pub min: [Real; MAX_DOF],
+    pub max: [Real; MAX_DOF],
+    pub step: [Real; MAX_DOF],
+    pub count: [u16; MAX_DOF],
+}
+
+impl Grid {
+    /// The configuration of node `k` (clamped into the limits against rounding).
+    pub fn config(&self, k: &GridNode) -> Joints {
+        let mut q = Joints::zeros(self.n);
+        for j in 0..self.n {
+            q[j] = (self.min[j] + k[j] as Real * self.step[j]).min(self.max[j]);
+        }
+        q
+    }
+}
+
+/// Bytes one node takes in the block for `dof` joints and `checks` buffered distances (add the
+/// per-node share of OPEN and CLOSED: about 4 + 8 bytes).
+pub const fn bytes_per_node(dof: usize, checks: usize) -> usize {
+    8 * arena::node_words(dof, checks)
+}
+
+impl Plan<'_> {
+    fn chain_len(&self, mut i: Option<u32>) -> usize {
+        let mut len = 0;
+        while let Some(x) = i {
+            len += 1;
+            let p = self.arena.meta(x).parent;
+            i = (p != arena::NONE).then_some(p);
+        }
+        len
+    }
+
+    /// The number of grid nodes of the path (0 unless found).
+    pub fn grid_len(&self) -> usize {
+        if self.status != Status::Found {
+            return 0;
+        }
+        self.chain_len(self.fwd_end) + self.chain_len(self.bwd_end)
+    }
+
+    /// Writes the grid path, start to goal, into `out`; returns its length. Consecutive nodes
+    /// differ by one step in one joint.
+    pub fn grid_path(&self, out: &mut [GridNode]) -> Result<usize, PlanError> {
+        let (lf, lb) = (self.chain_len(self.fwd_end), self.chain_len(self.bwd_end));
+        let len = if self.status == Status::Found {
+            lf + lb
+        } else {
+            0
+        };
+        if out.len() < len {
+            return Err(PlanError::BufferTooSmall(len));
+        }
+        if len == 0 {
+            return Ok(0);
+        }
+        let mut at = self.fwd_end;
+        let mut p = lf;
+        while let Some(x) = at {
+            p -= 1;
+            out[p] = self.arena.coords(x);
+            let par = self.arena.meta(x).parent;
+            at = (par != arena::NONE).then_some(par);
+        }
+        let mut at = self.bwd_end;
+        let mut p = lf;
+        while let Some(x) = at {
+            out[p] = self.arena.coords(x);
+            p += 1;
+            let par = self.arena.meta(x).parent;
+            at = (par != arena::NONE).then_some(par);
+        }
+        Ok(len)
+    }
+
+    /// The number of configurations of the path: the continuous start, the grid nodes, the
+    /// continuous goal (an end equal to its grid node is not repeated). 0 unless found.
+    pub fn path_len(&self) -> usize {
+        let g = self.grid_len();
+        if g == 0 {
+            return 0;
+        }
+        let (first, last) = self.ends();
+        let first_q = self.grid.config(&first);
+        let last_q = self.grid.config(&last);
+        g + usize::from(first_q != self.start_q) + usize::from(last_q != self.goal_q)
+    }
+
+    fn ends(&self) -> (GridNode, GridNode) {
+        let last_of = |mut x: u32| loop {
+            let p = self.arena.meta(x).parent;
+            if p == arena::NONE {
+                return x;
+            }
+            x = p;
+        };
+        let first = match self.fwd_end {
+            Some(f) => self.arena.coords(last_of(f)),
+            None => self.arena.coords(self.bwd_end.unwrap_or(0)),
+        };
+        let last = match self.bwd_end {
+            Some(b) => self.arena.coords(last_of(b)),
+            None => self.arena.coords(self.fwd_end.unwrap_or(0)),
+        };
+        (first, last)
+    }
+
+    /// Writes the path's configurations (see [`Plan::path_len`]) into `out`; returns the count.
+    /// Every straight move between consecutive entries is collision-free: between grid nodes by
+    /// the free test, at the ends by the verified terminal segments.
+    pub fn path(&self, out: &mut [Joints]) -> Result<usize, PlanError> {
+        let len = self.path_len();
+        if out.len() < len {
+            return Err(PlanError::BufferTooSmall(len));
+        }
+        if len == 0 {
+            return Ok(0);
+        }
+        let (first, last) = self.ends();
+        let mut p = 0;
+        if self.grid.config(&first) != self.start_q {
+            out[0] = self.start_q;
+            p = 1;
+        }
+        // Grid nodes, in order: walk the chains as grid_path does, converting.
+        let lf = self.chain_len(self.fwd_end);
+        let mut at = self.fwd_end;
+        let mut i = p + lf;
+        while let Some(x) = at {
+            i -= 1;
+            out[i] = self.grid.config(&self.arena.coords(x));
+            let par = self.arena.meta(x).parent;
+            at = (par != arena::NONE).then_some(par);
+        }
+        p += lf;
+        let mut at = self.bwd_end;
+        while let Some(x) = at {
+            out[p] = self.grid.config(&self.arena.coords(x));
+            p += 1;
+            let par = self.arena.meta(x).parent;
+            at = (par != arena::NONE).then_some(par);
+        }
+        if self.grid.config(&last) != self.goal_q {
+            out[p] = self.goal_q;
+            p += 1;
+        }
+        Ok(p)
+    }
+}

@@ -1,0 +1,556 @@
+//! The point-to-point planner core (issue 4) on the built-in PUMA 260 in a small cell of boxes.
+//!
+//! Every found path is re-checked independently of mgp's distance code: densely interpolated so
+//! that no robot point moves more than Δx_max/10 between samples (bounded without mgp's reach
+//! bounds: every robot point is within `R = 2 m` of every joint axis, so a point moves at most
+//! `R·Σ_j |δ_j|`), each sample checked with FCL's boolean collision test on the same primitives
+//! (robot capsules against the boxes, and the robot's self-collision pairs).
+
+use mgp_core::discretization::Discretization;
+use mgp_core::geometry::hierarchy::{Class, Node, Object, nodes_needed};
+use mgp_core::geometry::{Cuboid, Shape};
+use mgp_core::kinematics::Joints;
+use mgp_core::math::{Iso3, Real, Vec3};
+use mgp_core::models::Model;
+use mgp_core::robot::{PartGeometry, Robot, builtin};
+use mgp_core::scene::{RobotParts, Scene};
+use mgp_core::search::{
+    Direction, GridNode, OpenLists, Plan, PlanError, PlanOptions, SearchMode, Status, Terminal,
+    path_length, plan, shortcut,
+};
+use mgp_tests::fcl::FclObject;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+// ---- allocation counting (per thread, so parallel tests do not interfere) ----
+
+struct Counting;
+thread_local! {
+    static ALLOCS: Cell<u64> = const { Cell::new(0) };
+}
+// SAFETY: forwards to the system allocator; the counter is a const-initialized thread local
+// (no allocation to reach it).
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
+        // SAFETY: same contract as ours.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as ours.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new: usize) -> *mut u8 {
+        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
+        // SAFETY: same contract as ours.
+        unsafe { System.realloc(ptr, layout, new) }
+    }
+}
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocs() -> u64 {
+    ALLOCS.with(|c| c.get())
+}
+
+// ---- the cell ----
+
+/// Δx_max of the optimal discretization (m). The PUMA's wrist links 4 and 6 are at most 2 cm
+/// apart (a checked self-collision pair) while the free test needs `Δd ≈ Δx_max` for that pair,
+/// so 1 cm.
+const DX: Real = 0.01;
+
+/// Boxes `(centre, half extents)`: a floor (its top 7 cm below the base plate: link 1's capsule
+/// reaches 6 cm below it), a wall in front of the robot that a low arm must
+/// lift over when turning joint 1, and a pillar behind.
+const BOXES: [([Real; 3], [Real; 3]); 3] = [
+    ([0.0, 0.0, -0.12], [1.0, 1.0, 0.05]),
+    ([0.42, 0.0, 0.1], [0.12, 0.04, 0.2]),
+    ([-0.35, -0.35, 0.4], [0.06, 0.06, 0.4]),
+];
+
+fn start() -> Joints {
+    Joints::from_slice(&[-1.0, 0.3, -2.4, 0.0, 0.3, 0.0]).unwrap()
+}
+fn goal() -> Joints {
+    Joints::from_slice(&[1.0, 0.3, -2.4, 0.0, 0.5, 0.0]).unwrap()
+}
+
+fn robot() -> Robot<'static> {
+    builtin::robot_model(Model::Puma260).unwrap()
+}
+
+fn obstacle_objects() -> Vec<Object<'static>> {
+    BOXES
+        .iter()
+        .map(|(c, h)| {
+            Object::new(Shape::Cuboid(
+                Cuboid::new(Vec3::new(h[0], h[1], h[2])).unwrap(),
+            ))
+            .at(Iso3::translation(c[0], c[1], c[2]))
+        })
+        .collect()
+}
+
+/// Runs `f` with a scene of `robot` in the cell.
+fn with_scene<R>(robot: &Robot<'_>, f: impl FnOnce(&mut Scene<'_, '_, '_>) -> R) -> R {
+    let mut objs = obstacle_objects();
+    let mut nodes = vec![Node::EMPTY; nodes_needed(objs.len())];
+    let cell = Class::new(&mut objs, &mut nodes).unwrap();
+    let mut parts = RobotParts::new(robot).unwrap();
+    let mut scene = Scene::new(robot, &mut parts, &cell).unwrap();
+    f(&mut scene)
+}
+
+fn disc(robot: &Robot<'_>, dx: Real) -> Discretization {
+    let reach = mgp_core::discretization::Reach::with_segment_radii(
+        robot.chain(),
+        &robot.segment_radii(),
+        robot.tool_radius(),
+    )
+    .unwrap();
+    Discretization::optimal(robot.chain(), &reach, dx).unwrap()
+}
+
+// ---- the independent re-check ----
+
+struct FclWorld {
+    /// (body, part pose in the body frame, object)
+    robot: Vec<(usize, Iso3, FclObject)>,
+    boxes: Vec<FclObject>,
+    pairs: Vec<[u8; 2]>,
+}
+
+impl FclWorld {
+    fn new(robot: &Robot<'_>) -> Self {
+        let g = robot.geometry();
+        let mut parts = Vec::new();
+        for b in 0..g.body_count() {
+            for p in g.body(b).unwrap().parts.iter() {
+                let o = match &p.geometry {
+                    PartGeometry::Capsule {
+                        half_length,
+                        radius,
+                    } => FclObject::capsule(*half_length, *radius),
+                    PartGeometry::Sphere(r) => FclObject::sphere(*r),
+                    PartGeometry::Cuboid(h) => FclObject::cuboid([h.x, h.y, h.z]),
+                    PartGeometry::Cylinder {
+                        half_length,
+                        radius,
+                    } => FclObject::cylinder(*half_length, *radius),
+                    PartGeometry::Convex(_) => panic!("the PUMA 260 test uses capsules only"),
+                };
+                parts.push((b, p.pose, o));
+            }
+        }
+        let boxes = BOXES
+            .iter()
+            .map(|(c, h)| {
+                let mut o = FclObject::cuboid(*h);
+                o.set_pose(&Iso3::translation(c[0], c[1], c[2]));
+                o
+            })
+            .collect();
+        FclWorld {
+            robot: parts,
+            boxes,
+            pairs: g.self_collision.to_vec(),
+        }
+    }
+
+    /// True when FCL finds any collision at `q` (moving bodies vs boxes, self pairs).
+    fn colliding(&mut self, robot: &Robot<'_>, q: &[Real]) -> bool {
+        let mut poses = [Iso3::identity(); 10];
+        robot.body_poses(q, &mut poses).unwrap();
+        for (b, off, o) in &mut self.robot {
+            o.set_pose(&(poses[*b] * *off));
+        }
+        for (b, _, o) in &self.robot {
+            if *b == 0 {
+                continue; // the base does not move; base–floor contact is by design
+            }
+            if self.boxes.iter().any(|x| o.collide(x)) {
+                return true;
+            }
+        }
+        for &[a, b] in &self.pairs {
+            for (ba, _, oa) in &self.robot {
+                for (bb, _, ob) in &self.robot {
+                    if *ba == a as usize && *bb == b as usize && oa.collide(ob) {
+                        return true;
+                    }
+                }
+            }
+        }
+        false
+    }
+}
+
+/// Dense re-check of a configuration path; returns the number of samples checked.
+fn recheck(robot: &Robot<'_>, path: &[Joints]) -> usize {
+    const R: Real = 2.0;
+    let mut world = FclWorld::new(robot);
+    let mut samples = 0;
+    let n = robot.chain().dof();
+    for w in path.windows(2) {
+        let l1: Real = (0..n).map(|j| (w[1][j] - w[0][j]).abs()).sum();
+        let s = ((R * l1) / (DX / 10.0)).ceil().max(1.0) as usize;
+        for i in 0..=s {
+            let t = i as Real / s as Real;
+            let q: Vec<Real> = (0..n).map(|j| w[0][j] + t * (w[1][j] - w[0][j])).collect();
+            assert!(
+                !world.colliding(robot, &q),
+                "FCL finds a collision at {q:?} (between {:?} and {:?})",
+                &w[0][..],
+                &w[1][..]
+            );
+            samples += 1;
+        }
+    }
+    samples
+}
+
+fn grid_path(p: &Plan<'_>) -> Vec<GridNode> {
+    let mut out = vec![[0u16; 8]; p.grid_len()];
+    let len = p.grid_path(&mut out).unwrap();
+    out.truncate(len);
+    out
+}
+
+fn config_path(p: &Plan<'_>) -> Vec<Joints> {
+    let mut out = vec![Joints::zeros(6); p.path_len()];
+    let len = p.path(&mut out).unwrap();
+    out.truncate(len);
+    out
+}
+
+fn single_steps(path: &[GridNode]) {
+    for w in path.windows(2) {
+        let diff: u32 = (0..6)
+            .map(|j| (w[0][j] as i32 - w[1][j] as i32).unsigned_abs())
+            .sum();
+        assert_eq!(diff, 1, "not a single grid step: {:?} -> {:?}", w[0], w[1]);
+    }
+}
+
+fn report(label: &str, p: &Plan<'_>) {
+    let s = &p.stats;
+    println!(
+        "{label}: {:?} by {:?}, expanded {}, generated {}, colliding {}, distance computations \
+         {} done / {} skipped, hits {:?}, leaf pair tests {}, bytes {} of {}, grid path {}",
+        p.status,
+        p.reached_by,
+        s.expanded,
+        s.generated,
+        s.colliding,
+        s.collision.computed,
+        s.collision.skipped,
+        &s.collision.hits[..14],
+        s.collision.hierarchy.pair_tests,
+        s.bytes_used,
+        s.bytes_capacity,
+        p.grid_len()
+    );
+}
+
+const MEM_WORDS: usize = 1 << 21; // 16 MiB
+
+#[test]
+fn found_paths_are_single_steps_and_collision_free() {
+    let robot = robot();
+    let d = disc(&robot, DX);
+    // The terminals themselves are free by FCL, and the straight joint move between them is
+    // not (the wall is in the way), so the test needs planning.
+    let mut world = FclWorld::new(&robot);
+    assert!(!world.colliding(&robot, &start()));
+    assert!(!world.colliding(&robot, &goal()));
+    let blocked = (0..=100).any(|i| {
+        let t = i as Real / 100.0;
+        let q: Vec<Real> = (0..6)
+            .map(|j| start()[j] + t * (goal()[j] - start()[j]))
+            .collect();
+        world.colliding(&robot, &q)
+    });
+    assert!(blocked, "the cell does not block the direct move");
+
+    let modes = [
+        SearchMode::Forward,
+        SearchMode::Backward,
+        SearchMode::Bidirectional(OpenLists::One),
+        SearchMode::Bidirectional(OpenLists::Two),
+    ];
+    for mode in modes {
+        let mut mem = vec![0u64; MEM_WORDS];
+        let opts = PlanOptions {
+            mode,
+            ..PlanOptions::default()
+        };
+        with_scene(&robot, |scene| {
+            let p = plan(scene, &d, &[start()], &[goal()], &opts, &mut mem, None).unwrap();
+            report(&format!("{mode:?}"), &p);
+            assert_eq!(p.status, Status::Found);
+            assert_eq!((p.start_index, p.goal_index), (Some(0), Some(0)));
+            match mode {
+                SearchMode::Forward => assert_eq!(p.reached_by, Some(Direction::Forward)),
+                SearchMode::Backward => assert_eq!(p.reached_by, Some(Direction::Backward)),
+                _ => assert!(p.reached_by.is_some()),
+            }
+            let g = grid_path(&p);
+            single_steps(&g);
+            let c = config_path(&p);
+            assert_eq!(c.first().unwrap(), &start());
+            assert_eq!(c.last().unwrap(), &goal());
+            let samples = recheck(&robot, &c);
+            println!("  {} configurations, {samples} FCL samples", c.len());
+            assert!(p.stats.collision.skipped > 0, "buffering never skipped");
+        });
+    }
+}
+
+#[test]
+fn shortcut_smoothing_stays_collision_free() {
+    let robot = robot();
+    let d = disc(&robot, DX);
+    let mut mem = vec![0u64; MEM_WORDS];
+    with_scene(&robot, |scene| {
+        let opts = PlanOptions::default();
+        let mut c = {
+            let p = plan(scene, &d, &[start()], &[goal()], &opts, &mut mem, None).unwrap();
+            assert_eq!(p.status, Status::Found);
+            config_path(&p)
+        };
+        let before = path_length(&c);
+        let mut test =
+            mgp_core::collision::FreeTest::new(scene, d.steps(), opts.free_test).unwrap();
+        let len = shortcut(scene, &mut test, &mut c, 200).unwrap();
+        c.truncate(len);
+        let after = path_length(&c);
+        println!("shortcut: length {before:.3} -> {after:.3} rad, {len} configurations");
+        assert!(after <= before + 1e-12);
+        assert_eq!(c.first().unwrap(), &start());
+        assert_eq!(c.last().unwrap(), &goal());
+        recheck(&robot, &c);
+    });
+}
+
+#[test]
+fn goal_and_start_switching_pick_a_reachable_pair() {
+    let robot = robot();
+    let d = disc(&robot, DX);
+    // The second goal sits on the start's side of the wall: the search switches to it.
+    let near = Joints::from_slice(&[-0.8, 0.3, -2.4, 0.0, 0.3, 0.0]).unwrap();
+    let other_start = Joints::from_slice(&[1.2, 0.3, -2.4, 0.0, 0.3, 0.0]).unwrap();
+    let mut mem = vec![0u64; MEM_WORDS];
+    with_scene(&robot, |scene| {
+        let p = plan(
+            scene,
+            &d,
+            &[start(), other_start],
+            &[goal(), near],
+            &PlanOptions::default(),
+            &mut mem,
+            None,
+        )
+        .unwrap();
+        report("switching", &p);
+        assert_eq!(p.status, Status::Found);
+        let c = config_path(&p);
+        let (si, gi) = (p.start_index.unwrap(), p.goal_index.unwrap());
+        assert_eq!(c.first().unwrap(), &[start(), other_start][si as usize]);
+        assert_eq!(c.last().unwrap(), &[goal(), near][gi as usize]);
+        single_steps(&grid_path(&p));
+        recheck(&robot, &c);
+    });
+}
+
+#[test]
+fn enclosed_goal_is_no_path() {
+    // Joints 2–6 confined to small ranges: the low arm cannot lift over the wall, so the goal
+    // on the other side is unreachable, and the small C-space is searched exhaustively.
+    let base = robot();
+    let mut chain = *base.chain();
+    let ranges = [
+        (-1.2, 1.2),
+        (0.25, 0.35),
+        (-2.45, -2.35),
+        (-0.2, 0.2),
+        (0.1, 0.6),
+        (-0.2, 0.2),
+    ];
+    for (j, (lo, hi)) in ranges.iter().enumerate() {
+        chain = chain.with_limits(j, *lo, *hi).unwrap();
+    }
+    let robot = Robot::new(chain, base.geometry().clone()).unwrap();
+    let d = disc(&robot, DX);
+    for mode in [
+        SearchMode::Forward,
+        SearchMode::Bidirectional(OpenLists::Two),
+    ] {
+        let mut mem = vec![0u64; MEM_WORDS];
+        with_scene(&robot, |scene| {
+            let opts = PlanOptions {
+                mode,
+                ..PlanOptions::default()
+            };
+            let p = plan(scene, &d, &[start()], &[goal()], &opts, &mut mem, None).unwrap();
+            report("enclosed", &p);
+            assert_eq!(p.status, Status::NoPath);
+            assert_eq!(p.grid_len(), 0);
+        });
+    }
+}
+
+#[test]
+fn small_block_is_out_of_memory() {
+    let robot = robot();
+    let d = disc(&robot, DX);
+    for words in [0usize, 3, 500, 5000] {
+        let mut mem = vec![0u64; words];
+        with_scene(&robot, |scene| {
+            let p = plan(
+                scene,
+                &d,
+                &[start()],
+                &[goal()],
+                &PlanOptions::default(),
+                &mut mem,
+                None,
+            )
+            .unwrap();
+            assert_eq!(p.status, Status::OutOfMemory, "{words} words");
+            assert!(p.stats.bytes_used <= words * 8);
+            assert_eq!(p.path_len(), 0);
+        });
+    }
+}
+
+#[test]
+fn limits_end_the_search() {
+    let robot = robot();
+    let d = disc(&robot, DX);
+    let mut mem = vec![0u64; MEM_WORDS];
+    with_scene(&robot, |scene| {
+        let opts = PlanOptions {
+            max_expansions: Some(10),
+            ..PlanOptions::default()
+        };
+        let p = plan(scene, &d, &[start()], &[goal()], &opts, &mut mem, None).unwrap();
+        assert_eq!(p.status, Status::BudgetExhausted);
+        assert_eq!(p.stats.expanded, 10);
+    });
+    with_scene(&robot, |scene| {
+        let mut calls = 0;
+        let mut cancel = || {
+            calls += 1;
+            calls > 2
+        };
+        let p = plan(
+            scene,
+            &d,
+            &[start()],
+            &[goal()],
+            &PlanOptions::default(),
+            &mut mem,
+            Some(&mut cancel),
+        )
+        .unwrap();
+        assert_eq!(p.status, Status::BudgetExhausted);
+    });
+}
+
+#[test]
+fn same_inputs_same_path_bit_for_bit() {
+    let robot = robot();
+    let d = disc(&robot, DX);
+    let run = || {
+        let mut mem = vec![0u64; MEM_WORDS];
+        with_scene(&robot, |scene| {
+            let opts = PlanOptions {
+                mode: SearchMode::Bidirectional(OpenLists::Two),
+                ..PlanOptions::default()
+            };
+            let p = plan(scene, &d, &[start()], &[goal()], &opts, &mut mem, None).unwrap();
+            let c: Vec<Vec<u64>> = config_path(&p)
+                .iter()
+                .map(|q| q.iter().map(|v| v.to_bits()).collect())
+                .collect();
+            (
+                grid_path(&p),
+                c,
+                p.stats.expanded,
+                p.stats.collision.computed,
+            )
+        })
+    };
+    let a = run();
+    let b = run();
+    assert!(!a.0.is_empty());
+    assert_eq!(a, b);
+}
+
+#[test]
+fn bad_input_is_a_clear_error() {
+    let robot = robot();
+    let d = disc(&robot, DX);
+    let mut mem = vec![0u64; 1 << 16];
+    let o = PlanOptions::default();
+    with_scene(&robot, |scene| {
+        let mut outside = goal();
+        outside[0] = 3.0; // joint 1 ends at 110°
+        let e = plan(scene, &d, &[start()], &[outside], &o, &mut mem, None).unwrap_err();
+        assert_eq!(
+            e,
+            PlanError::OutOfLimits {
+                terminal: Terminal::Goal(0),
+                joint: 0
+            }
+        );
+        let mut nan = start();
+        nan[2] = Real::NAN;
+        let e = plan(scene, &d, &[nan], &[goal()], &o, &mut mem, None).unwrap_err();
+        assert_eq!(e, PlanError::NonFinite(Terminal::Start(0)));
+        let short = Joints::from_slice(&[0.0; 5]).unwrap();
+        let e = plan(scene, &d, &[start()], &[short], &o, &mut mem, None).unwrap_err();
+        assert_eq!(e, PlanError::DofMismatch(Terminal::Goal(0)));
+        let e = plan(scene, &d, &[], &[goal()], &o, &mut mem, None).unwrap_err();
+        assert_eq!(e, PlanError::TerminalCount);
+        let bad_w = PlanOptions { weight: 1.5, ..o };
+        let e = plan(scene, &d, &[start()], &[goal()], &bad_w, &mut mem, None).unwrap_err();
+        assert_eq!(e, PlanError::InvalidOption);
+    });
+    // A start with the forearm through the wall (FCL agrees it collides).
+    let inside = Joints::from_slice(&[-0.3, 0.3, -2.4, 0.0, 0.3, 0.0]).unwrap();
+    assert!(FclWorld::new(&robot).colliding(&robot, &inside));
+    with_scene(&robot, |scene| {
+        let e = plan(scene, &d, &[inside], &[goal()], &o, &mut mem, None).unwrap_err();
+        assert_eq!(e, PlanError::InCollision(Terminal::Start(0)));
+        println!("error message: {e}");
+    });
+}
+
+#[test]
+fn planning_does_not_allocate() {
+    let robot = robot();
+    let d = disc(&robot, DX);
+    let mut mem = vec![0u64; MEM_WORDS];
+    let mut out = vec![Joints::zeros(6); 100_000];
+    with_scene(&robot, |scene| {
+        for mode in [
+            SearchMode::Forward,
+            SearchMode::Bidirectional(OpenLists::One),
+            SearchMode::Bidirectional(OpenLists::Two),
+        ] {
+            let opts = PlanOptions {
+                mode,
+                ..PlanOptions::default()
+            };
+            let before = allocs();
+            let p = plan(scene, &d, &[start()], &[goal()], &opts, &mut mem, None).unwrap();
+            let len = p.path(&mut out).unwrap();
+            let after = allocs();
+            assert_eq!(p.status, Status::Found);
+            assert!(len > 2);
+            assert_eq!(after - before, 0, "{mode:?}: planning allocated");
+        }
+    });
+}
