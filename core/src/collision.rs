@@ -408,3 +408,188 @@ fn round_down(d: Real) -> f32 {
     let f = d as f32;
     if f as Real > d { f.next_down() } else { f }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::discretization::Discretization;
+    use crate::geometry::hierarchy::{Class, Node, Object, nodes_needed};
+    use crate::geometry::{Cuboid, Shape, distance};
+    use crate::math::{Iso3, Vec3};
+    use crate::models::Model;
+    use crate::robot::{Robot, builtin};
+    use crate::scene::RobotParts;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    const BOXES: [([Real; 3], [Real; 3]); 3] = [
+        ([0.0, 0.0, -0.12], [1.0, 1.0, 0.05]),
+        ([0.42, 0.0, 0.1], [0.12, 0.04, 0.2]),
+        ([-0.2, 0.3, 0.3], [0.05, 0.05, 0.3]),
+    ];
+
+    fn boxes() -> [Object<'static>; 3] {
+        BOXES.map(|(c, h)| {
+            Object::new(Shape::Cuboid(
+                Cuboid::new(Vec3::new(h[0], h[1], h[2])).unwrap(),
+            ))
+            .at(Iso3::translation(c[0], c[1], c[2]))
+        })
+    }
+
+    /// Flat reference: every moving part against every box and every part pair of every
+    /// self-collision pair, with the exact pairwise distance (no hierarchy, no buffering).
+    fn flat_free(robot: &Robot<'_>, q: &[Real]) -> bool {
+        let g = robot.geometry();
+        let mut poses = [Iso3::identity(); MAX_BODIES];
+        robot.body_poses(q, &mut poses).unwrap();
+        let obstacles = boxes();
+        let part = |b: usize, i: usize| {
+            let p = &g.body(b).unwrap().parts[i];
+            (p.shape().unwrap(), poses[b] * p.pose)
+        };
+        for b in 1..g.body_count() {
+            for i in 0..g.body(b).unwrap().parts.len() {
+                let (s, pose) = part(b, i);
+                for o in &obstacles {
+                    match distance(&s, &pose, o.shape(), o.shape_pose()) {
+                        Ok(d) if !d.is_colliding() => {}
+                        _ => return false,
+                    }
+                }
+            }
+        }
+        for &[a, b] in g.self_collision.iter() {
+            let (a, b) = (a as usize, b as usize);
+            for i in 0..g.body(a).unwrap().parts.len() {
+                for k in 0..g.body(b).unwrap().parts.len() {
+                    let (sa, pa) = part(a, i);
+                    let (sb, pb) = part(b, k);
+                    match distance(&sa, &pa, &sb, &pb) {
+                        Ok(d) if !d.is_colliding() => {}
+                        _ => return false,
+                    }
+                }
+            }
+        }
+        true
+    }
+
+    fn random_q(rng: &mut ChaCha8Rng, robot: &Robot<'_>) -> [Real; 6] {
+        let j = robot.chain().joints();
+        let mut q: [Real; 6] = core::array::from_fn(|i| rng.random_range(j[i].min..=j[i].max));
+        // A wrist bent beyond ~1.2 rad always brings links 4 and 6 within 1 cm.
+        q[4] = rng.random_range(-0.4..0.8);
+        q
+    }
+
+    /// A free node's whole half-cell box is collision-free (the flat exact reference on random
+    /// points of the box), buffered and unbuffered tests agree, and verified segments are
+    /// collision-free when sampled densely.
+    #[test]
+    fn free_test_is_sound_and_buffering_changes_nothing() {
+        let robot = builtin::robot_model(Model::Puma260).unwrap();
+        let mut objs = boxes();
+        let mut nodes = [Node::EMPTY; nodes_needed(3)];
+        let cell = Class::new(&mut objs, &mut nodes).unwrap();
+        let mut parts = RobotParts::new(&robot).unwrap();
+        let mut scene = Scene::new(&robot, &mut parts, &cell).unwrap();
+        // A coarse grid makes the boxes large, so the box points reach far (joint 5 finer: the
+        // wrist links 4 and 6 are never more than 2 cm apart).
+        let steps = [0.08, 0.08, 0.12, 0.2, 0.1, 0.4];
+        let d = Discretization::heuristic(robot.chain(), &steps).unwrap();
+        let mut ft = FreeTest::new(&scene, d.steps(), FreeTestOptions::default()).unwrap();
+        let plain = FreeTestOptions {
+            buffering: false,
+            reorder: false,
+            ..FreeTestOptions::default()
+        };
+        let mut ft_plain = FreeTest::new(&scene, d.steps(), plain).unwrap();
+        let m = ft.check_count();
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let (mut free_nodes, mut box_points, mut agree, mut segments) = (0, 0, 0, 0);
+        let mut buf = [0.0f32; MAX_CHECKS];
+        let mut buf2 = [0.0f32; MAX_CHECKS];
+        for _ in 0..150 {
+            let q = random_q(&mut rng, &robot);
+            if !ft.node_free(&mut scene, &q, None, &mut buf[..m]).unwrap() {
+                continue;
+            }
+            free_nodes += 1;
+            for _ in 0..20 {
+                let p: [Real; 6] =
+                    core::array::from_fn(|j| q[j] + rng.random_range(-0.5..=0.5) * steps[j]);
+                let lim = robot.chain().joints();
+                if (0..6).all(|j| p[j] >= lim[j].min && p[j] <= lim[j].max) {
+                    assert!(flat_free(&robot, &p), "box point {p:?} of free node {q:?}");
+                    box_points += 1;
+                }
+            }
+            // A neighbour, tested with and without the buffer: same verdict.
+            let j = rng.random_range(0..6);
+            let mut s = q;
+            s[j] += steps[j];
+            let mut delta = [0.0; 6];
+            delta[j] = steps[j];
+            if robot.chain().within_limits(&s) {
+                let with = ft
+                    .node_free(&mut scene, &s, Some((&buf[..m], &delta)), &mut buf2[..m])
+                    .unwrap();
+                let without = ft_plain
+                    .node_free(&mut scene, &s, None, &mut buf2[..m])
+                    .unwrap();
+                assert_eq!(with, without, "{s:?}");
+                agree += 1;
+            }
+            // A random verified segment from q: dense samples are free.
+            let b = random_q(&mut rng, &robot);
+            let mid: [Real; 6] = core::array::from_fn(|j| 0.5 * (q[j] + b[j]));
+            if ft.segment_free(&mut scene, &q, &mid).unwrap() {
+                segments += 1;
+                for i in 0..=100 {
+                    let t = i as Real / 100.0;
+                    let x: [Real; 6] = core::array::from_fn(|j| q[j] + t * (mid[j] - q[j]));
+                    assert!(flat_free(&robot, &x), "segment sample {x:?}");
+                }
+            }
+        }
+        assert!(
+            free_nodes > 30 && box_points > 500 && agree > 30 && segments > 30,
+            "{free_nodes} {box_points} {agree} {segments}"
+        );
+        assert!(ft.stats.skipped > 0 && ft.stats.computed > 0);
+        // The free test rejects what the flat reference finds colliding.
+        let inside = [-0.3, 0.3, -2.4, 0.0, 0.3, 0.0];
+        assert!(!flat_free(&robot, &inside));
+        assert!(
+            !ft.node_free(&mut scene, &inside, None, &mut buf[..m])
+                .unwrap()
+        );
+    }
+
+    #[test]
+    fn paper_order_and_last_hit_first() {
+        let robot = builtin::robot_model(Model::Puma260).unwrap();
+        let mut objs = boxes();
+        let mut nodes = [Node::EMPTY; nodes_needed(3)];
+        let cell = Class::new(&mut objs, &mut nodes).unwrap();
+        let mut parts = RobotParts::new(&robot).unwrap();
+        let mut scene = Scene::new(&robot, &mut parts, &cell).unwrap();
+        let steps = [0.05; 6];
+        let mut ft = FreeTest::new(&scene, &steps, FreeTestOptions::default()).unwrap();
+        let body = |ft: &FreeTest, pos: usize| match ft.checks()[ft.order()[pos] as usize] {
+            Check::Obstacles { body } => body,
+            Check::SelfPair { .. } => 0,
+        };
+        let first: [u8; 6] = core::array::from_fn(|p| body(&ft, p));
+        assert_eq!(first, [4, 6, 3, 5, 2, 1]);
+        // The forearm through the wall: the check that hits moves to the front.
+        let mut buf = [0.0f32; MAX_CHECKS];
+        let q = [-0.3, 0.3, -2.4, 0.0, 0.3, 0.0];
+        assert!(!ft.node_free(&mut scene, &q, None, &mut buf).unwrap());
+        let hit = (0..ft.check_count())
+            .find(|&i| ft.stats.hits[i] > 0)
+            .unwrap();
+        assert_eq!(ft.order()[0] as usize, hit);
+    }
+}
