@@ -5,6 +5,7 @@
 //! most `max_vertices` vertices that **contains** the input points (an outer approximation, so a
 //! distance to it never exceeds the distance to the mesh):
 //!
+//! 0. Up to `max_vertices` points are returned as they are (their hull is exact).
 //! 1. Candidate planes are support planes of the points (each touches the point set and has all
 //!    points on its inner side): one per distinct triangle normal of the mesh, whose planes
 //!    include every hull facet lying on a mesh face, plus 1,026 directions spread evenly over the
@@ -182,6 +183,13 @@ pub fn bounded_hull_polished(
     }
     if max_vertices < 8 {
         return Err(HullError::TooFewVertices);
+    }
+    if points.len() <= max_vertices {
+        // Few enough already: the points themselves are the exact hull (interior ones included).
+        return Ok(HullReport {
+            vertices: points.to_vec(),
+            max_excess: 0.0,
+        });
     }
     let b = Builder::new(points, normals, max_vertices);
     let (mut ids, mut verts) = (Vec::new(), b.box_vertices());
@@ -493,7 +501,10 @@ mod tests {
             }
         }
         pts.push(Point3::new(0.0, 0.25, 0.0));
-        let h = bounded_hull(&pts, &[], 64).unwrap();
+        // Nine points within a budget of 64 come back unchanged.
+        assert_eq!(bounded_hull(&pts, &[], 64).unwrap().vertices, pts);
+        // With a budget of 8 the cutting planes find the box exactly.
+        let h = bounded_hull(&pts, &[], 8).unwrap();
         assert_eq!(h.vertices.len(), 8);
         assert!(h.max_excess < 1e-9);
     }
