@@ -217,6 +217,7 @@ fn poly_support(vertices: &[Point3], d: &Vec3) -> Vec3 {
         }
         return best.coords;
     }
+    // Lane k holds the vertices with index ≡ k (mod 4), the remainder included.
     let mut m = [Real::NEG_INFINITY; 4];
     let chunks = vertices.chunks_exact(4);
     let rest = chunks.remainder();
@@ -226,7 +227,10 @@ fn poly_support(vertices: &[Point3], d: &Vec3) -> Vec3 {
             m[k] = if x > m[k] { x } else { m[k] };
         }
     }
-    let full = vertices.len() - rest.len();
+    for (k, p) in rest.iter().enumerate() {
+        let x = dot(p);
+        m[k] = if x > m[k] { x } else { m[k] };
+    }
     let mut best = m[0];
     let mut lane = 0;
     for (k, &x) in m.iter().enumerate().skip(1) {
@@ -235,26 +239,8 @@ fn poly_support(vertices: &[Point3], d: &Vec3) -> Vec3 {
             lane = k;
         }
     }
-    for p in rest {
-        if dot(p) > best {
-            // The remainder holds the maximum: a plain scan of it.
-            let mut b = p;
-            let mut bd = dot(p);
-            for q in rest {
-                let x = dot(q);
-                if x > bd {
-                    bd = x;
-                    b = q;
-                }
-            }
-            return b.coords;
-        }
-    }
     let mut i = lane;
     while let Some(p) = vertices.get(i) {
-        if i >= full {
-            break;
-        }
         if dot(p) >= best {
             return p.coords;
         }
