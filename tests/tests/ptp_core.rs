@@ -363,24 +363,67 @@ fn goal_and_start_switching_pick_a_reachable_pair() {
     });
 }
 
-#[test]
-fn enclosed_goal_is_no_path() {
-    // Joints 2–6 confined to small ranges: the low arm cannot lift over the wall, so the goal
-    // on the other side is unreachable, and the small C-space is searched exhaustively.
+/// The PUMA with joints 2–6 confined to small ranges (joint 4 optionally to a wide one): the low
+/// arm cannot lift over the wall.
+fn confined_robot(wide_joint_4: bool) -> Robot<'static> {
     let base = robot();
     let mut chain = *base.chain();
     let ranges = [
         (-1.2, 1.2),
         (0.25, 0.35),
         (-2.45, -2.35),
-        (-0.2, 0.2),
+        if wide_joint_4 {
+            (-9.5, 0.2)
+        } else {
+            (-0.2, 0.2)
+        },
         (0.1, 0.6),
         (-0.2, 0.2),
     ];
     for (j, (lo, hi)) in ranges.iter().enumerate() {
         chain = chain.with_limits(j, *lo, *hi).unwrap();
     }
-    let robot = Robot::new(chain, base.geometry().clone()).unwrap();
+    Robot::new(chain, base.geometry().clone()).unwrap()
+}
+
+#[test]
+fn goal_switching_leaves_an_unreachable_goal() {
+    // Goal 0 lies behind the wall, 74 joint-1 steps from the start; goal 1 on the start's side,
+    // 9 rad (about 90 steps) of joint 4 away. The search heads for goal 0 first, exhausts the
+    // region in front of the wall, and switches to goal 1.
+    let robot = confined_robot(true);
+    let d = disc(&robot, DX);
+    let behind = Joints::from_slice(&[0.3, 0.3, -2.4, 0.0, 0.3, 0.0]).unwrap();
+    let turned = Joints::from_slice(&[-1.0, 0.3, -2.4, -9.0, 0.3, 0.0]).unwrap();
+    let mut mem = vec![0u64; MEM_WORDS];
+    with_scene(&robot, |scene| {
+        let p = plan(
+            scene,
+            &d,
+            &[start()],
+            &[behind, turned],
+            &PlanOptions::default(),
+            &mut mem,
+            None,
+        )
+        .unwrap();
+        report("goal switching", &p);
+        println!("  target switches {}", p.stats.target_switches);
+        assert_eq!(p.status, Status::Found);
+        assert_eq!(p.goal_index, Some(1));
+        assert!(p.stats.target_switches > 0);
+        let c = config_path(&p);
+        assert_eq!(c.last().unwrap(), &turned);
+        single_steps(&grid_path(&p));
+        recheck(&robot, &c);
+    });
+}
+
+#[test]
+fn enclosed_goal_is_no_path() {
+    // The small confined C-space is searched exhaustively: the goal behind the wall is
+    // unreachable.
+    let robot = confined_robot(false);
     let d = disc(&robot, DX);
     for mode in [
         SearchMode::Forward,
@@ -553,4 +596,60 @@ fn planning_does_not_allocate() {
             assert_eq!(after - before, 0, "{mode:?}: planning allocated");
         }
     });
+}
+
+/// The paper's accelerations switched off one at a time (printed with `--nocapture`); every
+/// variant's path passes the FCL re-check. Only the direction of the buffering effect is
+/// asserted (skips happen only with buffering).
+#[test]
+fn ablations_find_verified_paths() {
+    use mgp_core::collision::FreeTestOptions;
+    let robot = robot();
+    let d = disc(&robot, DX);
+    let variants = [
+        ("all on", FreeTestOptions::default()),
+        (
+            "no buffering",
+            FreeTestOptions {
+                buffering: false,
+                ..FreeTestOptions::default()
+            },
+        ),
+        (
+            "no reordering",
+            FreeTestOptions {
+                reorder: false,
+                ..FreeTestOptions::default()
+            },
+        ),
+        (
+            "natural order, no reordering",
+            FreeTestOptions {
+                reorder: false,
+                paper_order: false,
+                ..FreeTestOptions::default()
+            },
+        ),
+        (
+            "threshold = Δd (B = 0)",
+            FreeTestOptions {
+                buffer_steps: 0.0,
+                ..FreeTestOptions::default()
+            },
+        ),
+    ];
+    let mut mem = vec![0u64; MEM_WORDS];
+    for (label, ft) in variants {
+        with_scene(&robot, |scene| {
+            let opts = PlanOptions {
+                free_test: ft,
+                ..PlanOptions::default()
+            };
+            let p = plan(scene, &d, &[start()], &[goal()], &opts, &mut mem, None).unwrap();
+            report(label, &p);
+            assert_eq!(p.status, Status::Found);
+            assert_eq!(p.stats.collision.skipped > 0, ft.buffering);
+            recheck(&robot, &config_path(&p));
+        });
+    }
 }

@@ -69,7 +69,6 @@ pub(crate) struct Meta {
 }
 
 /// The arena over one memory block.
-#[derive(Debug)]
 pub(crate) struct Arena<'m> {
     nodes: &'m mut [u64],
     heap: &'m mut [u64],
@@ -82,6 +81,19 @@ pub(crate) struct Arena<'m> {
     stride: usize,
     heap_len: [u32; 2],
     words: usize,
+}
+
+impl core::fmt::Debug for Arena<'_> {
+    // Not the block itself: it can hold millions of words.
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("Arena")
+            .field("capacity", &self.cap)
+            .field("len", &self.len)
+            .field("words_per_node", &self.stride)
+            .field("table_slots", &(self.mask as u64 + 1))
+            .field("open", &self.heap_len)
+            .finish()
+    }
 }
 
 /// Words per node for `n` joints and `m` buffered distances.
@@ -139,9 +151,19 @@ impl<'m> Arena<'m> {
         self.len
     }
 
-    /// Bytes of the block in use: the nodes so far, the heap slots and the whole table.
+    /// Bytes of the smallest block that would have held the nodes stored so far: their records,
+    /// as many heap slots, and the smallest table with load ≤ 3/4 (`Arena::new` on a block of
+    /// this size has at least this capacity).
     pub fn bytes_used(&self) -> usize {
-        8 * (self.len as usize * self.stride + self.heap.len() + self.table.len())
+        let len = self.len as usize;
+        if len == 0 {
+            return 0;
+        }
+        let mut h = 2usize;
+        while h / 4 * 3 < len {
+            h *= 2;
+        }
+        8 * (len * self.stride + len.div_ceil(2) + h / 2)
     }
 
     /// Bytes of the block given.
@@ -420,6 +442,10 @@ mod tests {
                 assert_eq!(a.coords(i)[..6], k[..6]);
             }
             assert!(a.bytes_used() <= a.bytes_capacity());
+            // A block of `bytes_used` holds as many nodes.
+            let used_words = a.bytes_used() / 8;
+            let mut again = [0u64; 4097];
+            assert!(Arena::new(&mut again[..used_words], 6, 14).capacity() >= cap);
         }
     }
 

@@ -219,7 +219,8 @@ pub struct PlanStats {
     pub target_switches: u64,
     /// The free test's counters: distance computations done and skipped, per-check hits.
     pub collision: CollisionStats,
-    /// Bytes of the block in use (nodes so far, heap and hash table).
+    /// Bytes of the smallest block that would have held the nodes stored (records, heap slots
+    /// and hash table): what this search needed.
     pub bytes_used: usize,
     /// Bytes of the block.
     pub bytes_capacity: usize,
