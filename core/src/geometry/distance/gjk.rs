@@ -12,11 +12,14 @@
 //!   differences of large dot products, so far-away small simplices keep their precision;
 //! - degenerate triangles and tetrahedra (duplicate, collinear, coplanar vertices) fall back to
 //!   every sub-simplex and keep the best, so the new `v` is never worse than a face's;
-//! - `|v|` must strictly decrease; when rounding stalls it, the previous `v` is kept and accepted
-//!   only if the duality gap is small, otherwise the query reports non-convergence.
+//! - `|v|` must strictly decrease; when rounding stalls the sub-solver (slivers near convergence,
+//!   typical of curved shapes) a step from `v` towards the new support point is tried instead,
+//!   restarting the simplex there; if that cannot progress either, the previous `v` is accepted
+//!   only if the duality gap is small (relative, absolute, or at the rounding-noise level of the
+//!   dual bound), otherwise the query reports non-convergence.
 //!
-//! Spheres and capsules enter as their point / segment core plus a margin, which keeps GJK's
-//! convergence finite (polytope-like) and exact.
+//! Spheres and capsules enter as their point / segment core plus a margin: GJK then runs on
+//! polytope-like sets (finite convergence, exact) instead of round ones.
 
 // `!(x > y)` is deliberate: a NaN must take the conservative branch.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]

@@ -122,7 +122,9 @@ impl Bounded {
     }
 }
 
-/// The exact minimum distance between shape `a` placed by `pose_a` and `b` placed by `pose_b`.
+/// The exact minimum distance between shape `a` placed by `pose_a` and `b` placed by `pose_b`,
+/// with the closest points in world coordinates; pairs closer than [`CONTACT_TOLERANCE`] are
+/// [`Separation::Colliding`]. Swapping the arguments gives the same distance bit for bit.
 ///
 /// Errors: [`GeometryError::NonFinite`] for a non-finite pose, [`GeometryError::NoConvergence`]
 /// when GJK could not certify its answer (treat the pair as colliding).
