@@ -653,3 +653,70 @@ fn ablations_find_verified_paths() {
         });
     }
 }
+
+/// Completeness against an independent exhaustive search: a breadth-first search over the
+/// same grid with the free test as its oracle (std collections, no arena, no heuristic). On the
+/// confined cell the planner's NoPath must match "goal not reachable", and its forward search
+/// must have expanded exactly the free nodes reachable from the start.
+#[test]
+fn no_path_matches_exhaustive_breadth_first_search() {
+    use mgp_core::collision::{FreeTest, FreeTestOptions};
+    use std::collections::{HashSet, VecDeque};
+    let robot = confined_robot(false);
+    let d = disc(&robot, DX);
+    let joints = robot.chain().joints();
+    let counts: Vec<i64> = (0..6)
+        .map(|j| {
+            let c = d.intervals()[j];
+            if (c as Real) * d.steps()[j] <= joints[j].max - joints[j].min + 1e-12 * d.steps()[j] {
+                c as i64
+            } else {
+                0
+            }
+        })
+        .collect();
+    let config = |k: &[i64; 6]| -> [Real; 6] {
+        std::array::from_fn(|j| (joints[j].min + k[j] as Real * d.steps()[j]).min(joints[j].max))
+    };
+    let node = |q: &Joints| -> [i64; 6] {
+        std::array::from_fn(|j| {
+            (((q[j] - joints[j].min) / d.steps()[j]).round() as i64).clamp(0, counts[j])
+        })
+    };
+    let mut mem = vec![0u64; MEM_WORDS];
+    with_scene(&robot, |scene| {
+        let opts = PlanOptions::default();
+        let p = plan(scene, &d, &[start()], &[goal()], &opts, &mut mem, None).unwrap();
+        assert_eq!(p.status, Status::NoPath);
+        let expanded = p.stats.expanded;
+        let mut ft = FreeTest::new(scene, d.steps(), FreeTestOptions::default()).unwrap();
+        let mut buf = vec![0f32; ft.check_count()];
+        let mut free = |ft: &mut FreeTest, k: &[i64; 6]| {
+            ft.node_free(scene, &config(k), None, &mut buf).unwrap()
+        };
+        let (s, g) = (node(&start()), node(&goal()));
+        assert!(free(&mut ft, &s) && free(&mut ft, &g));
+        let mut seen: HashSet<[i64; 6]> = HashSet::from([s]);
+        let mut queue = VecDeque::from([s]);
+        let (mut reachable, mut goal_reached) = (0u64, false);
+        while let Some(k) = queue.pop_front() {
+            reachable += 1;
+            goal_reached |= k == g;
+            for j in 0..6 {
+                for step in [-1, 1] {
+                    let mut y = k;
+                    y[j] += step;
+                    if y[j] < 0 || y[j] > counts[j] || !seen.insert(y) {
+                        continue;
+                    }
+                    if free(&mut ft, &y) {
+                        queue.push_back(y);
+                    }
+                }
+            }
+        }
+        println!("BFS: {reachable} free nodes reachable, planner expanded {expanded}");
+        assert!(!goal_reached, "BFS reaches the goal");
+        assert_eq!(reachable, expanded);
+    });
+}
