@@ -35,8 +35,44 @@
 //! [`PlanError`].
 //!
 //! ## Memory
-//! Everything lives in the caller's block of `u64` words ([`arena`] describes the layout);
-//! [`bytes_per_node`] helps size it. Planning makes no heap allocation.
+//! Everything lives in the caller's block of `u64` words (layout: nodes, then the OPEN heap
+//! slots, then the CLOSED hash table); [`bytes_per_node`] helps size it. Planning makes no heap
+//! allocation.
+//!
+//! ## Example
+//! ```
+//! use mgp_core::discretization::{Discretization, Reach};
+//! use mgp_core::geometry::hierarchy::{Class, Node, Object, nodes_needed};
+//! use mgp_core::geometry::{Cuboid, Shape};
+//! use mgp_core::kinematics::Joints;
+//! use mgp_core::math::{Iso3, Vec3};
+//! use mgp_core::models::Model;
+//! use mgp_core::robot::builtin;
+//! use mgp_core::scene::{RobotParts, Scene};
+//! use mgp_core::search::{PlanOptions, Status, plan};
+//!
+//! let robot = builtin::robot_model(Model::Puma260)?;
+//! // One box in front of the arm.
+//! let wall = Shape::Cuboid(Cuboid::new(Vec3::new(0.12, 0.04, 0.2))?);
+//! let mut cell = [Object::new(wall).at(Iso3::translation(0.42, 0.0, 0.1))];
+//! let mut nodes = [Node::EMPTY; nodes_needed(1)];
+//! let cell = Class::new(&mut cell, &mut nodes)?;
+//! let mut parts = RobotParts::new(&robot)?;
+//! let mut scene = Scene::new(&robot, &mut parts, &cell)?;
+//! // The optimal discretization for Δx_max = 1 cm (paper, section 2.2).
+//! let reach = Reach::with_segment_radii(robot.chain(), &robot.segment_radii(), robot.tool_radius())?;
+//! let disc = Discretization::optimal(robot.chain(), &reach, 0.01)?;
+//!
+//! let start = Joints::from_slice(&[-1.0, 0.3, -2.4, 0.0, 0.3, 0.0])?;
+//! let goal = Joints::from_slice(&[-0.7, 0.3, -2.4, 0.0, 0.5, 0.0])?;
+//! let mut memory = vec![0u64; 1 << 16]; // 512 KiB, any storage works
+//! let p = plan(&mut scene, &disc, &[start], &[goal], &PlanOptions::default(), &mut memory, None)?;
+//! assert_eq!(p.status, Status::Found);
+//! let mut path = vec![Joints::zeros(6); p.path_len()];
+//! let len = p.path(&mut path)?;
+//! assert_eq!((path[0], path[len - 1]), (start, goal));
+//! # Ok::<(), Box<dyn core::error::Error>>(())
+//! ```
 
 mod arena;
 mod astar;
