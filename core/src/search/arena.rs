@@ -4,10 +4,11 @@
 //! ## Layout
 //! `[ nodes: C × W words | heap: ⌈C/2⌉ words (C u32 slots) | table: H/2 words (H u32 slots) ]`
 //!
-//! - A **node** is `W = ⌈n/4⌉ + 2 + ⌈m/2⌉` words: the grid coordinates (16 bits per joint), the
+//! - A **node** is `W = ⌈n/4⌉ + 2 + ⌈m/4⌉` words: the grid coordinates (16 bits per joint), the
 //!   parent index and `g` (32 bits each), `h`, the state, the search direction and the index of
-//!   the start or goal it descends from, and the `m` buffered check distances (`f32`, rounded
-//!   down).
+//!   the start or goal it descends from, and the `m` buffered check distances (16 bits each in
+//!   units of 2⁻¹³ m ≈ 0.12 mm, rounded down and saturating at 8 m, so every stored value is
+//!   still a lower bound; the unit is a power of two, so decoding is exact).
 //! - **OPEN**: one slot array of `C` node indices holds up to two binary heaps, list 0 growing
 //!   from the front and list 1 from the back; since every node is in at most one heap they never
 //!   collide.
@@ -98,7 +99,24 @@ impl core::fmt::Debug for Arena<'_> {
 
 /// Words per node for `n` joints and `m` buffered distances.
 pub(crate) const fn node_words(n: usize, m: usize) -> usize {
-    n.div_ceil(4) + 2 + m.div_ceil(2)
+    n.div_ceil(4) + 2 + m.div_ceil(4)
+}
+
+/// Buffered distances are stored in units of `2⁻¹³` m.
+const DIST_SCALE: f32 = 8192.0;
+
+/// A distance lower bound as a 16-bit count of `2⁻¹³` m, rounded down (saturating).
+#[inline]
+fn encode_distance(d: f32) -> u64 {
+    // `d·2¹³` is exact (a power-of-two scale), so the floor never rounds up; NaN gives 0.
+    let q = libm::floorf(d * DIST_SCALE);
+    if q >= 65535.0 {
+        65535
+    } else if q >= 0.0 {
+        q as u64
+    } else {
+        0
+    }
 }
 
 impl<'m> Arena<'m> {
@@ -134,7 +152,7 @@ impl<'m> Arena<'m> {
             len: 0,
             mask: (best_h - 1) as u32,
             coord_words: n.div_ceil(4),
-            dist_words: m.div_ceil(2),
+            dist_words: m.div_ceil(4),
             stride,
             heap_len: [0, 0],
             words,
@@ -221,22 +239,23 @@ impl<'m> Arena<'m> {
         r[w] = (r[w] & !(3u64 << 32)) | ((s as u64) << 32);
     }
 
-    /// Copies node `i`'s buffered distances into `out` (`m` entries).
+    /// Copies node `i`'s buffered distances into `out` (`m` entries): lower bounds of what
+    /// [`Arena::set_distances`] stored.
     pub fn distances(&self, i: u32, out: &mut [f32]) {
         let r = &self.rec(i)[self.coord_words + 2..];
         for (d, v) in out.iter_mut().enumerate() {
-            *v = f32::from_bits((r[d / 2] >> (32 * (d % 2))) as u32);
+            *v = ((r[d / 4] >> (16 * (d % 4))) & 0xffff) as f32 / DIST_SCALE;
         }
     }
 
-    /// Stores `d` as node `i`'s buffered distances.
+    /// Stores `d` (lower bounds, ≥ 0) as node `i`'s buffered distances, rounded down.
     pub fn set_distances(&mut self, i: u32, d: &[f32]) {
         let base = self.coord_words + 2;
         let dw = self.dist_words;
         let r = &mut self.rec_mut(i)[base..base + dw];
         r.fill(0);
         for (j, v) in d.iter().enumerate() {
-            r[j / 2] |= (v.to_bits() as u64) << (32 * (j % 2));
+            r[j / 4] |= encode_distance(*v) << (16 * (j % 4));
         }
     }
 
@@ -468,11 +487,23 @@ mod tests {
         a.set_state(i, State::Colliding);
         assert_eq!(a.meta(i).state, State::Colliding);
         assert_eq!(a.meta(i).root, 200);
+        // Stored values are never above the input and at most one unit (2⁻¹³ m) below it;
+        // beyond 8 m they saturate.
         let d = [0.5f32, 1.0, f32::MAX, 0.0, 3.25];
         a.set_distances(i, &d);
         let mut out = [0.0f32; 5];
         a.distances(i, &mut out);
-        assert_eq!(out, d);
+        assert_eq!(out, [0.5, 1.0, 65535.0 / 8192.0, 0.0, 3.25]);
+        let mut x = 0.000_01f32;
+        while x < 7.9 {
+            let d = [x, x * 0.999, 1e-7, x * 1.37, 0.1 + x];
+            a.set_distances(i, &d);
+            a.distances(i, &mut out);
+            for (o, v) in out.iter().zip(d) {
+                assert!(*o <= v && v - *o <= 1.0 / 8192.0 + v * 1e-7, "{v} -> {o}");
+            }
+            x *= 1.7;
+        }
     }
 
     #[test]
