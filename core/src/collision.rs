@@ -9,10 +9,12 @@
 //!
 //! the paper's `Δd_i = s_i·|φ_i|` made conservative for the simultaneous motion of all joints
 //! below segment `i` ([`Reach::segment_motion_bound`](crate::discretization::Reach), whose module
-//! docs prove the bound; a pair adds the bounds of its two bodies). Hence every configuration of
-//! the box `|q'_j − q_j| ≤ φ_j` is collision-free, and so is every straight joint-space move
-//! between two neighbouring free nodes (axis or diagonal neighbours: the first half of the move
-//! lies in the first node's box, the second half in the second's).
+//! docs prove the bound; a pair counts the motion of its second body relative to its first,
+//! [`Scene::motion_coefficients`]). Hence every configuration of the box `|q'_j − q_j| ≤ φ_j` is
+//! collision-free, and so is every straight joint-space move between two neighbouring free nodes
+//! (axis or diagonal neighbours: the first half of the move lies in the first node's box, the
+//! second half in the second's). [`FreeRegion::Cross`] certifies only one-joint moves
+//! (`Δd_i = max_j c_{j,i}·|φ_j|`), which is all the planner's axis neighbourhood needs.
 //!
 //! Each check is a hierarchical distance query ([`group_distance`], [`group_pairs_distance`])
 //! with threshold `τ_i = Δd_i + B·m_i` (`m_i` the motion bound of one grid step of the joint that
@@ -58,9 +60,23 @@ pub const SEGMENT_CLEARANCE: Real = 1e-6;
 /// The most samples [`FreeTest::segment_free`] takes before it gives up (reports "not free").
 pub const SEGMENT_MAX_SAMPLES: u32 = 100_000;
 
+/// The neighbourhood of a grid node that the free test certifies collision-free.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FreeRegion {
+    /// The half-cell box `|q'_j − q_j| ≤ φ_j` for all joints at once: `Δd_i = Σ_j c_{j,i}·φ_j`.
+    /// Straight moves to axis and diagonal neighbours are safe.
+    Box,
+    /// The half-cell cross, one joint at a time (`|q'_j − q_j| ≤ φ_j` for one `j`, the others
+    /// fixed): `Δd_i = max_j c_{j,i}·φ_j`, up to `n` times less conservative. Enough for the
+    /// planner's axis neighbourhood (each move changes one joint); not for diagonal moves.
+    Cross,
+}
+
 /// Options of the free test (the paper's accelerations can be switched off for ablations).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FreeTestOptions {
+    /// The region a free node certifies (default [`FreeRegion::Box`]).
+    pub region: FreeRegion,
     /// Distance buffering: skip a check when the parent's distance proves it.
     pub buffering: bool,
     /// Last-hit-first reordering of the checks.
@@ -75,6 +91,7 @@ pub struct FreeTestOptions {
 impl Default for FreeTestOptions {
     fn default() -> Self {
         FreeTestOptions {
+            region: FreeRegion::Box,
             buffering: true,
             reorder: true,
             paper_order: true,
@@ -170,7 +187,10 @@ impl FreeTest {
         for c in scene.checks() {
             let k = scene.motion_coefficients(c);
             // Δd_i = Σ_j c_{j,i}·φ_j with φ = 0.5·Δq (section 2.4, all joints at once).
-            let dd: Real = (0..n).map(|j| k[j] * 0.5 * steps[j]).sum();
+            let dd: Real = match options.region {
+                FreeRegion::Box => (0..n).map(|j| k[j] * 0.5 * steps[j]).sum(),
+                FreeRegion::Cross => (0..n).map(|j| k[j] * 0.5 * steps[j]).fold(0.0, Real::max),
+            };
             let one: Real = (0..n).map(|j| k[j] * steps[j]).fold(0.0, Real::max);
             // The capacities match Scene's, so these pushes cannot fail.
             let _ = t.checks.push(*c);
@@ -505,6 +525,12 @@ mod tests {
             ..FreeTestOptions::default()
         };
         let mut ft_plain = FreeTest::new(&scene, d.steps(), plain).unwrap();
+        let cross = FreeTestOptions {
+            region: FreeRegion::Cross,
+            ..FreeTestOptions::default()
+        };
+        let mut ft_cross = FreeTest::new(&scene, d.steps(), cross).unwrap();
+        let mut cross_only = 0;
         let m = ft.check_count();
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         let (mut free_nodes, mut box_points, mut agree, mut segments) = (0, 0, 0, 0);
@@ -513,6 +539,20 @@ mod tests {
         for _ in 0..150 {
             let q = random_q(&mut rng, &robot);
             if !ft.node_free(&mut scene, &q, None, &mut buf[..m]).unwrap() {
+                // Nodes only the cross region accepts: their one-joint half steps are free.
+                if ft_cross
+                    .node_free(&mut scene, &q, None, &mut buf2[..m])
+                    .unwrap()
+                {
+                    cross_only += 1;
+                    for j in 0..6 {
+                        let mut p = q;
+                        p[j] += if j % 2 == 0 { 0.5 } else { -0.5 } * steps[j];
+                        if robot.chain().within_limits(&p) {
+                            assert!(flat_free(&robot, &p), "cross point {p:?} of {q:?}");
+                        }
+                    }
+                }
                 continue;
             }
             free_nodes += 1;
@@ -523,6 +563,20 @@ mod tests {
                 if (0..6).all(|j| p[j] >= lim[j].min && p[j] <= lim[j].max) {
                     assert!(flat_free(&robot, &p), "box point {p:?} of free node {q:?}");
                     box_points += 1;
+                }
+            }
+            // The cross region is weaker: a node free under it has free one-joint half steps.
+            if ft_cross
+                .node_free(&mut scene, &q, None, &mut buf2[..m])
+                .unwrap()
+            {
+                for _ in 0..6 {
+                    let j = rng.random_range(0..6);
+                    let mut p = q;
+                    p[j] += rng.random_range(-0.5..=0.5) * steps[j];
+                    if robot.chain().within_limits(&p) {
+                        assert!(flat_free(&robot, &p), "cross point {p:?} of {q:?}");
+                    }
                 }
             }
             // A neighbour, tested with and without the buffer: same verdict.
@@ -558,6 +612,10 @@ mod tests {
             "{free_nodes} {box_points} {agree} {segments}"
         );
         assert!(ft.stats.skipped > 0 && ft.stats.computed > 0);
+        assert!(
+            cross_only > 0,
+            "the cross region accepts no more than the box"
+        );
         // The free test rejects what the flat reference finds colliding.
         let inside = [-0.3, 0.3, -2.4, 0.0, 0.3, 0.0];
         assert!(!flat_free(&robot, &inside));

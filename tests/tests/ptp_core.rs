@@ -2,7 +2,8 @@
 //!
 //! Every found path is re-checked independently of mgp's distance code: densely interpolated so
 //! that no robot point moves more than Δx_max/10 between samples (bounded without mgp's reach
-//! bounds: every robot point is within `R = 2 m` of every joint axis, so a point moves at most
+//! bounds: every robot point and joint origin is within 1 m of the base origin — asserted at
+//! every sample —, so every point is within `R = 2 m` of every joint axis and moves at most
 //! `R·Σ_j |δ_j|`), each sample checked with FCL's boolean collision test on the same primitives
 //! (robot capsules against the boxes, and the robot's self-collision pairs).
 
@@ -162,6 +163,15 @@ impl FclWorld {
     fn colliding(&mut self, robot: &Robot<'_>, q: &[Real]) -> bool {
         let mut poses = [Iso3::identity(); 10];
         robot.body_poses(q, &mut poses).unwrap();
+        // The sampling bound R = 2 m of `recheck` needs every robot point and joint origin
+        // within 1 m of the base origin.
+        for (b, pose) in poses.iter().enumerate().take(robot.geometry().body_count()) {
+            assert!(pose.translation.vector.norm() <= 1.0);
+            for p in robot.geometry().body(b).unwrap().parts.iter() {
+                let c = p.capsule.transformed(pose);
+                assert!(c.a.coords.norm().max(c.b.coords.norm()) + c.radius <= 1.0);
+            }
+        }
         for (b, off, o) in &mut self.robot {
             o.set_pose(&(poses[*b] * *off));
         }
@@ -188,13 +198,18 @@ impl FclWorld {
 
 /// Dense re-check of a configuration path; returns the number of samples checked.
 fn recheck(robot: &Robot<'_>, path: &[Joints]) -> usize {
+    recheck_dx(robot, path, DX)
+}
+
+/// [`recheck`] for another Δx_max.
+fn recheck_dx(robot: &Robot<'_>, path: &[Joints], dx: Real) -> usize {
     const R: Real = 2.0;
     let mut world = FclWorld::new(robot);
     let mut samples = 0;
     let n = robot.chain().dof();
     for w in path.windows(2) {
         let l1: Real = (0..n).map(|j| (w[1][j] - w[0][j]).abs()).sum();
-        let s = ((R * l1) / (DX / 10.0)).ceil().max(1.0) as usize;
+        let s = ((R * l1) / (dx / 10.0)).ceil().max(1.0) as usize;
         for i in 0..=s {
             let t = i as Real / s as Real;
             let q: Vec<Real> = (0..n).map(|j| w[0][j] + t * (w[1][j] - w[0][j])).collect();
@@ -719,4 +734,43 @@ fn no_path_matches_exhaustive_breadth_first_search() {
         assert!(!goal_reached, "BFS reaches the goal");
         assert_eq!(reachable, expanded);
     });
+}
+
+/// The cross free region (one-joint half steps only, `Δd_i = max_j c_{j,i}·φ_j`) at twice the
+/// step: with the box region the PUMA's wrist pair 4–6 (≤ 2 cm apart) fails everywhere at
+/// Δx_max = 2 cm; the cross region plans, and its paths pass the same FCL re-check.
+#[test]
+fn cross_region_at_a_coarser_grid() {
+    use mgp_core::collision::{FreeRegion, FreeTestOptions};
+    let robot = robot();
+    let dx = 0.02;
+    let d = disc(&robot, dx);
+    let mut mem = vec![0u64; MEM_WORDS];
+    for region in [FreeRegion::Box, FreeRegion::Cross] {
+        with_scene(&robot, |scene| {
+            let opts = PlanOptions {
+                free_test: FreeTestOptions {
+                    region,
+                    ..FreeTestOptions::default()
+                },
+                ..PlanOptions::default()
+            };
+            let r = plan(scene, &d, &[start()], &[goal()], &opts, &mut mem, None);
+            match region {
+                FreeRegion::Box => {
+                    assert_eq!(
+                        r.unwrap_err(),
+                        PlanError::NotConnectable(Terminal::Start(0))
+                    )
+                }
+                FreeRegion::Cross => {
+                    let p = r.unwrap();
+                    report("cross, 2 cm", &p);
+                    assert_eq!(p.status, Status::Found);
+                    single_steps(&grid_path(&p));
+                    recheck_dx(&robot, &config_path(&p), dx);
+                }
+            }
+        });
+    }
 }
