@@ -301,7 +301,10 @@ fn found_paths_are_single_steps_and_collision_free() {
             ..PlanOptions::default()
         };
         with_scene(&robot, |scene| {
+            let t0 = std::time::Instant::now();
             let p = plan(scene, &d, &[start()], &[goal()], &opts, &mut mem, None).unwrap();
+            // Informational only (build- and machine-dependent; never asserted).
+            println!("{mode:?}: {:.2} ms", t0.elapsed().as_secs_f64() * 1e3);
             report(&format!("{mode:?}"), &p);
             assert_eq!(p.status, Status::Found);
             assert_eq!((p.start_index, p.goal_index), (Some(0), Some(0)));
@@ -313,6 +316,11 @@ fn found_paths_are_single_steps_and_collision_free() {
             let g = grid_path(&p);
             single_steps(&g);
             let c = config_path(&p);
+            // The configurations are the grid nodes between the continuous terminals.
+            assert_eq!(c.len(), g.len() + 2);
+            for (q, k) in c[1..c.len() - 1].iter().zip(&g) {
+                assert_eq!(*q, p.config_of(k));
+            }
             assert_eq!(c.first().unwrap(), &start());
             assert_eq!(c.last().unwrap(), &goal());
             let samples = recheck(&robot, &c);

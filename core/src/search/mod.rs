@@ -328,6 +328,11 @@ impl Plan<'_> {
         len
     }
 
+    /// The configuration of grid node `k` (`q_j = q_j^min + k_j·Δq_j`, clamped into the limits).
+    pub fn config_of(&self, k: &GridNode) -> Joints {
+        self.grid.config(k)
+    }
+
     /// The number of grid nodes of the path (0 unless found).
     pub fn grid_len(&self) -> usize {
         if self.status != Status::Found {
