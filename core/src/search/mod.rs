@@ -34,10 +34,18 @@
 //! What the caller must fix (a NaN, a goal outside the limits, a start in collision, …) is a
 //! [`PlanError`].
 //!
+//! A unidirectional search ends when a target is chosen for expansion (as in the paper), a
+//! bidirectional one when the fronts meet. Paths are not optimal (`w` = 0.99 nearly ignores `g`);
+//! [`shortcut`] shortens them.
+//!
 //! ## Memory
 //! Everything lives in the caller's block of `u64` words (layout: nodes, then the OPEN heap
 //! slots, then the CLOSED hash table); [`bytes_per_node`] helps size it. Planning makes no heap
-//! allocation.
+//! allocation; the planner's own stack use is about 15 KiB.
+//!
+//! ## Limits
+//! At most 65,535 grid intervals per joint, [`MAX_TERMINALS`] starts and goals, `2³² − 2` nodes;
+//! joints with infinite limits are rejected ([`PlanError::InvalidOption`]).
 //!
 //! ## Example
 //! ```
@@ -311,8 +319,8 @@ impl Grid {
     }
 }
 
-/// Bytes one node takes in the block for `dof` joints and `checks` buffered distances (add the
-/// per-node share of OPEN and CLOSED: about 4 + 8 bytes).
+/// Bytes one node record takes in the block for `dof` joints and `checks` buffered distances;
+/// add the per-node share of OPEN (4 bytes) and CLOSED (5–11 bytes, by the table's load).
 pub const fn bytes_per_node(dof: usize, checks: usize) -> usize {
     8 * arena::node_words(dof, checks)
 }
