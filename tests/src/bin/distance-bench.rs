@@ -143,12 +143,13 @@ fn main() {
                 )
             })
             .collect();
-        // TODO(coordinator): add the hierarchy report here, as
-        //   ,"hierarchy":<mgp_tests::cell::hierarchy_report().to_json()>
-        // (pair tests of the hierarchical query against the flat all-pairs count on a
-        // robot-versus-cell example).
-        let hierarchy = hierarchy_json();
-        println!("{{\"combos\":[{}]{hierarchy}}}", combos.join(","));
+        // The hierarchical query's pair tests against the flat all-pairs count on a
+        // robot-versus-cell example.
+        let hierarchy = mgp_tests::cell::hierarchy_report().to_json();
+        println!(
+            "{{\"combos\":[{}],\"hierarchy\":{hierarchy}}}",
+            combos.join(",")
+        );
     } else {
         println!(
             "{:<16} {:>7} {:>10} {:>10} {:>7} {:>14} {:>14} {:>9}",
@@ -178,12 +179,23 @@ fn main() {
             "(median of {REPS} passes over the same pairs; errors against the exact reference \
              over all pairs; \"mgp wrong\" = pairs outside the 1e-6 m / 1e-9 m-contact tolerance)"
         );
-        // TODO(coordinator): print the hierarchy report here (mgp_tests::cell::hierarchy_report()).
+        let h = mgp_tests::cell::hierarchy_report();
+        println!(
+            "\nhierarchical distance, robot ({} parts) versus cell ({} obstacles), {} queries:\n  \
+             primitive pair tests {} hierarchical vs {} flat all-pairs ({:.1} %), \
+             {} coarse (capsule) tests, {} box tests, {} mismatches\n  \
+             {:.2} us per query hierarchical vs {:.2} us flat",
+            h.robot_objects,
+            h.obstacles,
+            h.queries,
+            h.hier_pair_tests,
+            h.flat_pair_tests,
+            100.0 * h.hier_pair_tests as f64 / h.flat_pair_tests.max(1) as f64,
+            h.hier_coarse_tests,
+            h.box_tests,
+            h.mismatches,
+            h.hier_us_per_query,
+            h.flat_us_per_query
+        );
     }
-}
-
-/// The `"hierarchy"` field of the JSON output: empty until the robot-versus-cell report is wired.
-fn hierarchy_json() -> String {
-    // TODO(coordinator): format!(",\"hierarchy\":{}", mgp_tests::cell::hierarchy_report().to_json())
-    String::new()
 }
