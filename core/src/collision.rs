@@ -508,12 +508,53 @@ mod tests {
     /// collision-free when sampled densely.
     #[test]
     fn free_test_is_sound_and_buffering_changes_nothing() {
-        let robot = builtin::robot_model(Model::Puma260).unwrap();
+        soundness(&builtin::robot_model(Model::Puma260).unwrap());
+    }
+
+    /// The same with a tool: a box on the flange (its capsule as the coarse shape), checked
+    /// against the obstacles and against the base and links 1, 2.
+    #[test]
+    fn free_test_is_sound_with_a_tool() {
+        use crate::robot::{LinkCapsule, LinkGeometry, Part, PartGeometry, Tool};
+        use crate::storage::Slice;
+        let puma = builtin::robot_model(Model::Puma260).unwrap();
+        let parts = [Part {
+            pose: Iso3::translation(0.0, 0.0, 0.06),
+            geometry: PartGeometry::Cuboid(Vec3::new(0.02, 0.02, 0.05)),
+            capsule: LinkCapsule {
+                a: crate::math::Point3::new(0.0, 0.0, 0.01),
+                b: crate::math::Point3::new(0.0, 0.0, 0.11),
+                radius: 0.03,
+            },
+        }];
+        let mut pairs: heapless::Vec<[u8; 2], 16> =
+            puma.geometry().self_collision.iter().copied().collect();
+        for p in [[0, 7], [1, 7], [2, 7]] {
+            pairs.push(p).unwrap();
+        }
+        let tcp = Iso3::translation(0.0, 0.0, 0.11);
+        let tool = Tool {
+            geometry: LinkGeometry {
+                parts: Slice::Borrowed(&parts),
+            },
+            tcp,
+        };
+        let g = builtin::with_tool(puma.geometry(), tool, Slice::Borrowed(&pairs));
+        let robot = Robot::new(puma.chain().with_tool(tcp).unwrap(), g).unwrap();
+        soundness(&robot);
+    }
+
+    fn soundness(robot: &Robot<'_>) {
+        let robot = robot.clone();
         let mut objs = boxes();
         let mut nodes = [Node::EMPTY; nodes_needed(3)];
         let cell = Class::new(&mut objs, &mut nodes).unwrap();
         let mut parts = RobotParts::new(&robot).unwrap();
         let mut scene = Scene::new(&robot, &mut parts, &cell).unwrap();
+        let tool_checked = scene.checks().contains(&Check::Obstacles {
+            body: robot.geometry().tool_body() as u8,
+        });
+        assert_eq!(tool_checked, !robot.geometry().tool.geometry.is_empty());
         // A coarse grid makes the boxes large, so the box points reach far (joint 5 finer: the
         // wrist links 4 and 6 are never more than 2 cm apart).
         let steps = [0.08, 0.08, 0.12, 0.2, 0.1, 0.4];
@@ -609,7 +650,10 @@ mod tests {
         }
         assert!(
             free_nodes > 30 && box_points > 500 && agree > 30 && segments > 30,
-            "{free_nodes} {box_points} {agree} {segments}"
+            "{free_nodes} {box_points} {agree} {segments} {:?} {:?} {:?}",
+            ft.checks(),
+            &ft.stats.hits[..ft.check_count()],
+            &ft.free_bound[..]
         );
         assert!(ft.stats.skipped > 0 && ft.stats.computed > 0);
         assert!(

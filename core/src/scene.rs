@@ -139,6 +139,8 @@ pub struct Scene<'a, 'r, 'o> {
     obstacles: &'a Class<'a, 'o>,
     checks: heapless::Vec<Check, { MAX_BODIES + MAX_PAIRS }>,
     reach: Reach,
+    /// The same bounds without the tool: for link `n` itself (its pairs and obstacle check).
+    link_reach: Reach,
     poses: [Iso3; MAX_BODIES],
 }
 
@@ -170,12 +172,15 @@ impl<'a, 'r, 'o> Scene<'a, 'r, 'o> {
         }
         let radii = robot.segment_radii();
         let reach = Reach::with_segment_radii(robot.chain(), &radii, robot.tool_radius())?;
+        let bare = robot.chain().with_tool(Iso3::identity())?;
+        let link_reach = Reach::with_segment_radii(&bare, &radii, 0.0)?;
         Ok(Scene {
             robot,
             class,
             obstacles,
             checks,
             reach,
+            link_reach,
             poses: [Iso3::identity(); MAX_BODIES],
         })
     }
@@ -214,7 +219,8 @@ impl<'a, 'r, 'o> Scene<'a, 'r, 'o> {
     /// `Σ_j coeff[j]·|δ_j|` when every joint `j` moves by `δ_j` along a straight joint-space line.
     ///
     /// - Body `b` against the obstacles: `coeff[j] = c_{j,b}` of
-    ///   [`Reach::segment_motion_bound`] (joints `1..=b`; the tool moves with the last link).
+    ///   [`Reach::segment_motion_bound`] (joints `1..=b`; the tool moves with the last link and
+    ///   uses its bounds with the tool radius, link `n` itself the bounds without).
     /// - A pair `a < b`: joints `1..=a` move both bodies rigidly together and leave their
     ///   distance unchanged, so only the motion of `b` relative to `a` counts:
     ///   `coeff[j] = c_{j,b}` for joints `a < j ≤ b` (the same proof as the reach bound, in the
@@ -229,8 +235,13 @@ impl<'a, 'r, 'o> Scene<'a, 'r, 'o> {
                 return;
             }
             let k = (b as usize - 1).min(n - 1);
+            let reach = if b as usize > n {
+                &self.reach
+            } else {
+                &self.link_reach
+            };
             for (j, o) in out.iter_mut().enumerate().take(n).skip(from) {
-                *o += self.reach.segment_reach(j, k).unwrap_or(0.0);
+                *o += reach.segment_reach(j, k).unwrap_or(0.0);
             }
         };
         let mut out = [0.0; MAX_DOF];
