@@ -112,7 +112,7 @@ pub struct ImportOptions {
     /// reaches at most 11 mm beyond the mesh, against 32 mm with 64; the built-in models use 64).
     pub max_hull_vertices: usize,
     /// Rounds of local search that tighten each hull
-    /// ([`bounded_hull_polished`](crate::robot::hull::bounded_hull_polished); default 0: it costs
+    /// ([`bounded_hull_polished`]; default 0: it costs
     /// about a second per mesh and round in a release build).
     pub hull_polish_rounds: usize,
     /// The link whose frame is the TCP (default `tool0` if fixed below the last movable link).
