@@ -631,6 +631,7 @@ fn ablations_find_verified_paths() {
     let d = disc(&robot, DX);
     let variants = [
         ("all on", FreeTestOptions::default()),
+        ("all on, backward", FreeTestOptions::default()),
         (
             "no buffering",
             FreeTestOptions {
@@ -666,10 +667,17 @@ fn ablations_find_verified_paths() {
         with_scene(&robot, |scene| {
             let opts = PlanOptions {
                 free_test: ft,
+                mode: if label.contains("backward") {
+                    SearchMode::Backward
+                } else {
+                    SearchMode::Forward
+                },
                 ..PlanOptions::default()
             };
+            let t0 = std::time::Instant::now();
             let p = plan(scene, &d, &[start()], &[goal()], &opts, &mut mem, None).unwrap();
-            report(label, &p);
+            let ms = t0.elapsed().as_secs_f64() * 1e3;
+            report(&format!("{label} ({ms:.2} ms, informational)"), &p);
             assert_eq!(p.status, Status::Found);
             assert_eq!(p.stats.collision.skipped > 0, ft.buffering);
             recheck(&robot, &config_path(&p));
