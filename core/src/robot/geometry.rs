@@ -10,6 +10,7 @@
 //! Everything here runs without allocation; the fit costs `O(n)` per candidate radius and at
 //! worst `O(n³)` for the enclosing circle, meant for hull vertex sets (≤ a few hundred points).
 
+use crate::geometry::distance::segment;
 use crate::geometry::{Capsule, GeometryError};
 use crate::math::{Iso3, Point3, Real, Rot3, Vec3};
 
@@ -79,61 +80,16 @@ fn capsule_volume(len: Real, r: Real) -> Real {
     core::f64::consts::PI * r * r * (len + 4.0 / 3.0 * r)
 }
 
-/// The distance from `p` to the segment `[a, b]`.
+/// The distance from `p` to the segment `[a, b]` (the distance module's closed form).
 pub fn point_segment_distance(p: &Point3, a: &Point3, b: &Point3) -> Real {
-    let d = b - a;
-    let l2 = d.norm_squared();
-    let t = if l2 > 0.0 {
-        ((p - a).dot(&d) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p - (a + d * t)).norm()
+    (p.coords - segment::point_segment(&a.coords, &b.coords, &p.coords)).norm()
 }
 
-/// The distance between the segments `[p1, q1]` and `[p2, q2]` (Ericson, *Real-Time Collision
-/// Detection*, 5.1.9, with the degenerate cases handled).
+/// The distance between the segments `[p1, q1]` and `[p2, q2]` (the distance module's closed
+/// form, robust for parallel and degenerate segments).
 pub fn segment_segment_distance(p1: &Point3, q1: &Point3, p2: &Point3, q2: &Point3) -> Real {
-    let d1 = q1 - p1;
-    let d2 = q2 - p2;
-    let r = p1 - p2;
-    let a = d1.norm_squared();
-    let e = d2.norm_squared();
-    let f = d2.dot(&r);
-    let eps = Real::EPSILON;
-    let (s, t);
-    if a <= eps && e <= eps {
-        return r.norm();
-    }
-    if a <= eps {
-        s = 0.0;
-        t = (f / e).clamp(0.0, 1.0);
-    } else {
-        let c = d1.dot(&r);
-        if e <= eps {
-            t = 0.0;
-            s = (-c / a).clamp(0.0, 1.0);
-        } else {
-            let b = d1.dot(&d2);
-            let denom = a * e - b * b;
-            let mut s0 = if denom > eps * a * e {
-                ((b * f - c * e) / denom).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            let mut t0 = (b * s0 + f) / e;
-            if t0 < 0.0 {
-                t0 = 0.0;
-                s0 = (-c / a).clamp(0.0, 1.0);
-            } else if t0 > 1.0 {
-                t0 = 1.0;
-                s0 = ((b - c) / a).clamp(0.0, 1.0);
-            }
-            s = s0;
-            t = t0;
-        }
-    }
-    ((p1 + d1 * s) - (p2 + d2 * t)).norm()
+    let (x, y) = segment::segment_segment(&p1.coords, &q1.coords, &p2.coords, &q2.coords);
+    (x - y).norm()
 }
 
 /// The minimal enclosing circle of 2D points (deterministic incremental algorithm; `O(n)` for

@@ -46,7 +46,7 @@
 
 mod gjk;
 mod point_cylinder;
-mod segment;
+pub(crate) mod segment;
 mod segment_box;
 #[cfg(test)]
 mod tests;
