@@ -21,13 +21,12 @@ use mgp_core::search::{
 };
 use mgp_tests::fcl::FclObject;
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 
 // ---- allocation counting (per thread, so parallel tests do not interfere) ----
 
 struct Counting;
 thread_local! {
-    static ALLOCS: Cell<u64> = const { Cell::new(0) };
+    static ALLOCS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
 }
 // SAFETY: forwards to the system allocator; the counter is a const-initialized thread local
 // (no allocation to reach it).
@@ -81,8 +80,21 @@ fn robot() -> Robot<'static> {
     builtin::robot_model(Model::Puma260).unwrap()
 }
 
-fn obstacle_objects() -> Vec<Object<'static>> {
-    BOXES
+/// A cell: its boxes, and the radius about the base origin that holds every robot point and
+/// joint origin (asserted at every re-check sample; it bounds the sampling density).
+#[derive(Clone, Copy)]
+struct Cell {
+    boxes: &'static [([Real; 3], [Real; 3])],
+    radius: Real,
+}
+
+const PUMA_CELL: Cell = Cell {
+    boxes: &BOXES,
+    radius: 1.0,
+};
+
+fn obstacle_objects(cell: Cell) -> Vec<Object<'static>> {
+    cell.boxes
         .iter()
         .map(|(c, h)| {
             Object::new(Shape::Cuboid(
@@ -95,7 +107,16 @@ fn obstacle_objects() -> Vec<Object<'static>> {
 
 /// Runs `f` with a scene of `robot` in the cell.
 fn with_scene<R>(robot: &Robot<'_>, f: impl FnOnce(&mut Scene<'_, '_, '_>) -> R) -> R {
-    let mut objs = obstacle_objects();
+    with_scene_in(robot, PUMA_CELL, f)
+}
+
+/// Runs `f` with a scene of `robot` in `cell`.
+fn with_scene_in<R>(
+    robot: &Robot<'_>,
+    cell: Cell,
+    f: impl FnOnce(&mut Scene<'_, '_, '_>) -> R,
+) -> R {
+    let mut objs = obstacle_objects(cell);
     let mut nodes = vec![Node::EMPTY; nodes_needed(objs.len())];
     let cell = Class::new(&mut objs, &mut nodes).unwrap();
     let mut parts = RobotParts::new(robot).unwrap();
@@ -120,10 +141,15 @@ struct FclWorld {
     robot: Vec<(usize, Iso3, FclObject)>,
     boxes: Vec<FclObject>,
     pairs: Vec<[u8; 2]>,
+    radius: Real,
 }
 
 impl FclWorld {
     fn new(robot: &Robot<'_>) -> Self {
+        FclWorld::in_cell(robot, PUMA_CELL)
+    }
+
+    fn in_cell(robot: &Robot<'_>, cell: Cell) -> Self {
         let g = robot.geometry();
         let mut parts = Vec::new();
         for b in 0..g.body_count() {
@@ -139,12 +165,16 @@ impl FclWorld {
                         half_length,
                         radius,
                     } => FclObject::cylinder(*half_length, *radius),
-                    PartGeometry::Convex(_) => panic!("the PUMA 260 test uses capsules only"),
+                    PartGeometry::Convex(v) => {
+                        let h = mgp_tests::hull::convex_hull(v).expect("hull of a robot part");
+                        FclObject::convex(&h.vertices, &h.tris)
+                    }
                 };
                 parts.push((b, p.pose, o));
             }
         }
-        let boxes = BOXES
+        let boxes = cell
+            .boxes
             .iter()
             .map(|(c, h)| {
                 let mut o = FclObject::cuboid(*h);
@@ -156,6 +186,7 @@ impl FclWorld {
             robot: parts,
             boxes,
             pairs: g.self_collision.to_vec(),
+            radius: cell.radius,
         }
     }
 
@@ -163,13 +194,13 @@ impl FclWorld {
     fn colliding(&mut self, robot: &Robot<'_>, q: &[Real]) -> bool {
         let mut poses = [Iso3::identity(); 10];
         robot.body_poses(q, &mut poses).unwrap();
-        // The sampling bound R = 2 m of `recheck` needs every robot point and joint origin
-        // within 1 m of the base origin.
+        // The sampling bound R = 2·radius of `recheck` needs every robot point and joint origin
+        // within `radius` of the base origin.
         for (b, pose) in poses.iter().enumerate().take(robot.geometry().body_count()) {
-            assert!(pose.translation.vector.norm() <= 1.0);
+            assert!(pose.translation.vector.norm() <= self.radius);
             for p in robot.geometry().body(b).unwrap().parts.iter() {
                 let c = p.capsule.transformed(pose);
-                assert!(c.a.coords.norm().max(c.b.coords.norm()) + c.radius <= 1.0);
+                assert!(c.a.coords.norm().max(c.b.coords.norm()) + c.radius <= self.radius);
             }
         }
         for (b, off, o) in &mut self.robot {
@@ -203,13 +234,18 @@ fn recheck(robot: &Robot<'_>, path: &[Joints]) -> usize {
 
 /// [`recheck`] for another Δx_max.
 fn recheck_dx(robot: &Robot<'_>, path: &[Joints], dx: Real) -> usize {
-    const R: Real = 2.0;
-    let mut world = FclWorld::new(robot);
+    recheck_in(robot, PUMA_CELL, path, dx)
+}
+
+/// [`recheck`] in another cell.
+fn recheck_in(robot: &Robot<'_>, cell: Cell, path: &[Joints], dx: Real) -> usize {
+    let r = 2.0 * cell.radius;
+    let mut world = FclWorld::in_cell(robot, cell);
     let mut samples = 0;
     let n = robot.chain().dof();
     for w in path.windows(2) {
         let l1: Real = (0..n).map(|j| (w[1][j] - w[0][j]).abs()).sum();
-        let s = ((R * l1) / (dx / 10.0)).ceil().max(1.0) as usize;
+        let s = ((r * l1) / (dx / 10.0)).ceil().max(1.0) as usize;
         for i in 0..=s {
             let t = i as Real / s as Real;
             let q: Vec<Real> = (0..n).map(|j| w[0][j] + t * (w[1][j] - w[0][j])).collect();
@@ -787,6 +823,53 @@ fn cross_region_at_a_coarser_grid() {
                     recheck_dx(&robot, &config_path(&p), dx);
                 }
             }
+        });
+    }
+}
+
+/// The KR 16-2 with its built-in convex hulls (FCL gets the same hulls, with faces computed by
+/// the tests' own hull code): a low arm turning past a wall must lift over it.
+#[test]
+fn kr16_with_convex_hulls_plans_collision_free_paths() {
+    const KR16_BOXES: [([Real; 3], [Real; 3]); 2] = [
+        ([0.0, 0.0, -0.1], [3.0, 3.0, 0.05]),
+        ([1.35, 0.0, 0.2], [0.15, 0.15, 0.2]),
+    ];
+    let cell = Cell {
+        boxes: &KR16_BOXES,
+        radius: 2.5,
+    };
+    let robot = builtin::robot_model(Model::KukaKr16_2).unwrap();
+    let dx = 0.02;
+    let d = disc(&robot, dx);
+    let a = Joints::from_slice(&[-1.0, -0.3, 1.0, 0.0, 0.8, 0.0]).unwrap();
+    let b = Joints::from_slice(&[1.0, -0.3, 1.0, 0.0, 0.8, 0.0]).unwrap();
+    let mut world = FclWorld::in_cell(&robot, cell);
+    assert!(!world.colliding(&robot, &a) && !world.colliding(&robot, &b));
+    let mid = Joints::from_slice(&[0.0, -0.3, 1.0, 0.0, 0.8, 0.0]).unwrap();
+    assert!(
+        world.colliding(&robot, &mid),
+        "the wall does not block the direct move"
+    );
+    let mut mem = vec![0u64; MEM_WORDS];
+    for mode in [
+        SearchMode::Forward,
+        SearchMode::Bidirectional(OpenLists::Two),
+    ] {
+        with_scene_in(&robot, cell, |scene| {
+            let opts = PlanOptions {
+                mode,
+                ..PlanOptions::default()
+            };
+            let t0 = std::time::Instant::now();
+            let p = plan(scene, &d, &[a], &[b], &opts, &mut mem, None).unwrap();
+            let ms = t0.elapsed().as_secs_f64() * 1e3;
+            report(&format!("KR 16-2 {mode:?} ({ms:.1} ms, informational)"), &p);
+            assert_eq!(p.status, Status::Found);
+            single_steps(&grid_path(&p));
+            let c = config_path(&p);
+            let samples = recheck_in(&robot, cell, &c, dx);
+            println!("  {} configurations, {samples} FCL samples", c.len());
         });
     }
 }
