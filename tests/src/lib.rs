@@ -6,7 +6,9 @@
 //! * [`hull`]: convex hulls of random point sets, validated.
 //! * [`pairs`]: seeded random pairs per shape combination.
 //! * [`check`]: the pass criteria shared by the test and the benchmark.
+//! * [`alloc_count`]: the counting allocator of the no-allocation tests.
 
+pub mod alloc_count;
 pub mod cell;
 pub mod check;
 pub mod exact;

@@ -1,29 +1,14 @@
 //! The hierarchy never touches the heap: building a class from caller storage, moving the robot
 //! and every kind of query, observed by a counting global allocator, make no allocation.
 
-use core::alloc::{GlobalAlloc, Layout};
-use core::sync::atomic::{AtomicUsize, Ordering};
 use mgp_core::geometry::hierarchy::{
     Class, HierarchyStats, Node, class_distance, group_distance, group_pairs_distance, nodes_needed,
 };
+use mgp_tests::alloc_count::{CountingAllocator, allocations};
 use mgp_tests::cell::{POSES, SEGMENTS, SELF_PAIRS, cell_obstacles, robot_parts, segment_frames};
-use std::alloc::System;
-
-struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 #[test]
 fn building_moving_and_querying_do_not_allocate() {
@@ -33,7 +18,7 @@ fn building_moving_and_querying_do_not_allocate() {
     let mut robot_nodes = vec![Node::EMPTY; nodes_needed(robot_objects.len())];
     let mut cell_nodes = vec![Node::EMPTY; nodes_needed(cell_objects.len())];
 
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = allocations();
     let mut robot = Class::new(&mut robot_objects, &mut robot_nodes).unwrap();
     let cell = Class::new(&mut cell_objects, &mut cell_nodes).unwrap();
     let mut stats = HierarchyStats::default();
@@ -54,7 +39,7 @@ fn building_moving_and_querying_do_not_allocate() {
             .unwrap()
             .distance();
     }
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    let after = allocations();
     assert_eq!(
         after - before,
         0,

@@ -9,36 +9,12 @@ use mgp_core::discretization::{Discretization, Reach};
 use mgp_core::kinematics::{Arm, IkOptions, Joints};
 use mgp_core::math::{Iso3, Real};
 use mgp_core::models::Model;
+use mgp_tests::alloc_count::{CountingAllocator, allocations};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// Counts heap allocations per thread (tests run in parallel threads; only the measured thread's
-/// own allocations count).
-struct Counting;
-thread_local! {
-    static ALLOCATIONS: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
-}
-
-// SAFETY: forwards to the system allocator; the counter is a const-initialized thread local,
-// which never allocates.
-unsafe impl std::alloc::GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        // SAFETY: same contract as the caller's.
-        unsafe { std::alloc::System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { std::alloc::System.dealloc(ptr, layout) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations() -> usize {
-    ALLOCATIONS.with(|c| c.get())
-}
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 const SAMPLES: usize = if cfg!(debug_assertions) {
     3_000

@@ -5,24 +5,10 @@ use mgp_core::geometry::{
     Capsule, ConvexPolyhedron, Cuboid, Cylinder, Shape, Sphere, distance, distance_bounded,
 };
 use mgp_core::math::{Iso3, Point3, Rot3, Vec3};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
+use mgp_tests::alloc_count::{CountingAllocator, allocations};
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 #[test]
 fn distance_queries_do_not_allocate() {
@@ -49,7 +35,7 @@ fn distance_queries_do_not_allocate() {
         })
         .collect();
 
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = allocations();
     let mut checksum = 0.0;
     for a in &shapes {
         for b in &shapes {
@@ -68,7 +54,7 @@ fn distance_queries_do_not_allocate() {
             }
         }
     }
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    let after = allocations();
     std::hint::black_box(checksum);
     assert_eq!(
         after - before,
