@@ -873,3 +873,28 @@ fn kr16_with_convex_hulls_plans_collision_free_paths() {
         });
     }
 }
+
+#[test]
+fn start_equal_to_goal_is_a_one_node_path() {
+    let robot = robot();
+    let d = disc(&robot, DX);
+    let mut mem = vec![0u64; 1 << 16];
+    for mode in [
+        SearchMode::Forward,
+        SearchMode::Backward,
+        SearchMode::Bidirectional(OpenLists::One),
+    ] {
+        with_scene(&robot, |scene| {
+            let opts = PlanOptions {
+                mode,
+                ..PlanOptions::default()
+            };
+            let p = plan(scene, &d, &[start()], &[start()], &opts, &mut mem, None).unwrap();
+            assert_eq!(p.status, Status::Found, "{mode:?}");
+            assert_eq!(p.grid_len(), 1);
+            let c = config_path(&p);
+            assert_eq!((c[0], c[c.len() - 1]), (start(), start()));
+            recheck(&robot, &c);
+        });
+    }
+}
