@@ -82,7 +82,8 @@ impl fmt::Display for SceneError {
 
 impl core::error::Error for SceneError {}
 
-/// Fixed-capacity storage for the robot's collision class: its objects and tree nodes.
+/// Fixed-capacity storage for the robot's collision class: its objects and tree nodes (about
+/// 39 KB on a 64-bit target: keep it in a `static` or on a generous stack).
 #[derive(Debug)]
 pub struct RobotParts<'r> {
     objects: heapless::Vec<Object<'r>, MAX_ROBOT_PARTS>,
