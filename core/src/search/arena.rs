@@ -13,7 +13,8 @@
 //!   from the front and list 1 from the back; since every node is in at most one heap they never
 //!   collide.
 //! - **CLOSED**: `H` (a power of two, load ≤ 3/4) slots of `index + 1` (0 = empty), linear
-//!   probing. Every node ever generated is in it, so nothing is generated twice and CLOSED
+//!   probing. Only a prefix of 1024 slots is used (and cleared) at first; it doubles, re-entering
+//!   the nodes from their records, whenever the load would pass 3/4. Every node ever generated is in it, so nothing is generated twice and CLOSED
 //!   nodes are never reopened.
 //!
 //! `C` and `H` are chosen to maximize `C` for the block. Nothing here allocates, and a full block
@@ -76,7 +77,10 @@ pub(crate) struct Arena<'m> {
     table: &'m mut [u64],
     cap: u32,
     len: u32,
+    /// Slots in use − 1 (a power of two minus one).
     mask: u32,
+    /// The table's full size `H`.
+    max_slots: usize,
     coord_words: usize,
     dist_words: usize,
     stride: usize,
@@ -96,6 +100,9 @@ impl core::fmt::Debug for Arena<'_> {
             .finish()
     }
 }
+
+/// Table slots in use (and cleared) when an arena starts.
+const INITIAL_SLOTS: usize = 1024;
 
 /// Words per node for `n` joints and `m` buffered distances.
 pub(crate) const fn node_words(n: usize, m: usize) -> usize {
@@ -143,14 +150,24 @@ impl<'m> Arena<'m> {
         let (heap, rest) = rest.split_at_mut(best_c.div_ceil(2));
         let table_words = if best_c == 0 { 0 } else { best_h / 2 };
         let (table, _) = rest.split_at_mut(table_words);
-        table.fill(0);
+        // Only a prefix of the table is in use (and cleared) at first; it doubles as nodes
+        // arrive, so a large block costs no more to start than a small one.
+        let slots = if best_c == 0 {
+            2 // no table at all; `find` answers without it
+        } else {
+            best_h.min(INITIAL_SLOTS)
+        };
+        if best_c > 0 {
+            table[..slots / 2].fill(0);
+        }
         Arena {
             nodes,
             heap,
             table,
             cap: best_c as u32,
             len: 0,
-            mask: (best_h - 1) as u32,
+            mask: (slots - 1) as u32,
+            max_slots: best_h,
             coord_words: n.div_ceil(4),
             dist_words: m.div_ceil(4),
             stride,
@@ -309,6 +326,10 @@ impl<'m> Arena<'m> {
         if self.len >= self.cap {
             return Err(Full);
         }
+        let slots = self.mask as usize + 1;
+        if slots < self.max_slots && 4 * (self.len as usize + 1) > 3 * slots {
+            self.grow();
+        }
         let i = self.len;
         self.len += 1;
         let mut key = [0; 2];
@@ -321,13 +342,32 @@ impl<'m> Arena<'m> {
             | ((meta.state as u64) << 32)
             | (((meta.dir & 1) as u64) << 40)
             | ((meta.root as u64) << 48);
-        let mut s = self.hash(&key);
-        // Load ≤ 3/4 by construction, so an empty slot exists.
+        self.index(i, &key);
+        Ok(i)
+    }
+
+    /// Enters node `i` with packed coordinates `key` in the table.
+    fn index(&mut self, i: u32, key: &[u64; 2]) {
+        let mut s = self.hash(key);
+        // Load ≤ 3/4 (growth below, and C ≤ 3H/4 at full size), so an empty slot exists.
         while self.slot(s) != 0 {
             s = (s + 1) & self.mask;
         }
         self.set_slot(s, i + 1);
-        Ok(i)
+    }
+
+    /// Doubles the table in use and re-enters every node (from the node records, which hold
+    /// the coordinates): amortized O(1) per insertion.
+    fn grow(&mut self) {
+        let slots = (self.mask as usize + 1) * 2;
+        self.table[..slots / 2].fill(0);
+        self.mask = (slots - 1) as u32;
+        for i in 0..self.len {
+            let mut key = [0u64; 2];
+            let cw = self.coord_words;
+            key[..cw].copy_from_slice(&self.rec(i)[..cw]);
+            self.index(i, &key);
+        }
     }
 
     // ---- OPEN: two heaps in one slot array ----
@@ -439,8 +479,9 @@ mod tests {
 
     #[test]
     fn layout_fits_and_full_is_reported() {
-        for words in [0usize, 1, 5, 17, 100, 1000, 4097] {
-            let mut mem = [7u64; 4097];
+        let mut mem = [7u64; 40_000];
+        for words in [0usize, 1, 5, 17, 100, 1000, 4097, 40_000] {
+            mem.fill(7);
             let mut a = Arena::new(&mut mem[..words], 6, 14);
             let cap = a.capacity();
             let stride = node_words(6, 14) as u32;
@@ -463,8 +504,28 @@ mod tests {
             assert!(a.bytes_used() <= a.bytes_capacity());
             // A block of `bytes_used` holds as many nodes.
             let used_words = a.bytes_used() / 8;
-            let mut again = [0u64; 4097];
+            let mut again = [0u64; 40_000];
             assert!(Arena::new(&mut again[..used_words], 6, 14).capacity() >= cap);
+        }
+    }
+
+    /// Every block size from 0 to 1500 words, for small and large nodes: no panic, the
+    /// capacity fits the block, and the arena fills to exactly its capacity.
+    #[test]
+    fn every_small_block_size_works() {
+        let mut mem = [0u64; 1500];
+        for (n, m) in [(1, 0), (6, 17), (8, 55)] {
+            for words in 0..=1500 {
+                let mut a = Arena::new(&mut mem[..words], n, m);
+                let cap = a.capacity();
+                assert!(cap as usize * node_words(n, m) + (cap as usize).div_ceil(2) <= words);
+                for i in 0..cap {
+                    let k = [i as u16, 1, 2, 3, 4, 5, 6, 7];
+                    assert_eq!(a.insert(&k, meta(i, 0)), Ok(i));
+                }
+                assert_eq!(a.insert(&[u16::MAX; MAX_DOF], meta(0, 0)), Err(Full));
+                assert_eq!(a.find(&[u16::MAX; MAX_DOF]), None);
+            }
         }
     }
 
