@@ -19,39 +19,12 @@ use mgp_core::search::{
     Direction, GridNode, OpenLists, Plan, PlanError, PlanOptions, SearchMode, Status, Terminal,
     path_length, plan, shortcut,
 };
+use mgp_tests::alloc_count::{CountingAllocator, allocations};
 use mgp_tests::fcl::FclObject;
-use std::alloc::{GlobalAlloc, Layout, System};
 
-// ---- allocation counting (per thread, so parallel tests do not interfere) ----
-
-struct Counting;
-thread_local! {
-    static ALLOCS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
-}
-// SAFETY: forwards to the system allocator; the counter is a const-initialized thread local
-// (no allocation to reach it).
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        // SAFETY: same contract as ours.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as ours.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new: usize) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        // SAFETY: same contract as ours.
-        unsafe { System.realloc(ptr, layout, new) }
-    }
-}
+// Allocation counting is per thread, so parallel tests do not interfere.
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocs() -> u64 {
-    ALLOCS.with(|c| c.get())
-}
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 // ---- the cell ----
 
@@ -646,10 +619,10 @@ fn planning_does_not_allocate() {
                 mode,
                 ..PlanOptions::default()
             };
-            let before = allocs();
+            let before = allocations();
             let p = plan(scene, &d, &[start()], &[goal()], &opts, &mut mem, None).unwrap();
             let len = p.path(&mut out).unwrap();
-            let after = allocs();
+            let after = allocations();
             assert_eq!(p.status, Status::Found);
             assert!(len > 2);
             assert_eq!(after - before, 0, "{mode:?}: planning allocated");
