@@ -1,0 +1,487 @@
+//! The one guard every export goes through: handle validation (a registry of live handles),
+//! NULL and length checks on raw pointers, and the panic boundary.
+//!
+//! - **Handles** are boxes whose addresses are kept in a registry with their type, so a NULL,
+//!   freed, foreign or wrongly typed pointer is a status ([`mgp_status::ErrInvalidHandle`]),
+//!   never a dereference. (An address reused by a new handle of the same type is that handle.)
+//! - **Panics** are caught by `catch_unwind`; the call returns [`mgp_status::ErrPanic`] and the
+//!   handles involved are poisoned: later calls on them return [`mgp_status::ErrPoisoned`],
+//!   since their state may be half-updated.
+//! - **Error details** go to the handle's last-error message when the call had a valid handle,
+//!   else to the calling thread's (read with `mgp_last_error_message(NULL, ...)`).
+//! - **Raw memory** is touched only by the helpers at the end of this file, each checking NULL,
+//!   alignment and length before it builds a reference.
+
+use crate::status::mgp_status;
+use core::ffi::{CStr, c_char, c_void};
+use std::cell::RefCell;
+use std::collections::BTreeMap;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::string::String;
+use std::sync::Mutex;
+
+/// A failed call: its status and a human-readable detail.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Error {
+    pub status: mgp_status,
+    pub message: String,
+}
+
+impl Error {
+    pub fn new(status: mgp_status, message: impl Into<String>) -> Error {
+        Error {
+            status,
+            message: message.into(),
+        }
+    }
+}
+
+pub(crate) type Res<T = ()> = Result<T, Error>;
+
+/// The kinds of handle (the registry's type tag).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Kind {
+    Robot,
+    Scene,
+}
+
+/// State every handle carries: poisoning and the last error message.
+#[derive(Debug, Default)]
+pub(crate) struct Header {
+    poisoned: bool,
+    last_error: String,
+}
+
+/// A type that lives behind an opaque handle.
+pub(crate) trait Handle {
+    const KIND: Kind;
+    fn header(&mut self) -> &mut Header;
+}
+
+/// Live handles: address → type. A `Mutex` (not a lock-free set) because the critical sections
+/// are a map lookup; separate handles stay independent apart from this lookup.
+static REGISTRY: Mutex<BTreeMap<usize, Kind>> = Mutex::new(BTreeMap::new());
+
+thread_local! {
+    static THREAD_ERROR: RefCell<String> = const { RefCell::new(String::new()) };
+}
+
+fn registry() -> std::sync::MutexGuard<'static, BTreeMap<usize, Kind>> {
+    // A panic while the lock is held cannot leave the map inconsistent (single insert/remove).
+    REGISTRY.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+fn is_live(addr: usize, kind: Kind) -> bool {
+    registry().get(&addr) == Some(&kind)
+}
+
+fn set_thread_error(message: &str) {
+    THREAD_ERROR.with(|e| {
+        let mut e = e.borrow_mut();
+        e.clear();
+        e.push_str(message);
+    });
+}
+
+/// Moves `value` to the heap and registers it; the pointer is the C handle.
+pub(crate) fn register<T: Handle>(value: T) -> *mut T {
+    let p = Box::into_raw(Box::new(value));
+    registry().insert(p as usize, T::KIND);
+    p
+}
+
+/// Unregisters and drops the handle `p`; NULL, unknown and already freed pointers are ignored.
+pub(crate) fn release<T: Handle>(p: *mut T) {
+    if p.is_null() {
+        return;
+    }
+    let removed = {
+        let mut r = registry();
+        match r.get(&(p as usize)) {
+            Some(k) if *k == T::KIND => r.remove(&(p as usize)).is_some(),
+            _ => false,
+        }
+    };
+    if removed {
+        // SAFETY: `p` was in the registry with type `T`, so it came from `Box::into_raw` in
+        // `register::<T>` and has not been freed (it is removed from the registry here, once).
+        let b = unsafe { Box::from_raw(p) };
+        // A panicking destructor must not unwind into C.
+        let _ = catch_unwind(AssertUnwindSafe(move || drop(b)));
+    }
+}
+
+/// Resolves `p` to a live, unpoisoned handle of type `T` (errors name `what`).
+fn resolve<'a, T: Handle>(p: *mut T, what: &str) -> Res<&'a mut T> {
+    if p.is_null() {
+        return Err(Error::new(
+            mgp_status::ErrNullArgument,
+            format!("{what} is NULL"),
+        ));
+    }
+    if !is_live(p as usize, T::KIND) {
+        return Err(Error::new(
+            mgp_status::ErrInvalidHandle,
+            format!("{what} is not a live handle of this type (freed or never created)"),
+        ));
+    }
+    // SAFETY: the registry holds `p` with type `T`: it points to a live `Box<T>` allocation.
+    // The documented threading rule (one handle used by one thread at a time) makes this the
+    // only reference for the duration of the call.
+    let h = unsafe { &mut *p };
+    if h.header().poisoned {
+        return Err(Error::new(
+            mgp_status::ErrPoisoned,
+            format!("{what} is poisoned by an earlier internal panic; free it"),
+        ));
+    }
+    Ok(h)
+}
+
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    let detail = payload
+        .downcast_ref::<&str>()
+        .map(|s| (*s).to_owned())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_default();
+    format!("internal panic: {detail}")
+}
+
+fn status_of(r: Res) -> (mgp_status, Option<String>) {
+    match r {
+        Ok(()) => (mgp_status::Ok, None),
+        Err(e) => (e.status, Some(e.message)),
+    }
+}
+
+/// Runs `f` behind the panic boundary for a call without a handle (constructors, free
+/// functions); details go to the thread's last error.
+pub(crate) fn call(f: impl FnOnce() -> Res) -> mgp_status {
+    let r = match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(r) => r,
+        Err(p) => Err(Error::new(mgp_status::ErrPanic, panic_message(&*p))),
+    };
+    let (status, msg) = status_of(r);
+    if let Some(m) = msg {
+        set_thread_error(&m);
+    }
+    status
+}
+
+/// Runs `f` on the handle `p` behind the panic boundary; a panic poisons the handle.
+pub(crate) fn with<T: Handle>(p: *mut T, what: &str, f: impl FnOnce(&mut T) -> Res) -> mgp_status {
+    let h = match resolve(p, what) {
+        Ok(h) => h,
+        Err(e) => {
+            set_thread_error(&e.message);
+            return e.status;
+        }
+    };
+    let r = match catch_unwind(AssertUnwindSafe(|| f(&mut *h))) {
+        Ok(r) => r,
+        Err(payload) => {
+            h.header().poisoned = true;
+            Err(Error::new(mgp_status::ErrPanic, panic_message(&*payload)))
+        }
+    };
+    let (status, msg) = status_of(r);
+    if let Some(m) = msg {
+        h.header().last_error = m;
+    }
+    status
+}
+
+/// Runs `f` on two handles of different types; errors go to the first, a panic poisons both.
+pub(crate) fn with2<A: Handle, B: Handle>(
+    a: *mut A,
+    what_a: &str,
+    b: *mut B,
+    what_b: &str,
+    f: impl FnOnce(&mut A, &mut B) -> Res,
+) -> mgp_status {
+    // Distinct types are distinct allocations, so the two references never alias.
+    debug_assert!(A::KIND != B::KIND);
+    let ha = match resolve(a, what_a) {
+        Ok(h) => h,
+        Err(e) => {
+            set_thread_error(&e.message);
+            return e.status;
+        }
+    };
+    let hb = match resolve(b, what_b) {
+        Ok(h) => h,
+        Err(e) => {
+            ha.header().last_error = e.message;
+            return e.status;
+        }
+    };
+    let r = match catch_unwind(AssertUnwindSafe(|| f(&mut *ha, &mut *hb))) {
+        Ok(r) => r,
+        Err(payload) => {
+            ha.header().poisoned = true;
+            hb.header().poisoned = true;
+            Err(Error::new(mgp_status::ErrPanic, panic_message(&*payload)))
+        }
+    };
+    let (status, msg) = status_of(r);
+    if let Some(m) = msg {
+        ha.header().last_error = m;
+    }
+    status
+}
+
+/// The detail of the most recent failed call on `handle` (a robot or scene handle), or, for
+/// `handle == NULL`, of the most recent failed call on this thread that had no valid handle
+/// (constructors, `mgp_distance_shapes`, calls given an invalid handle). Writes the message and
+/// its NUL terminator to `buf` (`len` bytes); `*needed` (if `needed` is not NULL) receives the
+/// bytes needed, including the NUL. An empty string when there was no failure. Works on
+/// poisoned handles.
+///
+/// Errors: `MGP_STATUS_ERR_BUFFER_TOO_SMALL` (nothing written to `buf`),
+/// `MGP_STATUS_ERR_NULL_ARGUMENT` (`buf` NULL with `len > 0`), `MGP_STATUS_ERR_INVALID_HANDLE`.
+///
+/// # Safety
+/// `buf` must be valid for `len` bytes; `handle` NULL or any pointer (it is looked up, not
+/// dereferenced unless it is a live handle).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn mgp_last_error_message(
+    handle: *const c_void,
+    buf: *mut c_char,
+    len: usize,
+    needed: *mut usize,
+) -> mgp_status {
+    let r = catch_unwind(AssertUnwindSafe(|| -> Res {
+        let message = if handle.is_null() {
+            THREAD_ERROR.with(|e| e.borrow().clone())
+        } else {
+            let kind = registry().get(&(handle as usize)).copied();
+            match kind {
+                Some(Kind::Robot) => {
+                    // SAFETY: registered as a robot handle, so a live `Box<RobotHandle>`.
+                    let h = unsafe { &mut *(handle as *mut crate::robot::RobotHandle) };
+                    h.header().last_error.clone()
+                }
+                Some(Kind::Scene) => {
+                    // SAFETY: registered as a scene handle, so a live `Box<SceneHandle>`.
+                    let h = unsafe { &mut *(handle as *mut crate::scene::SceneHandle) };
+                    h.header().last_error.clone()
+                }
+                None => {
+                    return Err(Error::new(
+                        mgp_status::ErrInvalidHandle,
+                        "not a live handle",
+                    ));
+                }
+            }
+        };
+        // SAFETY: forwarded caller contract: `buf` valid for `len` bytes, `needed` NULL or valid.
+        unsafe { write_str(&message, buf, len, needed) }
+    }));
+    match r {
+        Ok(Ok(())) => mgp_status::Ok,
+        Ok(Err(e)) => e.status,
+        Err(_) => mgp_status::ErrPanic,
+    }
+}
+
+// ------------------------------------------------------------------------------------------
+// Raw memory helpers: the only places caller pointers become references.
+
+fn check_ptr<T>(p: *const T, what: &str) -> Res {
+    if p.is_null() {
+        return Err(Error::new(
+            mgp_status::ErrNullArgument,
+            format!("{what} is NULL"),
+        ));
+    }
+    if !p.is_aligned() {
+        return Err(Error::new(
+            mgp_status::ErrInvalidArgument,
+            format!("{what} is not aligned for its type"),
+        ));
+    }
+    Ok(())
+}
+
+fn check_len<T>(len: usize, what: &str) -> Res {
+    // `slice::from_raw_parts` requires len · size ≤ isize::MAX.
+    if len
+        .checked_mul(size_of::<T>().max(1))
+        .is_none_or(|b| b > isize::MAX as usize)
+    {
+        return Err(Error::new(
+            mgp_status::ErrInvalidArgument,
+            format!("{what}: length {len} is not a possible buffer length"),
+        ));
+    }
+    Ok(())
+}
+
+/// Copies the value `*p`.
+///
+/// # Safety
+/// `p` must be NULL or point to a readable, initialized `T`.
+pub(crate) unsafe fn read<T: Copy>(p: *const T, what: &str) -> Res<T> {
+    check_ptr(p, what)?;
+    // SAFETY: non-NULL and aligned (checked); readable by the caller's contract.
+    Ok(unsafe { p.read() })
+}
+
+/// The caller's array `p[0..len]`; `(NULL, 0)` is the empty slice.
+///
+/// # Safety
+/// `p` must be NULL or valid for reading `len` initialized values of `T` for the returned
+/// lifetime, and not be written during it.
+pub(crate) unsafe fn slice<'a, T>(p: *const T, len: usize, what: &str) -> Res<&'a [T]> {
+    if len == 0 {
+        return Ok(&[]);
+    }
+    check_ptr(p, what)?;
+    check_len::<T>(len, what)?;
+    // SAFETY: non-NULL, aligned, length bounded (checked); valid for `len` values by contract.
+    Ok(unsafe { core::slice::from_raw_parts(p, len) })
+}
+
+/// The caller's output array `p[0..len]`; `(NULL, 0)` is the empty slice.
+///
+/// # Safety
+/// `p` must be NULL or valid for writing `len` values of `T`, not aliased by any input.
+pub(crate) unsafe fn slice_mut<'a, T: Copy>(p: *mut T, len: usize, what: &str) -> Res<&'a mut [T]> {
+    if len == 0 {
+        return Ok(&mut []);
+    }
+    check_ptr(p, what)?;
+    check_len::<T>(len, what)?;
+    // SAFETY: non-NULL, aligned, length bounded (checked); writable by contract. `T: Copy`
+    // (plain numbers and `repr(C)` structs of them), so any bit pattern the caller left there
+    // is only overwritten, never read as a Rust value with invariants.
+    Ok(unsafe { core::slice::from_raw_parts_mut(p, len) })
+}
+
+/// The caller's NUL-terminated UTF-8 string.
+///
+/// # Safety
+/// `p` must be NULL or point to a NUL-terminated string that lives for the returned lifetime.
+pub(crate) unsafe fn str<'a>(p: *const c_char, what: &str) -> Res<&'a str> {
+    check_ptr(p, what)?;
+    // SAFETY: non-NULL; NUL-terminated by contract.
+    let s = unsafe { CStr::from_ptr(p) };
+    s.to_str().map_err(|_| {
+        Error::new(
+            mgp_status::ErrInvalidArgument,
+            format!("{what} is not UTF-8"),
+        )
+    })
+}
+
+/// Checks that an output pointer is usable, before any work is done.
+pub(crate) fn check_out<T>(p: *mut T, what: &str) -> Res {
+    check_ptr(p as *const T, what)
+}
+
+/// Writes `v` to the output `*p` (checked with [`check_out`]).
+///
+/// # Safety
+/// `p` must be NULL or valid for writing a `T`.
+pub(crate) unsafe fn write<T>(p: *mut T, v: T, what: &str) -> Res {
+    check_out(p, what)?;
+    // SAFETY: non-NULL and aligned (checked), writable by contract; `write` does not drop the
+    // old (possibly uninitialized) value.
+    unsafe { p.write(v) };
+    Ok(())
+}
+
+/// Writes `*needed = n` when `needed` is not NULL.
+///
+/// # Safety
+/// `needed` must be NULL or valid for writing a `usize`.
+pub(crate) unsafe fn write_needed(needed: *mut usize, n: usize) -> Res {
+    if needed.is_null() {
+        return Ok(());
+    }
+    // SAFETY: forwarded contract.
+    unsafe { write(needed, n, "needed") }
+}
+
+/// Copies `items` to the caller's buffer `(buf, len)`, reporting the count through `needed`
+/// (always, when `needed` is not NULL); too small a buffer is `ErrBufferTooSmall` and nothing
+/// is written to it.
+///
+/// # Safety
+/// `buf` NULL or valid for writing `len` values; `needed` NULL or valid for a `usize`.
+pub(crate) unsafe fn write_items<T: Copy>(
+    items: &[T],
+    buf: *mut T,
+    len: usize,
+    needed: *mut usize,
+    what: &str,
+) -> Res {
+    // SAFETY: forwarded contract.
+    unsafe { write_needed(needed, items.len())? };
+    if len < items.len() {
+        return Err(Error::new(
+            mgp_status::ErrBufferTooSmall,
+            format!(
+                "{what}: {} entries needed, the buffer has {len}",
+                items.len()
+            ),
+        ));
+    }
+    // SAFETY: forwarded contract.
+    let out = unsafe { slice_mut(buf, len, what)? };
+    out[..items.len()].copy_from_slice(items);
+    Ok(())
+}
+
+/// Copies `s` and a NUL terminator to `(buf, len)` (see [`write_items`]).
+///
+/// # Safety
+/// As [`write_items`].
+pub(crate) unsafe fn write_str(s: &str, buf: *mut c_char, len: usize, needed: *mut usize) -> Res {
+    let mut bytes: Vec<c_char> = s.bytes().map(|b| b as c_char).collect();
+    bytes.push(0);
+    // SAFETY: forwarded contract.
+    unsafe { write_items(&bytes, buf, len, needed, "string buffer") }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Default)]
+    struct Dummy {
+        header: Header,
+    }
+    impl Handle for Dummy {
+        const KIND: Kind = Kind::Robot;
+        fn header(&mut self) -> &mut Header {
+            &mut self.header
+        }
+    }
+
+    #[test]
+    fn panic_poisons_and_free_is_idempotent() {
+        let p = register(Dummy::default());
+        assert_eq!(with(p, "h", |_| Ok(())), mgp_status::Ok);
+        assert_eq!(with(p, "h", |_| panic!("boom")), mgp_status::ErrPanic);
+        assert_eq!(with(p, "h", |_| Ok(())), mgp_status::ErrPoisoned);
+        release(p);
+        assert_eq!(with(p, "h", |_| Ok(())), mgp_status::ErrInvalidHandle);
+        release(p); // a second free is detected and ignored
+        assert_eq!(
+            with(core::ptr::null_mut::<Dummy>(), "h", |_| Ok(())),
+            mgp_status::ErrNullArgument
+        );
+    }
+
+    #[test]
+    fn buffers_report_their_needed_size() {
+        let mut needed = 0usize;
+        let mut buf = [0 as c_char; 4];
+        // SAFETY: valid local buffers.
+        let r = unsafe { write_str("hello", buf.as_mut_ptr(), buf.len(), &mut needed) };
+        assert_eq!(r.unwrap_err().status, mgp_status::ErrBufferTooSmall);
+        assert_eq!(needed, 6);
+        assert_eq!(buf, [0; 4]);
+    }
+}
