@@ -48,6 +48,7 @@ pub mod models;
 pub mod robot;
 pub mod scene;
 pub mod search;
+pub mod sequence;
 pub mod storage;
 #[cfg(feature = "std")]
 pub mod urdf;

@@ -13,5 +13,6 @@ pub mod cell;
 pub mod check;
 pub mod exact;
 pub mod fcl;
+pub mod gtsplib;
 pub mod hull;
 pub mod pairs;
