@@ -45,6 +45,8 @@ pub mod geometry;
 pub mod kinematics;
 pub mod math;
 pub mod models;
+#[cfg(feature = "std")]
+pub mod moveit;
 pub mod robot;
 pub mod scene;
 pub mod search;

@@ -1,0 +1,1 @@
+//! MoveIt `PlanningScene` and `MotionPlanRequest` YAML import (work in progress).
