@@ -19,7 +19,7 @@
 //!
 //! ## Memory and time
 //! Everything lives in two caller-provided typed slices sized by [`required_sizes`]; nothing is
-//! allocated (the `alloc` feature adds [`Ga::new_owned`]). The GA is steady-state and anytime:
+//! allocated (the `alloc` feature adds `Ga::new_owned`). The GA is steady-state and anytime:
 //! [`Ga::step`] creates one offspring (the first `population` steps create the initial
 //! population), [`Ga::best`] returns the best solution so far at any moment. There is no clock:
 //! the caller stops when it wants ([`Ga::run`] takes a step budget and a callback).
@@ -386,8 +386,9 @@ impl<'a> Ga<'a> {
         let p = self.p;
         let params = self.params;
         // Every `restart_after` offspring without improvement (the count itself keeps running).
-        let restart =
-            params.restart_after > 0 && self.since > 0 && self.since.is_multiple_of(params.restart_after);
+        let restart = params.restart_after > 0
+            && self.since > 0
+            && self.since.is_multiple_of(params.restart_after);
         if restart && self.filled > 1 {
             // Keep the best in slot 0, refill the rest.
             let w = split(self.u.get(), self.f.get(), m, n, pop);
@@ -849,6 +850,315 @@ fn cluster_optimize(p: &Problem<'_>, w: &mut Work<'_>) {
         }
         if let Some(x) = end {
             backtrack(pred, x, w.child_a);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MAXN: usize = 15;
+
+    /// Brute force over every cluster order and node choice: the independent reference.
+    fn brute(p: &Problem<'_>) -> f64 {
+        let m = p.n_clusters();
+        let mut order = [0u32; 6];
+        for (i, o) in order.iter_mut().enumerate().take(m) {
+            *o = i as u32;
+        }
+        let mut best = f64::INFINITY;
+        permute(p, &mut order[..m], 0, &mut best);
+        best
+    }
+
+    fn permute(p: &Problem<'_>, order: &mut [u32], k: usize, best: &mut f64) {
+        if k == order.len() {
+            if let Mode::Open { first, last } = p.mode()
+                && (first.is_some_and(|f| order[0] != f)
+                    || last.is_some_and(|l| order[order.len() - 1] != l))
+            {
+                return;
+            }
+            let mut nodes = [0u32; 6];
+            choose(p, order, &mut nodes[..order.len()], 0, best);
+            return;
+        }
+        for i in k..order.len() {
+            order.swap(k, i);
+            permute(p, order, k + 1, best);
+            order.swap(k, i);
+        }
+    }
+
+    fn choose(p: &Problem<'_>, order: &[u32], nodes: &mut [u32], k: usize, best: &mut f64) {
+        if k == order.len() {
+            *best = best.min(p.length(nodes));
+            return;
+        }
+        for v in p.cluster(order[k] as usize) {
+            nodes[k] = v;
+            choose(p, order, nodes, k + 1, best);
+        }
+    }
+
+    /// A random instance: 5 clusters of 1–3 nodes, integer distances (exact sums), some edges
+    /// missing.
+    fn instance(
+        rng: &mut Rng,
+        offsets: &mut [u32; 6],
+        dist: &mut [f64; MAXN * MAXN],
+        missing: f64,
+    ) -> usize {
+        offsets[0] = 0;
+        for c in 0..5 {
+            offsets[c + 1] = offsets[c] + 1 + rng.below(3);
+        }
+        let n = offsets[5] as usize;
+        for i in 0..n {
+            dist[i * n + i] = 0.0;
+            for j in 0..i {
+                let d = if rng.chance(missing) {
+                    f64::INFINITY
+                } else {
+                    f64::from(1 + rng.below(50))
+                };
+                dist[i * n + j] = d;
+                dist[j * n + i] = d;
+            }
+        }
+        n
+    }
+
+    fn solve(p: Problem<'_>, params: Params, steps: u64) -> (f64, [u32; 6], [u32; 6]) {
+        let mut u = [0u32; 512];
+        let mut f = [0f64; 64];
+        let mut ga = Ga::new(p, params, &mut u, &mut f).unwrap();
+        ga.run(steps, |_| true);
+        let s = ga.best().unwrap();
+        let mut seen = [false; 6];
+        let len = p.check(s.order, s.nodes, &mut seen).unwrap();
+        assert_eq!(len, s.length, "reported length is the solution's");
+        let mut o = [0u32; 6];
+        let mut v = [0u32; 6];
+        o[..s.order.len()].copy_from_slice(s.order);
+        v[..s.nodes.len()].copy_from_slice(s.nodes);
+        (len, o, v)
+    }
+
+    #[test]
+    fn sizes() {
+        let s = required_sizes(15, 5, 10);
+        assert!(s.u32s <= 512 && s.f64s <= 64);
+        let d = [0.0; 4];
+        let p = Problem::new(&d, &[0, 1, 2], Mode::Closed).unwrap();
+        let s = required_sizes(2, 2, 4);
+        let (mut u, mut f) = ([0u32; 64], [0f64; 64]);
+        let params = Params {
+            population: 4,
+            ..Params::default()
+        };
+        assert!(matches!(
+            Ga::new(p, params, &mut u[..s.u32s - 1], &mut f),
+            Err(SequenceError::Capacity { .. })
+        ));
+        assert!(matches!(
+            Ga::new(p, params, &mut u, &mut f[..s.f64s - 1]),
+            Err(SequenceError::Capacity { .. })
+        ));
+        let params0 = Params {
+            population: 0,
+            ..params
+        };
+        assert!(Ga::new(p, params0, &mut u, &mut f).is_err());
+        let ga = Ga::new(p, params, &mut u[..s.u32s], &mut f[..s.f64s]).unwrap();
+        assert!(ga.best().is_none());
+    }
+
+    #[test]
+    fn optimal_against_brute_force() {
+        let mut rng = Rng::new(5);
+        let modes = [
+            Mode::Closed,
+            Mode::Open {
+                first: None,
+                last: None,
+            },
+            Mode::Open {
+                first: Some(0),
+                last: None,
+            },
+            Mode::Open {
+                first: Some(0),
+                last: Some(4),
+            },
+            Mode::Open {
+                first: None,
+                last: Some(2),
+            },
+        ];
+        for trial in 0..60 {
+            let mut offsets = [0u32; 6];
+            let mut dist = [0.0; MAXN * MAXN];
+            let missing = if trial % 3 == 0 { 0.3 } else { 0.0 };
+            let n = instance(&mut rng, &mut offsets, &mut dist, missing);
+            let mode = modes[trial % modes.len()];
+            let p = Problem::new(&dist[..n * n], &offsets, mode).unwrap();
+            let reference = brute(&p);
+            let params = Params {
+                population: 10,
+                seed: trial as u64,
+                ..Params::default()
+            };
+            let (len, _, _) = solve(p, params, 300);
+            assert_eq!(len, reference, "trial {trial} {mode:?}");
+        }
+    }
+
+    #[test]
+    fn plain_paper_ga_is_valid_and_close() {
+        // Without local search and cluster optimization: crossover, mutation and exchange only.
+        let mut rng = Rng::new(8);
+        for trial in 0..20 {
+            let mut offsets = [0u32; 6];
+            let mut dist = [0.0; MAXN * MAXN];
+            let n = instance(&mut rng, &mut offsets, &mut dist, 0.0);
+            let p = Problem::new(
+                &dist[..n * n],
+                &offsets,
+                Mode::Open {
+                    first: Some(0),
+                    last: None,
+                },
+            )
+            .unwrap();
+            let reference = brute(&p);
+            let params = Params {
+                population: 10,
+                seed: trial,
+                local_search: false,
+                cluster_optimization: false,
+                exchange: 0.8,
+                mutation: 0.5,
+                ..Params::default()
+            };
+            let (len, _, _) = solve(p, params, 3000);
+            assert!(
+                len >= reference && len <= 1.5 * reference,
+                "trial {trial}: {len} vs {reference}"
+            );
+        }
+    }
+
+    #[test]
+    fn deterministic_and_anytime() {
+        let mut rng = Rng::new(9);
+        let mut offsets = [0u32; 6];
+        let mut dist = [0.0; MAXN * MAXN];
+        let n = instance(&mut rng, &mut offsets, &mut dist, 0.1);
+        let p = Problem::new(&dist[..n * n], &offsets, Mode::Closed).unwrap();
+        let params = Params {
+            population: 6,
+            seed: 77,
+            ..Params::default()
+        };
+        assert_eq!(solve(p, params, 50), solve(p, params, 50));
+        // The best never gets worse from one step to the next.
+        let (mut u, mut f) = ([0u32; 512], [0f64; 64]);
+        let mut ga = Ga::new(p, params, &mut u, &mut f).unwrap();
+        let mut prev = f64::INFINITY;
+        for _ in 0..100 {
+            let s = ga.step();
+            assert!(s.best_length <= prev);
+            prev = s.best_length;
+        }
+        // A stop callback is honoured.
+        let mut calls = 0;
+        let s = ga.run(1000, |_| {
+            calls += 1;
+            calls < 5
+        });
+        assert_eq!((calls, s.offspring), (5, 105));
+    }
+
+    #[test]
+    fn insert_known_solution() {
+        let mut rng = Rng::new(10);
+        let mut offsets = [0u32; 6];
+        let mut dist = [0.0; MAXN * MAXN];
+        let n = instance(&mut rng, &mut offsets, &mut dist, 0.0);
+        let mode = Mode::Open {
+            first: Some(1),
+            last: None,
+        };
+        let p = Problem::new(&dist[..n * n], &offsets, mode).unwrap();
+        let reference = brute(&p);
+        let (len, o, v) = solve(
+            p,
+            Params {
+                population: 8,
+                ..Params::default()
+            },
+            200,
+        );
+        assert_eq!(len, reference);
+        let (mut u, mut f) = ([0u32; 512], [0f64; 64]);
+        let mut ga = Ga::new(
+            p,
+            Params {
+                population: 8,
+                seed: 3,
+                ..Params::default()
+            },
+            &mut u,
+            &mut f,
+        )
+        .unwrap();
+        let s = ga.insert(&o[..5], &v[..5]).unwrap();
+        assert_eq!(s.best_length, reference);
+        // Invalid: a repeated cluster, or the fixed first cluster out of place.
+        let mut bad = o;
+        bad[1] = bad[2];
+        assert!(ga.insert(&bad[..5], &v[..5]).is_err());
+        let mut moved = [0u32; 5];
+        let mut moved_v = [0u32; 5];
+        moved.copy_from_slice(&o[..5]);
+        moved_v.copy_from_slice(&v[..5]);
+        moved.rotate_left(1);
+        moved_v.rotate_left(1);
+        assert!(ga.insert(&moved, &moved_v).is_err());
+    }
+
+    #[test]
+    fn single_cluster_and_tiny() {
+        let d = [0.0, 3.0, 3.0, 0.0];
+        for mode in [
+            Mode::Closed,
+            Mode::Open {
+                first: Some(0),
+                last: None,
+            },
+        ] {
+            let p = Problem::new(&d, &[0, 2], mode).unwrap();
+            let (len, _, _) = solve(
+                p,
+                Params {
+                    population: 3,
+                    ..Params::default()
+                },
+                10,
+            );
+            assert_eq!(len, 0.0);
+            let p = Problem::new(&d, &[0, 1, 2], mode).unwrap();
+            let (len, _, _) = solve(
+                p,
+                Params {
+                    population: 3,
+                    ..Params::default()
+                },
+                10,
+            );
+            assert_eq!(len, if mode == Mode::Closed { 6.0 } else { 3.0 });
         }
     }
 }
