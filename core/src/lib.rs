@@ -49,6 +49,8 @@ pub mod models;
 pub mod moveit;
 pub mod robot;
 pub mod scene;
+#[cfg(feature = "std")]
+pub mod scene_file;
 pub mod search;
 pub mod sequence;
 pub mod storage;

@@ -1,0 +1,648 @@
+//! From a [`SceneDescription`] to the runtime objects, and planning its tasks.
+
+use super::{
+    AngleUnit, DiscretizationSpec, ErrorKind, GoalSpec, Invalid, PlacedShape, RobotSpec,
+    SceneDescription, ShapeSpec,
+};
+use crate::collision::{FreeTest, SEGMENT_CLEARANCE};
+use crate::discretization::{Discretization, Reach};
+use crate::geometry::hierarchy::{Class, Object};
+use crate::geometry::{Capsule, ConvexPolyhedron, Cuboid, Cylinder, GeometryError, Shape, Sphere};
+use crate::kinematics::ik::IkOptions;
+use crate::kinematics::{Chain, JointKind, Joints};
+use crate::math::{Iso3, Point3, Real};
+use crate::robot::self_collision::{PairStatus, SamplingOptions};
+use crate::robot::{
+    LinkCapsule, LinkGeometry, Part, PartGeometry, Robot, Tool, builtin, fit_capsule,
+};
+use crate::scene::{RobotParts, Scene, SceneError};
+use crate::search::{
+    Direction, MAX_TERMINALS, PlanError, PlanOptions, PlanStats, Status, path_length, plan,
+    shortcut,
+};
+use crate::storage::Slice;
+use crate::urdf::{ImportOptions, import_urdf};
+use alloc::boxed::Box;
+use alloc::format;
+use alloc::string::{String, ToString};
+use alloc::vec::Vec;
+use std::path::Path;
+
+/// The most verified segment checks one shortcut pass makes.
+const SHORTCUT_CHECKS: u32 = 2000;
+
+/// One task with its configurations resolved (pose goals through IK), radians.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoadedTask {
+    /// The task's name.
+    pub name: String,
+    /// The start configurations.
+    pub starts: Vec<Joints>,
+    /// The goal configurations.
+    pub goals: Vec<Joints>,
+}
+
+/// A scene ready to plan: the description and the runtime objects built from it.
+#[derive(Debug)]
+pub struct Loaded {
+    /// What it was built from.
+    pub description: SceneDescription,
+    /// The robot: chain (base pose and TCP applied) and geometry (tool included).
+    pub robot: Robot<'static>,
+    /// The obstacles; each collision class is one group (in [`SceneDescription::classes`] order).
+    pub obstacles: Class<'static, 'static>,
+    /// The discretization.
+    pub discretization: Discretization,
+    /// The planner options.
+    pub options: PlanOptions,
+    /// The tasks, resolved.
+    pub tasks: Vec<LoadedTask>,
+}
+
+/// What planning one task gave.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaskOutcome {
+    /// How the search ended.
+    pub status: Status,
+    /// The search statistics.
+    pub stats: PlanStats,
+    /// Which direction reached the other side (found only).
+    pub reached_by: Option<Direction>,
+    /// The start the path begins at (found only).
+    pub start_index: Option<u8>,
+    /// The goal the path ends at (found only).
+    pub goal_index: Option<u8>,
+    /// The planner's path (empty unless found): every straight move between neighbours is
+    /// verified collision-free.
+    pub path: Vec<Joints>,
+    /// The path after verified shortcuts ([`shortcut`]); the planner's path when shortcutting
+    /// is off. Every move verified collision-free.
+    pub smoothed: Vec<Joints>,
+    /// The joint-space length of [`TaskOutcome::path`] (rad).
+    pub length: Real,
+    /// The joint-space length of [`TaskOutcome::smoothed`] (rad).
+    pub smoothed_length: Real,
+    /// Distance computations of the shortcut pass.
+    pub shortcut_distance_calls: u64,
+}
+
+fn geometry_err(at: &str, who: &str, e: GeometryError) -> Invalid {
+    Invalid::new(at, format!("{who}: {e}"))
+}
+
+/// The runtime shape of a spec (owning its vertices).
+fn shape_of(s: &ShapeSpec) -> Result<Shape<'static>, GeometryError> {
+    Ok(match s {
+        ShapeSpec::Sphere { radius } => Shape::Sphere(Sphere::new(*radius)?),
+        ShapeSpec::Box { half_extents } => Shape::Cuboid(Cuboid::new(*half_extents)?),
+        ShapeSpec::Capsule {
+            half_length,
+            radius,
+        } => Shape::Capsule(Capsule::new(*half_length, *radius)?),
+        ShapeSpec::Cylinder {
+            half_length,
+            radius,
+        } => Shape::Cylinder(Cylinder::new(*half_length, *radius)?),
+        ShapeSpec::Convex { vertices } => {
+            Shape::Convex(ConvexPolyhedron::new(Slice::from(vertices.clone()))?)
+        }
+    })
+}
+
+/// A robot part (link frame `frame`) of a placed shape, with the capsule around it.
+fn part_of(p: &PlacedShape, frame: &Iso3) -> Option<Part<'static>> {
+    let pose = frame * p.pose;
+    let cover = |pts: &[Point3]| fit_capsule(&pts.iter().map(|q| pose * q).collect::<Vec<_>>());
+    Some(match &p.shape {
+        ShapeSpec::Sphere { radius } => {
+            let c = pose * Point3::origin();
+            Part {
+                pose,
+                geometry: PartGeometry::Sphere(*radius),
+                // A hair larger so the containment check's tolerance never bites.
+                capsule: LinkCapsule {
+                    a: c,
+                    b: c,
+                    radius: radius * (1.0 + 1e-12),
+                },
+            }
+        }
+        ShapeSpec::Capsule {
+            half_length,
+            radius,
+        } => Part {
+            pose,
+            geometry: PartGeometry::Capsule {
+                half_length: *half_length,
+                radius: *radius,
+            },
+            capsule: LinkCapsule {
+                a: pose * Point3::new(0.0, 0.0, -half_length),
+                b: pose * Point3::new(0.0, 0.0, *half_length),
+                radius: *radius,
+            },
+        },
+        ShapeSpec::Box { half_extents: h } => {
+            let mut c = Vec::new();
+            for i in 0..8 {
+                let s = |b: usize| if i & b == 0 { -1.0 } else { 1.0 };
+                c.push(Point3::new(s(1) * h.x, s(2) * h.y, s(4) * h.z));
+            }
+            Part {
+                pose,
+                geometry: PartGeometry::Cuboid(*h),
+                capsule: cover(&c)?,
+            }
+        }
+        ShapeSpec::Cylinder {
+            half_length,
+            radius,
+        } => {
+            // A circumscribed 32-gon on each cap contains the cylinder.
+            let k = 32;
+            let rr = radius / libm::cos(core::f64::consts::PI / k as Real);
+            let mut c = Vec::new();
+            for i in 0..k {
+                let a = core::f64::consts::TAU * i as Real / k as Real;
+                for z in [-half_length, *half_length] {
+                    c.push(Point3::new(rr * libm::cos(a), rr * libm::sin(a), z));
+                }
+            }
+            Part {
+                pose,
+                geometry: PartGeometry::Cylinder {
+                    half_length: *half_length,
+                    radius: *radius,
+                },
+                capsule: cover(&c)?,
+            }
+        }
+        ShapeSpec::Convex { vertices } => {
+            let v: Vec<Point3> = vertices.iter().map(|q| pose * q).collect();
+            Part {
+                pose: Iso3::identity(),
+                capsule: fit_capsule(&v)?,
+                geometry: PartGeometry::Convex(Slice::from(v)),
+            }
+        }
+    })
+}
+
+/// The robot of `d`: model or URDF, base pose, TCP, tool geometry and the tool's pairs.
+fn robot_of(d: &SceneDescription, base_dir: &Path) -> Result<Robot<'static>, Invalid> {
+    let robot_err = |m: String| Invalid::of(ErrorKind::Robot, "robot", m);
+    let plain = match &d.robot {
+        RobotSpec::Builtin(m) => builtin::robot_model(*m).map_err(|e| robot_err(e.to_string()))?,
+        RobotSpec::Urdf(u) => {
+            let rel = |p: &Path| {
+                if p.is_absolute() {
+                    p.to_path_buf()
+                } else {
+                    base_dir.join(p)
+                }
+            };
+            let opts = ImportOptions {
+                srdf: u.srdf.as_deref().map(rel),
+                package_root: u.package_root.as_deref().map(rel),
+                tcp_link: u.tcp_link.clone(),
+                ..ImportOptions::default()
+            };
+            let imported = import_urdf(rel(&u.urdf), &opts)
+                .map_err(|e| Invalid::of(ErrorKind::Robot, "robot.urdf", e.to_string()))?;
+            imported.robot().map_err(|e| robot_err(e.to_string()))?
+        }
+    };
+    let n = plain.chain().dof();
+    if d.angle_unit == AngleUnit::Degrees
+        && plain
+            .chain()
+            .joints()
+            .iter()
+            .any(|j| j.kind == JointKind::Prismatic)
+    {
+        return Err(Invalid::new(
+            "units",
+            "the robot has a prismatic joint: write its values in metres with units = \"rad\"",
+        ));
+    }
+    let chain: Chain = plain
+        .chain()
+        .with_base(d.base)
+        .and_then(|c| c.with_tool(d.tool.tcp))
+        .map_err(|e| Invalid::new("base", format!("base or tool pose: {e}")))?;
+    let g = plain.geometry();
+    if d.tool.parts.is_empty() {
+        let mut geometry = g.clone();
+        // The geometry's TCP is in the last link's frame (see `Robot::tool_radius`).
+        geometry.tool.tcp = chain.flange() * d.tool.tcp;
+        return Robot::new(chain, geometry).map_err(|e| robot_err(e.to_string()));
+    }
+    if !g.tool.geometry.is_empty() {
+        return Err(Invalid::new(
+            "tool.parts",
+            "the robot model has tool geometry already (from its URDF): remove tool.parts",
+        ));
+    }
+    // The tool body rides on the last link: its parts are given in the flange frame.
+    let flange = *chain.flange();
+    let mut parts = Vec::new();
+    for (i, p) in d.tool.parts.iter().enumerate() {
+        let at = format!("tool.parts[{i}]");
+        shape_of(&p.shape).map_err(|e| geometry_err(&at, &format!("tool part {i}"), e))?;
+        parts.push(part_of(p, &flange).ok_or_else(|| {
+            Invalid::new(
+                &at,
+                format!("tool part {i}: cannot fit a capsule around it"),
+            )
+        })?);
+    }
+    let tool = Tool {
+        geometry: LinkGeometry {
+            parts: Slice::from(parts),
+        },
+        tcp: flange * d.tool.tcp,
+    };
+    let arm_pairs: Vec<[u8; 2]> = g.self_collision.iter().copied().collect();
+    let with_tool = builtin::with_tool(g, tool.clone(), Slice::from(arm_pairs.clone()));
+    let trial = Robot::new(chain, with_tool).map_err(|e| robot_err(e.to_string()))?;
+    // Tool–arm pairs by sampling (adjacent and always-touching pairs drop out); the arm's own
+    // pairs stay as the model decided them.
+    let table = trial
+        .decide_self_collision(&[], &SamplingOptions::default())
+        .map_err(|e| robot_err(format!("tool self-collision pairs: {e}")))?;
+    let t = n + 1;
+    let mut pairs = arm_pairs;
+    for a in 0..t {
+        if table.status(a, t) == Some(PairStatus::Check) {
+            pairs.push([a as u8, t as u8]);
+        }
+    }
+    let geometry = builtin::with_tool(g, tool, Slice::from(pairs));
+    Robot::new(chain, geometry).map_err(|e| robot_err(e.to_string()))
+}
+
+fn obstacles_of(d: &SceneDescription) -> Result<Class<'static, 'static>, Invalid> {
+    let classes = d.classes();
+    let mut objects = Vec::with_capacity(d.obstacles.len());
+    for (i, o) in d.obstacles.iter().enumerate() {
+        let at = format!("obstacles[{i}]");
+        let who = format!("obstacle '{}'", o.name);
+        let shape = shape_of(&o.shape).map_err(|e| geometry_err(&at, &who, e))?;
+        let group = classes.iter().position(|c| *c == o.class).unwrap_or(0) as u32;
+        objects.push(Object::new(shape).at(o.pose).in_group(group));
+    }
+    Class::from_vec(objects).map_err(|e| Invalid::new("obstacles", format!("obstacles: {e}")))
+}
+
+fn discretization_of(d: &SceneDescription, robot: &Robot<'_>) -> Result<Discretization, Invalid> {
+    let chain = robot.chain();
+    let n = chain.dof();
+    match &d.discretization {
+        DiscretizationSpec::Optimal { dx_max } => {
+            let reach =
+                Reach::with_segment_radii(chain, &robot.segment_radii(), robot.tool_radius())
+                    .map_err(|e| Invalid::new("discretization", format!("reach bounds: {e}")))?;
+            Discretization::optimal(chain, &reach, *dx_max)
+                .map_err(|e| Invalid::new("discretization.dx_max", format!("discretization: {e}")))
+        }
+        DiscretizationSpec::Uniform { step } => Discretization::uniform(chain, *step)
+            .map_err(|e| Invalid::new("discretization.step", format!("discretization: {e}"))),
+        DiscretizationSpec::Heuristic { steps } => {
+            if steps.len() != n {
+                return Err(Invalid::new(
+                    "discretization.steps",
+                    format!(
+                        "discretization: {} steps given, the robot has {n} joints",
+                        steps.len()
+                    ),
+                ));
+            }
+            Discretization::heuristic(chain, steps)
+                .map_err(|e| Invalid::new("discretization.steps", format!("discretization: {e}")))
+        }
+    }
+}
+
+/// Checks the DOF and the limits of one configuration.
+fn check_config(
+    chain: &Chain,
+    unit: AngleUnit,
+    q: &Joints,
+    at: &str,
+    who: &str,
+) -> Result<(), Invalid> {
+    let n = chain.dof();
+    if q.dof() != n {
+        return Err(Invalid::new(
+            at,
+            format!(
+                "{who} has {} joint values, the robot has {n} joints",
+                q.dof()
+            ),
+        ));
+    }
+    for (j, joint) in chain.joints().iter().enumerate() {
+        let v = q[j];
+        // A hair of tolerance for values written with few decimals at a limit.
+        let tol = 1e-9;
+        if v < joint.min - tol || v > joint.max + tol {
+            let show = |x: Real| match joint.kind {
+                JointKind::Revolute => unit.show(x),
+                JointKind::Prismatic => format!("{x} m"),
+            };
+            return Err(Invalid::new(
+                at,
+                format!(
+                    "{who}: joint {} = {} is outside its limits [{}, {}]",
+                    j + 1,
+                    show(v),
+                    show(joint.min),
+                    show(joint.max)
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Clamps `q` into the limits (removing the tolerance `check_config` allows).
+fn clamp(chain: &Chain, q: &mut Joints) {
+    for (j, joint) in chain.joints().iter().enumerate() {
+        q[j] = q[j].clamp(joint.min, joint.max);
+    }
+}
+
+impl Loaded {
+    /// Checks `description` ([`SceneDescription::validate`]) and builds the runtime objects;
+    /// relative URDF paths are taken from `base_dir`. Pose goals become every collision-free IK
+    /// solution within the limits.
+    pub fn new(description: SceneDescription, base_dir: &Path) -> Result<Loaded, Invalid> {
+        description.validate()?;
+        let d = &description;
+        let robot = robot_of(d, base_dir)?;
+        let obstacles = obstacles_of(d)?;
+        let discretization = discretization_of(d, &robot)?;
+        let options = PlanOptions {
+            weight: d.planner.weight,
+            mode: d.planner.mode,
+            max_expansions: d.planner.max_expansions,
+            ..PlanOptions::default()
+        };
+        let chain = robot.chain();
+        let mut tasks = Vec::with_capacity(d.tasks.len());
+        for (i, t) in d.tasks.iter().enumerate() {
+            let who = format!("task '{}'", t.name);
+            let mut starts = t.starts.clone();
+            for (k, q) in starts.iter_mut().enumerate() {
+                let w = if t.starts.len() == 1 {
+                    format!("{who} start")
+                } else {
+                    format!("{who} start {k}")
+                };
+                check_config(chain, d.angle_unit, q, &format!("tasks[{i}].start"), &w)?;
+                clamp(chain, q);
+            }
+            let goals = match &t.goal {
+                GoalSpec::Joints(g) => {
+                    let mut g = g.clone();
+                    for (k, q) in g.iter_mut().enumerate() {
+                        let w = if t.goal_count() == 1 {
+                            format!("{who} goal")
+                        } else {
+                            format!("{who} goal {k}")
+                        };
+                        check_config(chain, d.angle_unit, q, &format!("tasks[{i}].goal"), &w)?;
+                        clamp(chain, q);
+                    }
+                    g
+                }
+                GoalSpec::Pose(p) => ik_goals(d, &robot, p, &starts[0], i, &who)?,
+            };
+            tasks.push(LoadedTask {
+                name: t.name.clone(),
+                starts,
+                goals,
+            });
+        }
+        let mut loaded = Loaded {
+            description,
+            robot,
+            obstacles,
+            discretization,
+            options,
+            tasks,
+        };
+        loaded.drop_colliding_pose_goals()?;
+        Ok(loaded)
+    }
+
+    /// Pose goals: keep the IK solutions that are collision-free (a colliding goal would fail
+    /// the whole query); none left is an error.
+    fn drop_colliding_pose_goals(&mut self) -> Result<(), Invalid> {
+        let pose_tasks: Vec<usize> = (0..self.tasks.len())
+            .filter(|&i| matches!(self.description.tasks[i].goal, GoalSpec::Pose(_)))
+            .collect();
+        if pose_tasks.is_empty() {
+            return Ok(());
+        }
+        let mut keep: Vec<Vec<Joints>> = Vec::new();
+        let r = self.with_scene(|scene, test| {
+            for &i in &pose_tasks {
+                let mut k = Vec::new();
+                for q in &self.tasks[i].goals {
+                    if test.clearance(scene, q, 1e-3)? > 2.0 * SEGMENT_CLEARANCE {
+                        k.push(*q);
+                    }
+                }
+                keep.push(k);
+            }
+            Ok::<(), SceneError>(())
+        });
+        r.and_then(|x| x)
+            .map_err(|e| Invalid::of(ErrorKind::Task, "", format!("scene: {e}")))?;
+        for (&i, k) in pose_tasks.iter().zip(keep) {
+            if k.is_empty() {
+                return Err(Invalid::of(
+                    ErrorKind::Task,
+                    format!("tasks[{i}].goal_pose"),
+                    format!(
+                        "task '{}': every IK solution of the goal pose collides",
+                        self.tasks[i].name
+                    ),
+                ));
+            }
+            self.tasks[i].goals = k;
+        }
+        Ok(())
+    }
+
+    /// Runs `f` on the scene (robot among the obstacles) and a free test at this
+    /// discretization. The robot's class storage (about 39 KB) is allocated here.
+    pub fn with_scene<R>(
+        &self,
+        f: impl FnOnce(&mut Scene<'_, '_, '_>, &mut FreeTest) -> R,
+    ) -> Result<R, SceneError> {
+        let mut parts = Box::new(RobotParts::new(&self.robot)?);
+        let mut scene = Scene::new(&self.robot, &mut parts, &self.obstacles)?;
+        let mut test = FreeTest::new(&scene, self.discretization.steps(), self.options.free_test)?;
+        Ok(f(&mut scene, &mut test))
+    }
+
+    /// The clearance (m, capped at `cap`) of every start and goal of task `i`: starts first,
+    /// then goals; 0 means in collision.
+    pub fn task_clearances(&self, i: usize, cap: Real) -> Result<Vec<Real>, SceneError> {
+        let Some(t) = self.tasks.get(i) else {
+            return Ok(Vec::new());
+        };
+        self.with_scene(|scene, test| {
+            t.starts
+                .iter()
+                .chain(t.goals.iter())
+                .map(|q| test.clearance(scene, q, cap))
+                .collect::<Result<Vec<_>, _>>()
+        })?
+    }
+
+    /// Plans task `i` in the caller's memory block (see [`crate::search::plan`]); `cancel` is
+    /// asked every 64 iterations and stops the search when it returns `true`. With
+    /// [`PlannerSpec::shortcut`](super::PlannerSpec::shortcut) the found path is shortened by
+    /// verified shortcuts. An index past the tasks is [`PlanError::TerminalCount`].
+    pub fn plan_task(
+        &self,
+        i: usize,
+        memory: &mut [u64],
+        cancel: Option<&mut dyn FnMut() -> bool>,
+    ) -> Result<TaskOutcome, PlanError> {
+        let t = self.tasks.get(i).ok_or(PlanError::TerminalCount)?;
+        if t.starts.len() > MAX_TERMINALS || t.goals.len() > MAX_TERMINALS {
+            return Err(PlanError::TerminalCount);
+        }
+        let smooth = self.description.planner.shortcut;
+        let r = self.with_scene(|scene, test| {
+            let p = plan(
+                scene,
+                &self.discretization,
+                &t.starts,
+                &t.goals,
+                &self.options,
+                memory,
+                cancel,
+            )?;
+            let mut path = alloc::vec![Joints::zeros(scene.dof()); p.path_len()];
+            let len = p.path(&mut path)?;
+            path.truncate(len);
+            let mut smoothed = path.clone();
+            let before = test.stats.computed;
+            if smooth {
+                let m = shortcut(scene, test, &mut smoothed, SHORTCUT_CHECKS)?;
+                smoothed.truncate(m);
+            }
+            Ok::<TaskOutcome, PlanError>(TaskOutcome {
+                status: p.status,
+                stats: p.stats,
+                reached_by: p.reached_by,
+                start_index: p.start_index,
+                goal_index: p.goal_index,
+                length: path_length(&path),
+                smoothed_length: path_length(&smoothed),
+                path,
+                smoothed,
+                shortcut_distance_calls: test.stats.computed - before,
+            })
+        })?;
+        r
+    }
+}
+
+/// Every IK solution (one per analytic branch, nearest the first start) of a pose goal.
+fn ik_goals(
+    d: &SceneDescription,
+    robot: &Robot<'_>,
+    pose: &Iso3,
+    reference: &Joints,
+    i: usize,
+    who: &str,
+) -> Result<Vec<Joints>, Invalid> {
+    let at = format!("tasks[{i}].goal_pose");
+    let RobotSpec::Builtin(m) = &d.robot else {
+        return Err(Invalid::new(
+            at,
+            format!("{who}: pose goals need a built-in robot (a URDF robot has no IK solver)"),
+        ));
+    };
+    let arm = m
+        .arm()
+        .with_base(*robot.chain().base())
+        .and_then(|a| a.with_tool(*robot.chain().tool()))
+        .map_err(|e| Invalid::new(&at, format!("{who}: {e}")))?;
+    let mut out = [Joints::zeros(robot.chain().dof()); MAX_TERMINALS];
+    let opts = IkOptions {
+        reference: Some(*reference),
+        all_turns: false,
+    };
+    let c = arm
+        .ik(pose, &opts, &mut out)
+        .map_err(|e| Invalid::new(&at, format!("{who}: inverse kinematics: {e}")))?;
+    if c.written == 0 {
+        return Err(Invalid::of(
+            ErrorKind::Task,
+            at,
+            format!("{who}: the goal pose has no IK solution within the joint limits"),
+        ));
+    }
+    let mut v = Vec::new();
+    for q in &out[..c.written] {
+        let mut q = *q;
+        clamp(robot.chain(), &mut q);
+        v.push(q);
+    }
+    Ok(v)
+}
+
+impl super::TaskSpec {
+    /// The number of goal configurations given (1 for a pose goal).
+    pub fn goal_count(&self) -> usize {
+        match &self.goal {
+            GoalSpec::Joints(g) => g.len(),
+            GoalSpec::Pose(_) => 1,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::models::Model;
+
+    #[test]
+    fn tool_parts_get_containing_capsules() {
+        let shapes = [
+            ShapeSpec::Box {
+                half_extents: crate::math::Vec3::new(0.02, 0.03, 0.05),
+            },
+            ShapeSpec::Cylinder {
+                half_length: 0.04,
+                radius: 0.01,
+            },
+            ShapeSpec::Sphere { radius: 0.02 },
+        ];
+        for s in shapes {
+            let p = PlacedShape {
+                shape: s,
+                pose: Iso3::translation(0.0, 0.0, 0.05),
+            };
+            let part = part_of(&p, &Iso3::translation(0.1, 0.0, 0.0)).unwrap();
+            let shape = part.shape().unwrap();
+            // Extreme points in many directions lie inside the capsule.
+            for k in 0..50 {
+                let a = k as Real * 0.7;
+                let dir = crate::math::Vec3::new(libm::cos(a), libm::sin(a), libm::cos(3.0 * a));
+                let local = part.pose.inverse_transform_vector(&dir);
+                let s = part.pose * shape.support(&local);
+                assert!(part.capsule.signed_distance(&s) <= 1e-12);
+            }
+        }
+        let d = SceneDescription::new("t", RobotSpec::Builtin(Model::Puma260));
+        assert!(robot_of(&d, Path::new(".")).is_ok());
+    }
+}
