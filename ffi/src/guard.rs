@@ -417,6 +417,8 @@ pub(crate) unsafe fn write_items<T: Copy>(
     what: &str,
 ) -> Res {
     // SAFETY: forwarded contract.
+    let out = unsafe { slice_mut(buf, len, what)? };
+    // SAFETY: forwarded contract.
     unsafe { write_needed(needed, items.len())? };
     if len < items.len() {
         return Err(Error::new(
@@ -427,8 +429,6 @@ pub(crate) unsafe fn write_items<T: Copy>(
             ),
         ));
     }
-    // SAFETY: forwarded contract.
-    let out = unsafe { slice_mut(buf, len, what)? };
     out[..items.len()].copy_from_slice(items);
     Ok(())
 }

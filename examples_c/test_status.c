@@ -1,0 +1,429 @@
+/* The C test suite of the ABI's status paths: NULL arguments, wrong DOF, NaN, out-of-limit
+ * values, too-small buffers (with the size needed), bad shapes, freed and invalid handles,
+ * poisoned handles, URDF errors and the status strings. Prints one line per check and
+ * "N passed, N failed"; exits nonzero on any failure.
+ * Usage: test_status REPO_ROOT (for the robots/ and examples_c/data/ files). */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "mgp.h"
+
+static int passed = 0, failed = 0;
+
+#define EXPECT(name, cond)                                            \
+    do {                                                              \
+        if (cond) {                                                   \
+            passed++;                                                 \
+            printf("ok   %s\n", name);                                \
+        } else {                                                      \
+            failed++;                                                 \
+            printf("FAIL %s (%s:%d: %s)\n", name, __FILE__, __LINE__, #cond); \
+        }                                                             \
+    } while (0)
+
+#define EXPECT_STATUS(name, call, status) EXPECT(name, (call) == (status))
+
+static const mgp_pose IDENTITY = {{0, 0, 0}, {1, 0, 0, 0}};
+
+static void test_status_strings(void) {
+    uint32_t v;
+    int all_known = 1;
+    EXPECT("status_str(OK) is \"ok\"", strcmp(mgp_status_str(MGP_STATUS_OK), "ok") == 0);
+    for (v = 1; v <= 17; v++) {
+        if (strcmp(mgp_status_str(v), "unknown status") == 0) all_known = 0;
+    }
+    for (v = 32; v <= 38; v++) {
+        if (strcmp(mgp_status_str(v), "unknown status") == 0) all_known = 0;
+    }
+    EXPECT("status_str of every defined value is specific", all_known);
+    EXPECT("status_str(18) is unknown", strcmp(mgp_status_str(18), "unknown status") == 0);
+    EXPECT("status_str(31) is unknown", strcmp(mgp_status_str(31), "unknown status") == 0);
+    EXPECT("status_str(UINT32_MAX) is unknown",
+           strcmp(mgp_status_str(UINT32_MAX), "unknown status") == 0);
+    EXPECT("status values are stable",
+           MGP_STATUS_OK == 0 && MGP_STATUS_ERR_BUFFER_TOO_SMALL == 6 &&
+               MGP_STATUS_ERR_PANIC == 10 && MGP_STATUS_NO_PATH == 32 &&
+               MGP_STATUS_OUT_OF_MEMORY == 34 && MGP_STATUS_CANCELLED == 35);
+    EXPECT("abi version matches", mgp_abi_version() == MGP_ABI_VERSION);
+    EXPECT("builtin name out of range is NULL", mgp_builtin_robot_name(99) == NULL);
+}
+
+static void test_constructors(void) {
+    mgp_robot *r = (mgp_robot *)&passed; /* sentinel: must stay untouched on failure */
+    char msg[256];
+    EXPECT_STATUS("new_builtin(NULL name)", mgp_robot_new_builtin(NULL, &r),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("new_builtin(NULL out)", mgp_robot_new_builtin("puma260", NULL),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("new_builtin(unknown name)", mgp_robot_new_builtin("r2d2", &r),
+                  MGP_STATUS_ERR_NOT_FOUND);
+    EXPECT("out-param untouched on failure", r == (mgp_robot *)&passed);
+    EXPECT_STATUS("thread error message", mgp_last_error_message(NULL, msg, sizeof msg, NULL),
+                  MGP_STATUS_OK);
+    EXPECT("thread error names the robot", strstr(msg, "r2d2") != NULL);
+    EXPECT_STATUS("new_builtin(non-UTF-8)", mgp_robot_new_builtin("\xff\xfe", &r),
+                  MGP_STATUS_ERR_INVALID_ARGUMENT);
+    EXPECT_STATUS("scene_new(NULL)", mgp_scene_new(NULL), MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("new_urdf(NULL path)", mgp_robot_new_urdf(NULL, NULL, &r),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("new_urdf(missing file)", mgp_robot_new_urdf("/nonexistent.urdf", NULL, &r),
+                  MGP_STATUS_ERR_IO);
+    mgp_robot_free(NULL);
+    mgp_scene_free(NULL);
+    EXPECT("free(NULL) is a no-op", 1);
+}
+
+static void test_urdf(const char *root) {
+    char path[1024];
+    mgp_robot *r = NULL;
+    snprintf(path, sizeof path, "%s/examples_c/data/bad.urdf", root);
+    EXPECT_STATUS("new_urdf(floating joint)", mgp_robot_new_urdf(path, NULL, &r),
+                  MGP_STATUS_ERR_URDF);
+    snprintf(path, sizeof path, "%s/robots/abb_irb2400/irb2400.orig.urdf", root);
+    EXPECT_STATUS("new_urdf(missing mesh)", mgp_robot_new_urdf(path, NULL, &r),
+                  MGP_STATUS_ERR_IO);
+    snprintf(path, sizeof path, "%s/robots/kuka_kr16_2/kr16_2.urdf", root);
+    EXPECT_STATUS("new_urdf(kr16_2)", mgp_robot_new_urdf(path, NULL, &r), MGP_STATUS_OK);
+    if (r != NULL) {
+        mgp_pose t = {{1.0, 0.0, 1.0}, {1, 0, 0, 0}};
+        EXPECT_STATUS("ik on a URDF robot", mgp_robot_ik(r, &t, NULL, 0, 0, NULL, 0, NULL),
+                      MGP_STATUS_ERR_NO_IK_SOLVER);
+    }
+    mgp_robot_free(r);
+}
+
+static void test_kinematics(mgp_robot *r) {
+    const double q[6] = {0.1, -0.9, 1.2, 0.3, 0.8, -0.5};
+    double bad[6];
+    mgp_pose tcp, sentinel;
+    size_t needed = 0, i;
+    char name[4];
+    memset(&sentinel, 0x5a, sizeof sentinel);
+    tcp = sentinel;
+
+    EXPECT_STATUS("fk(NULL robot)", mgp_robot_fk(NULL, q, 6, &tcp), MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("fk(NULL q)", mgp_robot_fk(r, NULL, 6, &tcp), MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("fk(NULL out)", mgp_robot_fk(r, q, 6, NULL), MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("fk(5 values)", mgp_robot_fk(r, q, 5, &tcp), MGP_STATUS_ERR_DOF_MISMATCH);
+    EXPECT_STATUS("fk(0 values)", mgp_robot_fk(r, NULL, 0, &tcp), MGP_STATUS_ERR_DOF_MISMATCH);
+    EXPECT_STATUS("fk(SIZE_MAX values)", mgp_robot_fk(r, q, SIZE_MAX, &tcp),
+                  MGP_STATUS_ERR_INVALID_ARGUMENT);
+    memcpy(bad, q, sizeof bad);
+    bad[2] = NAN;
+    EXPECT_STATUS("fk(NaN)", mgp_robot_fk(r, bad, 6, &tcp), MGP_STATUS_ERR_NON_FINITE);
+    bad[2] = INFINITY;
+    EXPECT_STATUS("fk(inf)", mgp_robot_fk(r, bad, 6, &tcp), MGP_STATUS_ERR_NON_FINITE);
+    memcpy(bad, q, sizeof bad);
+    bad[1] = 3.0; /* joint 2 of the KR 16-2 ends at 0.61 rad */
+    EXPECT_STATUS("fk(out of limits)", mgp_robot_fk(r, bad, 6, &tcp),
+                  MGP_STATUS_ERR_OUT_OF_LIMITS);
+    EXPECT("fk out-param untouched on failure", memcmp(&tcp, &sentinel, sizeof tcp) == 0);
+    {
+        char msg[256];
+        EXPECT_STATUS("robot error message", mgp_last_error_message(r, msg, sizeof msg, NULL),
+                      MGP_STATUS_OK);
+        EXPECT("robot error names the joint", strstr(msg, "joint 2") != NULL);
+        EXPECT_STATUS("error message, small buffer",
+                      mgp_last_error_message(r, msg, 4, &needed),
+                      MGP_STATUS_ERR_BUFFER_TOO_SMALL);
+        EXPECT("error message needed size", needed == strlen(msg) + 1);
+        EXPECT_STATUS("error message, NULL buffer",
+                      mgp_last_error_message(r, NULL, 8, NULL), MGP_STATUS_ERR_NULL_ARGUMENT);
+    }
+    {
+        /* A misaligned joint array is refused, not read. */
+        double storage[8];
+        const double *misaligned = (const double *)(const void *)((const char *)storage + 1);
+        EXPECT_STATUS("fk(misaligned q)", mgp_robot_fk(r, misaligned, 6, &tcp),
+                      MGP_STATUS_ERR_INVALID_ARGUMENT);
+    }
+    EXPECT_STATUS("fk ok", mgp_robot_fk(r, q, 6, &tcp), MGP_STATUS_OK);
+
+    /* IK */
+    {
+        double sol[6 * 32];
+        double few[5] = {7, 7, 7, 7, 7};
+        mgp_pose nan_pose = tcp, skew = tcp;
+        nan_pose.position.y = NAN;
+        skew.orientation.w *= 1.1;
+        EXPECT_STATUS("ik(NULL target)", mgp_robot_ik(r, NULL, NULL, 0, 0, sol, 192, &needed),
+                      MGP_STATUS_ERR_NULL_ARGUMENT);
+        EXPECT_STATUS("ik(NaN target)", mgp_robot_ik(r, &nan_pose, NULL, 0, 0, sol, 192, &needed),
+                      MGP_STATUS_ERR_NON_FINITE);
+        EXPECT_STATUS("ik(non-unit quaternion)",
+                      mgp_robot_ik(r, &skew, NULL, 0, 0, sol, 192, &needed),
+                      MGP_STATUS_ERR_INVALID_ARGUMENT);
+        EXPECT_STATUS("ik(unknown flags)", mgp_robot_ik(r, &tcp, NULL, 0, 0x80, sol, 192, &needed),
+                      MGP_STATUS_ERR_INVALID_ARGUMENT);
+        EXPECT_STATUS("ik(reference of 5)", mgp_robot_ik(r, &tcp, q, 5, 0, sol, 192, &needed),
+                      MGP_STATUS_ERR_DOF_MISMATCH);
+        memcpy(bad, q, sizeof bad);
+        bad[0] = NAN;
+        EXPECT_STATUS("ik(NaN reference)", mgp_robot_ik(r, &tcp, bad, 6, 0, sol, 192, &needed),
+                      MGP_STATUS_ERR_NON_FINITE);
+        needed = 0;
+        EXPECT_STATUS("ik(buffer of 5)", mgp_robot_ik(r, &tcp, NULL, 0, 0, few, 5, &needed),
+                      MGP_STATUS_ERR_BUFFER_TOO_SMALL);
+        EXPECT("ik reports 16 solutions needed", needed == 16 * 6);
+        EXPECT("ik buffer untouched", few[0] == 7 && few[4] == 7);
+        EXPECT_STATUS("ik(exact buffer)", mgp_robot_ik(r, &tcp, NULL, 0, 0, sol, needed, &needed),
+                      MGP_STATUS_OK);
+        {
+            int found_q = 0;
+            for (i = 0; i < needed / 6; i++) {
+                size_t j;
+                int same = 1;
+                for (j = 0; j < 6; j++) same &= fabs(sol[i * 6 + j] - q[j]) < 1e-9;
+                found_q |= same;
+            }
+            EXPECT("ik solutions contain q", found_q);
+        }
+        {
+            mgp_pose far = {{10.0, 0, 0}, {1, 0, 0, 0}};
+            EXPECT_STATUS("ik(unreachable)", mgp_robot_ik(r, &far, NULL, 0, 0, NULL, 0, &needed),
+                          MGP_STATUS_OK);
+            EXPECT("ik unreachable has 0 solutions", needed == 0);
+        }
+    }
+
+    /* Buffers with their needed size. */
+    {
+        mgp_joint_limits lim[3];
+        mgp_pose poses[2];
+        EXPECT_STATUS("joint_limits(3)", mgp_robot_joint_limits(r, lim, 3, &needed),
+                      MGP_STATUS_ERR_BUFFER_TOO_SMALL);
+        EXPECT("joint_limits needs 6", needed == 6);
+        EXPECT_STATUS("body_poses(2)", mgp_robot_body_poses(r, q, 6, poses, 2, &needed),
+                      MGP_STATUS_ERR_BUFFER_TOO_SMALL);
+        EXPECT("body_poses needs 8", needed == 8);
+        EXPECT_STATUS("name(4 bytes)", mgp_robot_name(r, name, sizeof name, &needed),
+                      MGP_STATUS_ERR_BUFFER_TOO_SMALL);
+        EXPECT("name needs 12 bytes", needed == strlen("kuka_kr16_2") + 1);
+        EXPECT_STATUS("dof(NULL out)", mgp_robot_dof(r, NULL), MGP_STATUS_ERR_NULL_ARGUMENT);
+    }
+    {
+        mgp_pose p = {{0, 0, NAN}, {1, 0, 0, 0}};
+        mgp_pose q0 = {{0, 0, 0}, {0, 0, 0, 0}};
+        EXPECT_STATUS("set_base(NaN)", mgp_robot_set_base(r, &p), MGP_STATUS_ERR_NON_FINITE);
+        EXPECT_STATUS("set_tcp(zero quaternion)", mgp_robot_set_tcp(r, &q0),
+                      MGP_STATUS_ERR_INVALID_ARGUMENT);
+        EXPECT_STATUS("set_tcp(NULL)", mgp_robot_set_tcp(r, NULL), MGP_STATUS_ERR_NULL_ARGUMENT);
+    }
+}
+
+static void test_scene(mgp_robot *r) {
+    mgp_scene *s = NULL;
+    uint32_t id = 12345, box = 0;
+    size_t needed = 0;
+    const double q[6] = {0.1, -0.9, 1.2, 0.3, 0.8, -0.5};
+    mgp_shape sphere = {MGP_SHAPE_SPHERE, 0.1, 0, {0, 0, 0}, NULL, 0};
+    mgp_shape shape;
+    mgp_pose far = {{3, 0, 0}, {1, 0, 0, 0}};
+    EXPECT_STATUS("scene_new", mgp_scene_new(&s), MGP_STATUS_OK);
+
+    EXPECT_STATUS("add(NULL scene)", mgp_scene_add_obstacle(NULL, &sphere, &IDENTITY, &id),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("add(NULL shape)", mgp_scene_add_obstacle(s, NULL, &IDENTITY, &id),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("add(NULL pose)", mgp_scene_add_obstacle(s, &sphere, NULL, &id),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("add(NULL id)", mgp_scene_add_obstacle(s, &sphere, &IDENTITY, NULL),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    shape = sphere;
+    shape.kind = 0;
+    EXPECT_STATUS("add(kind 0)", mgp_scene_add_obstacle(s, &shape, &IDENTITY, &id),
+                  MGP_STATUS_ERR_INVALID_SHAPE);
+    shape.kind = 99;
+    EXPECT_STATUS("add(kind 99)", mgp_scene_add_obstacle(s, &shape, &IDENTITY, &id),
+                  MGP_STATUS_ERR_INVALID_SHAPE);
+    shape = sphere;
+    shape.radius = -1;
+    EXPECT_STATUS("add(negative radius)", mgp_scene_add_obstacle(s, &shape, &IDENTITY, &id),
+                  MGP_STATUS_ERR_INVALID_SHAPE);
+    shape.radius = NAN;
+    EXPECT_STATUS("add(NaN radius)", mgp_scene_add_obstacle(s, &shape, &IDENTITY, &id),
+                  MGP_STATUS_ERR_NON_FINITE);
+    shape = (mgp_shape){MGP_SHAPE_BOX, 0, 0, {0.1, -0.1, 0.1}, NULL, 0};
+    EXPECT_STATUS("add(negative box)", mgp_scene_add_obstacle(s, &shape, &IDENTITY, &id),
+                  MGP_STATUS_ERR_INVALID_SHAPE);
+    shape = (mgp_shape){MGP_SHAPE_CAPSULE, 0.1, -0.5, {0, 0, 0}, NULL, 0};
+    EXPECT_STATUS("add(negative capsule)", mgp_scene_add_obstacle(s, &shape, &IDENTITY, &id),
+                  MGP_STATUS_ERR_INVALID_SHAPE);
+    shape = (mgp_shape){MGP_SHAPE_CYLINDER, -0.1, 0.5, {0, 0, 0}, NULL, 0};
+    EXPECT_STATUS("add(negative cylinder)", mgp_scene_add_obstacle(s, &shape, &IDENTITY, &id),
+                  MGP_STATUS_ERR_INVALID_SHAPE);
+    shape = (mgp_shape){MGP_SHAPE_CONVEX, 0, 0, {0, 0, 0}, NULL, 0};
+    EXPECT_STATUS("add(convex, 0 vertices)", mgp_scene_add_obstacle(s, &shape, &IDENTITY, &id),
+                  MGP_STATUS_ERR_INVALID_SHAPE);
+    shape.vertex_count = 3;
+    EXPECT_STATUS("add(convex, NULL vertices)", mgp_scene_add_obstacle(s, &shape, &IDENTITY, &id),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    {
+        mgp_vec3 v[3] = {{0, 0, 0}, {1, NAN, 0}, {0, 1, 0}};
+        shape.vertices = v;
+        EXPECT_STATUS("add(convex, NaN vertex)",
+                      mgp_scene_add_obstacle(s, &shape, &IDENTITY, &id), MGP_STATUS_ERR_NON_FINITE);
+    }
+    {
+        mgp_pose skew = {{0, 0, 0}, {2, 0, 0, 0}};
+        EXPECT_STATUS("add(non-unit quaternion)", mgp_scene_add_obstacle(s, &sphere, &skew, &id),
+                      MGP_STATUS_ERR_INVALID_ARGUMENT);
+    }
+    EXPECT("id untouched on failure", id == 12345);
+    {
+        /* Vertices are copied: changing the caller's array after the call changes nothing. */
+        mgp_vec3 v[4] = {{0, 0, 0}, {0.1, 0, 0}, {0, 0.1, 0}, {0, 0, 0.1}};
+        mgp_distance_result d1, d2;
+        mgp_scene *t = NULL;
+        uint32_t tid = 0;
+        shape = (mgp_shape){MGP_SHAPE_CONVEX, 0, 0, {0, 0, 0}, v, 4};
+        EXPECT_STATUS("scene_new", mgp_scene_new(&t), MGP_STATUS_OK);
+        EXPECT_STATUS("add(convex)", mgp_scene_add_obstacle(t, &shape, &far, &tid), MGP_STATUS_OK);
+        EXPECT_STATUS("distance to convex", mgp_scene_distance(t, r, q, 6, &d1), MGP_STATUS_OK);
+        v[1].x = -3.0; /* would reach into the robot if it were retained */
+        EXPECT_STATUS("distance again", mgp_scene_distance(t, r, q, 6, &d2), MGP_STATUS_OK);
+        EXPECT("inputs are copied, not retained", d1.distance == d2.distance && !d2.colliding);
+        mgp_scene_free(t);
+    }
+
+    EXPECT_STATUS("add(sphere)", mgp_scene_add_obstacle(s, &sphere, &far, &id), MGP_STATUS_OK);
+    EXPECT("first id is 1", id == 1);
+    shape = (mgp_shape){MGP_SHAPE_BOX, 0, 0, {0.1, 0.1, 0.1}, NULL, 0};
+    EXPECT_STATUS("add(box)", mgp_scene_add_obstacle(s, &shape, &far, &box), MGP_STATUS_OK);
+    EXPECT("second id is 2", box == 2);
+    EXPECT_STATUS("move(unknown id)", mgp_scene_move_obstacle(s, 77, &far),
+                  MGP_STATUS_ERR_NOT_FOUND);
+    EXPECT_STATUS("move(NaN pose)",
+                  mgp_scene_move_obstacle(s, box, &(mgp_pose){{NAN, 0, 0}, {1, 0, 0, 0}}),
+                  MGP_STATUS_ERR_NON_FINITE);
+    EXPECT_STATUS("remove(unknown id)", mgp_scene_remove_obstacle(s, 77),
+                  MGP_STATUS_ERR_NOT_FOUND);
+    {
+        uint32_t ids[1];
+        EXPECT_STATUS("obstacle_ids(1)", mgp_scene_obstacle_ids(s, ids, 1, &needed),
+                      MGP_STATUS_ERR_BUFFER_TOO_SMALL);
+        EXPECT("obstacle_ids needs 2", needed == 2);
+        EXPECT_STATUS("obstacle_ids(NULL, 5)", mgp_scene_obstacle_ids(s, NULL, 5, &needed),
+                      MGP_STATUS_ERR_NULL_ARGUMENT);
+    }
+    EXPECT_STATUS("remove(sphere)", mgp_scene_remove_obstacle(s, id), MGP_STATUS_OK);
+    EXPECT_STATUS("remove(sphere again)", mgp_scene_remove_obstacle(s, id),
+                  MGP_STATUS_ERR_NOT_FOUND);
+    {
+        mgp_pose p;
+        EXPECT_STATUS("obstacle_pose(removed)", mgp_scene_obstacle_pose(s, id, &p),
+                      MGP_STATUS_ERR_NOT_FOUND);
+        EXPECT_STATUS("obstacle_pose(box)", mgp_scene_obstacle_pose(s, box, &p), MGP_STATUS_OK);
+        EXPECT("obstacle_pose is the pose given", p.position.x == 3.0 && p.orientation.w == 1.0);
+    }
+
+    /* Distances. */
+    {
+        mgp_distance_result d, few[2];
+        double bad[6];
+        memcpy(bad, q, sizeof bad);
+        EXPECT_STATUS("scene_distance(NULL robot)", mgp_scene_distance(s, NULL, q, 6, &d),
+                      MGP_STATUS_ERR_NULL_ARGUMENT);
+        EXPECT_STATUS("scene_distance(NULL scene)", mgp_scene_distance(NULL, r, q, 6, &d),
+                      MGP_STATUS_ERR_NULL_ARGUMENT);
+        EXPECT_STATUS("scene_distance(7 values)", mgp_scene_distance(s, r, q, 7, &d),
+                      MGP_STATUS_ERR_DOF_MISMATCH);
+        bad[4] = NAN;
+        EXPECT_STATUS("scene_distance(NaN)", mgp_scene_distance(s, r, bad, 6, &d),
+                      MGP_STATUS_ERR_NON_FINITE);
+        bad[4] = 10.0;
+        EXPECT_STATUS("scene_distance(out of limits)", mgp_scene_distance(s, r, bad, 6, &d),
+                      MGP_STATUS_ERR_OUT_OF_LIMITS);
+        EXPECT_STATUS("scene_distance(NULL out)", mgp_scene_distance(s, r, q, 6, NULL),
+                      MGP_STATUS_ERR_NULL_ARGUMENT);
+        EXPECT_STATUS("body_distances(2)", mgp_scene_body_distances(s, r, q, 6, few, 2, &needed),
+                      MGP_STATUS_ERR_BUFFER_TOO_SMALL);
+        EXPECT("body_distances needs 8", needed == 8);
+        EXPECT_STATUS("self_distance(out of limits)", mgp_robot_self_distance(r, bad, 6, &d),
+                      MGP_STATUS_ERR_OUT_OF_LIMITS);
+        EXPECT_STATUS("scene_distance ok", mgp_scene_distance(s, r, q, 6, &d), MGP_STATUS_OK);
+        EXPECT("distance is positive", d.distance > 0 && d.other == box);
+        EXPECT_STATUS("distance_shapes(NULL)",
+                      mgp_distance_shapes(NULL, &IDENTITY, &sphere, &far, &d),
+                      MGP_STATUS_ERR_NULL_ARGUMENT);
+        {
+            /* A sphere 1 m from a box face: 1 - 0.1 - 0.1 = 0.8. */
+            mgp_pose at = {{1, 0, 0}, {1, 0, 0, 0}};
+            EXPECT_STATUS("distance_shapes ok", mgp_distance_shapes(&sphere, &IDENTITY, &shape,
+                                                                    &at, &d),
+                          MGP_STATUS_OK);
+            EXPECT("sphere-box distance is 0.8", fabs(d.distance - 0.8) < 1e-12);
+        }
+    }
+    {
+        /* An empty scene has nothing to compare. */
+        mgp_distance_result d;
+        EXPECT_STATUS("remove(box)", mgp_scene_remove_obstacle(s, box), MGP_STATUS_OK);
+        EXPECT_STATUS("empty scene distance", mgp_scene_distance(s, r, q, 6, &d), MGP_STATUS_OK);
+        EXPECT("empty scene distance is infinite", isinf(d.distance) && d.other == MGP_NO_ID);
+    }
+    mgp_scene_free(s);
+}
+
+static void test_handles(void) {
+    mgp_robot *r = NULL;
+    mgp_scene *s = NULL;
+    const double q[6] = {0, 0, 0, 0, 0, 0};
+    mgp_pose tcp;
+    size_t dof = 0;
+    int not_a_handle = 0;
+    char msg[256];
+
+    EXPECT_STATUS("new puma560", mgp_robot_new_builtin("puma560", &r), MGP_STATUS_OK);
+    EXPECT_STATUS("scene_new", mgp_scene_new(&s), MGP_STATUS_OK);
+    EXPECT_STATUS("scene passed as robot", mgp_robot_dof((mgp_robot *)(void *)s, &dof),
+                  MGP_STATUS_ERR_INVALID_HANDLE);
+    EXPECT_STATUS("robot passed as scene", mgp_scene_obstacle_count((mgp_scene *)(void *)r, &dof),
+                  MGP_STATUS_ERR_INVALID_HANDLE);
+    EXPECT_STATUS("stack address as robot",
+                  mgp_robot_dof((mgp_robot *)(void *)&not_a_handle, &dof),
+                  MGP_STATUS_ERR_INVALID_HANDLE);
+    EXPECT_STATUS("stack address for error message",
+                  mgp_last_error_message(&not_a_handle, msg, sizeof msg, NULL),
+                  MGP_STATUS_ERR_INVALID_HANDLE);
+
+    /* Poisoning: an internal panic returns a status and poisons the handle. */
+    EXPECT_STATUS("panic is caught", mgp_robot_test_panic(r), MGP_STATUS_ERR_PANIC);
+    EXPECT_STATUS("poisoned handle", mgp_robot_fk(r, q, 6, &tcp), MGP_STATUS_ERR_POISONED);
+    EXPECT_STATUS("poisoned handle in a two-handle call", mgp_scene_distance(s, r, q, 6, NULL),
+                  MGP_STATUS_ERR_POISONED);
+    EXPECT_STATUS("poisoned handle still has its message",
+                  mgp_last_error_message(r, msg, sizeof msg, NULL), MGP_STATUS_OK);
+    EXPECT("panic message", strstr(msg, "panic") != NULL);
+
+    /* Freed handles. */
+    mgp_robot_free(r);
+    EXPECT_STATUS("freed robot", mgp_robot_dof(r, &dof), MGP_STATUS_ERR_INVALID_HANDLE);
+    mgp_robot_free(r); /* detected and ignored */
+    EXPECT("double free is ignored", 1);
+    mgp_scene_free(s);
+    EXPECT_STATUS("freed scene", mgp_scene_obstacle_count(s, &dof), MGP_STATUS_ERR_INVALID_HANDLE);
+    EXPECT_STATUS("freed handle error message", mgp_last_error_message(NULL, msg, sizeof msg, NULL),
+                  MGP_STATUS_OK);
+    EXPECT("freed handle message", strstr(msg, "not a live handle") != NULL);
+}
+
+int main(int argc, char **argv) {
+    mgp_robot *r = NULL;
+    const char *root = argc > 1 ? argv[1] : ".";
+    test_status_strings();
+    test_constructors();
+    test_urdf(root);
+    if (mgp_robot_new_builtin("kuka_kr16_2", &r) != MGP_STATUS_OK) {
+        printf("cannot create the robot\n");
+        return 1;
+    }
+    test_kinematics(r);
+    test_scene(r);
+    mgp_robot_free(r);
+    test_handles();
+    printf("%d passed, %d failed\n", passed, failed);
+    return failed != 0;
+}
