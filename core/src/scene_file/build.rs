@@ -518,7 +518,7 @@ impl Loaded {
             return Err(PlanError::TerminalCount);
         }
         let smooth = self.description.planner.shortcut;
-        let r = self.with_scene(|scene, test| {
+        self.with_scene(|scene, test| {
             let p = plan(
                 scene,
                 &self.discretization,
@@ -549,8 +549,7 @@ impl Loaded {
                 smoothed,
                 shortcut_distance_calls: test.stats.computed - before,
             })
-        })?;
-        r
+        })?
     }
 }
 

@@ -13,7 +13,7 @@
 //! The text format is documented in `docs/scene-format.md`; [`parse`] reads it, with errors that
 //! name the line and column, and [`to_toml`] writes it back.
 //!
-//! ```no_run
+//! ```
 //! use mgp_core::scene_file::{parse, Loaded};
 //! use mgp_core::search::Status;
 //! let text = r#"
@@ -43,7 +43,7 @@ mod build;
 mod text;
 
 pub use build::{Loaded, LoadedTask, TaskOutcome};
-pub use text::{parse, parse_file, to_toml};
+pub use text::{locate_error, parse, parse_file, to_toml};
 
 use crate::kinematics::Joints;
 use crate::math::{Iso3, Point3, Real, Vec3, is_finite_iso};
@@ -693,4 +693,23 @@ impl SceneDescription {
     pub fn build(self, base_dir: &std::path::Path) -> Result<Loaded, Invalid> {
         Loaded::new(self, base_dir)
     }
+}
+
+/// Reads, checks and builds the scene file at `path`: [`parse`], then [`Loaded::new`] with
+/// URDF paths relative to the file's folder; every error names the file and, where it is tied
+/// to a key, its line and column.
+pub fn load_file(path: impl AsRef<std::path::Path>) -> Result<Loaded, SceneFileError> {
+    let path = path.as_ref();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| SceneFileError::new(ErrorKind::Io, path, format!("cannot read: {e}")))?;
+    load_str(&text, path)
+}
+
+/// As [`load_file`] for scene text already read; `path` names it and its folder resolves URDF
+/// paths.
+pub fn load_str(text: &str, path: impl AsRef<std::path::Path>) -> Result<Loaded, SceneFileError> {
+    let path = path.as_ref();
+    let d = parse(text, path)?;
+    let dir = path.parent().unwrap_or(std::path::Path::new("."));
+    Loaded::new(d, dir).map_err(|e| locate_error(text, path, &e))
 }
