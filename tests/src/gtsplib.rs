@@ -248,7 +248,21 @@ pub fn best_known() -> Result<Vec<(String, f64)>, String> {
     Ok(out)
 }
 
-/// Solves an instance with mgp's GA: `(tour as original nodes, reported length, offspring)`.
+/// The result of [`solve`].
+#[derive(Debug, Clone)]
+pub struct Solved {
+    /// The tour as original (0-based) nodes.
+    pub tour: Vec<usize>,
+    /// Length reported by the GA.
+    pub length: f64,
+    /// Offspring created in all.
+    pub offspring: u64,
+    /// Offspring created when the final best was first reached.
+    pub offspring_to_best: u64,
+}
+
+/// Solves an instance with mgp's GA (default parameters, `seed`), calling `on_improve` each
+/// time the best improves.
 ///
 /// Stops after `stall` offspring without improvement or `max_offspring` in all (shared by the
 /// test and the benchmark so both measure the same thing).
@@ -257,7 +271,8 @@ pub fn solve(
     seed: u64,
     stall: u64,
     max_offspring: u64,
-) -> Result<(Vec<usize>, f64, u64), String> {
+    mut on_improve: impl FnMut(f64),
+) -> Result<Solved, String> {
     use mgp_core::sequence::{ga, gtsp};
     let r = inst.renumber();
     let problem =
@@ -270,8 +285,19 @@ pub fn solve(
     let mut u = vec![0u32; sizes.u32s];
     let mut f = vec![0f64; sizes.f64s];
     let mut g = ga::Ga::new(problem, params, &mut u, &mut f).map_err(|e| e.to_string())?;
-    let last = g.run(max_offspring, |s| s.since_improvement < stall);
+    let mut to_best = 0;
+    let last = g.run(max_offspring, |s| {
+        if s.improved {
+            to_best = s.offspring;
+            on_improve(s.best_length);
+        }
+        s.since_improvement < stall
+    });
     let best = g.best().ok_or("no solution")?;
-    let tour = best.nodes.iter().map(|&v| r.original[v as usize]).collect();
-    Ok((tour, best.length, last.offspring))
+    Ok(Solved {
+        tour: best.nodes.iter().map(|&v| r.original[v as usize]).collect(),
+        length: best.length,
+        offspring: last.offspring,
+        offspring_to_best: to_best,
+    })
 }

@@ -2,7 +2,12 @@
 //! (one node per set, every set once) and its length recomputed from the coordinates, then
 //! compared with the best-known length of `tests/data/gtsplib/best_known.csv`.
 
+use mgp_core::sequence::{ga, gtsp};
+use mgp_tests::alloc_count::{CountingAllocator, allocations};
 use mgp_tests::gtsplib::{self, Instance};
+
+#[global_allocator]
+static ALLOC: CountingAllocator = CountingAllocator;
 
 /// Same stopping rule as `mtp-bench`.
 const STALL: u64 = 5000;
@@ -15,8 +20,9 @@ fn check(name: &str, best_known: f64, max_gap_pct: f64) {
         inst.coords.len()
     );
     for seed in [1, 2] {
-        let (tour, found, _) = gtsplib::solve(&inst, seed, STALL, MAX_OFFSPRING).unwrap();
-        let recomputed = inst.tour_length(&tour).unwrap();
+        let r = gtsplib::solve(&inst, seed, STALL, MAX_OFFSPRING, |_| {}).unwrap();
+        let found = r.length;
+        let recomputed = inst.tour_length(&r.tour).unwrap();
         assert_eq!(
             recomputed, found,
             "{name} seed {seed}: reported length differs from the tour's"
@@ -94,4 +100,22 @@ fn kroa100_20_within_1pct() {
 #[test]
 fn kroa200_40_within_1pct() {
     check("40kroa200", best("40kroa200"), 1.0);
+}
+
+#[test]
+fn ga_does_not_allocate() {
+    let inst = Instance::load("20kroA100").unwrap();
+    let r = inst.renumber();
+    let problem = gtsp::Problem::new(&r.dist, &r.offsets, gtsp::Mode::Closed).unwrap();
+    let params = ga::Params::default();
+    let sizes = ga::required_sizes(problem.n_nodes(), problem.n_clusters(), params.population);
+    let mut u = vec![0u32; sizes.u32s];
+    let mut f = vec![0f64; sizes.f64s];
+    let before = allocations();
+    let mut g = ga::Ga::new(problem, params, &mut u, &mut f).unwrap();
+    // Past the initial population and one restart.
+    let s = g.run(5000, |_| true);
+    let best = g.best().unwrap().length;
+    assert_eq!(allocations(), before, "the GA allocated");
+    assert!(s.offspring == 5000 && best.is_finite());
 }

@@ -1,5 +1,7 @@
 //! Multi-goal benchmark. For now the GTSPLIB part: each instance solved by mgp's GA (seed 1),
-//! gap to the best-known length and CPU time. The MTP cells (`"cells"`) come with the planner.
+//! gap to the best-known length and wall time (`ms`: until the stopping rule, 5000 offspring
+//! without improvement; the table adds the time until the final best was found). The MTP cells
+//! (`"cells"`) come with the planner.
 //!
 //! `cargo run --release -p mgp-tests --bin mtp-bench -- [--json]`
 
@@ -11,7 +13,15 @@ const STALL: u64 = 5000;
 const MAX_OFFSPRING: u64 = 200_000;
 
 fn main() {
-    let json = std::env::args().any(|a| a == "--json");
+    let args: Vec<String> = std::env::args().collect();
+    let json = args.iter().any(|a| a == "--json");
+    // `--seeds K`: robustness over seeds 1..=K (table only).
+    let seeds: u64 = args
+        .iter()
+        .position(|a| a == "--seeds")
+        .and_then(|i| args.get(i + 1))
+        .and_then(|k| k.parse().ok())
+        .unwrap_or(1);
     let best = match gtsplib::best_known() {
         Ok(b) => b,
         Err(e) => {
@@ -29,7 +39,10 @@ fn main() {
             }
         };
         let t0 = Instant::now();
-        let (tour, found, offspring) = match gtsplib::solve(&inst, 1, STALL, MAX_OFFSPRING) {
+        let mut ms_to_best = 0.0;
+        let solved = match gtsplib::solve(&inst, 1, STALL, MAX_OFFSPRING, |_| {
+            ms_to_best = t0.elapsed().as_secs_f64() * 1e3;
+        }) {
             Ok(r) => r,
             Err(e) => {
                 eprintln!("mtp-bench: {name}: {e}");
@@ -37,19 +50,55 @@ fn main() {
             }
         };
         let ms = t0.elapsed().as_secs_f64() * 1e3;
+        let found = solved.length;
         // Re-check from the coordinates: the benchmark reports only verified lengths.
-        let recomputed = inst.tour_length(&tour).unwrap_or(f64::NAN);
+        let recomputed = inst.tour_length(&solved.tour).unwrap_or(f64::NAN);
         if recomputed != found {
             eprintln!("mtp-bench: {name}: reported {found} but tour length is {recomputed}");
             std::process::exit(1);
         }
         let gap = (found - best_known) / best_known * 100.0;
-        rows.push((name.clone(), *best_known, found, gap, ms, offspring));
+        rows.push((
+            name.clone(),
+            *best_known,
+            found,
+            gap,
+            ms,
+            ms_to_best,
+            solved.offspring,
+        ));
+    }
+    if seeds > 1 && !json {
+        println!(
+            "{:<12} {:>6} {:>10} {:>10} {:>12}",
+            "instance", "seeds", "optimal", "max gap %", "max ms"
+        );
+        for (name, best_known) in &best {
+            let inst = gtsplib::Instance::load(name).unwrap_or_else(|e| {
+                eprintln!("mtp-bench: {e}");
+                std::process::exit(1)
+            });
+            let (mut hits, mut worst, mut max_ms) = (0, 0.0f64, 0.0f64);
+            for seed in 1..=seeds {
+                let t0 = Instant::now();
+                let r =
+                    gtsplib::solve(&inst, seed, STALL, MAX_OFFSPRING, |_| {}).unwrap_or_else(|e| {
+                        eprintln!("mtp-bench: {e}");
+                        std::process::exit(1)
+                    });
+                max_ms = max_ms.max(t0.elapsed().as_secs_f64() * 1e3);
+                let gap = (r.length - best_known) / best_known * 100.0;
+                hits += usize::from(r.length == *best_known);
+                worst = worst.max(gap);
+            }
+            println!("{name:<12} {seeds:>6} {hits:>10} {worst:>10.3} {max_ms:>12.1}");
+        }
+        return;
     }
     if json {
         let gtsp: Vec<String> = rows
             .iter()
-            .map(|(n, b, f, g, ms, _)| {
+            .map(|(n, b, f, g, ms, _, _)| {
                 format!(
                     "{{\"instance\":\"{n}\",\"best_known\":{b},\"found\":{f},\"gap_pct\":{g:.3},\"ms\":{ms:.1}}}"
                 )
@@ -58,11 +107,11 @@ fn main() {
         println!("{{\"cells\":[],\"gtsp\":[{}]}}", gtsp.join(","));
     } else {
         println!(
-            "{:<12} {:>10} {:>10} {:>8} {:>10} {:>10}",
-            "instance", "best_known", "found", "gap %", "ms", "offspring"
+            "{:<12} {:>10} {:>10} {:>8} {:>10} {:>12} {:>10}",
+            "instance", "best_known", "found", "gap %", "ms", "ms to best", "offspring"
         );
-        for (n, b, f, g, ms, o) in &rows {
-            println!("{n:<12} {b:>10} {f:>10} {g:>8.3} {ms:>10.1} {o:>10}");
+        for (n, b, f, g, ms, tb, o) in &rows {
+            println!("{n:<12} {b:>10} {f:>10} {g:>8.3} {ms:>10.1} {tb:>12.1} {o:>10}");
         }
     }
 }
