@@ -410,6 +410,150 @@ static void test_handles(void) {
     EXPECT("freed handle message", strstr(msg, "not a live handle") != NULL);
 }
 
+/* The PUMA 560 from its DH table and OPW parameters (robot-params.toml, as in the built-in
+ * model), then description errors. */
+static void test_desc(void) {
+    const double deg = 3.14159265358979323846 / 180.0;
+    const double a[6] = {0, 0.4318, 0.0203, 0, 0, 0};
+    const double alpha[6] = {90, 0, -90, 90, -90, 0};
+    const double d[6] = {0.67183, 0, 0.15005, 0.4318, 0, 0};
+    const double lim[6] = {160, 110, 135, 266, 100, 266};
+    mgp_dh_joint joints[9];
+    mgp_opw_params opw = {0, 0.0203, -0.15005, 0.67183, 0.4318, 0.4318, 0,
+                          {0, -90 * deg, 90 * deg, 0, 0, 0}, {1, -1, -1, 1, -1, 1}};
+    mgp_robot_desc desc;
+    mgp_robot *custom = NULL, *builtin = NULL;
+    size_t i, needed = 0;
+    for (i = 0; i < 6; i++) {
+        joints[i] = (mgp_dh_joint){MGP_JOINT_REVOLUTE, a[i], alpha[i] * deg, d[i], 0, 1,
+                                   -lim[i] * deg, lim[i] * deg};
+    }
+    EXPECT_STATUS("desc_init(NULL)", mgp_robot_desc_init(NULL), MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("desc_init", mgp_robot_desc_init(&desc), MGP_STATUS_OK);
+    desc.name = "my puma";
+    desc.joints = joints;
+    desc.joint_count = 6;
+    desc.opw = &opw;
+    EXPECT_STATUS("new_desc(NULL desc)", mgp_robot_new_desc(NULL, &custom),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("new_desc(puma560)", mgp_robot_new_desc(&desc, &custom), MGP_STATUS_OK);
+    EXPECT_STATUS("new puma560", mgp_robot_new_builtin("puma560", &builtin), MGP_STATUS_OK);
+    {
+        const double q[6] = {0.3, -0.7, 1.1, -2.1, 0.9, 2.6};
+        mgp_pose pc, pb;
+        double sol[6 * 64];
+        char name[16];
+        EXPECT_STATUS("desc fk", mgp_robot_fk(custom, q, 6, &pc), MGP_STATUS_OK);
+        EXPECT_STATUS("builtin fk", mgp_robot_fk(builtin, q, 6, &pb), MGP_STATUS_OK);
+        EXPECT("desc fk equals the built-in model",
+               fabs(pc.position.x - pb.position.x) + fabs(pc.position.y - pb.position.y) +
+                       fabs(pc.position.z - pb.position.z) < 1e-12);
+        EXPECT_STATUS("desc ik", mgp_robot_ik(custom, &pc, NULL, 0, 0, sol, 6 * 64, &needed),
+                      MGP_STATUS_OK);
+        EXPECT("desc ik has solutions", needed >= 6 && needed % 6 == 0);
+        EXPECT_STATUS("desc name", mgp_robot_name(custom, name, sizeof name, NULL), MGP_STATUS_OK);
+        EXPECT("desc name copied", strcmp(name, "my puma") == 0);
+    }
+    mgp_robot_free(custom);
+    mgp_robot_free(builtin);
+    custom = NULL;
+
+    /* A one-joint arm with a ball on its link: distances in closed form. */
+    {
+        mgp_dh_joint one = {MGP_JOINT_REVOLUTE, 0.5, 0, 0, 0, 1, -3, 3};
+        mgp_link_part ball = {1, {MGP_SHAPE_SPHERE, 0.1, 0, {0, 0, 0}, NULL, 0}, {{0, 0, 0}, {1, 0, 0, 0}}};
+        mgp_shape obstacle = {MGP_SHAPE_SPHERE, 0.2, 0, {0, 0, 0}, NULL, 0};
+        mgp_pose at = {{0, 2, 0}, {1, 0, 0, 0}};
+        mgp_scene *s = NULL;
+        mgp_distance_result dist;
+        uint32_t id = 0;
+        double q0 = 0.0, q90 = 1.5707963267948966;
+        mgp_robot_desc_init(&desc);
+        desc.joints = &one;
+        desc.joint_count = 1;
+        desc.parts = &ball;
+        desc.part_count = 1;
+        EXPECT_STATUS("new_desc(one joint)", mgp_robot_new_desc(&desc, &custom), MGP_STATUS_OK);
+        EXPECT_STATUS("scene_new", mgp_scene_new(&s), MGP_STATUS_OK);
+        EXPECT_STATUS("add", mgp_scene_add_obstacle(s, &obstacle, &at, &id), MGP_STATUS_OK);
+        EXPECT_STATUS("distance at 0", mgp_scene_distance(s, custom, &q0, 1, &dist),
+                      MGP_STATUS_OK);
+        EXPECT("distance at 0 is sqrt(4.25) - 0.3",
+               fabs(dist.distance - (sqrt(4.25) - 0.3)) < 1e-12 && dist.body == 1);
+        EXPECT_STATUS("distance at 90", mgp_scene_distance(s, custom, &q90, 1, &dist),
+                      MGP_STATUS_OK);
+        EXPECT("distance at 90 deg is 1.2", fabs(dist.distance - 1.2) < 1e-12);
+        EXPECT_STATUS("ik without opw", mgp_robot_ik(custom, &at, NULL, 0, 0, NULL, 0, NULL),
+                      MGP_STATUS_ERR_NO_IK_SOLVER);
+        mgp_scene_free(s);
+        mgp_robot_free(custom);
+        custom = NULL;
+    }
+
+    mgp_robot_desc_init(&desc);
+    desc.joints = joints;
+    desc.joint_count = 6;
+    desc.convention = 7;
+    EXPECT_STATUS("new_desc(unknown convention)", mgp_robot_new_desc(&desc, &custom),
+                  MGP_STATUS_ERR_INVALID_ARGUMENT);
+    desc.convention = MGP_DH_MODIFIED;
+    desc.joint_count = 0;
+    EXPECT_STATUS("new_desc(no joints)", mgp_robot_new_desc(&desc, &custom),
+                  MGP_STATUS_ERR_INVALID_ARGUMENT);
+    desc.joints = NULL;
+    desc.joint_count = 6;
+    EXPECT_STATUS("new_desc(NULL joints)", mgp_robot_new_desc(&desc, &custom),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    desc.joints = joints;
+    for (i = 6; i < 9; i++) joints[i] = joints[0];
+    desc.joint_count = 9;
+    EXPECT_STATUS("new_desc(9 joints)", mgp_robot_new_desc(&desc, &custom),
+                  MGP_STATUS_ERR_DOF_MISMATCH);
+    desc.joint_count = 6;
+    joints[2].kind = 0;
+    EXPECT_STATUS("new_desc(joint kind 0)", mgp_robot_new_desc(&desc, &custom),
+                  MGP_STATUS_ERR_INVALID_ARGUMENT);
+    joints[2].kind = MGP_JOINT_REVOLUTE;
+    joints[2].sign = 0.5;
+    EXPECT_STATUS("new_desc(sign 0.5)", mgp_robot_new_desc(&desc, &custom),
+                  MGP_STATUS_ERR_INVALID_ARGUMENT);
+    joints[2].sign = 1;
+    joints[2].min = 1;
+    joints[2].max = -1;
+    EXPECT_STATUS("new_desc(min > max)", mgp_robot_new_desc(&desc, &custom),
+                  MGP_STATUS_ERR_INVALID_ARGUMENT);
+    joints[2].min = -1;
+    joints[2].max = 1;
+    joints[3].a = NAN;
+    EXPECT_STATUS("new_desc(NaN length)", mgp_robot_new_desc(&desc, &custom),
+                  MGP_STATUS_ERR_NON_FINITE);
+    joints[3].a = 0;
+    {
+        mgp_link_part part = {7, {MGP_SHAPE_SPHERE, 0.1, 0, {0, 0, 0}, NULL, 0}, {{0, 0, 0}, {1, 0, 0, 0}}};
+        desc.parts = &part;
+        desc.part_count = 1;
+        EXPECT_STATUS("new_desc(part body 7 of 8)", mgp_robot_new_desc(&desc, &custom),
+                      MGP_STATUS_OK);
+        mgp_robot_free(custom);
+        custom = NULL;
+        part.body = 8;
+        EXPECT_STATUS("new_desc(part body 8 of 8)", mgp_robot_new_desc(&desc, &custom),
+                      MGP_STATUS_ERR_INVALID_ARGUMENT);
+        part.body = 2;
+        part.shape.radius = -0.1;
+        EXPECT_STATUS("new_desc(bad part shape)", mgp_robot_new_desc(&desc, &custom),
+                      MGP_STATUS_ERR_INVALID_SHAPE);
+        desc.parts = NULL;
+        desc.part_count = 0;
+    }
+    desc.convention = MGP_DH_STANDARD;
+    desc.opw = &opw;
+    opw.c2 = 0.5; /* another robot than the chain */
+    EXPECT_STATUS("new_desc(mismatched opw)", mgp_robot_new_desc(&desc, &custom),
+                  MGP_STATUS_ERR_INVALID_ARGUMENT);
+    EXPECT("out untouched by failed new_desc", custom == NULL);
+}
+
 int main(int argc, char **argv) {
     mgp_robot *r = NULL;
     const char *root = argc > 1 ? argv[1] : ".";
@@ -424,6 +568,7 @@ int main(int argc, char **argv) {
     test_scene(r);
     mgp_robot_free(r);
     test_handles();
+    test_desc();
     printf("%d passed, %d failed\n", passed, failed);
     return failed != 0;
 }

@@ -48,6 +48,19 @@
 // to the reference. Without it every 2π variant within the limits is returned.
 #define MGP_IK_NEAREST_TURN 1
 
+// `mgp_dh_joint.kind`: a revolute joint (`theta` is the angle offset, `d` fixed).
+#define MGP_JOINT_REVOLUTE 1
+
+// `mgp_dh_joint.kind`: a prismatic joint (`d` is the travel offset, `theta` fixed).
+#define MGP_JOINT_PRISMATIC 2
+
+// `mgp_robot_desc.convention`: Paul/Corke standard DH, `T_i = Rz(θ)·Tz(d)·Tx(a)·Rx(α)`.
+#define MGP_DH_STANDARD 1
+
+// `mgp_robot_desc.convention`: Craig modified DH, `T_i = Rx(α_{i-1})·Tx(a_{i-1})·Rz(θ)·Tz(d)`
+// (the row holds `a_{i-1}`, `α_{i-1}`, `d_i`).
+#define MGP_DH_MODIFIED 2
+
 // `mgp_shape.kind`: a ball of `radius` around the local origin.
 #define MGP_SHAPE_SPHERE 1
 
@@ -224,6 +237,84 @@ typedef struct mgp_joint_limits {
   // Upper limit.
   double max;
 } mgp_joint_limits;
+
+// One DH row with the joint's direction and limits. The user value `q` moves the joint by
+// `sign·q + offset` (offset = `theta` for revolute, `d` for prismatic joints).
+typedef struct mgp_dh_joint {
+  // `MGP_JOINT_REVOLUTE` or `MGP_JOINT_PRISMATIC`.
+  uint32_t kind;
+  // Link length (m).
+  double a;
+  // Link twist (rad).
+  double alpha;
+  // Link offset (m).
+  double d;
+  // Joint angle offset (rad).
+  double theta;
+  // Direction: +1 or -1.
+  double sign;
+  // Lower limit of the user value.
+  double min;
+  // Upper limit of the user value.
+  double max;
+} mgp_dh_joint;
+
+// One convex part of a body: `body` 0 is the base, `i` the link after joint `i` (in DH frame
+// `i`), `dof + 1` the tool (in the flange frame). `pose` places the shape in the body frame.
+typedef struct mgp_link_part {
+  // The body index.
+  uint32_t body;
+  // The shape (vertices are copied).
+  struct mgp_shape shape;
+  // The shape's pose in the body frame.
+  struct mgp_pose pose;
+} mgp_link_part;
+
+// OPW parameters of an ortho-parallel 6-axis arm with a spherical wrist (Brandstötter et al.
+// 2014): `q_opw = sign·q_user − offset`.
+typedef struct mgp_opw_params {
+  // Shoulder offset along x.
+  double a1;
+  // Elbow offset.
+  double a2;
+  // Lateral offset along y.
+  double b;
+  // Height of joint 2 above the base.
+  double c1;
+  // Upper arm length.
+  double c2;
+  // Forearm length (joint 3 to the wrist centre).
+  double c3;
+  // Wrist centre to flange.
+  double c4;
+  // Offsets (rad).
+  double offsets[6];
+  // Signs (+1 or -1).
+  double signs[6];
+} mgp_opw_params;
+
+// A robot description for `mgp_robot_new_desc`. Initialize it with `mgp_robot_desc_init`
+// (which sets the defaults: standard DH, nothing else), then fill in the arrays; fields added
+// in later ABI versions will get defaults there too.
+typedef struct mgp_robot_desc {
+  // A name (NUL-terminated, copied); NULL: "robot".
+  const char *name;
+  // `MGP_DH_STANDARD` or `MGP_DH_MODIFIED`.
+  uint32_t convention;
+  // The joints, base to tip (1 to 8).
+  const struct mgp_dh_joint *joints;
+  // The number of `joints`.
+  size_t joint_count;
+  // The convex parts of the bodies (each gets a bounding capsule fitted around it).
+  const struct mgp_link_part *parts;
+  // The number of `parts`.
+  size_t part_count;
+  // OPW parameters for analytic IK (6 revolute joints; checked against the DH chain), or
+  // NULL for none.
+  const struct mgp_opw_params *opw;
+  // Configurations sampled to decide which body pairs can collide (0: the default, 5000).
+  uint32_t self_collision_samples;
+} mgp_robot_desc;
 
 #ifdef __cplusplus
 extern "C" {
@@ -460,6 +551,27 @@ mgp_status mgp_robot_set_tcp(struct mgp_robot *robot, const struct mgp_pose *tcp
 // # Safety
 // No other thread may be using `robot`.
 mgp_status mgp_robot_test_panic(struct mgp_robot *robot);
+
+// Fills `desc` with the defaults (standard DH, no joints, no parts, no IK, default sampling).
+//
+// # Safety
+// `desc` NULL or valid for writing.
+mgp_status mgp_robot_desc_init(struct mgp_robot_desc *desc);
+
+// Creates a robot from a description (`mgp_robot_desc_init`, then fill it): the DH chain,
+// the link parts (each wrapped in a fitted capsule), the self-collision pairs (adjacent bodies
+// never; others decided by sampling the joint ranges) and, with `opw`, the analytic IK.
+//
+// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_ARGUMENT` (unknown
+// convention or joint kind, no joints, a sign other than ±1, `min > max`, a part's body out
+// of range, OPW parameters that do not reproduce the chain), `MGP_STATUS_ERR_DOF_MISMATCH`
+// (more than 8 joints),
+// `MGP_STATUS_ERR_NON_FINITE`, `MGP_STATUS_ERR_INVALID_SHAPE`.
+//
+// # Safety
+// `desc` NULL or valid; its arrays valid for their counts (and each convex part's vertices);
+// `name` NULL or NUL-terminated; `out` NULL or valid for writing.
+mgp_status mgp_robot_new_desc(const struct mgp_robot_desc *desc, struct mgp_robot **out);
 
 // Creates an empty scene.
 //

@@ -4,6 +4,7 @@ use crate::guard::{self, Error, Handle, Header, Kind, Res};
 use crate::status::mgp_status;
 use crate::{mgp_joint_limits, mgp_pose};
 use core::ffi::c_char;
+use mgp_core::geometry::Shape;
 use mgp_core::kinematics::{Arm, KinematicsError};
 use mgp_core::math::{Iso3, Real};
 use mgp_core::models::Model;
@@ -375,4 +376,340 @@ pub unsafe extern "C" fn mgp_robot_set_tcp(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn mgp_robot_test_panic(robot: *mut mgp_robot) -> mgp_status {
     with_robot(robot, |_| panic!("mgp_robot_test_panic"))
+}
+
+// ------------------------------------------------------------------------------------------
+// Robots from a description: DH rows, link shapes and optional OPW parameters.
+
+/// `mgp_dh_joint.kind`: a revolute joint (`theta` is the angle offset, `d` fixed).
+pub const MGP_JOINT_REVOLUTE: u32 = 1;
+/// `mgp_dh_joint.kind`: a prismatic joint (`d` is the travel offset, `theta` fixed).
+pub const MGP_JOINT_PRISMATIC: u32 = 2;
+/// `mgp_robot_desc.convention`: Paul/Corke standard DH, `T_i = Rz(θ)·Tz(d)·Tx(a)·Rx(α)`.
+pub const MGP_DH_STANDARD: u32 = 1;
+/// `mgp_robot_desc.convention`: Craig modified DH, `T_i = Rx(α_{i-1})·Tx(a_{i-1})·Rz(θ)·Tz(d)`
+/// (the row holds `a_{i-1}`, `α_{i-1}`, `d_i`).
+pub const MGP_DH_MODIFIED: u32 = 2;
+
+/// One DH row with the joint's direction and limits. The user value `q` moves the joint by
+/// `sign·q + offset` (offset = `theta` for revolute, `d` for prismatic joints).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct mgp_dh_joint {
+    /// `MGP_JOINT_REVOLUTE` or `MGP_JOINT_PRISMATIC`.
+    pub kind: u32,
+    /// Link length (m).
+    pub a: f64,
+    /// Link twist (rad).
+    pub alpha: f64,
+    /// Link offset (m).
+    pub d: f64,
+    /// Joint angle offset (rad).
+    pub theta: f64,
+    /// Direction: +1 or -1.
+    pub sign: f64,
+    /// Lower limit of the user value.
+    pub min: f64,
+    /// Upper limit of the user value.
+    pub max: f64,
+}
+
+/// One convex part of a body: `body` 0 is the base, `i` the link after joint `i` (in DH frame
+/// `i`), `dof + 1` the tool (in the flange frame). `pose` places the shape in the body frame.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct mgp_link_part {
+    /// The body index.
+    pub body: u32,
+    /// The shape (vertices are copied).
+    pub shape: crate::scene::mgp_shape,
+    /// The shape's pose in the body frame.
+    pub pose: mgp_pose,
+}
+
+/// OPW parameters of an ortho-parallel 6-axis arm with a spherical wrist (Brandstötter et al.
+/// 2014): `q_opw = sign·q_user − offset`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct mgp_opw_params {
+    /// Shoulder offset along x.
+    pub a1: f64,
+    /// Elbow offset.
+    pub a2: f64,
+    /// Lateral offset along y.
+    pub b: f64,
+    /// Height of joint 2 above the base.
+    pub c1: f64,
+    /// Upper arm length.
+    pub c2: f64,
+    /// Forearm length (joint 3 to the wrist centre).
+    pub c3: f64,
+    /// Wrist centre to flange.
+    pub c4: f64,
+    /// Offsets (rad).
+    pub offsets: [f64; 6],
+    /// Signs (+1 or -1).
+    pub signs: [f64; 6],
+}
+
+/// A robot description for `mgp_robot_new_desc`. Initialize it with `mgp_robot_desc_init`
+/// (which sets the defaults: standard DH, nothing else), then fill in the arrays; fields added
+/// in later ABI versions will get defaults there too.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct mgp_robot_desc {
+    /// A name (NUL-terminated, copied); NULL: "robot".
+    pub name: *const c_char,
+    /// `MGP_DH_STANDARD` or `MGP_DH_MODIFIED`.
+    pub convention: u32,
+    /// The joints, base to tip (1 to 8).
+    pub joints: *const mgp_dh_joint,
+    /// The number of `joints`.
+    pub joint_count: usize,
+    /// The convex parts of the bodies (each gets a bounding capsule fitted around it).
+    pub parts: *const mgp_link_part,
+    /// The number of `parts`.
+    pub part_count: usize,
+    /// OPW parameters for analytic IK (6 revolute joints; checked against the DH chain), or
+    /// NULL for none.
+    pub opw: *const mgp_opw_params,
+    /// Configurations sampled to decide which body pairs can collide (0: the default, 5000).
+    pub self_collision_samples: u32,
+}
+
+/// Fills `desc` with the defaults (standard DH, no joints, no parts, no IK, default sampling).
+///
+/// # Safety
+/// `desc` NULL or valid for writing.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn mgp_robot_desc_init(desc: *mut mgp_robot_desc) -> mgp_status {
+    guard::call(|| {
+        let d = mgp_robot_desc {
+            name: core::ptr::null(),
+            convention: MGP_DH_STANDARD,
+            joints: core::ptr::null(),
+            joint_count: 0,
+            parts: core::ptr::null(),
+            part_count: 0,
+            opw: core::ptr::null(),
+            self_collision_samples: 0,
+        };
+        // SAFETY: caller contract.
+        unsafe { guard::write(desc, d, "desc") }
+    })
+}
+
+/// The capsule (in body coordinates) around a part placed by `pose`.
+fn part_capsule(
+    g: &mgp_core::robot::PartGeometry<'_>,
+    pose: &Iso3,
+) -> Res<mgp_core::robot::LinkCapsule> {
+    use mgp_core::math::Point3;
+    use mgp_core::robot::{LinkCapsule, PartGeometry, fit_capsule};
+    let segment = |h: Real, r: Real| LinkCapsule {
+        a: pose * Point3::new(0.0, 0.0, -h),
+        b: pose * Point3::new(0.0, 0.0, h),
+        radius: r,
+    };
+    let fitted = |pts: Vec<Point3>| {
+        fit_capsule(&pts).ok_or_else(|| {
+            Error::new(
+                mgp_status::ErrInvalidShape,
+                "no bounding capsule fits this part",
+            )
+        })
+    };
+    match g {
+        PartGeometry::Sphere(r) => Ok(segment(0.0, *r)),
+        // A capsule is its own bound; a cylinder lies in the capsule of its axis and radius.
+        PartGeometry::Capsule {
+            half_length,
+            radius,
+        }
+        | PartGeometry::Cylinder {
+            half_length,
+            radius,
+        } => Ok(segment(*half_length, *radius)),
+        // Capsules are convex: containing the corners (vertices) means containing the hull.
+        PartGeometry::Cuboid(h) => fitted(
+            (0..8)
+                .map(|k| {
+                    let s = |bit: i32| if k & bit != 0 { 1.0 } else { -1.0 };
+                    pose * Point3::new(s(1) * h.x, s(2) * h.y, s(4) * h.z)
+                })
+                .collect(),
+        ),
+        PartGeometry::Convex(v) => fitted(v.iter().map(|p| pose * p).collect()),
+    }
+}
+
+/// Creates a robot from a description (`mgp_robot_desc_init`, then fill it): the DH chain,
+/// the link parts (each wrapped in a fitted capsule), the self-collision pairs (adjacent bodies
+/// never; others decided by sampling the joint ranges) and, with `opw`, the analytic IK.
+///
+/// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_ARGUMENT` (unknown
+/// convention or joint kind, no joints, a sign other than ±1, `min > max`, a part's body out
+/// of range, OPW parameters that do not reproduce the chain), `MGP_STATUS_ERR_DOF_MISMATCH`
+/// (more than 8 joints),
+/// `MGP_STATUS_ERR_NON_FINITE`, `MGP_STATUS_ERR_INVALID_SHAPE`.
+///
+/// # Safety
+/// `desc` NULL or valid; its arrays valid for their counts (and each convex part's vertices);
+/// `name` NULL or NUL-terminated; `out` NULL or valid for writing.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn mgp_robot_new_desc(
+    desc: *const mgp_robot_desc,
+    out: *mut *mut mgp_robot,
+) -> mgp_status {
+    guard::call(|| {
+        use mgp_core::kinematics::ik::OpwParameters;
+        use mgp_core::kinematics::{Chain, DhConvention, IkSolver, Joint, JointKind};
+        use mgp_core::robot::self_collision::SamplingOptions;
+        use mgp_core::robot::{LinkGeometry, Part, PartGeometry, RobotGeometry, Tool};
+        use mgp_core::storage::Slice;
+        guard::check_out(out, "out")?;
+        // SAFETY: caller contract.
+        let desc = unsafe { guard::read(desc, "desc")? };
+        let name = if desc.name.is_null() {
+            "robot".to_owned()
+        } else {
+            // SAFETY: caller contract (non-NULL here).
+            unsafe { guard::str(desc.name, "desc.name")? }.to_owned()
+        };
+        let convention = match desc.convention {
+            MGP_DH_STANDARD => DhConvention::Standard,
+            MGP_DH_MODIFIED => DhConvention::Modified,
+            c => {
+                return Err(Error::new(
+                    mgp_status::ErrInvalidArgument,
+                    format!("unknown DH convention {c}"),
+                ));
+            }
+        };
+        // SAFETY: caller contract.
+        let rows = unsafe { guard::slice(desc.joints, desc.joint_count, "desc.joints")? };
+        let joints = rows
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let kind = match r.kind {
+                    MGP_JOINT_REVOLUTE => JointKind::Revolute,
+                    MGP_JOINT_PRISMATIC => JointKind::Prismatic,
+                    k => {
+                        return Err(Error::new(
+                            mgp_status::ErrInvalidArgument,
+                            format!("joint {}: unknown kind {k}", i + 1),
+                        ));
+                    }
+                };
+                Ok(
+                    Joint::dh(convention, kind, r.a, r.alpha, r.d, r.theta, r.min, r.max)
+                        .with_sign(r.sign),
+                )
+            })
+            .collect::<Res<Vec<Joint>>>()?;
+        let chain =
+            Chain::new(&joints, Iso3::identity(), Iso3::identity()).map_err(kinematics_error)?;
+        let n = chain.dof();
+
+        // Parts, grouped by body (base, links, tool).
+        // SAFETY: caller contract.
+        let parts = unsafe { guard::slice(desc.parts, desc.part_count, "desc.parts")? };
+        let mut bodies: Vec<Vec<Part<'static>>> = vec![Vec::new(); n + 2];
+        for (k, p) in parts.iter().enumerate() {
+            let b = p.body as usize;
+            if b > n + 1 {
+                return Err(Error::new(
+                    mgp_status::ErrInvalidArgument,
+                    format!(
+                        "part {k}: body {b} does not exist (the robot has {} bodies)",
+                        n + 2
+                    ),
+                ));
+            }
+            // SAFETY: caller contract (the part's vertices).
+            let shape = unsafe { p.shape.to_shape()? };
+            let pose = p.pose.to_iso("part pose")?;
+            let geometry = match shape {
+                Shape::Sphere(s) => PartGeometry::Sphere(s.radius()),
+                Shape::Cuboid(c) => PartGeometry::Cuboid(c.half_extents()),
+                Shape::Capsule(c) => PartGeometry::Capsule {
+                    half_length: c.half_length(),
+                    radius: c.radius(),
+                },
+                Shape::Cylinder(c) => PartGeometry::Cylinder {
+                    half_length: c.half_length(),
+                    radius: c.radius(),
+                },
+                Shape::Convex(c) => PartGeometry::Convex(Slice::from(c.vertices().to_vec())),
+            };
+            let capsule = part_capsule(&geometry, &pose)?;
+            bodies[b].push(Part {
+                pose,
+                geometry,
+                capsule,
+            });
+        }
+        let tool_parts = bodies.pop().unwrap_or_default();
+        let links: Vec<LinkGeometry<'static>> = bodies
+            .into_iter()
+            .map(|parts| LinkGeometry {
+                parts: Slice::from(parts),
+            })
+            .collect();
+        let mut geometry = RobotGeometry {
+            links: Slice::from(links),
+            tool: Tool {
+                geometry: LinkGeometry {
+                    parts: Slice::from(tool_parts),
+                },
+                tcp: Iso3::identity(),
+            },
+            self_collision: Slice::from(Vec::new()),
+        };
+        let robot = Robot::new(chain, geometry.clone()).map_err(robot_error)?;
+        let mut sampling = SamplingOptions::default();
+        if desc.self_collision_samples > 0 {
+            sampling.samples = desc.self_collision_samples;
+        }
+        let pairs = robot
+            .decide_self_collision(&[], &sampling)
+            .map_err(robot_error)?
+            .checked_pairs();
+        geometry.self_collision = Slice::from(pairs.to_vec());
+        let robot = Robot::new(chain, geometry).map_err(robot_error)?;
+
+        let arm = if desc.opw.is_null() {
+            None
+        } else {
+            // SAFETY: caller contract (non-NULL here).
+            let o = unsafe { guard::read(desc.opw, "desc.opw")? };
+            let params = OpwParameters {
+                a1: o.a1,
+                a2: o.a2,
+                b: o.b,
+                c1: o.c1,
+                c2: o.c2,
+                c3: o.c3,
+                c4: o.c4,
+                offsets: o.offsets,
+                signs: o.signs,
+            };
+            Some(
+                Arm::new("custom", chain, IkSolver::Opw(params)).map_err(|e| {
+                    let mut err = kinematics_error(e);
+                    err.message = format!("opw: {}", err.message);
+                    err
+                })?,
+            )
+        };
+        let h = guard::register(RobotHandle {
+            header: Header::default(),
+            name,
+            arm,
+            robot,
+        });
+        // SAFETY: checked above; caller contract.
+        unsafe { guard::write(out, h.cast::<mgp_robot>(), "out") }
+    })
 }
