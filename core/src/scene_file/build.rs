@@ -84,6 +84,10 @@ pub struct TaskOutcome {
     pub smoothed_length: Real,
     /// Distance computations of the shortcut pass.
     pub shortcut_distance_calls: u64,
+    /// Wall-clock time of the search (ms; informational, not deterministic).
+    pub plan_ms: f64,
+    /// Wall-clock time of the shortcut pass (ms).
+    pub shortcut_ms: f64,
 }
 
 fn geometry_err(at: &str, who: &str, e: GeometryError) -> Invalid {
@@ -488,9 +492,10 @@ impl Loaded {
         Ok(f(&mut scene, &mut test))
     }
 
-    /// The clearance (m, capped at `cap`) of every start and goal of task `i`: starts first,
-    /// then goals; 0 means in collision.
-    pub fn task_clearances(&self, i: usize, cap: Real) -> Result<Vec<Real>, SceneError> {
+    /// Every start and goal of task `i` (starts first): its clearance (m, a lower bound capped
+    /// at `cap`, exact below it; 0 when touching) and whether the planner accepts it (the
+    /// zero-length verified segment the planner itself checks, [`FreeTest::segment_free`]).
+    pub fn task_clearances(&self, i: usize, cap: Real) -> Result<Vec<(Real, bool)>, SceneError> {
         let Some(t) = self.tasks.get(i) else {
             return Ok(Vec::new());
         };
@@ -498,8 +503,13 @@ impl Loaded {
             t.starts
                 .iter()
                 .chain(t.goals.iter())
-                .map(|q| test.clearance(scene, q, cap))
-                .collect::<Result<Vec<_>, _>>()
+                .map(|q| {
+                    Ok((
+                        test.clearance(scene, q, cap)?,
+                        test.segment_free(scene, q, q)?,
+                    ))
+                })
+                .collect::<Result<Vec<_>, SceneError>>()
         })?
     }
 
@@ -519,6 +529,7 @@ impl Loaded {
         }
         let smooth = self.description.planner.shortcut;
         self.with_scene(|scene, test| {
+            let t0 = std::time::Instant::now();
             let p = plan(
                 scene,
                 &self.discretization,
@@ -528,6 +539,8 @@ impl Loaded {
                 memory,
                 cancel,
             )?;
+            let plan_ms = t0.elapsed().as_secs_f64() * 1e3;
+            let t1 = std::time::Instant::now();
             let mut path = alloc::vec![Joints::zeros(scene.dof()); p.path_len()];
             let len = p.path(&mut path)?;
             path.truncate(len);
@@ -548,6 +561,8 @@ impl Loaded {
                 path,
                 smoothed,
                 shortcut_distance_calls: test.stats.computed - before,
+                plan_ms,
+                shortcut_ms: t1.elapsed().as_secs_f64() * 1e3,
             })
         })?
     }

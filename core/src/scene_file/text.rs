@@ -935,5 +935,10 @@ mod tests {
         assert_eq!(at("obstacles[1]"), Some(7));
         assert_eq!(at("obstacles[1].radius"), Some(7));
         assert_eq!(at("obstacles[0]"), Some(4));
+        let t = "[[tasks]]\nname = \"a\"\n\n[[tasks]]\nstart = [1]\ngoal_pose = { xyz = [0.3, -0.25, 0.3], rpy = [180, 0, 0] }\n";
+        let doc = DeTable::parse(t).unwrap();
+        let at = |p: &str| span_of(&doc, p).map(|s| line_col(t, s.start));
+        assert_eq!(at("tasks[1].goal_pose"), Some((6, 1)));
+        assert_eq!(at("tasks[1].start"), Some((5, 1)));
     }
 }

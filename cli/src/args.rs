@@ -1,0 +1,149 @@
+//! Command-line arguments (hand-parsed: two subcommands and a few flags).
+
+use std::path::PathBuf;
+
+/// What to do.
+#[derive(Debug, PartialEq)]
+pub enum Command {
+    /// Print the usage.
+    Help,
+    /// Print the version.
+    Version,
+    /// `mgp plan`.
+    Plan(PlanArgs),
+    /// `mgp check`.
+    Check(CheckArgs),
+}
+
+/// Arguments of `mgp plan`.
+#[derive(Debug, PartialEq, Default)]
+pub struct PlanArgs {
+    /// The scene file.
+    pub scene: PathBuf,
+    /// JSON lines on stdout.
+    pub json: bool,
+    /// Output folder (default `target/mgp-out/<scene name>/`).
+    pub out: Option<PathBuf>,
+    /// Per-task wall-clock limit (s).
+    pub timeout: Option<f64>,
+    /// Memory block (MiB).
+    pub memory_mib: Option<u32>,
+    /// No progress on stderr.
+    pub quiet: bool,
+}
+
+/// Arguments of `mgp check`.
+#[derive(Debug, PartialEq, Default)]
+pub struct CheckArgs {
+    /// The scene file.
+    pub scene: PathBuf,
+    /// A JSON report on stdout.
+    pub json: bool,
+}
+
+fn value<'a>(flag: &str, it: &mut impl Iterator<Item = &'a String>) -> Result<&'a str, String> {
+    it.next()
+        .map(String::as_str)
+        .ok_or_else(|| format!("{flag} needs a value"))
+}
+
+/// Parses the arguments after the program name.
+pub fn parse(argv: &[String]) -> Result<Command, String> {
+    let mut it = argv.iter();
+    let Some(cmd) = it.next() else {
+        return Ok(Command::Help);
+    };
+    match cmd.as_str() {
+        "help" | "--help" | "-h" => return Ok(Command::Help),
+        "--version" | "-V" => return Ok(Command::Version),
+        "plan" | "check" => {}
+        other => return Err(format!("unknown command '{other}'")),
+    }
+    let mut plan = PlanArgs::default();
+    let mut scene = None;
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--json" => plan.json = true,
+            "--quiet" | "-q" if cmd == "plan" => plan.quiet = true,
+            "--out" | "-o" if cmd == "plan" => plan.out = Some(value(a, &mut it)?.into()),
+            "--timeout" if cmd == "plan" => {
+                let v = value(a, &mut it)?;
+                let t: f64 = v
+                    .parse()
+                    .map_err(|_| format!("--timeout: '{v}' is not a number of seconds"))?;
+                if !(t.is_finite() && t > 0.0) {
+                    return Err(format!("--timeout must be positive, not {v}"));
+                }
+                plan.timeout = Some(t);
+            }
+            "--memory" if cmd == "plan" => {
+                let v = value(a, &mut it)?;
+                let m: u32 =
+                    v.parse().ok().filter(|m| *m > 0).ok_or_else(|| {
+                        format!("--memory: '{v}' is not a positive number of MiB")
+                    })?;
+                plan.memory_mib = Some(m);
+            }
+            "--help" | "-h" => return Ok(Command::Help),
+            f if f.starts_with('-') && f.len() > 1 => {
+                return Err(format!("unknown option '{f}' for '{cmd}'"));
+            }
+            path => {
+                if scene.is_some() {
+                    return Err(format!(
+                        "'{cmd}' takes one scene file, got a second: '{path}'"
+                    ));
+                }
+                scene = Some(PathBuf::from(path));
+            }
+        }
+    }
+    let scene = scene.ok_or_else(|| format!("'{cmd}' needs a scene file"))?;
+    Ok(if cmd == "plan" {
+        plan.scene = scene;
+        Command::Plan(plan)
+    } else {
+        Command::Check(CheckArgs {
+            scene,
+            json: plan.json,
+        })
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(s: &str) -> Vec<String> {
+        s.split_whitespace().map(String::from).collect()
+    }
+
+    #[test]
+    fn plan_flags() {
+        let c = parse(&args(
+            "plan s.toml --json --out o --timeout 2.5 --memory 16 -q",
+        ))
+        .unwrap();
+        assert_eq!(
+            c,
+            Command::Plan(PlanArgs {
+                scene: "s.toml".into(),
+                json: true,
+                out: Some("o".into()),
+                timeout: Some(2.5),
+                memory_mib: Some(16),
+                quiet: true,
+            })
+        );
+    }
+
+    #[test]
+    fn bad_arguments() {
+        assert!(parse(&args("plan")).is_err());
+        assert!(parse(&args("plan a b")).is_err());
+        assert!(parse(&args("plan a --timeout -1")).is_err());
+        assert!(parse(&args("check a --out x")).is_err());
+        assert!(parse(&args("frobnicate")).is_err());
+        assert_eq!(parse(&args("")).unwrap(), Command::Help);
+    }
+}

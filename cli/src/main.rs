@@ -1,0 +1,62 @@
+//! `mgp`: plan and check scene files (format: `docs/scene-format.md`).
+//!
+//! ```text
+//! mgp plan SCENE [--json] [--out DIR] [--timeout SECONDS] [--memory MIB] [--quiet]
+//! mgp check SCENE [--json]
+//! ```
+//!
+//! Exit codes: 0 every task solved (or the file is valid), 1 some task unsolved, 2 bad input
+//! (unreadable or invalid file, a start or goal in collision, bad arguments).
+
+mod args;
+mod check;
+mod output;
+mod plan;
+
+use std::process::ExitCode;
+
+/// Exit code: every task solved / the file is valid.
+pub const EXIT_OK: u8 = 0;
+/// Exit code: some task was not solved.
+pub const EXIT_UNSOLVED: u8 = 1;
+/// Exit code: bad input (file, arguments, a start or goal in collision).
+pub const EXIT_BAD_INPUT: u8 = 2;
+
+const USAGE: &str = "\
+mgp: collision-free paths for industrial robot arms (scene format: docs/scene-format.md)
+
+Usage:
+  mgp plan SCENE [--json] [--out DIR] [--timeout SECONDS] [--memory MIB] [--quiet]
+      Plans every task of SCENE, prints a summary per task and writes each path as CSV and
+      JSON into DIR (default target/mgp-out/<scene name>/).
+      --json      one JSON result object per task and line on stdout (progress stays on stderr)
+      --timeout   wall-clock limit per task (overrides the scene's planner.timeout_s)
+      --memory    the search's memory block in MiB (overrides planner.memory_mib)
+      --quiet     no progress lines on stderr
+  mgp check SCENE [--json]
+      Validates SCENE: syntax, values, joint limits, and that every start and goal is
+      collision-free. Prints what it found.
+  mgp help | --help | --version
+
+Exit codes: 0 ok, 1 some task unsolved, 2 bad input.";
+
+fn main() -> ExitCode {
+    let argv: Vec<String> = std::env::args().skip(1).collect();
+    let code = match args::parse(&argv) {
+        Ok(args::Command::Help) => {
+            println!("{USAGE}");
+            EXIT_OK
+        }
+        Ok(args::Command::Version) => {
+            println!("mgp {}", env!("CARGO_PKG_VERSION"));
+            EXIT_OK
+        }
+        Ok(args::Command::Plan(a)) => plan::run(&a),
+        Ok(args::Command::Check(a)) => check::run(&a),
+        Err(e) => {
+            eprintln!("mgp: {e}\n\n{USAGE}");
+            EXIT_BAD_INPUT
+        }
+    };
+    ExitCode::from(code)
+}

@@ -1,0 +1,108 @@
+//! `mgp plan`: plan every task of a scene.
+
+use crate::args::PlanArgs;
+use crate::output::{TaskResult, slug, write_path_files};
+use crate::{EXIT_BAD_INPUT, EXIT_OK, EXIT_UNSOLVED};
+use mgp_core::scene_file::{Loaded, load_file};
+use std::cell::Cell;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+/// The interval between progress lines on stderr.
+const PROGRESS_EVERY: Duration = Duration::from_secs(1);
+
+/// A one-line description of the loaded scene.
+pub fn describe(l: &Loaded) -> String {
+    let d = &l.description;
+    let robot = match &d.robot {
+        mgp_core::scene_file::RobotSpec::Builtin(m) => m.key().to_string(),
+        mgp_core::scene_file::RobotSpec::Urdf(u) => u.urdf.display().to_string(),
+    };
+    let classes = d.classes();
+    format!(
+        "scene '{}': robot {robot} ({} joints), {} obstacles in {} class{}, {} tasks, grid of 10^{:.1} nodes",
+        d.name,
+        l.robot.chain().dof(),
+        d.obstacles.len(),
+        classes.len(),
+        if classes.len() == 1 { "" } else { "es" },
+        l.tasks.len(),
+        l.discretization.log10_size(),
+    )
+}
+
+/// Runs `mgp plan`; returns the exit code.
+pub fn run(a: &PlanArgs) -> u8 {
+    let loaded = match load_file(&a.scene) {
+        Ok(l) => l,
+        Err(e) => {
+            eprintln!("{e}");
+            return EXIT_BAD_INPUT;
+        }
+    };
+    let d = &loaded.description;
+    let out_dir = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("target/mgp-out").join(crate::output::slug_name(&d.name)));
+    let timeout = a.timeout.or(d.planner.timeout_s);
+    let mib = a.memory_mib.unwrap_or(d.planner.memory_mib);
+    let mut memory = vec![0u64; (mib as usize) << 17];
+    if !a.json {
+        println!("{}", describe(&loaded));
+    }
+    let mut code = EXIT_OK;
+    for (i, task) in loaded.tasks.iter().enumerate() {
+        let start = Instant::now();
+        let deadline = timeout.map(|t| start + Duration::from_secs_f64(t));
+        let timed_out = Cell::new(false);
+        let mut last = start;
+        let mut calls: u64 = 0;
+        let quiet = a.quiet;
+        let name = task.name.as_str();
+        // Asked every 64 search iterations: progress and the deadline (the core has no clock).
+        let mut cancel = || {
+            calls += 1;
+            let now = Instant::now();
+            if !quiet && now - last >= PROGRESS_EVERY {
+                last = now;
+                eprintln!(
+                    "mgp: task '{name}': about {} iterations, {:.1} s",
+                    calls * 64,
+                    (now - start).as_secs_f64()
+                );
+            }
+            if deadline.is_some_and(|d| now >= d) {
+                timed_out.set(true);
+                return true;
+            }
+            false
+        };
+        let outcome = loaded.plan_task(i, &mut memory, Some(&mut cancel));
+        let mut result = TaskResult {
+            task: task.name.clone(),
+            outcome: outcome.as_ref().map_err(|e| e.to_string()),
+            timed_out: timed_out.get(),
+            files: Vec::new(),
+        };
+        match &outcome {
+            Ok(o) if result.solved() => {
+                match write_path_files(&out_dir, &slug(i, &task.name), &result, o) {
+                    Ok(f) => result.files = f,
+                    Err(e) => {
+                        eprintln!("mgp: cannot write into {}: {e}", out_dir.display());
+                        code = code.max(EXIT_BAD_INPUT);
+                    }
+                }
+            }
+            Ok(_) => code = code.max(EXIT_UNSOLVED),
+            Err(_) => code = code.max(EXIT_BAD_INPUT),
+        }
+        if a.json {
+            println!("{}", result.json());
+        } else {
+            println!("{}", result.summary());
+        }
+    }
+    code
+}
