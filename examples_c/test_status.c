@@ -4,6 +4,7 @@
  * "N passed, N failed"; exits nonzero on any failure.
  * Usage: test_status REPO_ROOT (for the robots/ and examples_c/data/ files). */
 #include <math.h>
+#include <pthread.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <string.h>
@@ -554,6 +555,68 @@ static void test_desc(void) {
     EXPECT("out untouched by failed new_desc", custom == NULL);
 }
 
+/* Separate handles are independent: threads with their own robot and scene compute the same
+ * distances as one thread does, at the same time. */
+#define THREADS 4
+typedef struct {
+    double q1;
+    double distance;
+    int ok;
+} job;
+
+static double distance_at(double q1) {
+    mgp_robot *r = NULL;
+    mgp_scene *s = NULL;
+    mgp_shape ball = {MGP_SHAPE_SPHERE, 0.2, 0, {0, 0, 0}, NULL, 0};
+    mgp_pose at = {{1.0, 0.3, 1.0}, {1, 0, 0, 0}};
+    double q[6] = {0, -0.9, 1.2, 0.3, 0.8, -0.5};
+    mgp_distance_result d;
+    uint32_t id;
+    double out = -1;
+    int k;
+    q[0] = q1;
+    if (mgp_robot_new_builtin("kuka_kr16_2", &r) == MGP_STATUS_OK &&
+        mgp_scene_new(&s) == MGP_STATUS_OK &&
+        mgp_scene_add_obstacle(s, &ball, &at, &id) == MGP_STATUS_OK) {
+        for (k = 0; k < 50; k++) {
+            if (mgp_scene_distance(s, r, q, 6, &d) != MGP_STATUS_OK) break;
+            if (k > 0 && d.distance != out) break;
+            out = d.distance;
+        }
+        if (k < 50) out = -1;
+    }
+    mgp_scene_free(s);
+    mgp_robot_free(r);
+    return out;
+}
+
+static void *run_job(void *arg) {
+    job *j = (job *)arg;
+    j->distance = distance_at(j->q1);
+    return NULL;
+}
+
+static void test_threads(void) {
+    job jobs[THREADS];
+    pthread_t threads[THREADS];
+    int i, started = 1, same = 1;
+    for (i = 0; i < THREADS; i++) {
+        jobs[i].q1 = 0.1 * i;
+        jobs[i].distance = -2;
+    }
+    for (i = 0; i < THREADS; i++) {
+        if (pthread_create(&threads[i], NULL, run_job, &jobs[i]) != 0) started = 0;
+    }
+    for (i = 0; i < THREADS; i++) {
+        if (started) pthread_join(threads[i], NULL);
+    }
+    EXPECT("threads started", started);
+    for (i = 0; i < THREADS; i++) {
+        same &= jobs[i].distance > 0 && jobs[i].distance == distance_at(jobs[i].q1);
+    }
+    EXPECT("threads with separate handles agree with one thread", same);
+}
+
 int main(int argc, char **argv) {
     mgp_robot *r = NULL;
     const char *root = argc > 1 ? argv[1] : ".";
@@ -569,6 +632,7 @@ int main(int argc, char **argv) {
     mgp_robot_free(r);
     test_handles();
     test_desc();
+    test_threads();
     printf("%d passed, %d failed\n", passed, failed);
     return failed != 0;
 }
