@@ -1,7 +1,10 @@
 //! Compiles `cpp/fcl_shim.cpp` against the system FCL (Debian's libfcl-dev), found with pkg-config.
 //!
-//! Without FCL the build fails with the command that installs it: the cross-validation must never
-//! pass by skipping.
+//! Compiles `cpp/ompl_shim.cpp` against the system OMPL (Debian's libompl-dev, pkg-config `ompl`),
+//! the peer planner of `ptp-bench`.
+//!
+//! Without FCL or OMPL the build fails with the command that installs them: the cross-validation
+//! and the peer benchmark must never pass by skipping.
 
 use std::process::exit;
 
@@ -40,4 +43,39 @@ fn main() {
         build.include(inc);
     }
     build.compile("mgp_fcl_shim");
+
+    build_ompl_shim(&fcl.include_paths);
+}
+
+/// OMPL's pkg-config file names the Boost libraries by path, so their -dev packages must be
+/// installed with it.
+fn build_ompl_shim(fcl_include: &[std::path::PathBuf]) {
+    println!("cargo:rerun-if-changed=cpp/ompl_shim.cpp");
+    let ompl = match pkg_config::Config::new()
+        .atleast_version("1.4")
+        .probe("ompl")
+    {
+        Ok(lib) => lib,
+        Err(e) => {
+            eprintln!(
+                "\nerror: mgp-tests needs OMPL (the Open Motion Planning Library) for the peer \
+                 planner of ptp-bench, and pkg-config could not find it:\n  {e}\n\n\
+                 Install it with:\n\n    sudo apt-get install libompl-dev \
+                 libboost-serialization-dev libboost-filesystem-dev libboost-system-dev\n\n\
+                 (Debian/Ubuntu; OMPL's pkg-config file names these Boost libraries by path.)\n"
+            );
+            exit(1);
+        }
+    };
+    let mut build = cc::Build::new();
+    build
+        .cpp(true)
+        .file("cpp/ompl_shim.cpp")
+        .flag_if_supported("-std=c++17");
+    build.flag_if_supported("-Wno-deprecated-declarations");
+    build.flag_if_supported("-Wno-ignored-attributes");
+    for inc in ompl.include_paths.iter().chain(fcl_include) {
+        build.include(inc);
+    }
+    build.compile("mgp_ompl_shim");
 }

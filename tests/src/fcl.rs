@@ -132,6 +132,11 @@ impl FclObject {
         }
     }
 
+    /// The shim's object (an `fcl::CollisionObjectd*`), for the queries of other shims.
+    pub fn as_ptr(&self) -> *const c_void {
+        self.ptr
+    }
+
     /// FCL's boolean collision test against `other` (libccd).
     pub fn collide(&self, other: &FclObject) -> bool {
         // SAFETY: both objects are live.

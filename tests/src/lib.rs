@@ -7,6 +7,8 @@
 //! * [`pairs`]: seeded random pairs per shape combination.
 //! * [`check`]: the pass criteria shared by the test and the benchmark.
 //! * [`alloc_count`]: the counting allocator of the no-allocation tests.
+//! * [`recheck`]: the dense FCL re-check of every planned path.
+//! * [`ompl`]: OMPL's RRTConnect through a C++ shim (`cpp/ompl_shim.cpp`), the peer planner.
 
 pub mod alloc_count;
 pub mod cell;
@@ -15,4 +17,6 @@ pub mod exact;
 pub mod fcl;
 pub mod gtsplib;
 pub mod hull;
+pub mod ompl;
 pub mod pairs;
+pub mod recheck;

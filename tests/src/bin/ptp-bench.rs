@@ -1,0 +1,758 @@
+//! Point-to-point benchmark (issue 4): every task of every cell with mgp and, in the same run,
+//! with OMPL's RRTConnect plus path simplification (10 seeds per task), FCL as OMPL's collision
+//! checker on the same geometry. Every returned path — mgp's, every ablation variant's and every
+//! OMPL seed's — goes through the dense FCL re-check of [`mgp_tests::recheck`].
+//!
+//! ```text
+//! cargo run --release -p mgp-tests --bin ptp-bench [-- --json] [--no-ablations] [--seeds N]
+//!                                                  [--time-limit S] [--cell NAME]
+//! ```
+//!
+//! Times are the thread's CPU time (ms) for both planners — the machine is shared, so wall time
+//! would measure the neighbours. mgp's time covers planning, path extraction and shortcut
+//! smoothing; OMPL's covers RRTConnect and its simplifier (what MoveIt's planning time
+//! includes). Path lengths are in joint space (rad, Euclidean per move) and for the TCP (m,
+//! along the densely sampled path).
+//!
+//! The cells: until the `scenes/` files and their loader exist, one built-in cell (the PUMA 260
+//! among a few boxes).
+
+use mgp_core::discretization::{Discretization, Reach};
+use mgp_core::geometry::hierarchy::{Class, Node, Object, nodes_needed};
+use mgp_core::geometry::{Cuboid, Shape};
+use mgp_core::kinematics::Joints;
+use mgp_core::math::{Iso3, Real, Vec3};
+use mgp_core::models::Model;
+use mgp_core::robot::{Robot, builtin};
+use mgp_core::scene::{RobotParts, Scene};
+use mgp_core::search::{OpenLists, PlanOptions, SearchMode, Status, path_length, plan, shortcut};
+use mgp_tests::ompl::{OmplOptions, rrt_connect};
+use mgp_tests::recheck::{FclWorld, recheck_path};
+use std::fmt::Write as _;
+use std::process::ExitCode;
+
+/// The planner's memory block: 32 MiB, allocated once and reused for every run.
+const MEM_WORDS: usize = 1 << 22;
+
+/// The shortcut smoothing's budget of segment checks.
+const SHORTCUT_CHECKS: u32 = 200;
+
+fn thread_cpu_ms() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid out-pointer; CLOCK_THREAD_CPUTIME_ID always exists on Linux.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as f64 * 1e3 + ts.tv_nsec as f64 * 1e-6
+}
+
+fn median(v: &[f64]) -> f64 {
+    let mut v: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        0.5 * (v[m - 1] + v[m])
+    }
+}
+
+/// A number for JSON (`null` for NaN or infinity).
+fn num(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:.6}")
+    } else {
+        "null".into()
+    }
+}
+
+fn json_str(s: &str) -> String {
+    let mut o = String::from("\"");
+    for c in s.chars() {
+        match c {
+            '"' => o.push_str("\\\""),
+            '\\' => o.push_str("\\\\"),
+            c if (c as u32) < 0x20 => {
+                let _ = write!(o, "\\u{:04x}", c as u32);
+            }
+            c => o.push(c),
+        }
+    }
+    o.push('"');
+    o
+}
+
+struct Args {
+    json: bool,
+    ablations: bool,
+    seeds: u32,
+    time_limit: f64,
+    cell: Option<String>,
+}
+
+fn parse_args() -> Result<Args, String> {
+    let mut a = Args {
+        json: false,
+        ablations: true,
+        seeds: 10,
+        time_limit: 10.0,
+        cell: None,
+    };
+    let mut it = std::env::args().skip(1);
+    while let Some(s) = it.next() {
+        match s.as_str() {
+            "--json" => a.json = true,
+            "--ablations" => a.ablations = true,
+            "--no-ablations" => a.ablations = false,
+            "--seeds" => {
+                a.seeds = it
+                    .next()
+                    .and_then(|v| v.parse().ok())
+                    .ok_or("--seeds needs a number")?
+            }
+            "--time-limit" => {
+                a.time_limit = it
+                    .next()
+                    .and_then(|v| v.parse().ok())
+                    .filter(|t: &f64| *t > 0.0)
+                    .ok_or("--time-limit needs a positive number of seconds")?
+            }
+            "--cell" => a.cell = Some(it.next().ok_or("--cell needs a name")?),
+            other => return Err(format!("unknown argument {other}")),
+        }
+    }
+    Ok(a)
+}
+
+/// One task: starts and goals (mgp plans with all of them; OMPL from the start to the goal
+/// mgp connected, or the first ones).
+struct Task {
+    name: String,
+    starts: Vec<Joints>,
+    goals: Vec<Joints>,
+}
+
+/// A cell to benchmark.
+struct Cell {
+    name: String,
+    robot: Robot<'static>,
+    obstacles: Vec<Object<'static>>,
+    discretization: Discretization,
+    dx_max: Real,
+    options: PlanOptions,
+    tasks: Vec<Task>,
+}
+
+/// The built-in development cell: the PUMA 260 among boxes (a floor, a wall in front, a pillar
+/// behind, a shelf above the wall).
+fn builtin_cell() -> Cell {
+    let robot = builtin::robot_model(Model::Puma260).expect("built-in PUMA 260");
+    let boxes: [([Real; 3], [Real; 3]); 4] = [
+        ([0.0, 0.0, -0.12], [1.0, 1.0, 0.05]),
+        ([0.42, 0.0, 0.1], [0.12, 0.04, 0.2]),
+        ([-0.35, -0.35, 0.4], [0.06, 0.06, 0.4]),
+        ([0.3, 0.3, 0.5], [0.1, 0.1, 0.02]),
+    ];
+    let obstacles = boxes
+        .iter()
+        .map(|(c, h)| {
+            Object::new(Shape::Cuboid(
+                Cuboid::new(Vec3::new(h[0], h[1], h[2])).expect("box"),
+            ))
+            .at(Iso3::translation(c[0], c[1], c[2]))
+        })
+        .collect();
+    let dx_max = 0.01;
+    let reach =
+        Reach::with_segment_radii(robot.chain(), &robot.segment_radii(), robot.tool_radius())
+            .expect("reach");
+    let discretization = Discretization::optimal(robot.chain(), &reach, dx_max).expect("grid");
+    let q = |v: [Real; 6]| Joints::from_slice(&v).expect("6 joints");
+    let tasks = [
+        (
+            "around-wall",
+            [-1.0, 0.3, -2.4, 0.0, 0.3, 0.0],
+            [1.0, 0.3, -2.4, 0.0, 0.5, 0.0],
+        ),
+        (
+            "short",
+            [-1.0, 0.3, -2.4, 0.0, 0.3, 0.0],
+            [-0.7, 0.3, -2.4, 0.0, 0.5, 0.0],
+        ),
+        (
+            "wrist",
+            [-1.0, 0.3, -2.4, 0.0, 0.3, 0.0],
+            [-1.0, 0.4, -2.3, -1.5, 0.8, 1.0],
+        ),
+        (
+            "back-to-front",
+            [-2.0, 0.3, -2.4, 0.0, 0.3, 0.0],
+            [1.0, 0.3, -2.4, 0.0, 0.5, 0.0],
+        ),
+    ]
+    .into_iter()
+    .map(|(n, s, g)| Task {
+        name: n.into(),
+        starts: vec![q(s)],
+        goals: vec![q(g)],
+    })
+    .collect();
+    Cell {
+        name: "PUMA-DEV".into(),
+        robot,
+        obstacles,
+        discretization,
+        dx_max,
+        options: PlanOptions::default(),
+        tasks,
+    }
+}
+
+/// One mgp run.
+#[derive(Debug, Clone, Default)]
+struct MgpRun {
+    status: String,
+    solved: bool,
+    ms: f64,
+    plan_ms: f64,
+    expanded: u64,
+    distance_calls: u64,
+    skipped: u64,
+    bytes: usize,
+    raw_length: f64,
+    length: f64,
+    tcp_length: f64,
+    raw_configs: usize,
+    configs: usize,
+    samples: u64,
+    colliding: bool,
+    start_index: usize,
+    goal_index: usize,
+}
+
+/// Plans with mgp, extracts and smooths the path, re-checks both paths with FCL.
+#[allow(clippy::too_many_arguments)]
+fn run_mgp(
+    cell: &Cell,
+    class: &Class<'_, '_>,
+    task: &Task,
+    opts: &PlanOptions,
+    smooth: bool,
+    mem: &mut [u64],
+    out_path: &mut [Joints],
+    world: &mut FclWorld,
+) -> MgpRun {
+    let mut parts = Box::new(RobotParts::new(&cell.robot).expect("robot parts"));
+    let mut scene = Scene::new(&cell.robot, &mut parts, class).expect("scene");
+    let mut test =
+        mgp_core::collision::FreeTest::new(&scene, cell.discretization.steps(), opts.free_test)
+            .expect("free test");
+    let t0 = thread_cpu_ms();
+    let r = plan(
+        &mut scene,
+        &cell.discretization,
+        &task.starts,
+        &task.goals,
+        opts,
+        mem,
+        None,
+    );
+    let p = match r {
+        Ok(p) => p,
+        Err(e) => {
+            return MgpRun {
+                status: format!("error: {e}"),
+                ms: thread_cpu_ms() - t0,
+                ..MgpRun::default()
+            };
+        }
+    };
+    let plan_ms = thread_cpu_ms() - t0;
+    let mut run = MgpRun {
+        status: format!("{:?}", p.status),
+        solved: p.status == Status::Found,
+        plan_ms,
+        expanded: p.stats.expanded,
+        distance_calls: p.stats.collision.computed,
+        skipped: p.stats.collision.skipped,
+        bytes: p.stats.bytes_used,
+        start_index: p.start_index.unwrap_or(0) as usize,
+        goal_index: p.goal_index.unwrap_or(0) as usize,
+        ..MgpRun::default()
+    };
+    if !run.solved {
+        run.ms = plan_ms;
+        return run;
+    }
+    let len = match p.path(out_path) {
+        Ok(l) => l,
+        Err(e) => {
+            run.status = format!("path: {e}");
+            run.solved = false;
+            return run;
+        }
+    };
+    let raw: Vec<Joints> = out_path[..len].to_vec();
+    let mut len2 = len;
+    if smooth {
+        len2 = shortcut(&mut scene, &mut test, &mut out_path[..len], SHORTCUT_CHECKS)
+            .expect("shortcut");
+    }
+    run.ms = thread_cpu_ms() - t0;
+    run.distance_calls += test.stats.computed;
+    let path = &out_path[..len2];
+    run.raw_configs = len;
+    run.configs = len2;
+    run.raw_length = path_length(&raw);
+    run.length = path_length(path);
+    let as_vecs = |p: &[Joints]| -> Vec<Vec<Real>> { p.iter().map(|q| q.to_vec()).collect() };
+    let rc = recheck_path(world, &cell.robot, &as_vecs(path), cell.dx_max).expect("re-check");
+    run.samples = rc.samples;
+    run.tcp_length = rc.tcp_length;
+    run.colliding = !rc.is_free();
+    if let Some(c) = &rc.collision {
+        eprintln!(
+            "{}: mgp's path collides (FCL) at move {} t = {:.4}: {:?}",
+            task.name, c.segment, c.t, c.contact
+        );
+    }
+    if smooth {
+        let rr = recheck_path(world, &cell.robot, &as_vecs(&raw), cell.dx_max).expect("re-check");
+        run.samples += rr.samples;
+        if let Some(c) = &rr.collision {
+            run.colliding = true;
+            eprintln!(
+                "{}: mgp's grid path collides (FCL) at move {} t = {:.4}: {:?}",
+                task.name, c.segment, c.t, c.contact
+            );
+        }
+    }
+    run
+}
+
+/// OMPL's runs of one task.
+#[derive(Debug, Clone, Default)]
+struct OmplRuns {
+    solved: u32,
+    runs: u32,
+    median_ms: f64,
+    median_length: f64,
+    median_tcp_length: f64,
+    median_checks: f64,
+    colliding: u32,
+}
+
+fn run_ompl(
+    cell: &Cell,
+    start: &Joints,
+    goal: &Joints,
+    seeds: u32,
+    time_limit: f64,
+    world: &mut FclWorld,
+    check_world: &mut FclWorld,
+) -> OmplRuns {
+    let (lo, hi) = cell.robot.chain().limits();
+    let mut ms = Vec::new();
+    let mut lens = Vec::new();
+    let mut tcp = Vec::new();
+    let mut checks = Vec::new();
+    let mut out = OmplRuns {
+        runs: seeds,
+        ..OmplRuns::default()
+    };
+    let robot = &cell.robot;
+    // Terminals OMPL cannot start from (outside the limits, colliding) would only burn the
+    // time limit: no runs, reported as 0 of 0.
+    let usable = |q: &Joints, w: &mut FclWorld| {
+        (0..q.len()).all(|j| lo[j] <= q[j] && q[j] <= hi[j]) && !w.colliding(robot, q)
+    };
+    if !usable(start, check_world) || !usable(goal, check_world) {
+        out.runs = 0;
+        out.median_ms = f64::NAN;
+        out.median_length = f64::NAN;
+        out.median_tcp_length = f64::NAN;
+        return out;
+    }
+    for seed in 0..seeds {
+        let opts = OmplOptions {
+            seed: 1000 + seed,
+            time_limit,
+            simplify_time: time_limit.min(1.0),
+            ..OmplOptions::default()
+        };
+        let mut valid = |q: &[f64]| !check_world.colliding(robot, q);
+        let r = rrt_connect(&lo, &hi, start, goal, &mut valid, &opts).expect("OMPL run");
+        checks.push(r.validity_checks as f64);
+        if !r.solved {
+            ms.push(f64::INFINITY);
+            continue;
+        }
+        out.solved += 1;
+        ms.push(r.total_ms());
+        lens.push(r.length);
+        let rc = recheck_path(world, robot, &r.path, cell.dx_max).expect("re-check");
+        tcp.push(rc.tcp_length);
+        if !rc.is_free() {
+            out.colliding += 1;
+        }
+    }
+    // Unsolved runs count at infinity (the median is then at least the time limit's side).
+    let mut sorted = ms.clone();
+    sorted.sort_by(f64::total_cmp);
+    out.median_ms = if sorted.is_empty() {
+        f64::NAN
+    } else if sorted.len() % 2 == 1 {
+        sorted[sorted.len() / 2]
+    } else {
+        0.5 * (sorted[sorted.len() / 2 - 1] + sorted[sorted.len() / 2])
+    };
+    out.median_length = median(&lens);
+    out.median_tcp_length = median(&tcp);
+    out.median_checks = median(&checks);
+    out
+}
+
+/// The ablation variants (paper): one switch changed from the cell's options each.
+fn ablations(base: &PlanOptions) -> Vec<(&'static str, PlanOptions)> {
+    let fwd = PlanOptions {
+        mode: SearchMode::Forward,
+        ..*base
+    };
+    let mut v = vec![("forward", fwd)];
+    let mut o = fwd;
+    o.free_test.buffering = false;
+    v.push(("no-buffering", o));
+    let mut o = fwd;
+    o.free_test.reorder = false;
+    o.free_test.paper_order = false;
+    v.push(("no-segment-order", o));
+    v.push((
+        "backward",
+        PlanOptions {
+            mode: SearchMode::Backward,
+            ..fwd
+        },
+    ));
+    v.push((
+        "bidirectional-one-open",
+        PlanOptions {
+            mode: SearchMode::Bidirectional(OpenLists::One),
+            ..fwd
+        },
+    ));
+    v.push((
+        "bidirectional-two-open",
+        PlanOptions {
+            mode: SearchMode::Bidirectional(OpenLists::Two),
+            ..fwd
+        },
+    ));
+    v
+}
+
+struct TaskResult {
+    cell: String,
+    task: String,
+    mgp: MgpRun,
+    ompl: OmplRuns,
+    ablations: Vec<(&'static str, MgpRun)>,
+}
+
+fn task_json(t: &TaskResult) -> String {
+    let m = &t.mgp;
+    let o = &t.ompl;
+    let mut s = format!(
+        concat!(
+            "{{\"cell\":{},\"task\":{},\"solved\":{},\"status\":{},\"verified\":{},",
+            "\"ms\":{},\"plan_ms\":{},\"ompl_ms\":{},\"ratio\":{},\"expanded\":{},",
+            "\"distance_calls\":{},\"distance_skipped\":{},\"length_rad\":{},",
+            "\"grid_length_rad\":{},\"tcp_length_m\":{},\"ompl_length_rad\":{},",
+            "\"ompl_tcp_length_m\":{},\"ompl_solved\":{},\"ompl_runs\":{},",
+            "\"ompl_colliding_paths\":{},\"ompl_validity_checks\":{},\"bytes\":{},",
+            "\"recheck_samples\":{}"
+        ),
+        json_str(&t.cell),
+        json_str(&t.task),
+        m.solved,
+        json_str(&m.status),
+        m.solved && !m.colliding,
+        num(m.ms),
+        num(m.plan_ms),
+        num(o.median_ms),
+        num(m.ms / o.median_ms),
+        m.expanded,
+        m.distance_calls,
+        m.skipped,
+        num(m.length),
+        num(m.raw_length),
+        num(m.tcp_length),
+        num(o.median_length),
+        num(o.median_tcp_length),
+        o.solved,
+        o.runs,
+        o.colliding,
+        num(o.median_checks),
+        m.bytes,
+        m.samples,
+    );
+    if !t.ablations.is_empty() {
+        s.push_str(",\"ablations\":{");
+        for (i, (name, a)) in t.ablations.iter().enumerate() {
+            if i > 0 {
+                s.push(',');
+            }
+            let _ = write!(
+                s,
+                "{}:{{\"solved\":{},\"verified\":{},\"ms\":{},\"expanded\":{},\"distance_calls\":{},\"distance_skipped\":{},\"bytes\":{}}}",
+                json_str(name),
+                a.solved,
+                a.solved && !a.colliding,
+                num(a.ms),
+                a.expanded,
+                a.distance_calls,
+                a.skipped,
+                a.bytes
+            );
+        }
+        s.push('}');
+    }
+    s.push('}');
+    s
+}
+
+fn load_cells() -> Result<Vec<Cell>, String> {
+    Ok(vec![builtin_cell()])
+}
+
+fn main() -> ExitCode {
+    let args = match parse_args() {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("ptp-bench: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let mut cells = match load_cells() {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("ptp-bench: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    if let Some(name) = &args.cell {
+        cells.retain(|c| c.name.eq_ignore_ascii_case(name));
+        if cells.is_empty() {
+            eprintln!("ptp-bench: no cell named {name}");
+            return ExitCode::from(2);
+        }
+    }
+    let mut mem = vec![0u64; MEM_WORDS];
+    let mut out_path = vec![Joints::zeros(6); 1 << 20];
+    let mut results: Vec<TaskResult> = Vec::new();
+    for cell in &cells {
+        let mut objs = cell.obstacles.clone();
+        let mut nodes = vec![Node::EMPTY; nodes_needed(objs.len())];
+        let class = Class::new(&mut objs, &mut nodes).expect("obstacle class");
+        let mut world = FclWorld::new(&cell.robot, &cell.obstacles).expect("FCL world");
+        let mut check_world = FclWorld::new(&cell.robot, &cell.obstacles).expect("FCL world");
+        if !args.json {
+            println!(
+                "== {} ({} tasks, Δx_max = {} m, 10^{:.1} grid nodes)",
+                cell.name,
+                cell.tasks.len(),
+                cell.dx_max,
+                cell.discretization.log10_size()
+            );
+        }
+        for task in &cell.tasks {
+            let mgp = run_mgp(
+                cell,
+                &class,
+                task,
+                &cell.options,
+                true,
+                &mut mem,
+                &mut out_path,
+                &mut world,
+            );
+            let s = &task.starts[mgp.start_index.min(task.starts.len() - 1)];
+            let g = &task.goals[mgp.goal_index.min(task.goals.len() - 1)];
+            let ompl = run_ompl(
+                cell,
+                s,
+                g,
+                args.seeds,
+                args.time_limit,
+                &mut world,
+                &mut check_world,
+            );
+            let mut abl = Vec::new();
+            if args.ablations {
+                for (name, o) in ablations(&cell.options) {
+                    let r = run_mgp(
+                        cell,
+                        &class,
+                        task,
+                        &o,
+                        false,
+                        &mut mem,
+                        &mut out_path,
+                        &mut world,
+                    );
+                    abl.push((name, r));
+                }
+            }
+            if !args.json {
+                println!(
+                    "{:<16} mgp {:<8} {:>9.2} ms  exp {:>7}  dist {:>8}  {:>6.3} rad {:>6.3} m  {:>9} B{}  | OMPL {}/{} {:>9.2} ms  {:>6.3} rad {:>6.3} m  colliding {}/{}",
+                    task.name,
+                    mgp.status,
+                    mgp.ms,
+                    mgp.expanded,
+                    mgp.distance_calls,
+                    mgp.length,
+                    mgp.tcp_length,
+                    mgp.bytes,
+                    if mgp.colliding { " COLLIDES" } else { "" },
+                    ompl.solved,
+                    ompl.runs,
+                    ompl.median_ms,
+                    ompl.median_length,
+                    ompl.median_tcp_length,
+                    ompl.colliding,
+                    ompl.solved,
+                );
+                for (name, a) in &abl {
+                    println!(
+                        "    {:<24} {:<8} {:>9.2} ms  exp {:>7}  dist {:>8} (skipped {:>8}){}",
+                        name,
+                        a.status,
+                        a.ms,
+                        a.expanded,
+                        a.distance_calls,
+                        a.skipped,
+                        if a.colliding { " COLLIDES" } else { "" }
+                    );
+                }
+            }
+            results.push(TaskResult {
+                cell: cell.name.clone(),
+                task: task.name.clone(),
+                mgp,
+                ompl,
+                ablations: abl,
+            });
+        }
+    }
+
+    // Summaries: per cell and overall.
+    let summarize = |rs: &[&TaskResult]| -> (f64, f64, f64, f64, f64, f64, u32, u32) {
+        let ms: Vec<f64> = rs.iter().map(|r| r.mgp.ms).collect();
+        let oms: Vec<f64> = rs.iter().map(|r| r.ompl.median_ms).collect();
+        let ratio: Vec<f64> = rs.iter().map(|r| r.mgp.ms / r.ompl.median_ms).collect();
+        let len: Vec<f64> = rs
+            .iter()
+            .filter(|r| r.mgp.solved)
+            .map(|r| r.mgp.length)
+            .collect();
+        let olen: Vec<f64> = rs.iter().map(|r| r.ompl.median_length).collect();
+        let exp: Vec<f64> = rs.iter().map(|r| r.mgp.expanded as f64).collect();
+        let coll: u32 = rs.iter().map(|r| r.ompl.colliding).sum();
+        let osolved: u32 = rs.iter().map(|r| r.ompl.solved).sum();
+        (
+            median(&ms),
+            median(&oms),
+            median(&ratio),
+            median(&len),
+            median(&olen),
+            median(&exp),
+            coll,
+            osolved,
+        )
+    };
+    let solved = results
+        .iter()
+        .filter(|r| r.mgp.solved && !r.mgp.colliding)
+        .count();
+    let all: Vec<&TaskResult> = results.iter().collect();
+    let (ms, oms, ratio, len, olen, _, coll, osolved) = summarize(&all);
+    let mgp_colliding = results.iter().filter(|r| r.mgp.colliding).count()
+        + results
+            .iter()
+            .flat_map(|r| r.ablations.iter())
+            .filter(|(_, a)| a.colliding)
+            .count();
+    if args.json {
+        let mut s = String::from("{\"tasks\":[");
+        for (i, t) in results.iter().enumerate() {
+            if i > 0 {
+                s.push(',');
+            }
+            s.push_str(&task_json(t));
+        }
+        s.push_str("],\"cells\":[");
+        for (i, cell) in cells.iter().enumerate() {
+            let rs: Vec<&TaskResult> = results.iter().filter(|r| r.cell == cell.name).collect();
+            let (ms, oms, ratio, len, olen, exp, coll, osolved) = summarize(&rs);
+            if i > 0 {
+                s.push(',');
+            }
+            let _ = write!(
+                s,
+                "{{\"cell\":{},\"median_ms\":{},\"median_ompl_ms\":{},\"median_ratio\":{},\"median_length_rad\":{},\"median_ompl_length_rad\":{},\"median_expanded\":{},\"ompl_colliding_paths\":{},\"ompl_solved_paths\":{}}}",
+                json_str(&cell.name),
+                num(ms),
+                num(oms),
+                num(ratio),
+                num(len),
+                num(olen),
+                num(exp),
+                coll,
+                osolved
+            );
+        }
+        let _ = write!(
+            s,
+            "],\"median_ratio\":{},\"ratio_of_medians\":{},\"median_ms\":{},\"median_ompl_ms\":{},\"median_length_rad\":{},\"median_ompl_length_rad\":{},\"ompl_colliding_paths\":{},\"ompl_solved_paths\":{},\"mgp_colliding_paths\":{},\"solved\":{},\"total\":{}}}",
+            num(ratio),
+            num(ms / oms),
+            num(ms),
+            num(oms),
+            num(len),
+            num(olen),
+            coll,
+            osolved,
+            mgp_colliding,
+            solved,
+            results.len()
+        );
+        println!("{s}");
+    } else {
+        println!("\n== summary (medians over tasks; times are thread CPU ms)");
+        for cell in &cells {
+            let rs: Vec<&TaskResult> = results.iter().filter(|r| r.cell == cell.name).collect();
+            let (ms, oms, ratio, len, olen, exp, coll, osolved) = summarize(&rs);
+            println!(
+                "{:<12} mgp {:>8.2} ms  OMPL {:>8.2} ms  ratio {:>6.3}  length {:>6.3} vs {:>6.3} rad  expanded {:>7.0}  OMPL colliding {}/{}",
+                cell.name, ms, oms, ratio, len, olen, exp, coll, osolved
+            );
+        }
+        println!(
+            "overall      mgp {ms:>8.2} ms  OMPL {oms:>8.2} ms  median ratio {ratio:.3} (ratio of medians {:.3})  length {len:.3} vs {olen:.3} rad",
+            ms / oms
+        );
+        println!(
+            "solved and verified {solved}/{}; OMPL paths colliding under the re-check {coll}/{osolved}; mgp paths colliding {mgp_colliding}",
+            results.len()
+        );
+    }
+    if solved == results.len() && mgp_colliding == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    }
+}
