@@ -279,6 +279,8 @@ pub fn solve(
         gtsp::Problem::new(&r.dist, &r.offsets, gtsp::Mode::Closed).map_err(|e| e.to_string())?;
     let params = ga::Params {
         seed,
+        // MGP_GA_OR_OPT=1 switches the segment Or-opt on (for measuring it).
+        or_opt: std::env::var("MGP_GA_OR_OPT").is_ok_and(|v| v == "1"),
         ..ga::Params::default()
     };
     let sizes = ga::required_sizes(problem.n_nodes(), problem.n_clusters(), params.population);

@@ -11,7 +11,8 @@
 //!   and each of its nodes tried as the tour's start);
 //! - **2-opt** on the order (segment reversal, with the current alleles) and **cluster
 //!   insertion** (Or-opt of one gene: remove it and reinsert it at its best place with its best
-//!   allele), until neither improves.
+//!   allele), until neither improves; optionally ([`Params::or_opt`]) Or-opt of 2- and 3-gene
+//!   segments, forwards or reversed.
 //!
 //! With cluster optimization on, exchange only perturbs the starting point of the local search;
 //! switch [`Params::local_search`] and [`Params::cluster_optimization`] off for the paper's
@@ -49,6 +50,9 @@ pub struct Params {
     pub local_search: bool,
     /// Choose each offspring's alleles exactly by a layered shortest path.
     pub cluster_optimization: bool,
+    /// Add Or-opt moves of 2- and 3-gene segments to the local search. Off by default: on
+    /// GTSPLIB it made the runs about 1.4 times as long (CPU) without better tours.
+    pub or_opt: bool,
     /// Restart all but the best individual after this many offspring without improving the
     /// best (0: never).
     pub restart_after: u64,
@@ -64,6 +68,7 @@ impl Default for Params {
             exchange: 0.2,
             local_search: true,
             cluster_optimization: true,
+            or_opt: false,
             restart_after: 3000,
         }
     }
@@ -630,7 +635,10 @@ fn improve(
     eps: f64,
     w: &mut Work<'_>,
 ) -> f64 {
-    loop {
+    let mut len = f64::INFINITY;
+    // Guarded by the recomputed length: a round that does not shorten the sequence ends the
+    // loop even if rounding made a move look like an improvement.
+    for _ in 0..10_000 {
         if params.cluster_optimization {
             cluster_optimize(p, w);
         }
@@ -639,9 +647,12 @@ fn improve(
         }
         let a = two_opt(p, lo, hi, eps, w.child_o, w.child_a);
         let b = insertion(p, lo, hi, eps, w.child_o, w.child_a);
-        if !a && !b {
+        let c = params.or_opt && or_opt(p, lo, hi, eps, w.child_o, w.child_a);
+        let now = p.length(w.child_a);
+        if !(a || b || c) || (now >= len && now.is_finite()) {
             break;
         }
+        len = now;
     }
     p.length(w.child_a)
 }
@@ -776,6 +787,90 @@ fn insertion(
             quiet = 0;
         }
         i = if i >= hi { lo } else { i + 1 };
+    }
+    any
+}
+
+/// Or-opt of segments of 2 and 3 genes with their alleles: each segment of the free range is
+/// moved to its best gap, forwards or reversed (first improvement), until nothing improves.
+fn or_opt(
+    p: &Problem<'_>,
+    lo: usize,
+    hi: usize,
+    eps: f64,
+    order: &mut [u32],
+    nodes: &mut [u32],
+) -> bool {
+    let m = nodes.len();
+    let closed = p.is_closed();
+    let mut any = false;
+    let d = |a: Option<u32>, b: Option<u32>| match (a, b) {
+        (Some(a), Some(b)) => p.d(a, b),
+        _ => 0.0,
+    };
+    let mut improved = true;
+    while improved {
+        improved = false;
+        for len in 2..=3usize {
+            if hi < lo + len {
+                continue; // the segment must leave at least one free gene to move around
+            }
+            let mut i = lo;
+            while i + len - 1 <= hi {
+                let (first, last) = (nodes[i], nodes[i + len - 1]);
+                let (a, b) = (before(p, nodes, i), after(p, nodes, i + len - 1));
+                let gain = d(a, Some(first)) + d(Some(last), b) - d(a, b);
+                // The sequence without the segment: s(k), k in 0..m - len.
+                let rest = m - len;
+                let s = |k: usize| if k < i { nodes[k] } else { nodes[k + len] };
+                let mut best = (-eps, usize::MAX, false);
+                for g in lo..=hi + 1 - len {
+                    if g == i {
+                        continue;
+                    }
+                    let l = if g > 0 {
+                        Some(s(g - 1))
+                    } else if closed {
+                        Some(s(rest - 1))
+                    } else {
+                        None
+                    };
+                    let r = if g < rest {
+                        Some(s(g))
+                    } else if closed {
+                        Some(s(0))
+                    } else {
+                        None
+                    };
+                    let lr = d(l, r);
+                    let fwd = d(l, Some(first)) + d(Some(last), r) - lr - gain;
+                    let rev = d(l, Some(last)) + d(Some(first), r) - lr - gain;
+                    if fwd < best.0 {
+                        best = (fwd, g, false);
+                    }
+                    if rev < best.0 {
+                        best = (rev, g, true);
+                    }
+                }
+                let (_, g, reversed) = best;
+                if g != usize::MAX {
+                    if g < i {
+                        order[g..i + len].rotate_right(len);
+                        nodes[g..i + len].rotate_right(len);
+                    } else {
+                        order[i..g + len].rotate_left(len);
+                        nodes[i..g + len].rotate_left(len);
+                    }
+                    if reversed {
+                        order[g..g + len].reverse();
+                        nodes[g..g + len].reverse();
+                    }
+                    improved = true;
+                    any = true;
+                }
+                i += 1;
+            }
+        }
     }
     any
 }
@@ -1127,6 +1222,82 @@ mod tests {
         moved.rotate_left(1);
         moved_v.rotate_left(1);
         assert!(ga.insert(&moved, &moved_v).is_err());
+    }
+
+    /// Each local-search operator alone: the result stays valid (fixed positions intact) and
+    /// never gets longer, on random orders of random instances in every mode.
+    #[test]
+    fn local_search_moves_are_sound() {
+        let mut rng = Rng::new(21);
+        let modes = [
+            Mode::Closed,
+            Mode::Open {
+                first: None,
+                last: None,
+            },
+            Mode::Open {
+                first: Some(2),
+                last: None,
+            },
+            Mode::Open {
+                first: Some(0),
+                last: Some(4),
+            },
+            Mode::Open {
+                first: None,
+                last: Some(1),
+            },
+        ];
+        let mut moved = [0u32; 3];
+        for trial in 0..500 {
+            let mut offsets = [0u32; 6];
+            let mut dist = [0.0; MAXN * MAXN];
+            let n = instance(&mut rng, &mut offsets, &mut dist, 0.0);
+            let mode = modes[trial % modes.len()];
+            let p = Problem::new(&dist[..n * n], &offsets, mode).unwrap();
+            let params = Params {
+                population: 1,
+                ..Params::default()
+            };
+            let (mut u, mut f) = ([0u32; 512], [0f64; 64]);
+            let ga = Ga::new(p, params, &mut u, &mut f).unwrap();
+            let (lo, hi, pin) = (ga.lo, ga.hi, ga.pin);
+            let mut w = split(&mut u, &mut f, 5, n, 1);
+            random_individual(&p, &mut rng, lo, hi, pin, &mut w);
+            let (o0, a0) = (w.child_o.to_owned_array(), w.child_a.to_owned_array());
+            for (op, count) in moved.iter_mut().enumerate() {
+                let (mut o, mut a) = (o0, a0);
+                let before = p.length(&a);
+                match op {
+                    0 => two_opt(&p, lo, hi, 1e-9, &mut o, &mut a),
+                    1 => insertion(&p, lo, hi, 1e-9, &mut o, &mut a),
+                    _ => or_opt(&p, lo, hi, 1e-9, &mut o, &mut a),
+                };
+                let mut seen = [false; 5];
+                let after = p.check(&o, &a, &mut seen).unwrap();
+                assert!(
+                    after <= before,
+                    "trial {trial} op {op} {mode:?}: {before} -> {after}"
+                );
+                *count += u32::from(after < before);
+                if p.is_closed() {
+                    assert_eq!(o[0], pin);
+                }
+            }
+        }
+        // Every operator did improve some of the random sequences.
+        assert!(moved.iter().all(|&k| k > 50), "{moved:?}");
+    }
+
+    trait ToArray {
+        fn to_owned_array(&self) -> [u32; 5];
+    }
+    impl ToArray for [u32] {
+        fn to_owned_array(&self) -> [u32; 5] {
+            let mut x = [0; 5];
+            x.copy_from_slice(self);
+            x
+        }
     }
 
     #[test]

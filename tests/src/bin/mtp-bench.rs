@@ -1,12 +1,25 @@
 //! Multi-goal benchmark. For now the GTSPLIB part: each instance solved by mgp's GA (seed 1),
-//! gap to the best-known length and wall time (`ms`: until the stopping rule, 5000 offspring
+//! gap to the best-known length and thread CPU time (`ms`: until the stopping rule, 5000 offspring
 //! without improvement; the table adds the time until the final best was found). The MTP cells
 //! (`"cells"`) come with the planner.
 //!
 //! `cargo run --release -p mgp-tests --bin mtp-bench -- [--json]`
 
 use mgp_tests::gtsplib;
-use std::time::Instant;
+
+/// Thread CPU time in ms (wall time is unreliable on a shared machine).
+fn cpu_ms() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid, writable timespec; the clock id is a constant Linux supports.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    if rc != 0 {
+        return f64::NAN;
+    }
+    ts.tv_sec as f64 * 1e3 + ts.tv_nsec as f64 * 1e-6
+}
 
 /// Offspring without improvement before a run stops, and the hard cap (same as the test).
 const STALL: u64 = 5000;
@@ -38,10 +51,10 @@ fn main() {
                 std::process::exit(1);
             }
         };
-        let t0 = Instant::now();
+        let t0 = cpu_ms();
         let mut ms_to_best = 0.0;
         let solved = match gtsplib::solve(&inst, 1, STALL, MAX_OFFSPRING, |_| {
-            ms_to_best = t0.elapsed().as_secs_f64() * 1e3;
+            ms_to_best = cpu_ms() - t0;
         }) {
             Ok(r) => r,
             Err(e) => {
@@ -49,7 +62,7 @@ fn main() {
                 std::process::exit(1);
             }
         };
-        let ms = t0.elapsed().as_secs_f64() * 1e3;
+        let ms = cpu_ms() - t0;
         let found = solved.length;
         // Re-check from the coordinates: the benchmark reports only verified lengths.
         let recomputed = inst.tour_length(&solved.tour).unwrap_or(f64::NAN);
@@ -80,13 +93,13 @@ fn main() {
             });
             let (mut hits, mut worst, mut max_ms) = (0, 0.0f64, 0.0f64);
             for seed in 1..=seeds {
-                let t0 = Instant::now();
+                let t0 = cpu_ms();
                 let r =
                     gtsplib::solve(&inst, seed, STALL, MAX_OFFSPRING, |_| {}).unwrap_or_else(|e| {
                         eprintln!("mtp-bench: {e}");
                         std::process::exit(1)
                     });
-                max_ms = max_ms.max(t0.elapsed().as_secs_f64() * 1e3);
+                max_ms = max_ms.max(cpu_ms() - t0);
                 let gap = (r.length - best_known) / best_known * 100.0;
                 hits += usize::from(r.length == *best_known);
                 worst = worst.max(gap);
