@@ -1,11 +1,10 @@
 //! The point-to-point planner core (issue 4) on the built-in PUMA 260 in a small cell of boxes.
 //!
-//! Every found path is re-checked independently of mgp's distance code: densely interpolated so
-//! that no robot point moves more than Δx_max/10 between samples (bounded without mgp's reach
-//! bounds: every robot point and joint origin is within 1 m of the base origin — asserted at
-//! every sample —, so every point is within `R = 2 m` of every joint axis and moves at most
-//! `R·Σ_j |δ_j|`), each sample checked with FCL's boolean collision test on the same primitives
-//! (robot capsules against the boxes, and the robot's self-collision pairs).
+//! Every found path is re-checked independently of mgp's distance code with the shared dense
+//! re-check ([`mgp_tests::recheck`]): densely interpolated so that no robot point moves more
+//! than Δx_max/10 between samples (by the reach bounds, self-tested on the TCP at every
+//! sample), each sample checked with FCL's boolean collision test on the same primitives
+//! (robot parts against the boxes, and the robot's self-collision pairs).
 
 use mgp_core::discretization::Discretization;
 use mgp_core::geometry::hierarchy::{Class, Node, Object, nodes_needed};
@@ -13,14 +12,14 @@ use mgp_core::geometry::{Cuboid, Shape};
 use mgp_core::kinematics::Joints;
 use mgp_core::math::{Iso3, Real, Vec3};
 use mgp_core::models::Model;
-use mgp_core::robot::{PartGeometry, Robot, builtin};
+use mgp_core::robot::{Robot, builtin};
 use mgp_core::scene::{RobotParts, Scene};
 use mgp_core::search::{
     Direction, GridNode, OpenLists, Plan, PlanError, PlanOptions, SearchMode, Status, Terminal,
     path_length, plan, shortcut,
 };
 use mgp_tests::alloc_count::{CountingAllocator, allocations};
-use mgp_tests::fcl::FclObject;
+use mgp_tests::recheck::{FclWorld, recheck_path};
 
 // Allocation counting is per thread, so parallel tests do not interfere.
 #[global_allocator]
@@ -53,18 +52,13 @@ fn robot() -> Robot<'static> {
     builtin::robot_model(Model::Puma260).unwrap()
 }
 
-/// A cell: its boxes, and the radius about the base origin that holds every robot point and
-/// joint origin (asserted at every re-check sample; it bounds the sampling density).
+/// A cell: its boxes.
 #[derive(Clone, Copy)]
 struct Cell {
     boxes: &'static [([Real; 3], [Real; 3])],
-    radius: Real,
 }
 
-const PUMA_CELL: Cell = Cell {
-    boxes: &BOXES,
-    radius: 1.0,
-};
+const PUMA_CELL: Cell = Cell { boxes: &BOXES };
 
 fn obstacle_objects(cell: Cell) -> Vec<Object<'static>> {
     cell.boxes
@@ -107,97 +101,11 @@ fn disc(robot: &Robot<'_>, dx: Real) -> Discretization {
     Discretization::optimal(robot.chain(), &reach, dx).unwrap()
 }
 
-// ---- the independent re-check ----
+// ---- the independent re-check (shared: `mgp_tests::recheck`) ----
 
-struct FclWorld {
-    /// (body, part pose in the body frame, object)
-    robot: Vec<(usize, Iso3, FclObject)>,
-    boxes: Vec<FclObject>,
-    pairs: Vec<[u8; 2]>,
-    radius: Real,
-}
-
-impl FclWorld {
-    fn new(robot: &Robot<'_>) -> Self {
-        FclWorld::in_cell(robot, PUMA_CELL)
-    }
-
-    fn in_cell(robot: &Robot<'_>, cell: Cell) -> Self {
-        let g = robot.geometry();
-        let mut parts = Vec::new();
-        for b in 0..g.body_count() {
-            for p in g.body(b).unwrap().parts.iter() {
-                let o = match &p.geometry {
-                    PartGeometry::Capsule {
-                        half_length,
-                        radius,
-                    } => FclObject::capsule(*half_length, *radius),
-                    PartGeometry::Sphere(r) => FclObject::sphere(*r),
-                    PartGeometry::Cuboid(h) => FclObject::cuboid([h.x, h.y, h.z]),
-                    PartGeometry::Cylinder {
-                        half_length,
-                        radius,
-                    } => FclObject::cylinder(*half_length, *radius),
-                    PartGeometry::Convex(v) => {
-                        let h = mgp_tests::hull::convex_hull(v).expect("hull of a robot part");
-                        FclObject::convex(&h.vertices, &h.tris)
-                    }
-                };
-                parts.push((b, p.pose, o));
-            }
-        }
-        let boxes = cell
-            .boxes
-            .iter()
-            .map(|(c, h)| {
-                let mut o = FclObject::cuboid(*h);
-                o.set_pose(&Iso3::translation(c[0], c[1], c[2]));
-                o
-            })
-            .collect();
-        FclWorld {
-            robot: parts,
-            boxes,
-            pairs: g.self_collision.to_vec(),
-            radius: cell.radius,
-        }
-    }
-
-    /// True when FCL finds any collision at `q` (moving bodies vs boxes, self pairs).
-    fn colliding(&mut self, robot: &Robot<'_>, q: &[Real]) -> bool {
-        let mut poses = [Iso3::identity(); 10];
-        robot.body_poses(q, &mut poses).unwrap();
-        // The sampling bound R = 2·radius of `recheck` needs every robot point and joint origin
-        // within `radius` of the base origin.
-        for (b, pose) in poses.iter().enumerate().take(robot.geometry().body_count()) {
-            assert!(pose.translation.vector.norm() <= self.radius);
-            for p in robot.geometry().body(b).unwrap().parts.iter() {
-                let c = p.capsule.transformed(pose);
-                assert!(c.a.coords.norm().max(c.b.coords.norm()) + c.radius <= self.radius);
-            }
-        }
-        for (b, off, o) in &mut self.robot {
-            o.set_pose(&(poses[*b] * *off));
-        }
-        for (b, _, o) in &self.robot {
-            if *b == 0 {
-                continue; // the base does not move; base–floor contact is by design
-            }
-            if self.boxes.iter().any(|x| o.collide(x)) {
-                return true;
-            }
-        }
-        for &[a, b] in &self.pairs {
-            for (ba, _, oa) in &self.robot {
-                for (bb, _, ob) in &self.robot {
-                    if *ba == a as usize && *bb == b as usize && oa.collide(ob) {
-                        return true;
-                    }
-                }
-            }
-        }
-        false
-    }
+/// The FCL world of `cell`: the robot's parts and the cell's boxes as FCL objects.
+fn fcl_world(robot: &Robot<'_>, cell: Cell) -> FclWorld {
+    FclWorld::new(robot, &obstacle_objects(cell)).unwrap()
 }
 
 /// Dense re-check of a configuration path; returns the number of samples checked.
@@ -212,26 +120,22 @@ fn recheck_dx(robot: &Robot<'_>, path: &[Joints], dx: Real) -> usize {
 
 /// [`recheck`] in another cell.
 fn recheck_in(robot: &Robot<'_>, cell: Cell, path: &[Joints], dx: Real) -> usize {
-    let r = 2.0 * cell.radius;
-    let mut world = FclWorld::in_cell(robot, cell);
-    let mut samples = 0;
-    let n = robot.chain().dof();
-    for w in path.windows(2) {
-        let l1: Real = (0..n).map(|j| (w[1][j] - w[0][j]).abs()).sum();
-        let s = ((r * l1) / (dx / 10.0)).ceil().max(1.0) as usize;
-        for i in 0..=s {
-            let t = i as Real / s as Real;
-            let q: Vec<Real> = (0..n).map(|j| w[0][j] + t * (w[1][j] - w[0][j])).collect();
-            assert!(
-                !world.colliding(robot, &q),
-                "FCL finds a collision at {q:?} (between {:?} and {:?})",
-                &w[0][..],
-                &w[1][..]
-            );
-            samples += 1;
-        }
+    let mut world = fcl_world(robot, cell);
+    let qs: Vec<&[Real]> = path.iter().map(|q| &q[..]).collect();
+    let rc = recheck_path(&mut world, robot, &qs, dx).unwrap();
+    if let Some(c) = &rc.collision {
+        panic!(
+            "FCL finds a collision ({:?}) at {:?} (move {}, t = {}, between {:?} and {:?})",
+            c.contact,
+            c.q,
+            c.segment,
+            c.t,
+            &path[c.segment][..],
+            &path[(c.segment + 1).min(path.len() - 1)][..]
+        );
     }
-    samples
+    assert!(rc.max_step <= dx / 10.0 * (1.0 + 1e-12));
+    rc.samples as usize
 }
 
 fn grid_path(p: &Plan<'_>) -> Vec<GridNode> {
@@ -285,7 +189,7 @@ fn found_paths_are_single_steps_and_collision_free() {
     let d = disc(&robot, DX);
     // The terminals themselves are free by FCL, and the straight joint move between them is
     // not (the wall is in the way), so the test needs planning.
-    let mut world = FclWorld::new(&robot);
+    let mut world = fcl_world(&robot, PUMA_CELL);
     assert!(!world.colliding(&robot, &start()));
     assert!(!world.colliding(&robot, &goal()));
     let blocked = (0..=100).any(|i| {
@@ -595,7 +499,7 @@ fn bad_input_is_a_clear_error() {
     });
     // A start with the forearm through the wall (FCL agrees it collides).
     let inside = Joints::from_slice(&[-0.3, 0.3, -2.4, 0.0, 0.3, 0.0]).unwrap();
-    assert!(FclWorld::new(&robot).colliding(&robot, &inside));
+    assert!(fcl_world(&robot, PUMA_CELL).colliding(&robot, &inside));
     with_scene(&robot, |scene| {
         let e = plan(scene, &d, &[inside], &[goal()], &o, &mut mem, None).unwrap_err();
         assert_eq!(e, PlanError::InCollision(Terminal::Start(0)));
@@ -808,16 +712,13 @@ fn kr16_with_convex_hulls_plans_collision_free_paths() {
         ([0.0, 0.0, -0.1], [3.0, 3.0, 0.05]),
         ([1.35, 0.0, 0.2], [0.15, 0.15, 0.2]),
     ];
-    let cell = Cell {
-        boxes: &KR16_BOXES,
-        radius: 2.5,
-    };
+    let cell = Cell { boxes: &KR16_BOXES };
     let robot = builtin::robot_model(Model::KukaKr16_2).unwrap();
     let dx = 0.02;
     let d = disc(&robot, dx);
     let a = Joints::from_slice(&[-1.0, -0.3, 1.0, 0.0, 0.8, 0.0]).unwrap();
     let b = Joints::from_slice(&[1.0, -0.3, 1.0, 0.0, 0.8, 0.0]).unwrap();
-    let mut world = FclWorld::in_cell(&robot, cell);
+    let mut world = fcl_world(&robot, cell);
     assert!(!world.colliding(&robot, &a) && !world.colliding(&robot, &b));
     let mid = Joints::from_slice(&[0.0, -0.3, 1.0, 0.0, 0.8, 0.0]).unwrap();
     assert!(

@@ -5,7 +5,7 @@
 //!
 //! ```text
 //! cargo run --release -p mgp-tests --bin ptp-bench [-- --json] [--no-ablations] [--seeds N]
-//!                                                  [--time-limit S] [--cell NAME]
+//!                                                  [--time-limit S] [--cell NAME] [--builtin]
 //! ```
 //!
 //! Times are the thread's CPU time (ms) for both planners — the machine is shared, so wall time
@@ -14,8 +14,9 @@
 //! includes). Path lengths are in joint space (rad, Euclidean per move) and for the TCP (m,
 //! along the densely sampled path).
 //!
-//! The cells: until the `scenes/` files and their loader exist, one built-in cell (the PUMA 260
-//! among a few boxes).
+//! The cells: every `scenes/*.toml` file (by file name), each with its own Δx_max, planner
+//! options and memory block; `--builtin` adds a small built-in cell (the PUMA 260 among boxes),
+//! which also runs alone when `scenes/` has no file.
 
 use mgp_core::discretization::{Discretization, Reach};
 use mgp_core::geometry::hierarchy::{Class, Node, Object, nodes_needed};
@@ -25,17 +26,15 @@ use mgp_core::math::{Iso3, Real, Vec3};
 use mgp_core::models::Model;
 use mgp_core::robot::{Robot, builtin};
 use mgp_core::scene::{RobotParts, Scene};
+use mgp_core::scene_file::{DiscretizationSpec, Loaded};
 use mgp_core::search::{OpenLists, PlanOptions, SearchMode, Status, path_length, plan, shortcut};
 use mgp_tests::ompl::{OmplOptions, rrt_connect};
 use mgp_tests::recheck::{FclWorld, recheck_path};
 use std::fmt::Write as _;
 use std::process::ExitCode;
 
-/// The planner's memory block: 32 MiB, allocated once and reused for every run.
-const MEM_WORDS: usize = 1 << 22;
-
-/// The shortcut smoothing's budget of segment checks.
-const SHORTCUT_CHECKS: u32 = 200;
+/// The shortcut smoothing's budget of segment checks (as the `mgp` tool's).
+const SHORTCUT_CHECKS: u32 = 2000;
 
 fn thread_cpu_ms() -> f64 {
     let mut ts = libc::timespec {
@@ -92,6 +91,7 @@ struct Args {
     seeds: u32,
     time_limit: f64,
     cell: Option<String>,
+    builtin: bool,
 }
 
 fn parse_args() -> Result<Args, String> {
@@ -101,6 +101,7 @@ fn parse_args() -> Result<Args, String> {
         seeds: 10,
         time_limit: 10.0,
         cell: None,
+        builtin: false,
     };
     let mut it = std::env::args().skip(1);
     while let Some(s) = it.next() {
@@ -121,6 +122,7 @@ fn parse_args() -> Result<Args, String> {
                     .filter(|t: &f64| *t > 0.0)
                     .ok_or("--time-limit needs a positive number of seconds")?
             }
+            "--builtin" => a.builtin = true,
             "--cell" => a.cell = Some(it.next().ok_or("--cell needs a name")?),
             other => return Err(format!("unknown argument {other}")),
         }
@@ -144,6 +146,10 @@ struct Cell {
     discretization: Discretization,
     dx_max: Real,
     options: PlanOptions,
+    /// The planner's memory block for this cell (words).
+    memory_words: usize,
+    /// Shortcut smoothing of found paths.
+    shortcut: bool,
     tasks: Vec<Task>,
 }
 
@@ -208,6 +214,8 @@ fn builtin_cell() -> Cell {
         discretization,
         dx_max,
         options: PlanOptions::default(),
+        memory_words: 1 << 23,
+        shortcut: true,
         tasks,
     }
 }
@@ -524,8 +532,63 @@ fn task_json(t: &TaskResult) -> String {
     s
 }
 
-fn load_cells() -> Result<Vec<Cell>, String> {
-    Ok(vec![builtin_cell()])
+/// Δx_max of a loaded scene: the optimal discretization's, else the largest one-step motion
+/// bound `l_i·Δq_i` of the grid (a chord is never longer than its arc).
+fn dx_max_of(l: &Loaded) -> Result<Real, String> {
+    if let DiscretizationSpec::Optimal { dx_max } = l.description.discretization {
+        return Ok(dx_max);
+    }
+    let reach = mgp_tests::recheck::reach_of(&l.robot).map_err(|e| e.to_string())?;
+    let steps = l.discretization.steps();
+    Ok((0..steps.len())
+        .map(|i| reach.free_test_length(i).unwrap_or(0.0) * steps[i])
+        .fold(0.0, Real::max))
+}
+
+fn cell_of(l: Loaded) -> Result<Cell, String> {
+    let dx_max = dx_max_of(&l)?;
+    Ok(Cell {
+        name: l.description.name.clone(),
+        obstacles: l.obstacles.objects().to_vec(),
+        discretization: l.discretization,
+        dx_max,
+        options: l.options,
+        memory_words: l.description.planner.memory_words(),
+        shortcut: l.description.planner.shortcut,
+        tasks: l
+            .tasks
+            .into_iter()
+            .map(|t| Task {
+                name: t.name,
+                starts: t.starts,
+                goals: t.goals,
+            })
+            .collect(),
+        robot: l.robot,
+    })
+}
+
+/// Every `*.toml` cell in the workspace's `scenes/` folder, by file name; the built-in cell
+/// when there is none.
+fn load_cells(builtin: bool) -> Result<Vec<Cell>, String> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes");
+    let mut files: Vec<std::path::PathBuf> = match std::fs::read_dir(&dir) {
+        Ok(rd) => rd
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+            .collect(),
+        Err(_) => Vec::new(),
+    };
+    files.sort();
+    let mut cells = Vec::new();
+    if builtin || files.is_empty() {
+        cells.push(builtin_cell());
+    }
+    for f in files {
+        let l = mgp_core::scene_file::load_file(&f).map_err(|e| e.to_string())?;
+        cells.push(cell_of(l)?);
+    }
+    Ok(cells)
 }
 
 fn main() -> ExitCode {
@@ -536,7 +599,7 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let mut cells = match load_cells() {
+    let mut cells = match load_cells(args.builtin) {
         Ok(c) => c,
         Err(e) => {
             eprintln!("ptp-bench: {e}");
@@ -550,7 +613,9 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     }
-    let mut mem = vec![0u64; MEM_WORDS];
+    // One block for every run, as large as the largest cell asks for.
+    let words = cells.iter().map(|c| c.memory_words).max().unwrap_or(0);
+    let mut mem = vec![0u64; words];
     let mut out_path = vec![Joints::zeros(6); 1 << 20];
     let mut results: Vec<TaskResult> = Vec::new();
     for cell in &cells {
@@ -574,8 +639,8 @@ fn main() -> ExitCode {
                 &class,
                 task,
                 &cell.options,
-                true,
-                &mut mem,
+                cell.shortcut,
+                &mut mem[..cell.memory_words],
                 &mut out_path,
                 &mut world,
             );
@@ -599,7 +664,7 @@ fn main() -> ExitCode {
                         task,
                         &o,
                         false,
-                        &mut mem,
+                        &mut mem[..cell.memory_words],
                         &mut out_path,
                         &mut world,
                     );
@@ -608,7 +673,7 @@ fn main() -> ExitCode {
             }
             if !args.json {
                 println!(
-                    "{:<16} mgp {:<8} {:>9.2} ms  exp {:>7}  dist {:>8}  {:>6.3} rad {:>6.3} m  {:>9} B{}  | OMPL {}/{} {:>9.2} ms  {:>6.3} rad {:>6.3} m  colliding {}/{}",
+                    "{:<28} mgp {:<8} {:>9.2} ms  exp {:>7}  dist {:>8}  {:>6.3} rad {:>6.3} m  {:>9} B{}  | OMPL {}/{} {:>9.2} ms  {:>6.3} rad {:>6.3} m  colliding {}/{}",
                     task.name,
                     mgp.status,
                     mgp.ms,
