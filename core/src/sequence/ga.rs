@@ -1300,6 +1300,16 @@ mod tests {
         }
     }
 
+    #[cfg(feature = "alloc")]
+    #[test]
+    fn owned_buffers() {
+        let d = [0.0, 2.0, 2.0, 0.0];
+        let p = Problem::new(&d, &[0, 1, 2], Mode::Closed).unwrap();
+        let mut ga = Ga::new_owned(p, Params::default()).unwrap();
+        ga.run(40, |_| true);
+        assert_eq!(ga.best().unwrap().length, 4.0);
+    }
+
     #[test]
     fn single_cluster_and_tiny() {
         let d = [0.0, 3.0, 3.0, 0.0];

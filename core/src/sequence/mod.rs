@@ -7,7 +7,14 @@
 //! is xSP++ connected ([`graph::MtpGraph::connectivity`]), it is completed by Dijkstra
 //! ([`graph::MtpGraph::complete`]) and its distances, one cluster per pose, form a
 //! [`gtsp::Problem`] solved by the memetic GA ([`ga::Ga`]); a virtual edge of the chosen
-//! sequence expands back to the real paths it is made of ([`graph::MtpGraph::expand`]).
+//! sequence expands back to the real paths it is made of ([`graph::MtpGraph::expand`],
+//! [`graph::MtpGraph::expand_sequence`]). When later runs add edges, the graph is completed
+//! again and a new GA can start from the previous best ([`ga::Ga::insert`]): the sequence only
+//! gets shorter (anytime).
+//!
+//! Not here yet: the driver loop that calls the planner (it comes with the point-to-point
+//! planner), and solving the rest of a task when a pose is unreachable (the connectivity test
+//! names the missing group; the caller must drop it and rebuild the graph).
 //!
 //! All storage is caller-provided (typed slices sized by `required_sizes` helpers); nothing
 //! here allocates, panics on bad input, or reads a clock. [`rng::Rng`] makes every random

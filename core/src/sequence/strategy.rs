@@ -180,13 +180,13 @@ impl<'s> NearestGoal<'s> {
         };
         if !all_poses {
             for p in pose_groups {
-                if !self.visited[p] {
+                if self.visited.get(p) == Some(&false) {
                     for v in g.group(p) {
                         push(v, goals)?;
                     }
                 }
             }
-        } else if let Some(f) = fin.filter(|&f| !self.visited[f]) {
+        } else if let Some(f) = fin.filter(|&f| self.visited.get(f) == Some(&false)) {
             for v in g.group(f) {
                 push(v, goals)?;
             }
@@ -213,7 +213,12 @@ impl<'s> NearestGoal<'s> {
         if grp == 0 {
             self.closed = true;
         }
-        self.visited[grp] = true;
+        *self
+            .visited
+            .get_mut(grp)
+            .ok_or(SequenceError::InvalidArgument(
+                "graph has more groups than the chain",
+            ))? = true;
         self.current = node;
         Ok(())
     }

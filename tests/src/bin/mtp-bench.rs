@@ -42,6 +42,33 @@ fn main() {
             std::process::exit(1);
         }
     };
+    if seeds > 1 && !json {
+        println!(
+            "{:<12} {:>6} {:>10} {:>10} {:>12}",
+            "instance", "seeds", "optimal", "max gap %", "max ms"
+        );
+        for (name, best_known) in &best {
+            let inst = gtsplib::Instance::load(name).unwrap_or_else(|e| {
+                eprintln!("mtp-bench: {e}");
+                std::process::exit(1)
+            });
+            let (mut hits, mut worst, mut max_ms) = (0, 0.0f64, 0.0f64);
+            for seed in 1..=seeds {
+                let t0 = cpu_ms();
+                let r =
+                    gtsplib::solve(&inst, seed, STALL, MAX_OFFSPRING, |_| {}).unwrap_or_else(|e| {
+                        eprintln!("mtp-bench: {e}");
+                        std::process::exit(1)
+                    });
+                max_ms = max_ms.max(cpu_ms() - t0);
+                let gap = (r.length - best_known) / best_known * 100.0;
+                hits += usize::from(r.length == *best_known);
+                worst = worst.max(gap);
+            }
+            println!("{name:<12} {seeds:>6} {hits:>10} {worst:>10.3} {max_ms:>12.1}");
+        }
+        return;
+    }
     let mut rows = Vec::new();
     for (name, best_known) in &best {
         let inst = match gtsplib::Instance::load(name) {
@@ -80,33 +107,6 @@ fn main() {
             ms_to_best,
             solved.offspring,
         ));
-    }
-    if seeds > 1 && !json {
-        println!(
-            "{:<12} {:>6} {:>10} {:>10} {:>12}",
-            "instance", "seeds", "optimal", "max gap %", "max ms"
-        );
-        for (name, best_known) in &best {
-            let inst = gtsplib::Instance::load(name).unwrap_or_else(|e| {
-                eprintln!("mtp-bench: {e}");
-                std::process::exit(1)
-            });
-            let (mut hits, mut worst, mut max_ms) = (0, 0.0f64, 0.0f64);
-            for seed in 1..=seeds {
-                let t0 = cpu_ms();
-                let r =
-                    gtsplib::solve(&inst, seed, STALL, MAX_OFFSPRING, |_| {}).unwrap_or_else(|e| {
-                        eprintln!("mtp-bench: {e}");
-                        std::process::exit(1)
-                    });
-                max_ms = max_ms.max(cpu_ms() - t0);
-                let gap = (r.length - best_known) / best_known * 100.0;
-                hits += usize::from(r.length == *best_known);
-                worst = worst.max(gap);
-            }
-            println!("{name:<12} {seeds:>6} {hits:>10} {worst:>10.3} {max_ms:>12.1}");
-        }
-        return;
     }
     if json {
         let gtsp: Vec<String> = rows
