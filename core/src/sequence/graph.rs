@@ -274,11 +274,10 @@ impl<'a> MtpGraph<'a> {
         }
     }
 
-    /// The paper's xSP++ connectivity test (Figure 17): does the start's connected component
-    /// (over planned edges) hold a configuration of every pose and of the final pose?
-    pub fn connectivity(&mut self) -> Connectivity {
+    /// Marks in `scratch[n..2n]` the configurations of the start's connected component
+    /// (breadth-first over planned edges; `scratch[..n]` is the queue).
+    fn mark_start_component(&mut self) {
         let n = self.n;
-        // Breadth-first search from the start; scratch[n..2n] marks, scratch[..n] is the queue.
         let (queue, mark) = self.scratch.split_at_mut(n);
         mark.fill(0);
         mark[0] = 1;
@@ -295,12 +294,38 @@ impl<'a> MtpGraph<'a> {
                 }
             }
         }
+    }
+
+    /// The paper's xSP++ connectivity test (Figure 17): does the start's connected component
+    /// (over planned edges) hold a configuration of every pose and of the final pose?
+    pub fn connectivity(&mut self) -> Connectivity {
+        self.mark_start_component();
+        let mark = &self.scratch[self.n..];
         for (g, w) in self.offsets.windows(2).enumerate().skip(1) {
             if !(w[0]..w[1]).any(|v| mark[v as usize] != 0) {
                 return Connectivity::Missing(g);
             }
         }
         Connectivity::Connected
+    }
+
+    /// Per group, whether the start's component reaches one of its configurations (for
+    /// reporting unreachable poses one by one); returns how many groups are not reached.
+    /// `reached` needs one entry per group.
+    pub fn reached_groups(&mut self, reached: &mut [bool]) -> Result<usize, SequenceError> {
+        let m = self.n_groups();
+        let reached = reached.get_mut(..m).ok_or(SequenceError::Capacity {
+            what: "reached groups",
+            needed: m,
+        })?;
+        self.mark_start_component();
+        let mark = &self.scratch[self.n..];
+        let mut missing = 0;
+        for (r, w) in reached.iter_mut().zip(self.offsets.windows(2)) {
+            *r = (w[0]..w[1]).any(|v| mark[v as usize] != 0);
+            missing += usize::from(!*r);
+        }
+        Ok(missing)
     }
 
     /// Graph completion by Dijkstra from every node: afterwards [`MtpGraph::distance`] is the
@@ -501,6 +526,10 @@ mod tests {
         g.add_edge(5, 7, 1.0).unwrap(); // B2 - final
         g.add_edge(3, 6, 1.0).unwrap(); // A3 - B3
         assert_eq!(g.connectivity(), Connectivity::Missing(2));
+        let mut reached = [false; 4];
+        assert_eq!(g.reached_groups(&mut reached), Ok(2));
+        assert_eq!(reached, [true, true, false, false]);
+        assert!(g.reached_groups(&mut reached[..3]).is_err());
         // (b): four runs, a chain start - A1 - B2 - final plus a stray edge: xSP++ connected
         // although the graph as a whole is not connected.
         let mut b = bufs();
