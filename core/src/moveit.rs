@@ -67,12 +67,27 @@
 //! matrix forbids but the robot import already skips (adjacent, SRDF, sampled never-colliding)
 //! stays skipped.
 //!
+//! ## Into a scene description
+//! [`load`] (or [`describe`] on a [`Resolved`] problem) makes a
+//! [`SceneDescription`](crate::scene_file::SceneDescription) with the URDF robot, the
+//! obstacles (one per primitive, one collision class per object), one task (the start, one goal
+//! configuration per goal constraint: dynamic goal switching reaches any of them, as MoveIt
+//! accepts any), `allowed_planning_time` as the time limit and otherwise the scene format's
+//! defaults. A goal is the constraint's `position`; tolerances only widen what MoveIt would
+//! accept, so reaching the position satisfies them. The ACM's allowed self-collision pairs
+//! ([`Resolved::allowed_pairs`]) have no place in a scene description yet: there they are not
+//! honoured, which is stricter, never laxer.
+//!
 //! Errors ([`MoveItError`]) name the file, the element as a path into the message
 //! (`goal_constraints[0].joint_constraints[2]`) and, where known, the line.
 
 use crate::geometry::{ConvexPolyhedron, Cuboid, Cylinder, GeometryError, Shape, Sphere};
+use crate::kinematics::Joints;
 use crate::math::{Iso3, Point3, Real, Rot3, Vec3};
 use crate::robot::BodyPair;
+use crate::scene_file::{
+    AngleUnit, GoalSpec, ObstacleSpec, RobotSpec, SceneDescription, ShapeSpec, TaskSpec, UrdfSpec,
+};
 use crate::urdf::{ImportOptions, ImportedRobot, JointKind, import_urdf};
 use alloc::borrow::ToOwned;
 use alloc::format;
@@ -1987,4 +2002,142 @@ pub fn resolve(
         allowed_planning_time: request.allowed_planning_time,
         notes,
     })
+}
+
+// ---------------------------------------------------------------------------------------------
+// Into a scene description
+
+impl Primitive {
+    /// The scene format's shape (half extents, half lengths; a cone as its containing pyramid,
+    /// see [`Primitive::shape`]).
+    pub fn shape_spec(&self) -> ShapeSpec {
+        match *self {
+            Primitive::Box { size } => ShapeSpec::Box {
+                half_extents: size * 0.5,
+            },
+            Primitive::Sphere { radius } => ShapeSpec::Sphere { radius },
+            Primitive::Cylinder { height, radius } => ShapeSpec::Cylinder {
+                half_length: 0.5 * height,
+                radius,
+            },
+            Primitive::Cone { .. } => ShapeSpec::Convex {
+                vertices: self.cone_vertices(),
+            },
+        }
+    }
+}
+
+fn stem(p: &Path) -> String {
+    p.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+/// The scene description of a resolved problem for the URDF robot `robot` (see the module
+/// docs): `name` names the scene, `task` its one task.
+pub fn describe(
+    resolved: &Resolved,
+    robot: UrdfSpec,
+    name: &str,
+    task: &str,
+) -> Result<SceneDescription, MoveItError> {
+    let bad = |m: String| MoveItError {
+        kind: MoveItErrorKind::Robot,
+        file: robot.urdf.clone(),
+        element: String::new(),
+        line: None,
+        message: m,
+    };
+    let joints =
+        |q: &[Real]| Joints::from_slice(q).map_err(|e| bad(format!("{} joints: {e}", q.len())));
+    let mut d = SceneDescription::new(name, RobotSpec::Urdf(robot.clone()));
+    d.angle_unit = AngleUnit::Radians;
+    d.obstacles = resolved
+        .obstacles
+        .iter()
+        .map(|o| ObstacleSpec {
+            name: o.name.clone(),
+            shape: o.primitive.shape_spec(),
+            pose: o.pose,
+            class: o.object.clone(),
+        })
+        .collect();
+    d.planner.timeout_s = resolved.allowed_planning_time;
+    d.tasks = vec![TaskSpec {
+        name: task.to_string(),
+        starts: vec![joints(&resolved.start)?],
+        goal: GoalSpec::Joints(
+            resolved
+                .goals
+                .iter()
+                .map(|g| joints(g))
+                .collect::<Result<Vec<_>, _>>()?,
+        ),
+    }];
+    Ok(d)
+}
+
+/// A MoveIt problem in every form: as parsed, as resolved, as a scene description.
+#[derive(Debug, Clone)]
+pub struct Import {
+    /// The parsed `PlanningScene`.
+    pub scene: PlanningScene,
+    /// The parsed `MotionPlanRequest`.
+    pub request: MotionPlanRequest,
+    /// Resolved against the robot.
+    pub resolved: Resolved,
+    /// The scene description with one task.
+    pub description: SceneDescription,
+}
+
+/// Reads, parses and resolves the two files against `robot` (imported from `spec`'s files) and
+/// describes the result. The scene is named by the scene's `name` (its file stem if empty), the
+/// task by the request's file stem.
+pub fn import_with(
+    scene_yaml: &Path,
+    request_yaml: &Path,
+    robot: &MoveItRobot,
+    spec: UrdfSpec,
+) -> Result<Import, MoveItError> {
+    let scene = read_planning_scene(scene_yaml)?;
+    let request = read_motion_plan_request(request_yaml)?;
+    let resolved = resolve(&scene, &request, robot)?;
+    let name = if scene.name.is_empty() {
+        stem(scene_yaml)
+    } else {
+        scene.name.clone()
+    };
+    let description = describe(&resolved, spec, &name, &stem(request_yaml))?;
+    Ok(Import {
+        scene,
+        request,
+        resolved,
+        description,
+    })
+}
+
+/// Loads a MoveIt problem (a `PlanningScene` and a `MotionPlanRequest` YAML file) for the robot
+/// of `urdf` and `srdf` (`package://` paths resolved under `package_root`) as a scene description
+/// with one task. Relative paths are made absolute against the current directory, so the
+/// description does not depend on where it is built.
+pub fn load(
+    scene_yaml: &Path,
+    request_yaml: &Path,
+    urdf: &Path,
+    srdf: Option<&Path>,
+    package_root: Option<&Path>,
+) -> Result<SceneDescription, MoveItError> {
+    let abs = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_owned());
+    let spec = UrdfSpec {
+        urdf: abs(urdf),
+        srdf: srdf.map(abs),
+        package_root: package_root.map(abs),
+        ..UrdfSpec::default()
+    };
+    let options = ImportOptions {
+        package_root: spec.package_root.clone(),
+        ..ImportOptions::default()
+    };
+    let robot = MoveItRobot::import(&spec.urdf, spec.srdf.as_deref(), &options)?;
+    Ok(import_with(scene_yaml, request_yaml, &robot, spec)?.description)
 }

@@ -791,3 +791,72 @@ fn robot_dependent_errors_name_the_file_and_the_element() {
     assert_eq!(e.kind, MoveItErrorKind::BadValue, "{e}");
     assert_eq!(e.element, "fixed_frame_transforms[0]", "{e}");
 }
+
+// ---------------------------------------------------------------------------------------------
+// Into a scene description and the planner's runtime objects
+
+#[test]
+fn the_ur5_problem_becomes_a_scene_description_with_one_task() {
+    use mgp_core::scene_file::{GoalSpec, Loaded, RobotSpec, ShapeSpec, UrdfSpec};
+    let dir = ur5_dir();
+    let spec = UrdfSpec {
+        urdf: dir.join("ur5.urdf"),
+        srdf: Some(dir.join("ur5.srdf")),
+        package_root: Some(dir.clone()),
+        ..UrdfSpec::default()
+    };
+    let import = ok(moveit::import_with(
+        &data("ur5_scene.yaml"),
+        &data("ur5_request.yaml"),
+        ur5(),
+        spec.clone(),
+    ));
+    let d = &import.description;
+    assert_eq!(d.name, "shelf_and_cans");
+    assert_eq!(d.robot, RobotSpec::Urdf(spec));
+    assert_eq!(d.planner.timeout_s, Some(60.0));
+    let names: Vec<&str> = d.obstacles.iter().map(|o| o.name.as_str()).collect();
+    assert_eq!(
+        names,
+        ["Can1", "shelf_bottom", "shelf_top/0", "shelf_top/1"]
+    );
+    assert_eq!(d.classes(), ["Can1", "shelf_bottom", "shelf_top"]);
+    assert_eq!(
+        d.obstacles[0].shape,
+        ShapeSpec::Cylinder {
+            half_length: 0.07,
+            radius: 0.03
+        }
+    );
+    assert_eq!(
+        d.obstacles[1].shape,
+        ShapeSpec::Box {
+            half_extents: Vec3::new(0.6, 0.2, 0.02)
+        }
+    );
+    assert_eq!(d.tasks.len(), 1);
+    let task = &d.tasks[0];
+    assert_eq!(task.name, "ur5_request");
+    assert_eq!(
+        task.starts[0].as_slice(),
+        [0.1, -1.2, 1.1, -1.5, -1.57, 0.3]
+    );
+    let GoalSpec::Joints(goals) = &task.goal else {
+        panic!("{:?}", task.goal)
+    };
+    assert_eq!(goals[0].as_slice(), [-1.2, -0.8, 0.9, -1.9, -1.57, 0.25]);
+
+    // The planner's runtime objects build from it (the URDF imported again, as a scene file
+    // would): the chain has the request's joint order and the task its configurations.
+    let loaded = match Loaded::new(import.description.clone(), Path::new(".")) {
+        Ok(l) => l,
+        Err(e) => panic!("{e}"),
+    };
+    assert_eq!(loaded.robot.chain().dof(), 6);
+    assert_eq!(
+        loaded.tasks[0].starts[0].as_slice(),
+        task.starts[0].as_slice()
+    );
+    assert_eq!(loaded.tasks[0].goals[0].as_slice(), goals[0].as_slice());
+    assert_eq!(loaded.obstacles.objects().len(), 4);
+}
