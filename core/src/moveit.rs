@@ -68,12 +68,11 @@
 //! stays skipped.
 //!
 //! ## Into a scene description
-//! [`load`] (or [`describe`] on a [`Resolved`] problem) makes a
-//! [`SceneDescription`](crate::scene_file::SceneDescription) with the URDF robot, the
-//! obstacles (one per primitive, one collision class per object), one task (the start, one goal
-//! configuration per goal constraint: dynamic goal switching reaches any of them, as MoveIt
-//! accepts any), `allowed_planning_time` as the time limit and otherwise the scene format's
-//! defaults. A goal is the constraint's `position`; tolerances only widen what MoveIt would
+//! [`load`] (or [`describe`] on a [`Resolved`] problem) makes a [`SceneDescription`] with the
+//! URDF robot, the obstacles (one per primitive, one collision class per object), one task (the
+//! start, one goal configuration per goal constraint: dynamic goal switching reaches any of them,
+//! as MoveIt accepts any), `allowed_planning_time` as the time limit and otherwise the scene
+//! format's defaults. A goal is the constraint's `position`; tolerances only widen what MoveIt would
 //! accept, so reaching the position satisfies them. The ACM's allowed self-collision pairs
 //! ([`Resolved::allowed_pairs`]) have no place in a scene description yet: there they are not
 //! honoured, which is stricter, never laxer.
