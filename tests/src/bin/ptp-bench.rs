@@ -591,6 +591,84 @@ fn load_cells(builtin: bool) -> Result<Vec<Cell>, String> {
     Ok(cells)
 }
 
+/// Per ablation variant over `rs`: (name, solved, median ms, median expanded, median distance
+/// calls, median per-task ratios to the "forward" variant of ms and of distance calls).
+type AblationRow = (&'static str, usize, f64, f64, f64, f64, f64);
+
+fn ablation_summary(rs: &[&TaskResult]) -> Vec<AblationRow> {
+    let Some(first) = rs.iter().find(|r| !r.ablations.is_empty()) else {
+        return Vec::new();
+    };
+    let names: Vec<&'static str> = first.ablations.iter().map(|(n, _)| *n).collect();
+    names
+        .iter()
+        .map(|&name| {
+            let mut ms = Vec::new();
+            let mut exp = Vec::new();
+            let mut dist = Vec::new();
+            let mut rms = Vec::new();
+            let mut rdist = Vec::new();
+            let mut solved = 0;
+            for r in rs {
+                let get = |n: &str| r.ablations.iter().find(|(m, _)| *m == n).map(|(_, a)| a);
+                let (Some(a), Some(f)) = (get(name), get("forward")) else {
+                    continue;
+                };
+                if !a.solved {
+                    continue;
+                }
+                solved += 1;
+                ms.push(a.ms);
+                exp.push(a.expanded as f64);
+                dist.push(a.distance_calls as f64);
+                if f.solved {
+                    rms.push(a.ms / f.ms);
+                    rdist.push(a.distance_calls as f64 / f.distance_calls.max(1) as f64);
+                }
+            }
+            (
+                name,
+                solved,
+                median(&ms),
+                median(&exp),
+                median(&dist),
+                median(&rms),
+                median(&rdist),
+            )
+        })
+        .collect()
+}
+
+fn ablation_json(rows: &[AblationRow]) -> String {
+    let mut s = String::from("[");
+    for (i, (name, solved, ms, exp, dist, rms, rdist)) in rows.iter().enumerate() {
+        if i > 0 {
+            s.push(',');
+        }
+        let _ = write!(
+            s,
+            "{{\"variant\":{},\"solved\":{},\"median_ms\":{},\"median_expanded\":{},\"median_distance_calls\":{},\"median_ms_vs_forward\":{},\"median_distance_calls_vs_forward\":{}}}",
+            json_str(name),
+            solved,
+            num(*ms),
+            num(*exp),
+            num(*dist),
+            num(*rms),
+            num(*rdist)
+        );
+    }
+    s.push(']');
+    s
+}
+
+fn print_ablations(label: &str, rows: &[AblationRow]) {
+    for (name, solved, ms, exp, dist, rms, rdist) in rows {
+        println!(
+            "  {label:<12} {name:<24} solved {solved:>3}  {ms:>9.2} ms  exp {exp:>9.0}  dist {dist:>10.0}  vs forward: ms x{rms:.2}, dist x{rdist:.2}"
+        );
+    }
+}
+
 fn main() -> ExitCode {
     let args = match parse_args() {
         Ok(a) => a,
@@ -768,7 +846,7 @@ fn main() -> ExitCode {
             }
             let _ = write!(
                 s,
-                "{{\"cell\":{},\"median_ms\":{},\"median_ompl_ms\":{},\"median_ratio\":{},\"median_length_rad\":{},\"median_ompl_length_rad\":{},\"median_expanded\":{},\"ompl_colliding_paths\":{},\"ompl_solved_paths\":{}}}",
+                "{{\"cell\":{},\"median_ms\":{},\"median_ompl_ms\":{},\"median_ratio\":{},\"median_length_rad\":{},\"median_ompl_length_rad\":{},\"median_expanded\":{},\"ompl_colliding_paths\":{},\"ompl_solved_paths\":{},\"ablations\":{}}}",
                 json_str(&cell.name),
                 num(ms),
                 num(oms),
@@ -777,12 +855,14 @@ fn main() -> ExitCode {
                 num(olen),
                 num(exp),
                 coll,
-                osolved
+                osolved,
+                ablation_json(&ablation_summary(&rs))
             );
         }
         let _ = write!(
             s,
-            "],\"median_ratio\":{},\"ratio_of_medians\":{},\"median_ms\":{},\"median_ompl_ms\":{},\"median_length_rad\":{},\"median_ompl_length_rad\":{},\"ompl_colliding_paths\":{},\"ompl_solved_paths\":{},\"mgp_colliding_paths\":{},\"solved\":{},\"total\":{}}}",
+            "],\"ablations\":{},\"median_ratio\":{},\"ratio_of_medians\":{},\"median_ms\":{},\"median_ompl_ms\":{},\"median_length_rad\":{},\"median_ompl_length_rad\":{},\"ompl_colliding_paths\":{},\"ompl_solved_paths\":{},\"mgp_colliding_paths\":{},\"solved\":{},\"total\":{}}}",
+            ablation_json(&ablation_summary(&all)),
             num(ratio),
             num(ms / oms),
             num(ms),
@@ -810,6 +890,16 @@ fn main() -> ExitCode {
             "overall      mgp {ms:>8.2} ms  OMPL {oms:>8.2} ms  median ratio {ratio:.3} (ratio of medians {:.3})  length {len:.3} vs {olen:.3} rad",
             ms / oms
         );
+        if args.ablations {
+            println!(
+                "\n== ablations (medians over solved tasks; ratios per task against \"forward\")"
+            );
+            for cell in &cells {
+                let rs: Vec<&TaskResult> = results.iter().filter(|r| r.cell == cell.name).collect();
+                print_ablations(&cell.name, &ablation_summary(&rs));
+            }
+            print_ablations("overall", &ablation_summary(&all));
+        }
         println!(
             "solved and verified {solved}/{}; OMPL paths colliding under the re-check {coll}/{osolved}; mgp paths colliding {mgp_colliding}",
             results.len()
