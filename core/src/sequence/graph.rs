@@ -383,6 +383,36 @@ impl<'a> MtpGraph<'a> {
         Problem::new(self.dist, self.offsets, mode)
     }
 
+    /// The sequencing problem over some groups only (`active`: increasing group indices
+    /// starting with the start's 0), e.g. the groups [`MtpGraph::reached_groups`] found
+    /// reachable, so that the rest of a task still solves when a pose cannot be reached. The
+    /// final group ends a [`Task::Sequence`] if it is active. Errors: not completed, bad list.
+    pub fn problem_subset<'s>(
+        &'s self,
+        task: Task,
+        active: &'s [u32],
+    ) -> Result<Problem<'s>, SequenceError> {
+        if !self.completed {
+            return Err(SequenceError::InvalidArgument("graph not completed"));
+        }
+        if active.first() != Some(&0) {
+            return Err(SequenceError::InvalidArgument(
+                "the start group must be active",
+            ));
+        }
+        let mode = match task {
+            Task::Tour => Mode::Closed,
+            Task::Sequence => Mode::Open {
+                first: Some(0),
+                last: self
+                    .final_group()
+                    .and_then(|f| active.iter().position(|&g| g as usize == f))
+                    .map(|k| k as u32),
+            },
+        };
+        Problem::subset(self.dist, self.offsets, active, mode)
+    }
+
     /// Expands the (possibly virtual) edge `i → j` into the real configurations it passes,
     /// `i` and `j` included, written to `out`; returns how many. Errors: not completed,
     /// unreachable, out of range, `out` too short.

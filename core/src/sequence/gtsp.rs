@@ -29,6 +29,8 @@ pub enum Mode {
 pub struct Problem<'a> {
     dist: &'a [f64],
     offsets: &'a [u32],
+    /// With [`Problem::subset`]: the clusters taking part, by original index (increasing).
+    active: Option<&'a [u32]>,
     n: usize,
     mode: Mode,
 }
@@ -82,9 +84,48 @@ impl<'a> Problem<'a> {
         Ok(Problem {
             dist,
             offsets,
+            active: None,
             n,
             mode,
         })
+    }
+
+    /// The same problem over a subset of its clusters (e.g. the poses that turned out
+    /// reachable): `active` lists the original cluster indices taking part, strictly
+    /// increasing. Cluster indices of the result (in solutions and in `mode`'s first/last)
+    /// are positions in `active`; nodes keep their numbers.
+    pub fn subset(
+        dist: &'a [f64],
+        offsets: &'a [u32],
+        active: &'a [u32],
+        mode: Mode,
+    ) -> Result<Self, SequenceError> {
+        use SequenceError::InvalidArgument as Bad;
+        let full = Problem::new(dist, offsets, Mode::Closed)?;
+        if active.is_empty()
+            || active.windows(2).any(|w| w[1] <= w[0])
+            || active.iter().any(|&c| c as usize >= full.n_clusters())
+        {
+            return Err(Bad(
+                "active clusters must be increasing, in range and not empty",
+            ));
+        }
+        let p = Problem {
+            active: Some(active),
+            mode: Mode::Closed,
+            ..full
+        };
+        // Re-validate the mode against the subset's cluster count.
+        if let Mode::Open { first, last } = mode {
+            let m = p.n_clusters();
+            if first.is_some_and(|c| c as usize >= m) || last.is_some_and(|c| c as usize >= m) {
+                return Err(Bad("first/last cluster out of range"));
+            }
+            if first.is_some() && first == last && m > 1 {
+                return Err(Bad("first and last cluster are the same"));
+            }
+        }
+        Ok(Problem { mode, ..p })
     }
 
     /// Number of nodes.
@@ -96,7 +137,7 @@ impl<'a> Problem<'a> {
     /// Number of clusters.
     #[inline]
     pub fn n_clusters(&self) -> usize {
-        self.offsets.len() - 1
+        self.active.map_or(self.offsets.len() - 1, <[u32]>::len)
     }
 
     /// The tour mode.
@@ -108,6 +149,13 @@ impl<'a> Problem<'a> {
     /// The nodes of cluster `c` (empty range when `c` is out of range).
     #[inline]
     pub fn cluster(&self, c: usize) -> core::ops::Range<u32> {
+        let c = match self.active {
+            Some(a) => match a.get(c) {
+                Some(&g) => g as usize,
+                None => return 0..0,
+            },
+            None => c,
+        };
         match (self.offsets.get(c), self.offsets.get(c + 1)) {
             (Some(&a), Some(&b)) => a..b,
             _ => 0..0,
@@ -120,13 +168,18 @@ impl<'a> Problem<'a> {
         self.cluster(c).len()
     }
 
-    /// The cluster holding `node` (binary search over the offsets), `None` when out of range.
+    /// The cluster holding `node` (binary search over the offsets), `None` when out of range
+    /// or, for a subset, in no active cluster.
     pub fn cluster_of(&self, node: u32) -> Option<usize> {
         if node as usize >= self.n {
             return None;
         }
         // First offset greater than `node`, minus one.
-        Some(self.offsets.partition_point(|&o| o <= node) - 1)
+        let g = self.offsets.partition_point(|&o| o <= node) - 1;
+        match self.active {
+            Some(a) => a.binary_search(&(g as u32)).ok(),
+            None => Some(g),
+        }
     }
 
     /// Cost of the edge `a → b` (+inf when missing).
@@ -217,6 +270,27 @@ mod tests {
             last: Some(2),
         };
         assert!(Problem::new(&d, &[0, 1, 2], open).is_err());
+    }
+
+    #[test]
+    fn subset_of_clusters() {
+        let d = [0.0; 25];
+        let off = [0, 2, 3, 5];
+        let p = Problem::subset(&d, &off, &[0, 2], Mode::Closed).unwrap();
+        assert_eq!(p.n_clusters(), 2);
+        assert_eq!(p.cluster(1), 3..5);
+        assert_eq!(p.cluster(2), 0..0);
+        assert_eq!((p.cluster_of(2), p.cluster_of(4)), (None, Some(1)));
+        let mut seen = [false; 2];
+        assert!(p.check(&[1, 0], &[4, 0], &mut seen).is_ok());
+        assert!(p.check(&[1, 0], &[2, 0], &mut seen).is_err());
+        assert!(Problem::subset(&d, &off, &[2, 0], Mode::Closed).is_err());
+        assert!(Problem::subset(&d, &off, &[0, 3], Mode::Closed).is_err());
+        let open = Mode::Open {
+            first: Some(2),
+            last: None,
+        };
+        assert!(Problem::subset(&d, &off, &[0, 2], open).is_err());
     }
 
     #[test]

@@ -12,9 +12,10 @@
 //! again and a new GA can start from the previous best ([`ga::Ga::insert`]): the sequence only
 //! gets shorter (anytime).
 //!
-//! Not here yet: the driver loop that calls the planner (it comes with the point-to-point
-//! planner), and solving the rest of a task when a pose is unreachable (the connectivity test
-//! names the missing group; the caller must drop it and rebuild the graph).
+//! A pose that cannot be reached is reported per group ([`graph::MtpGraph::reached_groups`]) and
+//! the rest of the task still solves over the reachable groups
+//! ([`graph::MtpGraph::problem_subset`]). Not here yet: the driver loop that calls the planner
+//! (it comes with the point-to-point planner).
 //!
 //! All storage is caller-provided (typed slices sized by `required_sizes` helpers); nothing
 //! here allocates, panics on bad input, or reads a clock. [`rng::Rng`] makes every random
@@ -260,6 +261,48 @@ mod tests {
         let full = sequence_length(&mut g);
         let reference = brute(&g);
         (first_runs, first, full, reference)
+    }
+
+    #[test]
+    fn unreachable_pose_is_reported_and_the_rest_solves() {
+        let (mut f, mut u) = ([0f64; 2 * N * N], [0u32; N * N + 2 * N]);
+        let mut g = MtpGraph::new(&OFF, true, &mut f, &mut u).unwrap();
+        // Plan every pair, except that pose 3 (nodes 5, 6) is unreachable from everywhere.
+        while let Some((i, j)) = strategy::p1_nearest(&g, cs) {
+            if (5..7).contains(&i) || (5..7).contains(&j) {
+                g.mark_failed(i, j).unwrap();
+            } else {
+                record(&mut g, i, j);
+            }
+        }
+        assert_eq!(g.connectivity(), Connectivity::Missing(3));
+        let mut reached = [false; 7];
+        assert_eq!(g.reached_groups(&mut reached), Ok(1));
+        let mut active = [0u32; 7];
+        let mut k = 0;
+        for (grp, &r) in reached.iter().enumerate() {
+            if r {
+                active[k] = grp as u32;
+                k += 1;
+            }
+        }
+        assert_eq!(&active[..k], &[0, 1, 2, 4, 5, 6]);
+        g.complete();
+        let p = g.problem_subset(Task::Sequence, &active[..k]).unwrap();
+        let (mut gu, mut gf) = ([0u32; 256], [0f64; 32]);
+        let params = Params {
+            population: 10,
+            ..Params::default()
+        };
+        let mut ga = Ga::new(p, params, &mut gu, &mut gf).unwrap();
+        ga.run(300, |_| true);
+        let best = ga.best().unwrap();
+        let mut seen = [false; 6];
+        assert_eq!(p.check(best.order, best.nodes, &mut seen), Ok(best.length));
+        assert!(best.length.is_finite());
+        // Ends at the final configuration (group 6 is position 5 of the subset).
+        assert_eq!((best.order[0], best.order[5], best.nodes[5]), (0, 5, 11));
+        assert!(g.problem_subset(Task::Sequence, &active[1..k]).is_err());
     }
 
     #[test]
