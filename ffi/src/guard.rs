@@ -13,25 +13,56 @@
 //!   alignment and length before it builds a reference.
 
 use crate::status::mgp_status;
+// Renamed: cbindgen takes any `String` for std's (and fails on the generic one).
 use core::ffi::{CStr, c_char, c_void};
+use heapless::String as FixedString;
 use std::cell::RefCell;
 use std::collections::BTreeMap;
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::string::String;
 use std::sync::Mutex;
+
+/// The longest error detail kept (bytes); longer ones are truncated at a character boundary.
+pub(crate) const MESSAGE_CAPACITY: usize = 256;
+
+/// An error detail in fixed storage: reporting an error never allocates (the fixed-memory
+/// planner will rely on that).
+pub(crate) type Message = FixedString<MESSAGE_CAPACITY>;
+
+/// Writes into a [`Message`], dropping what does not fit.
+struct Truncating<'a>(&'a mut Message);
+
+impl core::fmt::Write for Truncating<'_> {
+    fn write_str(&mut self, s: &str) -> core::fmt::Result {
+        for c in s.chars() {
+            if self.0.push(c).is_err() {
+                break;
+            }
+        }
+        Ok(())
+    }
+}
+
+fn message(text: impl core::fmt::Display) -> Message {
+    use core::fmt::Write;
+    let mut m = Message::new();
+    // `Truncating` never fails; a failing `Display` impl only shortens the message.
+    let _ = write!(Truncating(&mut m), "{text}");
+    m
+}
 
 /// A failed call: its status and a human-readable detail.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Error {
     pub status: mgp_status,
-    pub message: String,
+    pub message: Message,
 }
 
 impl Error {
-    pub fn new(status: mgp_status, message: impl Into<String>) -> Error {
+    /// An error with the detail `text` (a `&str`, or `format_args!(...)` to avoid allocating).
+    pub fn new(status: mgp_status, text: impl core::fmt::Display) -> Error {
         Error {
             status,
-            message: message.into(),
+            message: message(text),
         }
     }
 }
@@ -49,7 +80,7 @@ pub(crate) enum Kind {
 #[derive(Debug, Default)]
 pub(crate) struct Header {
     poisoned: bool,
-    last_error: String,
+    last_error: Message,
 }
 
 /// A type that lives behind an opaque handle.
@@ -63,7 +94,7 @@ pub(crate) trait Handle {
 static REGISTRY: Mutex<BTreeMap<usize, Kind>> = Mutex::new(BTreeMap::new());
 
 thread_local! {
-    static THREAD_ERROR: RefCell<String> = const { RefCell::new(String::new()) };
+    static THREAD_ERROR: RefCell<Message> = const { RefCell::new(Message::new()) };
 }
 
 fn registry() -> std::sync::MutexGuard<'static, BTreeMap<usize, Kind>> {
@@ -75,12 +106,8 @@ fn is_live(addr: usize, kind: Kind) -> bool {
     registry().get(&addr) == Some(&kind)
 }
 
-fn set_thread_error(message: &str) {
-    THREAD_ERROR.with(|e| {
-        let mut e = e.borrow_mut();
-        e.clear();
-        e.push_str(message);
-    });
+fn set_thread_error(m: &Message) {
+    THREAD_ERROR.with(|e| e.borrow_mut().clone_from(m));
 }
 
 /// Moves `value` to the heap and registers it; the pointer is the C handle.
@@ -116,13 +143,13 @@ fn resolve<'a, T: Handle>(p: *mut T, what: &str) -> Res<&'a mut T> {
     if p.is_null() {
         return Err(Error::new(
             mgp_status::ErrNullArgument,
-            format!("{what} is NULL"),
+            format_args!("{what} is NULL"),
         ));
     }
     if !is_live(p as usize, T::KIND) {
         return Err(Error::new(
             mgp_status::ErrInvalidHandle,
-            format!("{what} is not a live handle of this type (freed or never created)"),
+            format_args!("{what} is not a live handle of this type (freed or never created)"),
         ));
     }
     // SAFETY: the registry holds `p` with type `T`: it points to a live `Box<T>` allocation.
@@ -132,22 +159,25 @@ fn resolve<'a, T: Handle>(p: *mut T, what: &str) -> Res<&'a mut T> {
     if h.header().poisoned {
         return Err(Error::new(
             mgp_status::ErrPoisoned,
-            format!("{what} is poisoned by an earlier internal panic; free it"),
+            format_args!("{what} is poisoned by an earlier internal panic; free it"),
         ));
     }
     Ok(h)
 }
 
-fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+fn panic_error(payload: &(dyn std::any::Any + Send)) -> Error {
     let detail = payload
         .downcast_ref::<&str>()
-        .map(|s| (*s).to_owned())
-        .or_else(|| payload.downcast_ref::<String>().cloned())
-        .unwrap_or_default();
-    format!("internal panic: {detail}")
+        .copied()
+        .or_else(|| payload.downcast_ref::<String>().map(String::as_str))
+        .unwrap_or("");
+    Error::new(
+        mgp_status::ErrPanic,
+        format_args!("internal panic: {detail}"),
+    )
 }
 
-fn status_of(r: Res) -> (mgp_status, Option<String>) {
+fn status_of(r: Res) -> (mgp_status, Option<Message>) {
     match r {
         Ok(()) => (mgp_status::Ok, None),
         Err(e) => (e.status, Some(e.message)),
@@ -159,7 +189,7 @@ fn status_of(r: Res) -> (mgp_status, Option<String>) {
 pub(crate) fn call(f: impl FnOnce() -> Res) -> mgp_status {
     let r = match catch_unwind(AssertUnwindSafe(f)) {
         Ok(r) => r,
-        Err(p) => Err(Error::new(mgp_status::ErrPanic, panic_message(&*p))),
+        Err(p) => Err(panic_error(&*p)),
     };
     let (status, msg) = status_of(r);
     if let Some(m) = msg {
@@ -181,7 +211,7 @@ pub(crate) fn with<T: Handle>(p: *mut T, what: &str, f: impl FnOnce(&mut T) -> R
         Ok(r) => r,
         Err(payload) => {
             h.header().poisoned = true;
-            Err(Error::new(mgp_status::ErrPanic, panic_message(&*payload)))
+            Err(panic_error(&*payload))
         }
     };
     let (status, msg) = status_of(r);
@@ -220,7 +250,7 @@ pub(crate) fn with2<A: Handle, B: Handle>(
         Err(payload) => {
             ha.header().poisoned = true;
             hb.header().poisoned = true;
-            Err(Error::new(mgp_status::ErrPanic, panic_message(&*payload)))
+            Err(panic_error(&*payload))
         }
     };
     let (status, msg) = status_of(r);
@@ -291,13 +321,13 @@ fn check_ptr<T>(p: *const T, what: &str) -> Res {
     if p.is_null() {
         return Err(Error::new(
             mgp_status::ErrNullArgument,
-            format!("{what} is NULL"),
+            format_args!("{what} is NULL"),
         ));
     }
     if !p.is_aligned() {
         return Err(Error::new(
             mgp_status::ErrInvalidArgument,
-            format!("{what} is not aligned for its type"),
+            format_args!("{what} is not aligned for its type"),
         ));
     }
     Ok(())
@@ -311,7 +341,7 @@ fn check_len<T>(len: usize, what: &str) -> Res {
     {
         return Err(Error::new(
             mgp_status::ErrInvalidArgument,
-            format!("{what}: length {len} is not a possible buffer length"),
+            format_args!("{what}: length {len} is not a possible buffer length"),
         ));
     }
     Ok(())
@@ -369,7 +399,7 @@ pub(crate) unsafe fn str<'a>(p: *const c_char, what: &str) -> Res<&'a str> {
     s.to_str().map_err(|_| {
         Error::new(
             mgp_status::ErrInvalidArgument,
-            format!("{what} is not UTF-8"),
+            format_args!("{what} is not UTF-8"),
         )
     })
 }
@@ -423,7 +453,7 @@ pub(crate) unsafe fn write_items<T: Copy>(
     if len < items.len() {
         return Err(Error::new(
             mgp_status::ErrBufferTooSmall,
-            format!(
+            format_args!(
                 "{what}: {} entries needed, the buffer has {len}",
                 items.len()
             ),
@@ -437,11 +467,24 @@ pub(crate) unsafe fn write_items<T: Copy>(
 ///
 /// # Safety
 /// As [`write_items`].
+/// Copies without allocating (error messages are reported on the no-malloc paths too).
 pub(crate) unsafe fn write_str(s: &str, buf: *mut c_char, len: usize, needed: *mut usize) -> Res {
-    let mut bytes: Vec<c_char> = s.bytes().map(|b| b as c_char).collect();
-    bytes.push(0);
+    let n = s.len() + 1;
     // SAFETY: forwarded contract.
-    unsafe { write_items(&bytes, buf, len, needed, "string buffer") }
+    let out = unsafe { slice_mut(buf, len, "buf")? };
+    // SAFETY: forwarded contract.
+    unsafe { write_needed(needed, n)? };
+    if len < n {
+        return Err(Error::new(
+            mgp_status::ErrBufferTooSmall,
+            format_args!("string buffer: {n} bytes needed, the buffer has {len}"),
+        ));
+    }
+    for (o, b) in out.iter_mut().zip(s.bytes()) {
+        *o = b as c_char;
+    }
+    out[n - 1] = 0;
+    Ok(())
 }
 
 #[cfg(test)]
@@ -472,6 +515,14 @@ mod tests {
             with(core::ptr::null_mut::<Dummy>(), "h", |_| Ok(())),
             mgp_status::ErrNullArgument
         );
+    }
+
+    #[test]
+    fn long_messages_are_truncated_at_a_character_boundary() {
+        let long: std::string::String = "é".repeat(200); // 400 bytes
+        let e = Error::new(mgp_status::ErrIo, format_args!("{long}"));
+        assert_eq!(e.message.len(), MESSAGE_CAPACITY);
+        assert!(e.message.chars().all(|c| c == 'é'));
     }
 
     #[test]

@@ -101,7 +101,7 @@ pub unsafe extern "C" fn mgp_robot_ik(
         if flags & !MGP_IK_NEAREST_TURN != 0 {
             return Err(Error::new(
                 mgp_status::ErrInvalidArgument,
-                format!("unknown IK flags {flags:#x}"),
+                format_args!("unknown IK flags {flags:#x}"),
             ));
         }
         // SAFETY: caller contract.
@@ -121,7 +121,7 @@ pub unsafe extern "C" fn mgp_robot_ik(
             if reference.len() != dof {
                 return Err(Error::new(
                     mgp_status::ErrDofMismatch,
-                    format!(
+                    format_args!(
                         "the reference has {} values, the robot has {dof} joints",
                         reference.len()
                     ),

@@ -24,6 +24,9 @@
 
 // The per-function `# Safety` sections state only what differs from the crate-level contract.
 #![allow(clippy::missing_safety_doc)]
+// Errors carry their message in fixed storage (no allocation on error paths); they are
+// returned once per call, so their size does not matter.
+#![allow(clippy::result_large_err)]
 // The exported types carry their C names.
 #![allow(non_camel_case_types)]
 
@@ -104,7 +107,10 @@ impl mgp_vec3 {
     pub(crate) fn to_vec(self, what: &str) -> Res<Vec3> {
         let v = Vec3::new(self.x, self.y, self.z);
         if !mgp_core::math::is_finite_vec(&v) {
-            return Err(Error::new(S::ErrNonFinite, format!("{what} is not finite")));
+            return Err(Error::new(
+                S::ErrNonFinite,
+                format_args!("{what} is not finite"),
+            ));
         }
         Ok(v)
     }
@@ -123,13 +129,16 @@ impl mgp_pose {
         let q = self.orientation;
         let c = [q.w, q.x, q.y, q.z];
         if !c.iter().all(|v| v.is_finite()) {
-            return Err(Error::new(S::ErrNonFinite, format!("{what} is not finite")));
+            return Err(Error::new(
+                S::ErrNonFinite,
+                format_args!("{what} is not finite"),
+            ));
         }
         let n = libm::sqrt(c.iter().map(|v| v * v).sum::<Real>());
         if (n - 1.0).abs() > UNIT_TOLERANCE {
             return Err(Error::new(
                 S::ErrInvalidArgument,
-                format!("{what}: the orientation is not a unit quaternion (norm {n})"),
+                format_args!("{what}: the orientation is not a unit quaternion (norm {n})"),
             ));
         }
         let rot = Rot3::new_normalize(nalgebra::Quaternion::new(q.w, q.x, q.y, q.z));

@@ -44,7 +44,7 @@ impl RobotHandle {
         if q.len() != dof {
             return Err(Error::new(
                 mgp_status::ErrDofMismatch,
-                format!(
+                format_args!(
                     "the joint vector has {} values, the robot has {dof} joints",
                     q.len()
                 ),
@@ -54,13 +54,13 @@ impl RobotHandle {
             if !v.is_finite() {
                 return Err(Error::new(
                     mgp_status::ErrNonFinite,
-                    format!("joint {} value is not finite", i + 1),
+                    format_args!("joint {} value is not finite", i + 1),
                 ));
             }
             if *v < j.min || *v > j.max {
                 return Err(Error::new(
                     mgp_status::ErrOutOfLimits,
-                    format!(
+                    format_args!(
                         "joint {} value {v} is outside its limits [{}, {}]",
                         i + 1,
                         j.min,
@@ -78,7 +78,7 @@ pub(crate) fn robot_error(e: RobotError) -> Error {
         RobotError::NonFinite => mgp_status::ErrNonFinite,
         _ => mgp_status::ErrInvalidRobot,
     };
-    Error::new(status, format!("{e}"))
+    Error::new(status, format_args!("{e}"))
 }
 
 pub(crate) fn kinematics_error(e: KinematicsError) -> Error {
@@ -91,7 +91,7 @@ pub(crate) fn kinematics_error(e: KinematicsError) -> Error {
         KinematicsError::BufferTooSmall { .. } => mgp_status::ErrBufferTooSmall,
         _ => mgp_status::ErrInvalidArgument,
     };
-    Error::new(status, format!("{e}"))
+    Error::new(status, format_args!("{e}"))
 }
 
 /// The built-in names, in the order of `mgp_builtin_robot_name`.
@@ -144,7 +144,7 @@ pub unsafe extern "C" fn mgp_robot_new_builtin(
             .ok_or_else(|| {
                 Error::new(
                     mgp_status::ErrNotFound,
-                    format!("no built-in robot named {name:?}"),
+                    format_args!("no built-in robot named {name:?}"),
                 )
             })?;
         let arm = model.arm();
@@ -201,7 +201,7 @@ pub unsafe extern "C" fn mgp_robot_new_urdf(
                 UrdfErrorKind::Io | UrdfErrorKind::MissingMesh => mgp_status::ErrIo,
                 _ => mgp_status::ErrUrdf,
             };
-            Error::new(status, format!("{e}"))
+            Error::new(status, format_args!("{e}"))
         })?;
         let robot = imported.robot().map_err(robot_error)?;
         let h = guard::register(RobotHandle {
@@ -582,7 +582,7 @@ pub unsafe extern "C" fn mgp_robot_new_desc(
             c => {
                 return Err(Error::new(
                     mgp_status::ErrInvalidArgument,
-                    format!("unknown DH convention {c}"),
+                    format_args!("unknown DH convention {c}"),
                 ));
             }
         };
@@ -598,7 +598,7 @@ pub unsafe extern "C" fn mgp_robot_new_desc(
                     k => {
                         return Err(Error::new(
                             mgp_status::ErrInvalidArgument,
-                            format!("joint {}: unknown kind {k}", i + 1),
+                            format_args!("joint {}: unknown kind {k}", i + 1),
                         ));
                     }
                 };
@@ -621,7 +621,7 @@ pub unsafe extern "C" fn mgp_robot_new_desc(
             if b > n + 1 {
                 return Err(Error::new(
                     mgp_status::ErrInvalidArgument,
-                    format!(
+                    format_args!(
                         "part {k}: body {b} does not exist (the robot has {} bodies)",
                         n + 2
                     ),
@@ -697,9 +697,8 @@ pub unsafe extern "C" fn mgp_robot_new_desc(
             };
             Some(
                 Arm::new("custom", chain, IkSolver::Opw(params)).map_err(|e| {
-                    let mut err = kinematics_error(e);
-                    err.message = format!("opw: {}", err.message);
-                    err
+                    let err = kinematics_error(e);
+                    Error::new(err.status, format_args!("opw: {}", err.message))
                 })?,
             )
         };

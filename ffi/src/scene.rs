@@ -52,7 +52,7 @@ pub(crate) fn geometry_error(e: GeometryError) -> Error {
         GeometryError::InvalidIndex => mgp_status::ErrNotFound,
         _ => mgp_status::ErrInvalidShape,
     };
-    Error::new(status, format!("{e}"))
+    Error::new(status, format_args!("{e}"))
 }
 
 impl mgp_shape {
@@ -90,7 +90,7 @@ impl mgp_shape {
             k => {
                 return Err(Error::new(
                     mgp_status::ErrInvalidShape,
-                    format!("unknown shape kind {k}"),
+                    format_args!("unknown shape kind {k}"),
                 ));
             }
         })
@@ -128,7 +128,12 @@ impl SceneHandle {
         self.obstacles
             .iter()
             .position(|o| o.id == id)
-            .ok_or_else(|| Error::new(mgp_status::ErrNotFound, format!("no obstacle with id {id}")))
+            .ok_or_else(|| {
+                Error::new(
+                    mgp_status::ErrNotFound,
+                    format_args!("no obstacle with id {id}"),
+                )
+            })
     }
 }
 
