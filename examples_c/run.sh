@@ -70,6 +70,15 @@ run_all() { # run_all BUILD LABEL [WRAPPER...]
 build plain
 run_all plain plain
 
+# The header declares exactly the functions the shared library exports.
+nm -D --defined-only "$target/release/libmgp.so" | awk '{print $3}' | grep '^mgp_' | sort > "$out/exported"
+grep -oE '\bmgp_[a-z0-9_]+\(' include/mgp.h | tr -d '(' | sort -u > "$out/declared"
+if diff -u "$out/declared" "$out/exported"; then
+  echo "ok   [symbols] $(wc -l < "$out/exported") functions declared = exported"
+else
+  echo "FAIL [symbols] include/mgp.h and libmgp.so differ"; failures=$((failures + 1))
+fi
+
 if [ "${MGP_NO_SANITIZE:-0}" != 1 ]; then
   build sanitize -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
   ASAN_OPTIONS=detect_leaks=1:halt_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
