@@ -44,12 +44,12 @@
 //! trajectory constraints, and primitive types beyond the four.
 //!
 //! ## Frames
-//! A frame is resolved as: the world (`world`, the SRDF's virtual joint parent frame, the URDF
-//! root link; a leading `/` is ignored) → the identity; a URDF link → its pose at the scene's
-//! `robot_state` (as MoveIt places an object given in a link frame when it is added); then
-//! `fixed_frame_transforms`, each the child frame's pose in its parent frame, in any order and
-//! chained. A fixed transform of a frame already known (MoveIt writes the planning frame against
-//! itself) must agree with it.
+//! A frame (a leading `/` is ignored) is resolved as: a URDF link → its pose at the scene's
+//! `robot_state` (as MoveIt places an object given in a link frame when it is added; the root
+//! link is the identity); the world (`world`, the SRDF's fixed virtual joint parent frames) →
+//! the identity; then `fixed_frame_transforms`, each the child frame's pose in its parent frame,
+//! in any order and chained. A fixed transform of a frame already known (MoveIt writes the
+//! planning frame against itself) must agree with it.
 //!
 //! ## The allowed collision matrix
 //! MoveIt's lookup ([`Acm::allowed`]): the entry of the pair if both names are in the matrix
@@ -1695,9 +1695,11 @@ fn chain_values(
                 )?)
             }
             None if robot.urdf_joints.contains(&jv.name) => notes.push(format!(
-                "{}: {what}: joint '{}' is not a movable joint of the chain: ignored",
+                "{}: {what}: joint '{}' = {} is not a movable joint of the chain: ignored (the \
+                 model keeps it as the URDF fixes it)",
                 side.file.display(),
-                jv.name
+                jv.name,
+                jv.value
             )),
             None => {
                 return Err(side.err(
@@ -1731,12 +1733,13 @@ struct Frames<'r> {
 impl Frames<'_> {
     fn known(&self, frame: &str) -> Option<Iso3> {
         let f = strip_slash(frame);
-        if self.robot.world_frames.iter().any(|w| w == f) {
-            return Some(Iso3::identity());
-        }
+        // A robot link first: a URDF may name a link `world`.
         if let Some((body, pose)) = self.robot.robot.link_pose(f) {
             let frame = self.robot.robot.geometry.body_frame(body);
             return Some(self.chain_frames[frame] * pose);
+        }
+        if self.robot.world_frames.iter().any(|w| w == f) {
+            return Some(Iso3::identity());
         }
         self.fixed.iter().find(|(n, _)| n == f).map(|(_, p)| *p)
     }

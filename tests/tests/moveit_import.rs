@@ -860,3 +860,31 @@ fn the_ur5_problem_becomes_a_scene_description_with_one_task() {
     assert_eq!(loaded.tasks[0].goals[0].as_slice(), goals[0].as_slice());
     assert_eq!(loaded.obstacles.objects().len(), 4);
 }
+
+#[test]
+fn an_object_in_a_link_frame_is_placed_at_the_scenes_robot_state() {
+    // MoveIt places an object given in a link's frame where the link is in the scene's state.
+    let scene = ok(parse_planning_scene(
+        &format!(
+            "robot_state:\n  joint_state:\n    name: [shoulder_pan_joint, shoulder_lift_joint]\n    position: [0.3, -0.5]\n{SCENE_HEAD}    - id: held\n      header: {{frame_id: /upper_arm_link}}\n      primitives: [{{type: sphere, dimensions: [0.04]}}]\n      primitive_poses: [{{position: [0, 0, 0.2], orientation: [0, 0, 0, 1]}}]\n"
+        ),
+        "scene.yaml",
+    ));
+    let request = ok(read_motion_plan_request(data("ur5_request.yaml")));
+    let res = ok(moveit::resolve(&scene, &request, ur5()));
+    // base_link, shoulder_pan_joint (z up 0.089159, about z), shoulder_lift_joint (y 0.13585,
+    // pitch 1.570796325, about y), as the URDF writes them.
+    let upper_arm = base_link()
+        * t(0.0, 0.0, 0.089159)
+        * r(Vec3::z(), 0.3)
+        * t(0.0, 0.13585, 0.0)
+        * r(Vec3::y(), 1.570796325)
+        * r(Vec3::y(), -0.5);
+    assert_iso(
+        &res.obstacles[0].pose,
+        &(upper_arm * t(0.0, 0.0, 0.2)),
+        "held",
+    );
+    // The request's start state is unchanged by the scene's.
+    assert_eq!(res.start[0], 0.1);
+}
