@@ -162,15 +162,16 @@ fn part_of(p: &PlacedShape, frame: &Iso3) -> Option<Part<'static>> {
             half_length,
             radius,
         } => {
-            // A circumscribed 32-gon on each cap contains the cylinder.
-            let k = 32;
-            let rr = radius / libm::cos(core::f64::consts::PI / k as Real);
+            // The corners of its local box: the hierarchy's containment check of a cylinder
+            // leaf tests those (conservative), so the capsule must hold them.
             let mut c = Vec::new();
-            for i in 0..k {
-                let a = core::f64::consts::TAU * i as Real / k as Real;
-                for z in [-half_length, *half_length] {
-                    c.push(Point3::new(rr * libm::cos(a), rr * libm::sin(a), z));
-                }
+            for i in 0..8 {
+                let s = |b: usize| if i & b == 0 { -1.0 } else { 1.0 };
+                c.push(Point3::new(
+                    s(1) * radius,
+                    s(2) * radius,
+                    s(4) * half_length,
+                ));
             }
             Part {
                 pose,
@@ -403,7 +404,13 @@ impl Loaded {
                 } else {
                     format!("{who} start {k}")
                 };
-                check_config(chain, d.angle_unit, q, &format!("tasks[{i}].start"), &w)?;
+                // One start is written `start`, several `starts` (the key path finds the line).
+                let at = if t.starts.len() == 1 {
+                    format!("tasks[{i}].start")
+                } else {
+                    format!("tasks[{i}].starts[{k}]")
+                };
+                check_config(chain, d.angle_unit, q, &at, &w)?;
                 clamp(chain, q);
             }
             let goals = match &t.goal {
@@ -415,7 +422,12 @@ impl Loaded {
                         } else {
                             format!("{who} goal {k}")
                         };
-                        check_config(chain, d.angle_unit, q, &format!("tasks[{i}].goal"), &w)?;
+                        let at = if t.goal_count() == 1 {
+                            format!("tasks[{i}].goal")
+                        } else {
+                            format!("tasks[{i}].goals[{k}]")
+                        };
+                        check_config(chain, d.angle_unit, q, &at, &w)?;
                         clamp(chain, q);
                     }
                     g

@@ -653,10 +653,17 @@ impl SceneDescription {
                     ),
                 ));
             }
-            for s in &t.starts {
+            let key = |one: &str, k: usize, count: usize| {
+                if count == 1 {
+                    format!("{at}.{one}")
+                } else {
+                    format!("{at}.{one}s[{k}]")
+                }
+            };
+            for (k, s) in t.starts.iter().enumerate() {
                 if !finite(s) {
                     return Err(Invalid::new(
-                        format!("{at}.start"),
+                        key("start", k, t.starts.len()),
                         format!("{who}: a start has a NaN or infinite value"),
                     ));
                 }
@@ -672,10 +679,10 @@ impl SceneDescription {
                             ),
                         ));
                     }
-                    for q in g {
+                    for (k, q) in g.iter().enumerate() {
                         if !finite(q) {
                             return Err(Invalid::new(
-                                format!("{at}.goal"),
+                                key("goal", k, g.len()),
                                 format!("{who}: a goal has a NaN or infinite value"),
                             ));
                         }

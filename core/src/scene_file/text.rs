@@ -521,7 +521,7 @@ fn description(raw: RawScene, file: &Path) -> Result<SceneDescription, Invalid> 
                 .enumerate()
                 .map(|(k, q)| {
                     joints(
-                        &format!("{at}.starts"),
+                        &format!("{at}.starts[{k}]"),
                         &format!("{who} start {k}"),
                         q,
                         unit,
@@ -552,7 +552,12 @@ fn description(raw: RawScene, file: &Path) -> Result<SceneDescription, Invalid> 
                 g.iter()
                     .enumerate()
                     .map(|(k, q)| {
-                        joints(&format!("{at}.goals"), &format!("{who} goal {k}"), q, unit)
+                        joints(
+                            &format!("{at}.goals[{k}]"),
+                            &format!("{who} goal {k}"),
+                            q,
+                            unit,
+                        )
                     })
                     .collect::<Result<_, _>>()?,
             ),
