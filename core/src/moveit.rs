@@ -1987,6 +1987,14 @@ pub fn resolve(
             allowed_pairs.push(*pair);
         }
     }
+    if !scene.robot_model_name.is_empty() && scene.robot_model_name != robot.robot.name {
+        notes.push(format!(
+            "{}: robot_model_name '{}' is not the URDF's robot '{}'",
+            scene.file.display(),
+            scene.robot_model_name,
+            robot.robot.name
+        ));
+    }
     if scene.is_diff {
         notes.push(format!(
             "{}: is_diff is set: the scene is read as complete",

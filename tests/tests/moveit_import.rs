@@ -669,6 +669,8 @@ fn the_ros_message_problem_resolves_with_chained_frames() {
         "funnel/1",
     );
     assert!(res.dropped_objects.is_empty());
+    // The model names agree: no note about them.
+    assert!(!res.notes.iter().any(|n| n.contains("robot_model_name")));
 }
 
 #[test]
