@@ -1,0 +1,267 @@
+//! The `mgp` binary end to end: `plan` on the default scene solves every task and writes paths
+//! that start and end where the scene file says; `check` reports mistakes at their line; exit
+//! codes 0, 1 and 2 as documented.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn mgp(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mgp"))
+        .args(args)
+        .output()
+        .expect("runs mgp")
+}
+
+fn default_scene() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes/default.toml")
+}
+
+/// A fresh folder for one test's files.
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("mgp-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// The 1-based line of `needle` in `text` (found independently of mgp).
+fn line_of(text: &str, needle: &str) -> usize {
+    text.lines().position(|l| l.contains(needle)).unwrap() + 1
+}
+
+/// The joint values (degrees, as the default scene writes them) of `key = [..]` in the
+/// `[[tasks]]` block that has `name = "<task>"`, read with a plain text scan.
+fn degrees_in_scene(scene: &str, task: &str, key: &str) -> Option<Vec<f64>> {
+    let block = scene
+        .split("[[tasks]]")
+        .find(|b| b.contains(&format!("name = \"{task}\"")))?;
+    let line = block
+        .lines()
+        .find(|l| l.starts_with(&format!("{key} = [")))?;
+    let inner = line.split_once('[')?.1.split_once(']')?.0;
+    Some(
+        inner
+            .split(',')
+            .map(|v| v.trim().parse().unwrap())
+            .collect(),
+    )
+}
+
+#[test]
+fn plan_solves_the_default_scene() {
+    let out = scratch("plan");
+    let scene = default_scene();
+    let o = mgp(&[
+        "plan",
+        scene.to_str().unwrap(),
+        "--json",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stdout = text(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{stdout}\n{}", text(&o.stderr));
+    let results: Vec<serde_json::Value> = stdout
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(results.len(), 3, "one object per task and line");
+    let scene_text = std::fs::read_to_string(&scene).unwrap();
+    for r in &results {
+        let task = r["task"].as_str().unwrap();
+        assert_eq!(r["solved"], true, "{r}");
+        assert_eq!(r["status"], "found");
+        for k in ["ms", "length_rad", "expanded", "distance_calls"] {
+            assert!(r[k].is_number(), "{k} in {r}");
+        }
+        assert!(r["length_rad"].as_f64().unwrap() <= r["planner_length_rad"].as_f64().unwrap());
+        // The CSV path starts at the start written in the scene file.
+        let files = r["files"].as_array().unwrap();
+        let csv = files
+            .iter()
+            .map(|f| f.as_str().unwrap())
+            .find(|f| f.ends_with(".csv"))
+            .unwrap();
+        let csv = std::fs::read_to_string(csv).unwrap();
+        let mut rows = csv.lines();
+        assert_eq!(rows.next(), Some("step,q1,q2,q3,q4,q5,q6"));
+        let first: Vec<f64> = rows
+            .next()
+            .unwrap()
+            .split(',')
+            .skip(1)
+            .map(|v| v.parse().unwrap())
+            .collect();
+        let start = degrees_in_scene(&scene_text, task, "start").unwrap();
+        for (q, d) in first.iter().zip(&start) {
+            assert!(
+                (q - d.to_radians()).abs() < 1e-12,
+                "{task}: {first:?} vs {start:?}°"
+            );
+        }
+        let last: Vec<f64> = csv
+            .lines()
+            .last()
+            .unwrap()
+            .split(',')
+            .skip(1)
+            .map(|v| v.parse().unwrap())
+            .collect();
+        // (A pose goal's configuration comes from IK: not in the file.)
+        if let Some(goal) = degrees_in_scene(&scene_text, task, "goal") {
+            for (q, d) in last.iter().zip(&goal) {
+                assert!(
+                    (q - d.to_radians()).abs() < 1e-12,
+                    "{task}: {last:?} vs {goal:?}°"
+                );
+            }
+        }
+        // The JSON file holds the same final path and the planner's own.
+        let json = files
+            .iter()
+            .map(|f| f.as_str().unwrap())
+            .find(|f| f.ends_with(".json"))
+            .unwrap();
+        let j: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
+        assert_eq!(j["units"], "rad");
+        assert_eq!(j["path"].as_array().unwrap().len(), csv.lines().count() - 1);
+        assert!(j["planner_path"].as_array().unwrap().len() >= j["path"].as_array().unwrap().len());
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn plan_prints_a_summary() {
+    let out = scratch("summary");
+    let o = mgp(&[
+        "plan",
+        default_scene().to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let s = text(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{s}");
+    assert!(
+        s.starts_with("scene 'default': robot puma260 (6 joints)"),
+        "{s}"
+    );
+    assert_eq!(s.matches(": found in ").count(), 3, "{s}");
+    assert!(s.contains("distance computations"), "{s}");
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn check_accepts_the_default_scene() {
+    let o = mgp(&["check", default_scene().to_str().unwrap()]);
+    let s = text(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{s}{}", text(&o.stderr));
+    assert!(s.trim_end().ends_with("ok"), "{s}");
+    assert_eq!(s.matches("task '").count(), 3, "{s}");
+}
+
+/// Writes the default scene with one edit into a scratch folder.
+fn broken(name: &str, from: &str, to: &str) -> (PathBuf, String) {
+    let scene = std::fs::read_to_string(default_scene()).unwrap();
+    assert!(scene.contains(from), "{from}");
+    let edited = scene.replacen(from, to, 1);
+    let path = scratch(name).join("broken.toml");
+    std::fs::write(&path, &edited).unwrap();
+    (path, edited)
+}
+
+#[test]
+fn check_reports_errors_at_their_line() {
+    let cases = [
+        // (edit from, edit to, the line's marker, what the message says)
+        (
+            "radius = 0.05",
+            "radius = -0.05",
+            "radius = -0.05",
+            "positive",
+        ),
+        (
+            "shape = \"sphere\"",
+            "shape = \"sphere\"\nsize = 1",
+            "size = 1",
+            "unknown field",
+        ),
+        (
+            "goal = [0, 60, -120, 0, 30, 0]",
+            "goal = [0, 60, -120, 0, 30]",
+            "goal = [0, 60, -120, 0, 30]",
+            "5 joint values",
+        ),
+        (
+            "goal = [0, 60, -120, 0, 30, 0]",
+            "goal = [0, 60, 120, 0, 30, 0]",
+            "goal = [0, 60, 120",
+            "joint 3 = 120° is outside its limits",
+        ),
+        (
+            "builtin = \"puma260\"",
+            "builtin = \"puma261\"",
+            "puma261",
+            "unknown robot",
+        ),
+        // A goal inside the table (the arm reaching down, flat on it).
+        (
+            "goal = [0, 60, -120, 0, 30, 0]",
+            "goal = [0, -30, -90, 0, 0, 0]",
+            "goal = [0, -30, -90",
+            "goal is in collision",
+        ),
+    ];
+    for (i, (from, to, at, says)) in cases.iter().enumerate() {
+        let (path, edited) = broken(&format!("check{i}"), from, to);
+        let o = mgp(&["check", path.to_str().unwrap()]);
+        let err = text(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{to}: {err}");
+        let want = format!("{}:{}:", path.display(), line_of(&edited, at));
+        assert!(err.contains(&want), "'{to}': expected '{want}' in '{err}'");
+        assert!(err.contains(says), "'{to}': expected '{says}' in '{err}'");
+        // The JSON report has the same line.
+        let o = mgp(&["check", path.to_str().unwrap(), "--json"]);
+        let j: serde_json::Value = serde_json::from_str(text(&o.stdout).trim()).unwrap();
+        assert_eq!(j["valid"], false);
+        assert_eq!(j["errors"][0]["line"], line_of(&edited, at));
+        let _ = std::fs::remove_dir_all(path.parent().unwrap());
+    }
+}
+
+#[test]
+fn plan_exit_codes() {
+    // Unsolved (the expansion limit): 1.
+    let (path, _) = broken(
+        "unsolved",
+        "memory_mib = 64",
+        "memory_mib = 64\nmax_expansions = 3",
+    );
+    let o = mgp(&[
+        "plan",
+        path.to_str().unwrap(),
+        "--json",
+        "--out",
+        path.parent().unwrap().to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+    let first: serde_json::Value =
+        serde_json::from_str(text(&o.stdout).lines().next().unwrap()).unwrap();
+    assert_eq!(first["solved"], false);
+    assert_eq!(first["status"], "budget_exhausted");
+    let _ = std::fs::remove_dir_all(path.parent().unwrap());
+    // Bad input: 2.
+    let (path, _) = broken("bad", "weight = 0.99", "weight = 2");
+    let o = mgp(&["plan", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).contains("weight"));
+    let _ = std::fs::remove_dir_all(path.parent().unwrap());
+    assert_eq!(mgp(&["plan"]).status.code(), Some(2));
+    assert_eq!(mgp(&["plan", "/nonexistent/x.toml"]).status.code(), Some(2));
+    assert_eq!(mgp(&["frobnicate"]).status.code(), Some(2));
+    assert_eq!(mgp(&["--help"]).status.code(), Some(0));
+}
