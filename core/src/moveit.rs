@@ -45,11 +45,12 @@
 //!
 //! ## Frames
 //! A frame (a leading `/` is ignored) is resolved as: a URDF link → its pose at the scene's
-//! `robot_state` (as MoveIt places an object given in a link frame when it is added; the root
-//! link is the identity); the world (`world`, the SRDF's fixed virtual joint parent frames) →
-//! the identity; then `fixed_frame_transforms`, each the child frame's pose in its parent frame,
-//! in any order and chained. A fixed transform of a frame already known (MoveIt writes the
-//! planning frame against itself) must agree with it.
+//! `robot_state` (as MoveIt places an object given in a link frame when it is added; joints the
+//! scene does not give take the request's start values; the root link is the identity); the
+//! world (`world`, the SRDF's fixed virtual joint parent frames) → the identity; then
+//! `fixed_frame_transforms`, each the child frame's pose in its parent frame, in any order and
+//! chained. A fixed transform of a frame already known (MoveIt writes the planning frame
+//! against itself) must agree with it.
 //!
 //! ## The allowed collision matrix
 //! MoveIt's lookup ([`Acm::allowed`]): the entry of the pair if both names are in the matrix
@@ -792,7 +793,7 @@ impl Acm {
         let ia = self.names.iter().position(|n| n == a);
         let ib = self.names.iter().position(|n| n == b);
         if let (Some(i), Some(j)) = (ia, ib) {
-            return self.values[i][j] && self.values[j][i];
+            return self.entry(i, j) && self.entry(j, i);
         }
         let da = self.defaults.iter().find(|(n, _)| n == a).map(|d| d.1);
         let db = self.defaults.iter().find(|(n, _)| n == b).map(|d| d.1);
@@ -803,12 +804,21 @@ impl Acm {
         }
     }
 
+    /// `values[i][j]`, `false` where the matrix is too small (a hand-built `Acm`).
+    fn entry(&self, i: usize, j: usize) -> bool {
+        self.values
+            .get(i)
+            .and_then(|r| r.get(j))
+            .copied()
+            .unwrap_or(false)
+    }
+
     /// Every allowed pair of the matrix, `(names[i], names[j])` with `i < j`.
     pub fn allowed_pairs(&self) -> Vec<(String, String)> {
         let mut out = Vec::new();
         for i in 0..self.names.len() {
             for j in (i + 1)..self.names.len() {
-                if self.values[i][j] && self.values[j][i] {
+                if self.entry(i, j) && self.entry(j, i) {
                     out.push((self.names[i].clone(), self.names[j].clone()));
                 }
             }

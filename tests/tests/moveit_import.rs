@@ -166,6 +166,14 @@ fn robowflex_scene_parses_with_moveit_conventions() {
     assert!(acm.allowed("floor_plate", "wrist_3_link"));
     assert!(acm.allowed("floor_plate", "base_link"));
     assert_eq!(acm.allowed_pairs().len(), 4);
+    // A hand-built matrix that is too small answers "not allowed" instead of panicking.
+    let small = moveit::Acm {
+        names: vec!["a".into(), "b".into()],
+        values: vec![vec![true, true]],
+        defaults: Vec::new(),
+    };
+    assert!(!small.allowed("a", "b"));
+    assert!(small.allowed_pairs().is_empty());
 }
 
 #[test]
