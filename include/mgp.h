@@ -18,7 +18,8 @@
  * - Handles (mgp_robot, mgp_scene; later mgp_planner) are opaque, created by mgp_X_new* and
  *   released by mgp_X_free; free(NULL) is a no-op and freeing twice is detected and ignored.
  *   Every call validates its handles: NULL, freed or wrongly typed handles return
- *   MGP_STATUS_ERR_NULL_ARGUMENT / MGP_STATUS_ERR_INVALID_HANDLE instead of crashing.
+ *   MGP_STATUS_ERR_NULL_ARGUMENT / MGP_STATUS_ERR_INVALID_HANDLE instead of crashing (a freed
+ *   handle's address may be reused by a new handle of the same type, so do not keep using it).
  * - No panic crosses the boundary: an internal panic returns MGP_STATUS_ERR_PANIC and poisons
  *   the handle (later calls: MGP_STATUS_ERR_POISONED; free it). NaN, wrong lengths, wrong DOF,
  *   out-of-limit joint values and bad shapes are statuses too.
