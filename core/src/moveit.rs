@@ -1692,6 +1692,7 @@ fn chain_values(
     what: &str,
 ) -> Result<Vec<Option<Real>>, MoveItError> {
     let mut out = vec![None; robot.robot.dof()];
+    let mut ignored = Vec::new();
     for jv in values {
         match robot.robot.joints.iter().position(|j| j.name == jv.name) {
             Some(j) => {
@@ -1704,13 +1705,9 @@ fn chain_values(
                     jv.line,
                 )?)
             }
-            None if robot.urdf_joints.contains(&jv.name) => notes.push(format!(
-                "{}: {what}: joint '{}' = {} is not a movable joint of the chain: ignored (the \
-                 model keeps it as the URDF fixes it)",
-                side.file.display(),
-                jv.name,
-                jv.value
-            )),
+            None if robot.urdf_joints.contains(&jv.name) => {
+                ignored.push(format!("{} = {}", jv.name, jv.value))
+            }
             None => {
                 return Err(side.err(
                     MoveItErrorKind::UnknownJoint,
@@ -1720,6 +1717,14 @@ fn chain_values(
                 ));
             }
         }
+    }
+    if !ignored.is_empty() {
+        notes.push(format!(
+            "{}: {what}: not movable joints of the chain, ignored (the model keeps them as the \
+             URDF fixes them): {}",
+            side.file.display(),
+            ignored.join(", ")
+        ));
     }
     Ok(out)
 }
