@@ -6,7 +6,11 @@
 //! ```text
 //! cargo run --release -p mgp-tests --bin ptp-bench [-- --json] [--no-ablations] [--seeds N]
 //!                                                  [--time-limit S] [--cell NAME] [--builtin]
+//!                                                  [--json-out FILE]
 //! ```
+//!
+//! `--json` prints the results as one JSON object instead of the tables; `--json-out FILE`
+//! writes that object to a file as well.
 //!
 //! Times are the thread's CPU time (ms) for both planners — the machine is shared, so wall time
 //! would measure the neighbours. mgp's time covers planning, path extraction and shortcut
@@ -92,6 +96,7 @@ struct Args {
     time_limit: f64,
     cell: Option<String>,
     builtin: bool,
+    json_out: Option<String>,
 }
 
 fn parse_args() -> Result<Args, String> {
@@ -102,6 +107,7 @@ fn parse_args() -> Result<Args, String> {
         time_limit: 10.0,
         cell: None,
         builtin: false,
+        json_out: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(s) = it.next() {
@@ -123,6 +129,7 @@ fn parse_args() -> Result<Args, String> {
                     .ok_or("--time-limit needs a positive number of seconds")?
             }
             "--builtin" => a.builtin = true,
+            "--json-out" => a.json_out = Some(it.next().ok_or("--json-out needs a file name")?),
             "--cell" => a.cell = Some(it.next().ok_or("--cell needs a name")?),
             other => return Err(format!("unknown argument {other}")),
         }
@@ -829,7 +836,7 @@ fn main() -> ExitCode {
             .flat_map(|r| r.ablations.iter())
             .filter(|(_, a)| a.colliding)
             .count();
-    if args.json {
+    {
         let mut s = String::from("{\"tasks\":[");
         for (i, t) in results.iter().enumerate() {
             if i > 0 {
@@ -875,7 +882,17 @@ fn main() -> ExitCode {
             solved,
             results.len()
         );
-        println!("{s}");
+        if let Some(path) = &args.json_out
+            && let Err(e) = std::fs::write(path, format!("{s}\n"))
+        {
+            eprintln!("ptp-bench: cannot write {path}: {e}");
+            return ExitCode::from(2);
+        }
+        if args.json {
+            println!("{s}");
+        }
+    }
+    if !args.json {
     } else {
         println!("\n== summary (medians over tasks; times are thread CPU ms)");
         for cell in &cells {
