@@ -1,0 +1,184 @@
+//! The benchmark cells in `scenes/` (issue 4; documented in `scenes/README.md`): the paper's
+//! SIMPLE, STAR, TRAP, BOTTLENECK and DETOUR for the PUMA 260 and the industrial SORT, TRANSFER
+//! and PRESS for the KUKA KR 16-2 and KR 120 R2500 pro.
+//!
+//! Every cell loads; it has at least 5 tasks; every start and goal is within the joint limits
+//! (checked here against the chain's limits) and collision-free by FCL on the same geometry
+//! (independent of mgp's distance code); every task is planned with the cell's own planner
+//! settings and must end `Found`; the planner's path and the shortcut path are re-checked
+//! densely with FCL ([`mgp_tests::recheck`]: samples at most Δx_max/10 apart) and must be
+//! collision-free. The straight joint-space move from start to goal must collide for most tasks
+//! (the cells are meant to need planning). Statistics (expansions, planning time, distance
+//! computations) are printed for `scenes/README.md`; times are informational, never asserted.
+
+use mgp_core::math::Real;
+use mgp_core::scene_file::{DiscretizationSpec, Loaded, load_file};
+use mgp_core::search::Status;
+use mgp_tests::recheck::{FclWorld, recheck_path};
+use std::path::PathBuf;
+
+/// The cells this test covers (`scenes/default.toml`, the README's demo scene, is tested with
+/// the command-line tool).
+const CELLS: [&str; 8] = [
+    "simple",
+    "star",
+    "trap",
+    "bottleneck",
+    "detour",
+    "sort",
+    "transfer",
+    "press",
+];
+
+fn scenes_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes")
+}
+
+fn load(name: &str) -> Loaded {
+    let path = scenes_dir().join(format!("{name}.toml"));
+    load_file(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn dx_max(l: &Loaded) -> Real {
+    match l.description.discretization {
+        DiscretizationSpec::Optimal { dx_max } => dx_max,
+        ref d => panic!(
+            "{}: the cells use the optimal discretization, not {d:?}",
+            l.description.name
+        ),
+    }
+}
+
+/// True when FCL finds a collision on the straight joint-space move `a → b` (200 samples:
+/// only used to show that a task needs planning, not as a safety check).
+fn straight_move_collides(world: &mut FclWorld, l: &Loaded, a: &[Real], b: &[Real]) -> bool {
+    (0..=200).any(|i| {
+        let t = i as Real / 200.0;
+        let q: Vec<Real> = a.iter().zip(b).map(|(x, y)| x + t * (y - x)).collect();
+        world.colliding(&l.robot, &q)
+    })
+}
+
+fn check_cell(name: &str) {
+    let l = load(name);
+    let dx = dx_max(&l);
+    assert!(l.tasks.len() >= 5, "{name}: {} tasks", l.tasks.len());
+    let mut world = FclWorld::new(&l.robot, l.obstacles.objects()).expect("FCL world");
+    let chain = l.robot.chain();
+    let mut blocked = 0;
+    for t in &l.tasks {
+        for q in t.starts.iter().chain(&t.goals) {
+            for (j, joint) in chain.joints().iter().enumerate() {
+                assert!(
+                    (joint.min..=joint.max).contains(&q[j]),
+                    "{name} / {}: joint {} = {} outside [{}, {}]",
+                    t.name,
+                    j + 1,
+                    q[j],
+                    joint.min,
+                    joint.max
+                );
+            }
+            assert!(
+                !world.colliding(&l.robot, &q[..]),
+                "{name} / {}: {:?} collides (FCL)",
+                t.name,
+                &q[..]
+            );
+        }
+        if straight_move_collides(&mut world, &l, &t.starts[0], &t.goals[0]) {
+            blocked += 1;
+        }
+    }
+    assert!(
+        2 * blocked > l.tasks.len(),
+        "{name}: only {blocked} of {} tasks have a blocked straight move",
+        l.tasks.len()
+    );
+    let mut memory = vec![0u64; l.description.planner.memory_words()];
+    for (i, t) in l.tasks.iter().enumerate() {
+        let out = l.plan_task(i, &mut memory, None).expect("plan");
+        let s = &out.stats;
+        // Informational (build- and machine-dependent).
+        println!(
+            "{name} / {}: {:?} by {:?}, expanded {}, {:.1} ms, distance computations {} \
+             (skipped {}), bytes {}, length {:.3} rad -> {:.3} rad shortcut",
+            t.name,
+            out.status,
+            out.reached_by,
+            s.expanded,
+            out.plan_ms,
+            s.collision.computed,
+            s.collision.skipped,
+            s.bytes_used,
+            out.length,
+            out.smoothed_length
+        );
+        assert_eq!(out.status, Status::Found, "{name} / {}", t.name);
+        for (what, path) in [("path", &out.path), ("shortcut path", &out.smoothed)] {
+            let path: Vec<&[Real]> = path.iter().map(|q| &q[..]).collect();
+            let rc = recheck_path(&mut world, &l.robot, &path, dx).expect("re-check");
+            assert!(
+                rc.is_free(),
+                "{name} / {}: the {what} collides under the FCL re-check: {:?}",
+                t.name,
+                rc.collision
+            );
+        }
+    }
+}
+
+#[test]
+fn every_cell_file_is_covered() {
+    let mut files: Vec<String> = std::fs::read_dir(scenes_dir())
+        .expect("scenes/")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
+        .filter(|n| n != "default")
+        .collect();
+    files.sort();
+    let mut cells: Vec<String> = CELLS.iter().map(|s| s.to_string()).collect();
+    cells.sort();
+    assert_eq!(files, cells);
+}
+
+#[test]
+fn simple() {
+    check_cell("simple");
+}
+
+#[test]
+fn star() {
+    check_cell("star");
+}
+
+#[test]
+fn trap() {
+    check_cell("trap");
+}
+
+#[test]
+fn bottleneck() {
+    check_cell("bottleneck");
+}
+
+#[test]
+fn detour() {
+    check_cell("detour");
+}
+
+#[test]
+fn sort() {
+    check_cell("sort");
+}
+
+#[test]
+fn transfer() {
+    check_cell("transfer");
+}
+
+#[test]
+fn press() {
+    check_cell("press");
+}
