@@ -15,11 +15,37 @@ pub enum Command {
     Check(CheckArgs),
 }
 
+/// Where the scene comes from.
+#[derive(Debug, PartialEq, Clone)]
+pub enum Source {
+    /// A scene file (`docs/scene-format.md`).
+    Toml(PathBuf),
+    /// A MoveIt `PlanningScene` and `MotionPlanRequest` pair for a URDF/SRDF robot.
+    MoveIt {
+        /// The `PlanningScene` YAML.
+        scene: PathBuf,
+        /// The `MotionPlanRequest` YAML.
+        request: PathBuf,
+        /// The robot's URDF.
+        urdf: PathBuf,
+        /// The robot's SRDF.
+        srdf: Option<PathBuf>,
+        /// Where `package://` paths resolve (default: the URDF's folder).
+        package_root: Option<PathBuf>,
+    },
+}
+
+impl Default for Source {
+    fn default() -> Self {
+        Source::Toml(PathBuf::new())
+    }
+}
+
 /// Arguments of `mgp plan`.
 #[derive(Debug, PartialEq, Default)]
 pub struct PlanArgs {
-    /// The scene file.
-    pub scene: PathBuf,
+    /// The scene.
+    pub source: Source,
     /// JSON lines on stdout.
     pub json: bool,
     /// Output folder (default `target/mgp-out/<scene name>/`).
@@ -35,8 +61,8 @@ pub struct PlanArgs {
 /// Arguments of `mgp check`.
 #[derive(Debug, PartialEq, Default)]
 pub struct CheckArgs {
-    /// The scene file.
-    pub scene: PathBuf,
+    /// The scene.
+    pub source: Source,
     /// A JSON report on stdout.
     pub json: bool,
 }
@@ -60,10 +86,15 @@ pub fn parse(argv: &[String]) -> Result<Command, String> {
         other => return Err(format!("unknown command '{other}'")),
     }
     let mut plan = PlanArgs::default();
-    let mut scene = None;
+    let mut files: Vec<PathBuf> = Vec::new();
+    let (mut moveit, mut urdf, mut srdf, mut package_root) = (false, None, None, None);
     while let Some(a) = it.next() {
         match a.as_str() {
             "--json" => plan.json = true,
+            "--moveit" => moveit = true,
+            "--urdf" => urdf = Some(PathBuf::from(value(a, &mut it)?)),
+            "--srdf" => srdf = Some(PathBuf::from(value(a, &mut it)?)),
+            "--package-root" => package_root = Some(PathBuf::from(value(a, &mut it)?)),
             "--quiet" | "-q" if cmd == "plan" => plan.quiet = true,
             "--out" | "-o" if cmd == "plan" => plan.out = Some(value(a, &mut it)?.into()),
             "--timeout" if cmd == "plan" => {
@@ -88,23 +119,38 @@ pub fn parse(argv: &[String]) -> Result<Command, String> {
             f if f.starts_with('-') && f.len() > 1 => {
                 return Err(format!("unknown option '{f}' for '{cmd}'"));
             }
-            path => {
-                if scene.is_some() {
-                    return Err(format!(
-                        "'{cmd}' takes one scene file, got a second: '{path}'"
-                    ));
-                }
-                scene = Some(PathBuf::from(path));
-            }
+            path => files.push(PathBuf::from(path)),
         }
     }
-    let scene = scene.ok_or_else(|| format!("'{cmd}' needs a scene file"))?;
+    let source = if moveit {
+        let [scene, request]: [PathBuf; 2] = files.try_into().map_err(|_| {
+            format!(
+                "'{cmd} --moveit' takes two files: the PlanningScene and the MotionPlanRequest YAML"
+            )
+        })?;
+        let urdf = urdf.ok_or_else(|| format!("'{cmd} --moveit' needs --urdf FILE"))?;
+        Source::MoveIt {
+            scene,
+            request,
+            urdf,
+            srdf,
+            package_root,
+        }
+    } else {
+        if urdf.is_some() || srdf.is_some() || package_root.is_some() {
+            return Err("--urdf, --srdf and --package-root go with --moveit".into());
+        }
+        let [scene]: [PathBuf; 1] = files
+            .try_into()
+            .map_err(|_| format!("'{cmd}' takes one scene file"))?;
+        Source::Toml(scene)
+    };
     Ok(if cmd == "plan" {
-        plan.scene = scene;
+        plan.source = source;
         Command::Plan(plan)
     } else {
         Command::Check(CheckArgs {
-            scene,
+            source,
             json: plan.json,
         })
     })
@@ -127,7 +173,7 @@ mod tests {
         assert_eq!(
             c,
             Command::Plan(PlanArgs {
-                scene: "s.toml".into(),
+                source: Source::Toml("s.toml".into()),
                 json: true,
                 out: Some("o".into()),
                 timeout: Some(2.5),
@@ -145,5 +191,32 @@ mod tests {
         assert!(parse(&args("check a --out x")).is_err());
         assert!(parse(&args("frobnicate")).is_err());
         assert_eq!(parse(&args("")).unwrap(), Command::Help);
+        assert!(
+            parse(&args("plan --moveit a.yaml b.yaml")).is_err(),
+            "needs --urdf"
+        );
+        assert!(parse(&args("plan --moveit a.yaml --urdf r.urdf")).is_err());
+        assert!(parse(&args("plan a.toml --urdf r.urdf")).is_err());
+    }
+
+    #[test]
+    fn moveit_pair() {
+        let c = parse(&args(
+            "check --moveit s.yaml r.yaml --urdf u --srdf s --json",
+        ))
+        .unwrap();
+        assert_eq!(
+            c,
+            Command::Check(CheckArgs {
+                source: Source::MoveIt {
+                    scene: "s.yaml".into(),
+                    request: "r.yaml".into(),
+                    urdf: "u".into(),
+                    srdf: Some("s".into()),
+                    package_root: None,
+                },
+                json: true,
+            })
+        );
     }
 }

@@ -3,7 +3,7 @@
 use crate::args::CheckArgs;
 use crate::plan::describe;
 use crate::{EXIT_BAD_INPUT, EXIT_OK};
-use mgp_core::scene_file::{ErrorKind, Invalid, SceneFileError, load_str, locate_error};
+use mgp_core::scene_file::{ErrorKind, SceneFileError};
 use serde_json::json;
 
 /// Clearances above this are reported as "at least" this (m).
@@ -31,24 +31,15 @@ pub fn run(a: &CheckArgs) -> u8 {
         }
         EXIT_BAD_INPUT
     };
-    let text = match std::fs::read_to_string(&a.scene) {
-        Ok(t) => t,
-        Err(e) => {
-            return fail(&SceneFileError::new(
-                ErrorKind::Io,
-                &a.scene,
-                format!("cannot read: {e}"),
-            ));
-        }
-    };
-    let loaded = match load_str(&text, &a.scene) {
-        Ok(l) => l,
+    let input = match crate::source::load(&a.source) {
+        Ok(i) => i,
         Err(e) => return fail(&e),
     };
+    let loaded = &input.loaded;
     let unit = loaded.description.angle_unit;
     let mut errors: Vec<SceneFileError> = Vec::new();
     let mut tasks = Vec::new();
-    let mut lines = vec![describe(&loaded)];
+    let mut lines = vec![describe(loaded)];
     let steps: Vec<String> = loaded
         .discretization
         .steps()
@@ -60,14 +51,10 @@ pub fn run(a: &CheckArgs) -> u8 {
         let c = match loaded.task_clearances(i, CLEARANCE_CAP) {
             Ok(c) => c,
             Err(e) => {
-                errors.push(locate_error(
-                    &text,
-                    &a.scene,
-                    &Invalid::of(
-                        ErrorKind::Task,
-                        format!("tasks[{i}]"),
-                        format!("task '{}': {e}", t.name),
-                    ),
+                errors.push(input.error(
+                    ErrorKind::Task,
+                    &format!("tasks[{i}]"),
+                    format!("task '{}': {e}", t.name),
                 ));
                 continue;
             }
@@ -77,41 +64,36 @@ pub fn run(a: &CheckArgs) -> u8 {
             if *free {
                 continue;
             }
-            let (what, key, idx) = if k < ns {
-                (
-                    "start",
-                    if loaded.description.tasks[i].starts.len() == 1 {
-                        "start"
-                    } else {
-                        "starts"
-                    },
-                    k,
-                )
+            // The key path of the value in the file: `start`/`goal` for one, `starts[k]`/
+            // `goals[k]` for several, `goal_pose` for IK goals.
+            let (what, idx, count) = if k < ns {
+                ("start", k, ns)
             } else {
-                ("goal", "goal", k - ns)
+                ("goal", k - ns, t.goals.len())
             };
-            let key = match &loaded.description.tasks[i].goal {
-                mgp_core::scene_file::GoalSpec::Joints(g) if what == "goal" && g.len() > 1 => {
-                    "goals"
-                }
-                mgp_core::scene_file::GoalSpec::Pose(_) if what == "goal" => "goal_pose",
-                _ => key,
+            let pose_goal = what == "goal"
+                && matches!(
+                    loaded.description.tasks[i].goal,
+                    mgp_core::scene_file::GoalSpec::Pose(_)
+                );
+            let key = if pose_goal {
+                "goal_pose".to_string()
+            } else if count == 1 {
+                what.to_string()
+            } else {
+                format!("{what}s[{idx}]")
             };
-            let which = if (what == "start" && ns == 1) || (what == "goal" && t.goals.len() == 1) {
+            let which = if count == 1 {
                 what.to_string()
             } else {
                 format!("{what} {idx}")
             };
-            errors.push(locate_error(
-                &text,
-                &a.scene,
-                &Invalid::of(
-                    ErrorKind::Task,
-                    format!("tasks[{i}].{key}"),
-                    format!(
-                        "task '{}': {which} is in collision (clearance {:.6} m)",
-                        t.name, clearance
-                    ),
+            errors.push(input.error(
+                ErrorKind::Task,
+                &format!("tasks[{i}].{key}"),
+                format!(
+                    "task '{}': {which} is in collision (clearance {:.6} m)",
+                    t.name, clearance
                 ),
             ));
         }

@@ -3,6 +3,7 @@
 //! ```text
 //! mgp plan SCENE [--json] [--out DIR] [--timeout SECONDS] [--memory MIB] [--quiet]
 //! mgp check SCENE [--json]
+//! mgp plan|check --moveit SCENE.yaml REQUEST.yaml --urdf FILE [--srdf FILE] [--package-root DIR] ...
 //! ```
 //!
 //! Exit codes: 0 every task solved (or the file is valid), 1 some task unsolved, 2 bad input
@@ -12,6 +13,7 @@ mod args;
 mod check;
 mod output;
 mod plan;
+mod source;
 
 use std::process::ExitCode;
 
@@ -36,6 +38,9 @@ Usage:
   mgp check SCENE [--json]
       Validates SCENE: syntax, values, joint limits, and that every start and goal is
       collision-free. Prints what it found.
+  mgp plan|check --moveit SCENE.yaml REQUEST.yaml --urdf FILE [--srdf FILE] [--package-root DIR]
+      The same for a MoveIt PlanningScene and MotionPlanRequest pair (one task) with a URDF
+      robot; package:// paths resolve under --package-root (default: the URDF's folder).
   mgp help | --help | --version
 
 Exit codes: 0 ok, 1 some task unsolved, 2 bad input.";

@@ -3,7 +3,7 @@
 use crate::args::PlanArgs;
 use crate::output::{TaskResult, slug, write_path_files};
 use crate::{EXIT_BAD_INPUT, EXIT_OK, EXIT_UNSOLVED};
-use mgp_core::scene_file::{Loaded, load_file};
+use mgp_core::scene_file::Loaded;
 use std::cell::Cell;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -33,8 +33,8 @@ pub fn describe(l: &Loaded) -> String {
 
 /// Runs `mgp plan`; returns the exit code.
 pub fn run(a: &PlanArgs) -> u8 {
-    let loaded = match load_file(&a.scene) {
-        Ok(l) => l,
+    let loaded = match crate::source::load(&a.source) {
+        Ok(i) => i.loaded,
         Err(e) => {
             eprintln!("{e}");
             return EXIT_BAD_INPUT;

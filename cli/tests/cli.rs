@@ -265,3 +265,47 @@ fn plan_exit_codes() {
     assert_eq!(mgp(&["frobnicate"]).status.code(), Some(2));
     assert_eq!(mgp(&["--help"]).status.code(), Some(0));
 }
+
+#[test]
+fn plan_a_moveit_problem() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let robot = root.join("../shared/robots/ur5_robotiq85");
+    if !robot.join("ur5.urdf").exists() {
+        eprintln!("skipped: {} is not there", robot.display());
+        return;
+    }
+    let out = scratch("moveit");
+    let data = root.join("tests/data/moveit");
+    let p = |x: &Path| x.to_str().unwrap().to_string();
+    let o = mgp(&[
+        "plan",
+        "--moveit",
+        &p(&data.join("ur5_scene.yaml")),
+        &p(&data.join("ur5_request.yaml")),
+        "--urdf",
+        &p(&robot.join("ur5.urdf")),
+        "--srdf",
+        &p(&robot.join("ur5.srdf")),
+        "--json",
+        "--quiet",
+        "--out",
+        &p(&out),
+    ]);
+    let s = text(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{s}{}", text(&o.stderr));
+    let r: serde_json::Value = serde_json::from_str(s.trim()).unwrap();
+    assert_eq!(r["task"], "ur5_request");
+    assert_eq!(r["solved"], true);
+    // The path starts at the request's start state (tests/data/moveit/ur5_request.yaml).
+    let csv = std::fs::read_to_string(out.join("01-ur5-request.csv")).unwrap();
+    let first: Vec<f64> = csv
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .skip(1)
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert_eq!(first, [0.1, -1.2, 1.1, -1.5, -1.57, 0.3]);
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -193,10 +193,10 @@ fn part_of(p: &PlacedShape, frame: &Iso3) -> Option<Part<'static>> {
     })
 }
 
-/// The robot of `d`: model or URDF, base pose, TCP, tool geometry and the tool's pairs.
-fn robot_of(d: &SceneDescription, base_dir: &Path) -> Result<Robot<'static>, Invalid> {
+/// The robot of `d` as its model or URDF describes it (no base pose, no scene tool).
+fn plain_robot(d: &SceneDescription, base_dir: &Path) -> Result<Robot<'static>, Invalid> {
     let robot_err = |m: String| Invalid::of(ErrorKind::Robot, "robot", m);
-    let plain = match &d.robot {
+    Ok(match &d.robot {
         RobotSpec::Builtin(m) => builtin::robot_model(*m).map_err(|e| robot_err(e.to_string()))?,
         RobotSpec::Urdf(u) => {
             let rel = |p: &Path| {
@@ -216,7 +216,18 @@ fn robot_of(d: &SceneDescription, base_dir: &Path) -> Result<Robot<'static>, Inv
                 .map_err(|e| Invalid::of(ErrorKind::Robot, "robot.urdf", e.to_string()))?;
             imported.robot().map_err(|e| robot_err(e.to_string()))?
         }
-    };
+    })
+}
+
+/// The robot of `d`: model or URDF, base pose, TCP, tool geometry and the tool's pairs.
+#[cfg(test)]
+fn robot_of(d: &SceneDescription, base_dir: &Path) -> Result<Robot<'static>, Invalid> {
+    dress(d, plain_robot(d, base_dir)?)
+}
+
+/// `plain` with the base pose, the TCP, the tool geometry and the tool's pairs of `d`.
+fn dress(d: &SceneDescription, plain: Robot<'static>) -> Result<Robot<'static>, Invalid> {
+    let robot_err = |m: String| Invalid::of(ErrorKind::Robot, "robot", m);
     let n = plain.chain().dof();
     if d.angle_unit == AngleUnit::Degrees
         && plain
@@ -383,8 +394,20 @@ impl Loaded {
     /// solution within the limits.
     pub fn new(description: SceneDescription, base_dir: &Path) -> Result<Loaded, Invalid> {
         description.validate()?;
+        let plain = plain_robot(&description, base_dir)?;
+        Loaded::with_robot(description, plain)
+    }
+
+    /// As [`Loaded::new`] with the robot already built (e.g. imported once for a MoveIt
+    /// problem): `plain` must be what [`SceneDescription::robot`] names, without base pose and
+    /// scene tool, which are applied here.
+    pub fn with_robot(
+        description: SceneDescription,
+        plain: Robot<'static>,
+    ) -> Result<Loaded, Invalid> {
+        description.validate()?;
         let d = &description;
-        let robot = robot_of(d, base_dir)?;
+        let robot = dress(d, plain)?;
         let obstacles = obstacles_of(d)?;
         let discretization = discretization_of(d, &robot)?;
         let options = PlanOptions {
