@@ -309,3 +309,27 @@ fn plan_a_moveit_problem() {
     assert_eq!(first, [0.1, -1.2, 1.1, -1.5, -1.57, 0.3]);
     let _ = std::fs::remove_dir_all(&out);
 }
+
+#[test]
+fn a_deadline_stops_a_search() {
+    // A deadline of a microsecond has passed when the search first asks (after 64 iterations;
+    // every task of the default scene takes more).
+    let out = scratch("deadline");
+    let o = mgp(&[
+        "plan",
+        default_scene().to_str().unwrap(),
+        "--json",
+        "--quiet",
+        "--timeout",
+        "0.000001",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+    for l in text(&o.stdout).lines() {
+        let r: serde_json::Value = serde_json::from_str(l).unwrap();
+        assert_eq!(r["status"], "timeout", "{r}");
+        assert_eq!(r["solved"], false);
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
