@@ -8,12 +8,13 @@
 //! settings and must end `Found`; the planner's path and the shortcut path are re-checked
 //! densely with FCL ([`mgp_tests::recheck`]: samples at most Δx_max/10 apart) and must be
 //! collision-free. The straight joint-space move from start to goal must collide for most tasks
-//! (the cells are meant to need planning). Statistics (expansions, planning time, distance
+//! (the cells are meant to need planning). Two cells' difficulty is checked as a property: TRAP
+//! catches the forward search, DETOUR's paths take the slot. Statistics (expansions, planning time, distance
 //! computations) are printed for `scenes/README.md`; times are informational, never asserted.
 
 use mgp_core::math::Real;
 use mgp_core::scene_file::{DiscretizationSpec, Loaded, load_file};
-use mgp_core::search::Status;
+use mgp_core::search::{SearchMode, Status};
 use mgp_tests::recheck::{FclWorld, recheck_path};
 use std::path::PathBuf;
 
@@ -181,4 +182,50 @@ fn transfer() {
 #[test]
 fn press() {
     check_cell("press");
+}
+
+/// TRAP's cage is a cul-de-sac for the greedy forward search (w = 0.99): where the backward
+/// search (the cell's mode) needs `E` expansions, the forward search has not found the way
+/// out of the cage after `3·E`.
+#[test]
+fn trap_catches_the_forward_search() {
+    let mut l = load("trap");
+    assert_eq!(l.options.mode, SearchMode::Backward);
+    let mut memory = vec![0u64; l.description.planner.memory_words()];
+    let backward = l.plan_task(0, &mut memory, None).expect("plan");
+    assert_eq!(backward.status, Status::Found);
+    let e = backward.stats.expanded;
+    l.options.mode = SearchMode::Forward;
+    l.options.max_expansions = Some(3 * e);
+    let forward = l.plan_task(0, &mut memory, None).expect("plan");
+    println!(
+        "trap: backward {e} expansions, forward {:?} after {}",
+        forward.status, forward.stats.expanded
+    );
+    assert_ne!(forward.status, Status::Found);
+}
+
+/// DETOUR's planner paths take the short way through the slot: joint 2 (the shoulder) stays
+/// within 30° of horizontal, while both long ways (lifting the arm over the 0.60 m wall, or
+/// folding it past the axis inside the wall's 0.22 m end) need the upper arm raised by 60° or
+/// more.
+#[test]
+fn detour_paths_take_the_slot() {
+    let l = load("detour");
+    let mut memory = vec![0u64; l.description.planner.memory_words()];
+    for (i, t) in l.tasks.iter().enumerate() {
+        let out = l.plan_task(i, &mut memory, None).expect("plan");
+        assert_eq!(out.status, Status::Found);
+        let top = out
+            .path
+            .iter()
+            .map(|q| q[1].abs())
+            .fold(Real::NEG_INFINITY, Real::max);
+        println!("detour / {}: |q2| at most {:.1}°", t.name, top.to_degrees());
+        assert!(
+            top < (30.0 as Real).to_radians(),
+            "detour / {}: joint 2 reaches {top} rad",
+            t.name
+        );
+    }
 }
