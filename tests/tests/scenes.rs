@@ -141,7 +141,11 @@ fn every_cell_file_is_covered() {
     files.sort();
     let mut cells: Vec<String> = CELLS.iter().map(|s| s.to_string()).collect();
     cells.sort();
-    assert_eq!(files, cells);
+    assert_eq!(
+        files, cells,
+        "every cell in scenes/ (but default.toml) needs its test here and its section in \
+         scenes/README.md"
+    );
 }
 
 #[test]
