@@ -893,7 +893,6 @@ fn main() -> ExitCode {
         }
     }
     if !args.json {
-    } else {
         println!("\n== summary (medians over tasks; times are thread CPU ms)");
         for cell in &cells {
             let rs: Vec<&TaskResult> = results.iter().filter(|r| r.cell == cell.name).collect();
