@@ -18,7 +18,8 @@
 //! includes). Path lengths are in joint space (rad, Euclidean per move) and for the TCP (m,
 //! along the densely sampled path).
 //!
-//! The cells: every `scenes/*.toml` file (by file name), each with its own Δx_max, planner
+//! The cells: every `scenes/*.toml` file with point-to-point tasks (by file name; files with
+//! none, such as multi-goal cells, are skipped), each with its own Δx_max, planner
 //! options and memory block; `--builtin` adds a small built-in cell (the PUMA 260 among boxes),
 //! which also runs alone when `scenes/` has no file.
 
@@ -593,6 +594,10 @@ fn load_cells(builtin: bool) -> Result<Vec<Cell>, String> {
     }
     for f in files {
         let l = mgp_core::scene_file::load_file(&f).map_err(|e| e.to_string())?;
+        // Multi-goal cells (no point-to-point tasks) belong to mtp-bench.
+        if l.tasks.is_empty() {
+            continue;
+        }
         cells.push(cell_of(l)?);
     }
     Ok(cells)
