@@ -1,9 +1,12 @@
-//! Convex hulls of small random point sets (incremental, O(n²)), checked before use.
+//! Convex hulls of small point sets (incremental, O(n²)), checked before use.
 //!
-//! FCL needs faces, and the brute-force reference in [`crate::exact`] needs faces and edges. The
-//! point sets here are random, so they are in general position; a hull is still validated
-//! (every point inside every face plane, a closed 2-manifold with V − E + F = 2) and rejected
-//! otherwise, so a wrong hull can never become a wrong reference.
+//! FCL needs faces, and the brute-force reference in [`crate::exact`] needs faces and edges.
+//! Visibility is decided with Shewchuk's exact `orient3d` (crate `robust`): mesh-derived point
+//! sets (a link's 128-vertex hull) have many nearly coplanar points, where a floating-point
+//! test with a tolerance builds inconsistent horizons. Coplanar points count as not visible, so
+//! the hull may keep coplanar triangles (fine for FCL). A hull is still validated (every point
+//! inside every face plane, a closed 2-manifold with V − E + F = 2) and rejected otherwise, so a
+//! wrong hull can never become a wrong reference.
 
 use mgp_core::math::{Point3, Vec3};
 
@@ -20,11 +23,19 @@ fn normal(p: &[Point3], f: [usize; 3]) -> Vec3 {
     (p[f[1]] - p[f[0]]).cross(&(p[f[2]] - p[f[0]]))
 }
 
-/// The unit normal of a face, zero for a degenerate one (which then sees no point).
-fn unit_normal(p: &[Point3], f: [usize; 3]) -> Vec3 {
-    let n = normal(p, f);
-    let len = n.norm();
-    if len > 0.0 { n / len } else { Vec3::zeros() }
+fn coord(p: &Point3) -> robust::Coord3D<f64> {
+    robust::Coord3D {
+        x: p.x,
+        y: p.y,
+        z: p.z,
+    }
+}
+
+/// True when `q` lies strictly outside the face `f` (counter-clockwise seen from outside), by
+/// the exact sign of the orientation determinant.
+fn sees(p: &[Point3], f: [usize; 3], q: &Point3) -> bool {
+    // orient3d > 0 when q is below the plane of (a, b, c) seen with a, b, c counter-clockwise.
+    robust::orient3d(coord(&p[f[0]]), coord(&p[f[1]]), coord(&p[f[2]]), coord(q)) < 0.0
 }
 
 /// The convex hull of `points`, or `None` when they are (nearly) degenerate or the hull fails
@@ -70,26 +81,20 @@ pub fn convex_hull(points: &[Point3]) -> Option<Hull> {
         (points[i0].coords + points[i1].coords + points[i2].coords + points[i3].coords) / 4.0,
     );
     for f in [[i0, i1, i2], [i0, i1, i3], [i0, i2, i3], [i1, i2, i3]] {
-        let nf = normal(points, f);
-        if nf.dot(&(points[f[0]] - centroid)) < 0.0 {
+        if sees(points, f, &centroid) {
             faces.push([f[0], f[2], f[1]])
         } else {
             faces.push(f)
         }
     }
 
-    let mut normals: Vec<Vec3> = faces.iter().map(|&f| unit_normal(points, f)).collect();
     let in_tetra = [i0, i1, i2, i3];
     for k in 0..n {
         if in_tetra.contains(&k) {
             continue;
         }
         let p = points[k];
-        let visible: Vec<bool> = faces
-            .iter()
-            .zip(&normals)
-            .map(|(f, nf)| nf.dot(&(p - points[f[0]])) > eps)
-            .collect();
+        let visible: Vec<bool> = faces.iter().map(|&f| sees(points, f, &p)).collect();
         if !visible.iter().any(|&v| v) {
             continue;
         }
@@ -106,19 +111,15 @@ pub fn convex_hull(points: &[Point3]) -> Option<Hull> {
             .filter(|&(u, v)| !vis_edges.contains(&(v, u)))
             .collect();
         let mut next = Vec::with_capacity(faces.len() + horizon.len());
-        let mut next_normals = Vec::with_capacity(faces.len() + horizon.len());
-        for ((f, nf), v) in faces.iter().zip(&normals).zip(&visible) {
+        for (f, v) in faces.iter().zip(&visible) {
             if !v {
                 next.push(*f);
-                next_normals.push(*nf);
             }
         }
         for (u, v) in horizon {
             next.push([u, v, k]);
-            next_normals.push(unit_normal(points, [u, v, k]));
         }
         faces = next;
-        normals = next_normals;
     }
 
     // Compact the vertex set.

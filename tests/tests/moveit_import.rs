@@ -898,3 +898,52 @@ fn an_object_in_a_link_frame_is_placed_at_the_scenes_robot_state() {
     // The request's start state is unchanged by the scene's.
     assert_eq!(res.start[0], 0.1);
 }
+
+#[test]
+fn the_ur5_problem_plans_a_path_that_fcl_finds_free() {
+    use mgp_core::scene_file::{DiscretizationSpec, Loaded, UrdfSpec};
+    use mgp_core::search::Status;
+    use mgp_tests::recheck::{FclWorld, recheck_path};
+    let dir = ur5_dir();
+    let spec = UrdfSpec {
+        urdf: dir.join("ur5.urdf"),
+        srdf: Some(dir.join("ur5.srdf")),
+        package_root: Some(dir.clone()),
+        ..UrdfSpec::default()
+    };
+    let import = ok(moveit::import_with(
+        &data("ur5_scene.yaml"),
+        &data("ur5_request.yaml"),
+        ur5(),
+        spec,
+    ));
+    let l = match Loaded::new(import.description, Path::new(".")) {
+        Ok(l) => l,
+        Err(e) => panic!("{e}"),
+    };
+    let DiscretizationSpec::Optimal { dx_max } = l.description.discretization else {
+        panic!("{:?}", l.description.discretization)
+    };
+    let mut world = match FclWorld::new(&l.robot, l.obstacles.objects()) {
+        Ok(w) => w,
+        Err(e) => panic!("FCL world: {e:?}"),
+    };
+    let t = &l.tasks[0];
+    assert!(
+        !world.colliding(&l.robot, &t.starts[0][..]),
+        "start collides (FCL)"
+    );
+    let mut memory = vec![0u64; l.description.planner.memory_words()];
+    let out = l.plan_task(0, &mut memory, None).expect("plan");
+    assert_eq!(out.status, Status::Found);
+    for (what, path) in [("path", &out.path), ("shortcut path", &out.smoothed)] {
+        let path: Vec<&[Real]> = path.iter().map(|q| &q[..]).collect();
+        let rc = recheck_path(&mut world, &l.robot, &path, dx_max).expect("re-check");
+        assert!(
+            rc.is_free(),
+            "the {what} collides under the FCL re-check: {:?}",
+            rc.collision
+        );
+        assert!(rc.samples > 10);
+    }
+}
