@@ -361,6 +361,21 @@ impl<'a> MtpGraph<'a> {
             .then(|| self.dist[i as usize * self.n + j as usize])
     }
 
+    /// The node after `i` on the completed shortest path `i → j` (`j` itself when the edge
+    /// `i – j` is that path); `None` when not completed, unreachable, out of range or `i == j`.
+    /// Following it from `i` until `j` visits the real edges [`MtpGraph::expand`] lists.
+    pub fn next_hop(&self, i: u32, j: u32) -> Option<u32> {
+        let n = self.n;
+        let (iu, ju) = (i as usize, j as usize);
+        if !self.completed || iu >= n || ju >= n || i == j || !self.dist[ju * n + iu].is_finite() {
+            return None;
+        }
+        // Row `j` is the shortest-path tree from `j`: the predecessor of `i` there is the next
+        // node from `i` towards `j` (edges are symmetric).
+        let p = self.pred[ju * n + iu];
+        (p != NONE).then_some(p)
+    }
+
     /// The completed `n × n` distance matrix (`None` when not completed).
     pub fn distances(&self) -> Option<&[f64]> {
         self.completed.then_some(&*self.dist)

@@ -14,8 +14,11 @@
 //!
 //! A pose that cannot be reached is reported per group ([`graph::MtpGraph::reached_groups`]) and
 //! the rest of the task still solves over the reachable groups
-//! ([`graph::MtpGraph::problem_subset`]). Not here yet: the driver loop that calls the planner
-//! (it comes with the point-to-point planner).
+//! ([`graph::MtpGraph::problem_subset`]).
+//!
+//! [`planner`] is the driver loop over the point-to-point planner: tool poses expanded by IK into
+//! groups, runs chosen by P0–P3, paths smoothed and stored, the best sequence and its full path
+//! anytime.
 //!
 //! All storage is caller-provided (typed slices sized by `required_sizes` helpers); nothing
 //! here allocates, panics on bad input, or reads a clock. [`rng::Rng`] makes every random
@@ -24,6 +27,7 @@
 pub mod ga;
 pub mod graph;
 pub mod gtsp;
+pub mod planner;
 pub mod rng;
 pub mod strategy;
 
