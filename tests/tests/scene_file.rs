@@ -518,6 +518,53 @@ fn everything() -> SceneDescription {
             goal: GoalSpec::Pose(Iso3::translation(1.0, 0.5, 1.0)),
         },
     ];
+    use mgp_core::scene_file::{FinalSpec, MultiGoalMode, MultiGoalSpec, NamedPose, StrategyName};
+    let pose = |k: Real| NamedPose {
+        name: format!("p{k}"),
+        pose: Iso3::translation(1.0, k, 1.0),
+    };
+    d.multi_goal = vec![
+        MultiGoalSpec {
+            name: "m".into(),
+            mode: MultiGoalMode::Sequence,
+            start: q(0.0),
+            frame: Iso3::translation(0.0, 0.0, 0.5),
+            poses: vec![
+                pose(0.0),
+                pose(0.5),
+                NamedPose {
+                    name: "origin".into(),
+                    pose: Iso3::identity(),
+                },
+            ],
+            final_goal: Some(FinalSpec::Pose(Iso3::translation(1.0, 0.0, 0.0))),
+            strategy: Some(StrategyName::P2),
+            seed: Some(3),
+            max_configurations: Some(4),
+        },
+        MultiGoalSpec {
+            name: "t".into(),
+            mode: MultiGoalMode::Tour,
+            start: q(0.25),
+            frame: Iso3::identity(),
+            poses: vec![pose(0.25)],
+            final_goal: None,
+            strategy: None,
+            seed: None,
+            max_configurations: None,
+        },
+        MultiGoalSpec {
+            name: "f".into(),
+            mode: MultiGoalMode::Sequence,
+            start: q(0.25),
+            frame: Iso3::identity(),
+            poses: vec![pose(0.25)],
+            final_goal: Some(FinalSpec::Joints(q(0.5))),
+            strategy: None,
+            seed: None,
+            max_configurations: None,
+        },
+    ];
     d
 }
 
@@ -634,4 +681,278 @@ fn the_default_scene_plans_verified_paths() {
         }
         assert!(o.smoothed_length <= o.length + 1e-12);
     }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Multi-goal tasks (`[[multi_goal]]`).
+
+const MTP: &str = r#"
+name = "mtp"
+
+[robot]
+builtin = "puma260"
+
+[[obstacles]]
+name = "block"
+shape = "box"
+half_extents = [0.05, 0.05, 0.05]
+pose = { xyz = [0.0, -0.3, 0.15] }
+
+[[multi_goal]]
+name = "welds"
+mode = "ssp"
+strategy = "p3"
+seed = 7
+max_configurations = 3
+start = [0, 90, -90, 0, 0, 0]
+frame = { xyz = [0.1, 0.0, 0.0], rpy = [0, 0, 90] }
+poses = [
+  { name = "a", xyz = [0.244, -0.199, 0.528], rpy = [0, 70, -70] },
+  { xyz = [-0.0166, -0.303, 0.4215], quat_xyzw = [0.597491, 0.320065, -0.582514, 0.448598] },
+  { name = "far", xyz = [3.0, 0.0, 0.0] },
+  { name = "inside", xyz = [-0.3, 0.1, 0.15], rpy = [0, 180, 0] },
+]
+final = [10, 90, -90, 0, 0, 0]
+
+[[multi_goal]]
+mode = "tsp"
+start = [0, 90, -90, 0, 0, 0]
+poses = [{ xyz = [0.3, 0.1, 0.4], rpy = [180, 0, 0] }]
+"#;
+
+#[test]
+fn a_multi_goal_task_parses_to_the_values_written() {
+    use mgp_core::scene_file::{FinalSpec, MultiGoalMode, StrategyName};
+    let d = parse(MTP, "mtp.toml").unwrap_or_else(|e| panic!("{e}"));
+    assert!(d.tasks.is_empty());
+    assert_eq!(d.multi_goal.len(), 2);
+    let m = &d.multi_goal[0];
+    assert_eq!(m.name, "welds");
+    assert_eq!(m.mode, MultiGoalMode::Sequence);
+    assert_eq!(m.strategy, Some(StrategyName::P3));
+    assert_eq!((m.seed, m.max_configurations), (Some(7), Some(3)));
+    assert!(close_joints(
+        &m.start,
+        &rad(&[0.0, 90.0, -90.0, 0.0, 0.0, 0.0])
+    ));
+    let frame = Iso3::from_parts(
+        nalgebra::Translation3::new(0.1, 0.0, 0.0),
+        Rot3::from_axis_angle(&Vec3::z_axis(), PI / 2.0),
+    );
+    assert!(close_pose(&m.frame, &frame));
+    let names: Vec<&str> = m.poses.iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(names, ["a", "pose 2", "far", "inside"]);
+    // rpy: R = Rz(yaw)·Ry(pitch)·Rx(roll).
+    let rot = Rot3::from_axis_angle(&Vec3::z_axis(), -70.0 * PI / 180.0)
+        * Rot3::from_axis_angle(&Vec3::y_axis(), 70.0 * PI / 180.0);
+    let a = Iso3::from_parts(nalgebra::Translation3::new(0.244, -0.199, 0.528), rot);
+    assert!(close_pose(&m.poses[0].pose, &a));
+    // quat_xyzw is normalized.
+    let q = nalgebra::Quaternion::new(0.448598, 0.597491, 0.320065, -0.582514);
+    let q = nalgebra::UnitQuaternion::from_quaternion(q);
+    assert!(close_pose(
+        &m.poses[1].pose,
+        &Iso3::from_parts(nalgebra::Translation3::new(-0.0166, -0.303, 0.4215), q)
+    ));
+    assert!(close_pose(&m.world_pose(0).unwrap(), &(frame * a)));
+    match &m.final_goal {
+        Some(FinalSpec::Joints(q)) => {
+            assert!(close_joints(q, &rad(&[10.0, 90.0, -90.0, 0.0, 0.0, 0.0])))
+        }
+        other => panic!("{other:?}"),
+    }
+    let t = &d.multi_goal[1];
+    assert_eq!(
+        (t.name.as_str(), t.mode),
+        ("multi-goal 2", MultiGoalMode::Tour)
+    );
+    assert_eq!((t.strategy, t.seed, &t.final_goal), (None, None, &None));
+    assert_eq!(t.frame, Iso3::identity());
+}
+
+#[test]
+fn multi_goal_errors_name_the_line_of_the_mistake() {
+    let expect = |from: &str, to: &str, at: &str, says: &str| {
+        let (text, e) = error_of(MTP, from, to);
+        let line = line_of(&text, at);
+        assert_eq!(e.line, Some(line), "{e} (expected line {line} '{at}')");
+        assert!(e.message.contains(says), "'{e}' does not say '{says}'");
+        e
+    };
+    expect(
+        "mode = \"ssp\"",
+        "mode = \"tour\"",
+        "mode = \"tour\"",
+        "unknown mode",
+    );
+    expect(
+        "strategy = \"p3\"",
+        "strategy = \"P7\"",
+        "P7",
+        "P0, P1, P2 or P3",
+    );
+    expect("seed = 7", "seed = 7\nsede = 1", "sede", "sede");
+    expect(
+        "{ name = \"far\", xyz = [3.0, 0.0, 0.0] }",
+        "{ name = \"far\", xyz = [3.0, 0.0, 0.0], colour = 1 }",
+        "colour",
+        "colour",
+    );
+    expect(
+        "{ name = \"far\", xyz = [3.0, 0.0, 0.0] }",
+        "{ name = \"far\" }",
+        "name = \"far\"",
+        "needs xyz",
+    );
+    expect(
+        "{ name = \"far\", xyz = [3.0, 0.0, 0.0] }",
+        "{ name = \"a\", xyz = [3.0, 0.0, 0.0] }",
+        "{ name = \"a\", xyz = [3.0",
+        "used by pose 1",
+    );
+    expect(
+        "{ name = \"far\", xyz = [3.0, 0.0, 0.0] }",
+        "{ name = \"far\", xyz = [3.0, 0.0, 0.0], rpy = [0, 0, 0], quat_xyzw = [0, 0, 0, 1] }",
+        "name = \"far\"",
+        "not both",
+    );
+    expect(
+        "final = [10, 90, -90, 0, 0, 0]",
+        "final = [10, 90, -90, 0, 0, 0]\nfinal_pose = { xyz = [0.3, 0.0, 0.3] }",
+        "final_pose",
+        "not both",
+    );
+    expect(
+        "poses = [{ xyz = [0.3, 0.1, 0.4], rpy = [180, 0, 0] }]",
+        "poses = [{ xyz = [0.3, 0.1, 0.4], rpy = [180, 0, 0] }]\nfinal = [0, 90, -90, 0, 0, 0]",
+        "final = [0, 90, -90, 0, 0, 0]",
+        "closed tour",
+    );
+    expect(
+        "poses = [{ xyz = [0.3, 0.1, 0.4], rpy = [180, 0, 0] }]",
+        "poses = []",
+        "poses = []",
+        "at least one pose",
+    );
+    expect(
+        "max_configurations = 3",
+        "max_configurations = 0",
+        "max_configurations",
+        "at least 1",
+    );
+    // Robot-dependent checks at load time: joint count and limits of the start and final.
+    expect(
+        "start = [0, 90, -90, 0, 0, 0]\nframe",
+        "start = [0, 90, -90, 0, 0]\nframe",
+        "start = [0, 90, -90, 0, 0]",
+        "5 joint values",
+    );
+    expect(
+        "final = [10, 90, -90, 0, 0, 0]",
+        "final = [10, 90, -900, 0, 0, 0]",
+        "final = [10, 90, -900",
+        "outside its limits",
+    );
+}
+
+#[test]
+fn the_final_test_passes_without_a_final() {
+    // An open sequence without a final goal, and a final pose instead of a configuration.
+    let text = MTP.replace("final = [10, 90, -90, 0, 0, 0]", "");
+    let d = parse(&text, "x.toml").unwrap();
+    assert_eq!(d.multi_goal[0].final_goal, None);
+    let text = MTP.replace(
+        "final = [10, 90, -90, 0, 0, 0]",
+        "final_pose = { xyz = [0.244, -0.199, 0.528], rpy = [0, 70, -70] }",
+    );
+    let l = load_str(&text, "x.toml").unwrap_or_else(|e| panic!("{e}"));
+    let f = l.multi_goal[0].final_goal.as_ref().unwrap();
+    assert!(!f.configs.is_empty());
+    assert!(l.multi_goal[0].layout().has_final);
+}
+
+#[test]
+fn a_loaded_multi_goal_task_has_every_pose_s_configurations() {
+    use mgp_core::scene_file::{GroupOf, PoseIssue};
+    let l = load_str(MTP, "mtp.toml").unwrap_or_else(|e| panic!("{e}"));
+    let chain = l.robot.chain();
+    let m = &l.multi_goal[0];
+    let spec = &l.description.multi_goal[0];
+    assert_eq!(m.poses.len(), 4);
+    for (k, p) in m.poses.iter().enumerate() {
+        let world = spec.world_pose(k).unwrap();
+        assert!(close_pose(&p.pose.unwrap(), &world));
+        // Every configuration reaches its pose (FK, independent of the IK) within the limits.
+        for q in &p.configs {
+            let tcp = chain.fk(q).unwrap();
+            assert!(close_pose_tol(&tcp, &world, 1e-9), "{}: {tcp:?}", p.name);
+            assert!(chain.within_limits(q));
+        }
+        assert!(p.configs.len() <= 3, "the cap");
+        // Nearest the start first.
+        let dist = |q: &Joints| {
+            q.iter()
+                .zip(m.start.iter())
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<Real>()
+        };
+        assert!(p.configs.windows(2).all(|w| dist(&w[0]) <= dist(&w[1])));
+    }
+    assert!(m.poses[0].configs.len() >= 2, "{:?}", m.poses[0]);
+    assert!(m.poses[1].configs.len() >= 2, "{:?}", m.poses[1]);
+    // 3 m away is out of reach; the pose inside the block has IK solutions, all colliding.
+    assert_eq!(m.poses[2].issue(), Some(PoseIssue::NoIk));
+    assert_eq!(m.poses[3].issue(), Some(PoseIssue::AllColliding));
+    assert!(m.poses[3].ik_solutions > 0);
+    assert_eq!(m.poses[3].colliding, m.poses[3].ik_solutions);
+    for p in &m.poses {
+        // Kept, colliding and unconnectable; the cap drops the rest.
+        assert!(p.configs.len() + p.colliding + p.unconnectable <= p.ik_solutions);
+    }
+    // The graph layout: the start, the two reachable poses, the final configuration.
+    let lay = m.layout();
+    let (n0, n1) = (
+        m.poses[0].configs.len() as u32,
+        m.poses[1].configs.len() as u32,
+    );
+    assert_eq!(lay.offsets, [0, 1, 1 + n0, 1 + n0 + n1, 2 + n0 + n1]);
+    assert_eq!(
+        lay.groups,
+        [
+            GroupOf::Start,
+            GroupOf::Pose(0),
+            GroupOf::Pose(1),
+            GroupOf::Final
+        ]
+    );
+    assert!(lay.has_final);
+    assert_eq!(
+        lay.missing,
+        [
+            (GroupOf::Pose(2), PoseIssue::NoIk),
+            (GroupOf::Pose(3), PoseIssue::AllColliding)
+        ]
+    );
+    assert_eq!(lay.nodes.len(), m.node_count());
+    assert_eq!(lay.nodes[0], m.start);
+    assert_eq!(lay.group_of(0), Some(0));
+    assert_eq!(lay.group_of(1 + n0), Some(2));
+    assert_eq!(lay.group_of(1 + n0 + n1), Some(3));
+    assert_eq!(lay.group_of(2 + n0 + n1), None);
+    // The configurations kept are collision-free (the planner accepts them).
+    let c = l.clearances(&lay.nodes, 0.1).unwrap();
+    assert!(c.iter().all(|x| x.1), "{c:?}");
+    // One run of the multi-goal loop: start to the first pose's group.
+    let mut memory = vec![0u64; 1 << 20];
+    let o = l
+        .plan_between(
+            &lay.nodes[..1],
+            &lay.nodes[1..1 + n0 as usize],
+            &mut memory,
+            None,
+        )
+        .unwrap();
+    assert_eq!(o.status, Status::Found);
+    assert_eq!(o.smoothed[0], m.start);
+    assert!(m.poses[0].configs.contains(o.smoothed.last().unwrap()));
 }

@@ -1,8 +1,8 @@
 //! From a [`SceneDescription`] to the runtime objects, and planning its tasks.
 
 use super::{
-    AngleUnit, DiscretizationSpec, ErrorKind, GoalSpec, Invalid, PlacedShape, RobotSpec,
-    SceneDescription, ShapeSpec,
+    AngleUnit, DiscretizationSpec, ErrorKind, FinalSpec, GoalSpec, Invalid, MultiGoalMode,
+    MultiGoalSpec, PlacedShape, RobotSpec, SceneDescription, ShapeSpec, StrategyName,
 };
 use crate::collision::{FreeTest, SEGMENT_CLEARANCE};
 use crate::discretization::{Discretization, Reach};
@@ -57,6 +57,176 @@ pub struct Loaded {
     pub options: PlanOptions,
     /// The tasks, resolved.
     pub tasks: Vec<LoadedTask>,
+    /// The multi-goal tasks, resolved (poses through IK, colliding configurations dropped).
+    pub multi_goal: Vec<LoadedMultiGoal>,
+}
+
+/// Why a pose of a multi-goal task has no configuration (reported per pose; the rest of the
+/// task still solves without it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PoseIssue {
+    /// No inverse-kinematics solution within the joint limits (out of reach).
+    NoIk,
+    /// Every IK solution within the limits collides.
+    AllColliding,
+    /// The IK solutions within the limits that do not collide cannot be joined to a free grid
+    /// node by a verified straight move (so the planner cannot use them as terminals).
+    NotConnectable,
+}
+
+impl core::fmt::Display for PoseIssue {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            PoseIssue::NoIk => "no IK solution within the joint limits",
+            PoseIssue::AllColliding => "every IK solution within the joint limits collides",
+            PoseIssue::NotConnectable => {
+                "no collision-free IK solution can be joined to the planner's grid"
+            }
+        })
+    }
+}
+
+/// One pose of a multi-goal task with its configurations (radians).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoadedPose {
+    /// The pose's name (`final` for the final goal).
+    pub name: String,
+    /// The TCP pose in the world (`frame · pose`); none for a final configuration.
+    pub pose: Option<Iso3>,
+    /// The collision-free configurations within the limits, nearest the start first (joint-
+    /// space Euclidean distance), at most [`MultiGoalSpec::max_configurations`].
+    pub configs: Vec<Joints>,
+    /// IK solutions within the limits (before the collision check and the cap).
+    pub ik_solutions: usize,
+    /// Of those, how many collide.
+    pub colliding: usize,
+    /// Of those, how many are collision-free but cannot be joined to the planner's grid.
+    pub unconnectable: usize,
+}
+
+impl LoadedPose {
+    /// Why the pose has no configuration, if it has none.
+    pub fn issue(&self) -> Option<PoseIssue> {
+        if !self.configs.is_empty() {
+            None
+        } else if self.ik_solutions == 0 {
+            Some(PoseIssue::NoIk)
+        } else if self.colliding == self.ik_solutions {
+            Some(PoseIssue::AllColliding)
+        } else {
+            Some(PoseIssue::NotConnectable)
+        }
+    }
+}
+
+/// A multi-goal task resolved for planning: the start, every pose's configurations and the
+/// final goal's. Use [`LoadedMultiGoal::layout`] for the MTP graph's node numbering.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoadedMultiGoal {
+    /// The task's name.
+    pub name: String,
+    /// Closed tour or open sequence.
+    pub mode: MultiGoalMode,
+    /// The file's default strategy.
+    pub strategy: Option<StrategyName>,
+    /// The file's seed.
+    pub seed: Option<u64>,
+    /// The start configuration (within the limits; its collision check is the caller's, as
+    /// for point-to-point starts).
+    pub start: Joints,
+    /// The poses in file order (possibly without configurations: [`LoadedPose::issue`]).
+    pub poses: Vec<LoadedPose>,
+    /// The final goal (open sequences only): a configuration or a pose's configurations.
+    pub final_goal: Option<LoadedPose>,
+}
+
+/// What a group of an [`MtpLayout`] stands for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GroupOf {
+    /// Group 0: the start configuration.
+    Start,
+    /// A pose, by its index in [`LoadedMultiGoal::poses`].
+    Pose(usize),
+    /// The final goal.
+    Final,
+}
+
+/// The node numbering of a multi-goal task for [`crate::sequence::graph::MtpGraph::new`]:
+/// group 0 is the start (one node), then one group per pose that has configurations (file
+/// order), then the final goal's group if it has configurations.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MtpLayout {
+    /// Group boundaries: `offsets[g]..offsets[g + 1]` are group `g`'s nodes.
+    pub offsets: Vec<u32>,
+    /// What each group stands for (`groups.len() + 1 == offsets.len()`).
+    pub groups: Vec<GroupOf>,
+    /// The configuration of every node.
+    pub nodes: Vec<Joints>,
+    /// Whether the last group is the final goal (`has_final` of `MtpGraph::new`).
+    pub has_final: bool,
+    /// The poses (and the final goal) left out for want of a configuration, with the reason.
+    pub missing: Vec<(GroupOf, PoseIssue)>,
+}
+
+impl MtpLayout {
+    /// The group of node `v`.
+    pub fn group_of(&self, v: u32) -> Option<usize> {
+        if v >= *self.offsets.last()? {
+            return None;
+        }
+        Some(self.offsets.partition_point(|&o| o <= v) - 1)
+    }
+}
+
+impl LoadedMultiGoal {
+    /// The MTP graph's node numbering (see [`MtpLayout`]).
+    pub fn layout(&self) -> MtpLayout {
+        let mut l = MtpLayout {
+            offsets: alloc::vec![0, 1],
+            groups: alloc::vec![GroupOf::Start],
+            nodes: alloc::vec![self.start],
+            has_final: false,
+            missing: Vec::new(),
+        };
+        let entries = self
+            .poses
+            .iter()
+            .enumerate()
+            .map(|(k, p)| (GroupOf::Pose(k), p))
+            .chain(self.final_goal.iter().map(|p| (GroupOf::Final, p)));
+        for (g, p) in entries {
+            match p.issue() {
+                Some(issue) => l.missing.push((g, issue)),
+                None => {
+                    l.nodes.extend_from_slice(&p.configs);
+                    l.offsets.push(l.nodes.len() as u32);
+                    l.groups.push(g);
+                    l.has_final = g == GroupOf::Final;
+                }
+            }
+        }
+        l
+    }
+
+    /// The pose or final goal a group stands for (none for the start).
+    pub fn pose_of(&self, g: GroupOf) -> Option<&LoadedPose> {
+        match g {
+            GroupOf::Start => None,
+            GroupOf::Pose(k) => self.poses.get(k),
+            GroupOf::Final => self.final_goal.as_ref(),
+        }
+    }
+
+    /// The number of configurations over all poses and the final goal, the start included
+    /// (the paper's N; `R_max = N·(N − 1)/2`).
+    pub fn node_count(&self) -> usize {
+        1 + self
+            .poses
+            .iter()
+            .chain(self.final_goal.iter())
+            .map(|p| p.configs.len())
+            .sum::<usize>()
+    }
 }
 
 /// What planning one task gave.
@@ -463,6 +633,10 @@ impl Loaded {
                 goals,
             });
         }
+        let mut multi_goal = Vec::with_capacity(d.multi_goal.len());
+        for (i, m) in d.multi_goal.iter().enumerate() {
+            multi_goal.push(resolve_multi_goal(d, &robot, m, i)?);
+        }
         let mut loaded = Loaded {
             description,
             robot,
@@ -470,9 +644,78 @@ impl Loaded {
             discretization,
             options,
             tasks,
+            multi_goal,
         };
         loaded.drop_colliding_pose_goals()?;
+        loaded.drop_colliding_multi_goal_configs()?;
         Ok(loaded)
+    }
+
+    /// Multi-goal poses: drop colliding IK solutions (counted in [`LoadedPose::colliding`]),
+    /// order the rest nearest the start first and apply the per-pose cap. A pose left without
+    /// configurations is not an error: [`LoadedPose::issue`] says why.
+    fn drop_colliding_multi_goal_configs(&mut self) -> Result<(), Invalid> {
+        if self.multi_goal.is_empty() {
+            return Ok(());
+        }
+        let mut tasks = core::mem::take(&mut self.multi_goal);
+        let caps: Vec<Option<usize>> = self
+            .description
+            .multi_goal
+            .iter()
+            .map(|m| m.max_configurations)
+            .collect();
+        // A search from a configuration to itself snaps it to the grid and stops at once: it
+        // is an error exactly when the planner could not use the configuration as a terminal.
+        let mut memory = alloc::vec![0u64; 1 << 12];
+        let (disc, options) = (&self.discretization, &self.options);
+        let r = self.with_scene(|scene, test| {
+            for (m, cap) in tasks.iter_mut().zip(&caps) {
+                let start = m.start;
+                for p in m.poses.iter_mut().chain(m.final_goal.iter_mut()) {
+                    let mut keep = Vec::with_capacity(p.configs.len());
+                    let mut colliding = 0;
+                    for q in &p.configs {
+                        if test.clearance(scene, q, 1e-3)? <= 2.0 * SEGMENT_CLEARANCE {
+                            colliding += 1;
+                        } else if plan(scene, disc, &[*q], &[*q], options, &mut memory, None)
+                            .is_ok()
+                        {
+                            keep.push(*q);
+                        }
+                    }
+                    p.colliding = colliding;
+                    p.unconnectable = p.configs.len() - colliding - keep.len();
+                    // Nearest the start first (stable: IK branch order breaks ties).
+                    keep.sort_by(|a, b| {
+                        joint_distance(a, &start).total_cmp(&joint_distance(b, &start))
+                    });
+                    if let Some(c) = cap {
+                        keep.truncate(*c);
+                    }
+                    p.configs = keep;
+                }
+            }
+            Ok::<(), SceneError>(())
+        });
+        self.multi_goal = tasks;
+        r.and_then(|x| x)
+            .map_err(|e| Invalid::of(ErrorKind::Task, "", format!("scene: {e}")))
+    }
+
+    /// The clearance (m, a lower bound capped at `cap`, exact below it) of each configuration
+    /// and whether the planner accepts it as a start or goal ([`FreeTest::segment_free`]).
+    pub fn clearances(&self, qs: &[Joints], cap: Real) -> Result<Vec<(Real, bool)>, SceneError> {
+        self.with_scene(|scene, test| {
+            qs.iter()
+                .map(|q| {
+                    Ok((
+                        test.clearance(scene, q, cap)?,
+                        test.segment_free(scene, q, q)?,
+                    ))
+                })
+                .collect::<Result<Vec<_>, SceneError>>()
+        })?
     }
 
     /// Pose goals: keep the IK solutions that are collision-free (a colliding goal would fail
@@ -559,7 +802,20 @@ impl Loaded {
         cancel: Option<&mut dyn FnMut() -> bool>,
     ) -> Result<TaskOutcome, PlanError> {
         let t = self.tasks.get(i).ok_or(PlanError::TerminalCount)?;
-        if t.starts.len() > MAX_TERMINALS || t.goals.len() > MAX_TERMINALS {
+        self.plan_between(&t.starts, &t.goals, memory, cancel)
+    }
+
+    /// Plans from any of `starts` to any of `goals` (start and goal switching) with the
+    /// scene's settings, as [`Loaded::plan_task`] does for a task: one run of the multi-goal
+    /// loop. At most [`MAX_TERMINALS`] of each, else [`PlanError::TerminalCount`].
+    pub fn plan_between(
+        &self,
+        starts: &[Joints],
+        goals: &[Joints],
+        memory: &mut [u64],
+        cancel: Option<&mut dyn FnMut() -> bool>,
+    ) -> Result<TaskOutcome, PlanError> {
+        if starts.len() > MAX_TERMINALS || goals.len() > MAX_TERMINALS {
             return Err(PlanError::TerminalCount);
         }
         let smooth = self.description.planner.shortcut;
@@ -568,8 +824,8 @@ impl Loaded {
             let p = plan(
                 scene,
                 &self.discretization,
-                &t.starts,
-                &t.goals,
+                starts,
+                goals,
                 &self.options,
                 memory,
                 cancel,
@@ -601,6 +857,132 @@ impl Loaded {
             })
         })?
     }
+}
+
+/// The joint-space Euclidean distance of two configurations.
+fn joint_distance(a: &Joints, b: &Joints) -> Real {
+    let s: Real = a.iter().zip(b.iter()).map(|(x, y)| (x - y) * (x - y)).sum();
+    libm::sqrt(s)
+}
+
+/// The IK solutions within the limits of a world TCP pose (none: out of reach), clamped.
+fn ik_solutions(
+    d: &SceneDescription,
+    robot: &Robot<'_>,
+    pose: &Iso3,
+    reference: &Joints,
+    at: &str,
+    who: &str,
+) -> Result<Vec<Joints>, Invalid> {
+    let RobotSpec::Builtin(m) = &d.robot else {
+        return Err(Invalid::new(
+            at,
+            format!("{who}: pose goals need a built-in robot (a URDF robot has no IK solver)"),
+        ));
+    };
+    let arm = m
+        .arm()
+        .with_base(*robot.chain().base())
+        .and_then(|a| a.with_tool(*robot.chain().tool()))
+        .map_err(|e| Invalid::new(at, format!("{who}: {e}")))?;
+    let mut out = [Joints::zeros(robot.chain().dof()); MAX_TERMINALS];
+    let opts = IkOptions {
+        reference: Some(*reference),
+        all_turns: false,
+    };
+    let c = arm
+        .ik(pose, &opts, &mut out)
+        .map_err(|e| Invalid::new(at, format!("{who}: inverse kinematics: {e}")))?;
+    Ok(out[..c.written]
+        .iter()
+        .map(|q| {
+            let mut q = *q;
+            clamp(robot.chain(), &mut q);
+            q
+        })
+        .collect())
+}
+
+/// A multi-goal task with its start and final configuration checked against the limits and
+/// its poses through IK (the collision check follows in `drop_colliding_multi_goal_configs`).
+fn resolve_multi_goal(
+    d: &SceneDescription,
+    robot: &Robot<'_>,
+    m: &MultiGoalSpec,
+    i: usize,
+) -> Result<LoadedMultiGoal, Invalid> {
+    let chain = robot.chain();
+    let at = format!("multi_goal[{i}]");
+    let who = format!("multi-goal task '{}'", m.name);
+    let mut start = m.start;
+    check_config(
+        chain,
+        d.angle_unit,
+        &start,
+        &format!("{at}.start"),
+        &format!("{who} start"),
+    )?;
+    clamp(chain, &mut start);
+    let resolve = |name: &str, world: Iso3, key: &str| -> Result<LoadedPose, Invalid> {
+        let configs = ik_solutions(
+            d,
+            robot,
+            &world,
+            &start,
+            key,
+            &format!("{who} pose '{name}'"),
+        )?;
+        Ok(LoadedPose {
+            name: name.into(),
+            pose: Some(world),
+            ik_solutions: configs.len(),
+            colliding: 0,
+            unconnectable: 0,
+            configs,
+        })
+    };
+    let mut poses = Vec::with_capacity(m.poses.len());
+    for (k, p) in m.poses.iter().enumerate() {
+        poses.push(resolve(
+            &p.name,
+            m.frame * p.pose,
+            &format!("{at}.poses[{k}]"),
+        )?);
+    }
+    let final_goal = match &m.final_goal {
+        None => None,
+        Some(FinalSpec::Pose(p)) => {
+            Some(resolve("final", m.frame * p, &format!("{at}.final_pose"))?)
+        }
+        Some(FinalSpec::Joints(q)) => {
+            let mut q = *q;
+            check_config(
+                chain,
+                d.angle_unit,
+                &q,
+                &format!("{at}.final"),
+                &format!("{who} final configuration"),
+            )?;
+            clamp(chain, &mut q);
+            Some(LoadedPose {
+                name: "final".into(),
+                pose: None,
+                configs: alloc::vec![q],
+                ik_solutions: 1,
+                colliding: 0,
+                unconnectable: 0,
+            })
+        }
+    };
+    Ok(LoadedMultiGoal {
+        name: m.name.clone(),
+        mode: m.mode,
+        strategy: m.strategy,
+        seed: m.seed,
+        start,
+        poses,
+        final_goal,
+    })
 }
 
 /// Every IK solution (one per analytic branch, nearest the first start) of a pose goal.

@@ -42,7 +42,9 @@
 mod build;
 mod text;
 
-pub use build::{Loaded, LoadedTask, TaskOutcome};
+pub use build::{
+    GroupOf, Loaded, LoadedMultiGoal, LoadedPose, LoadedTask, MtpLayout, PoseIssue, TaskOutcome,
+};
 pub use text::{locate_error, parse, parse_file, to_toml};
 
 use crate::kinematics::Joints;
@@ -77,6 +79,8 @@ pub struct SceneDescription {
     pub planner: PlannerSpec,
     /// The planning tasks.
     pub tasks: Vec<TaskSpec>,
+    /// The multi-goal tasks (the paper's section 4), `[[multi_goal]]` in the file.
+    pub multi_goal: Vec<MultiGoalSpec>,
 }
 
 /// The unit of angles in a scene file (joint values, steps, `rpy`).
@@ -350,6 +354,135 @@ pub enum GoalSpec {
     Pose(Iso3),
 }
 
+/// The tour type of a multi-goal task (`mode` in the file).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MultiGoalMode {
+    /// `"tsp"`: a closed tour from the start through every pose and back to the start (TSP++).
+    Tour,
+    /// `"ssp"` (the default): an open sequence from the start through every pose, ending at the
+    /// final goal if there is one, else at the last pose (SSP++).
+    #[default]
+    Sequence,
+}
+
+impl MultiGoalMode {
+    /// The file format's name (`tsp`, `ssp`).
+    pub fn name(self) -> &'static str {
+        match self {
+            MultiGoalMode::Tour => "tsp",
+            MultiGoalMode::Sequence => "ssp",
+        }
+    }
+
+    /// The mode of a file format name.
+    pub fn from_name(name: &str) -> Option<MultiGoalMode> {
+        match name {
+            "tsp" => Some(MultiGoalMode::Tour),
+            "ssp" => Some(MultiGoalMode::Sequence),
+            _ => None,
+        }
+    }
+
+    /// The sequencing layer's tour type.
+    pub fn task(self) -> crate::sequence::graph::Task {
+        match self {
+            MultiGoalMode::Tour => crate::sequence::graph::Task::Tour,
+            MultiGoalMode::Sequence => crate::sequence::graph::Task::Sequence,
+        }
+    }
+}
+
+/// A goal-selection strategy of the paper's section 4.1 (`strategy` in the file).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StrategyName {
+    /// `"P0"`: a random pair of not yet connected configurations.
+    P0,
+    /// `"P1"`: the nearest pair in C-space.
+    P1,
+    /// `"P2"`: the nearest goal, one run from the current configuration to every remaining goal.
+    P2,
+    /// `"P3"`: the adaptive pair, one multi-start multi-goal run over the missing edges.
+    P3,
+}
+
+impl StrategyName {
+    /// All four, in order.
+    pub const ALL: [StrategyName; 4] = [
+        StrategyName::P0,
+        StrategyName::P1,
+        StrategyName::P2,
+        StrategyName::P3,
+    ];
+
+    /// The file format's name (`P0` … `P3`).
+    pub fn name(self) -> &'static str {
+        match self {
+            StrategyName::P0 => "P0",
+            StrategyName::P1 => "P1",
+            StrategyName::P2 => "P2",
+            StrategyName::P3 => "P3",
+        }
+    }
+
+    /// The strategy of a name (`P0` … `P3`, either case).
+    pub fn from_name(name: &str) -> Option<StrategyName> {
+        StrategyName::ALL
+            .into_iter()
+            .find(|s| s.name().eq_ignore_ascii_case(name))
+    }
+}
+
+/// A named tool pose of a multi-goal task.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NamedPose {
+    /// A name for reports (default `pose N`, 1-based).
+    pub name: String,
+    /// The TCP pose in the task's [`MultiGoalSpec::frame`].
+    pub pose: Iso3,
+}
+
+/// The final goal of an open multi-goal sequence.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FinalSpec {
+    /// A configuration (radians), `final = [...]`.
+    Joints(Joints),
+    /// A TCP pose in the task's frame, `final_pose = {...}`: its IK configurations form the
+    /// final group.
+    Pose(Iso3),
+}
+
+/// A multi-goal task (the paper's section 4): from the start through every tool pose once,
+/// each pose reachable by any of its inverse-kinematics configurations.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MultiGoalSpec {
+    /// A name for reports (default `multi-goal N`, 1-based).
+    pub name: String,
+    /// Closed tour or open sequence.
+    pub mode: MultiGoalMode,
+    /// The start configuration (radians).
+    pub start: Joints,
+    /// The frame the poses are written in (e.g. the workpiece's); world pose = `frame · pose`.
+    pub frame: Iso3,
+    /// The tool poses to visit (TCP in [`MultiGoalSpec::frame`]).
+    pub poses: Vec<NamedPose>,
+    /// Where an open sequence ends (none: at whichever pose comes last). Not for tours.
+    pub final_goal: Option<FinalSpec>,
+    /// The default goal-selection strategy (the caller may override it).
+    pub strategy: Option<StrategyName>,
+    /// The seed of the random choices (P0's pairs, the genetic algorithm).
+    pub seed: Option<u64>,
+    /// Keep at most this many configurations per pose, the nearest to the start in joint
+    /// space (none: every collision-free IK solution).
+    pub max_configurations: Option<usize>,
+}
+
+impl MultiGoalSpec {
+    /// The world pose of pose `k` (`frame · pose`).
+    pub fn world_pose(&self, k: usize) -> Option<Iso3> {
+        self.poses.get(k).map(|p| self.frame * p.pose)
+    }
+}
+
 /// What is wrong with a description, and where: `at` is the key path in the file format
 /// (`obstacles[2].half_extents`, `tasks[0].start`), which the TOML reader turns into a line.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -566,6 +699,7 @@ impl SceneDescription {
             discretization: DiscretizationSpec::default(),
             planner: PlannerSpec::default(),
             tasks: Vec::new(),
+            multi_goal: Vec::new(),
         }
     }
 
@@ -691,6 +825,9 @@ impl SceneDescription {
                 GoalSpec::Pose(p) => check_pose(&format!("{at}.goal_pose"), &who, p)?,
             }
         }
+        for (i, m) in self.multi_goal.iter().enumerate() {
+            m.validate(&format!("multi_goal[{i}]"))?;
+        }
         Ok(())
     }
 
@@ -699,6 +836,72 @@ impl SceneDescription {
     /// files, whose loader adds them).
     pub fn build(self, base_dir: &std::path::Path) -> Result<Loaded, Invalid> {
         Loaded::new(self, base_dir)
+    }
+}
+
+impl MultiGoalSpec {
+    /// Checks what does not need the robot (`at` is the task's key path): finite values, at
+    /// least one pose, a final goal only for open sequences, a positive configuration cap.
+    pub fn validate(&self, at: &str) -> Result<(), Invalid> {
+        let who = format!("multi-goal task '{}'", self.name);
+        if !finite(&self.start) {
+            return Err(Invalid::new(
+                format!("{at}.start"),
+                format!("{who}: the start has a NaN or infinite value"),
+            ));
+        }
+        check_pose(&format!("{at}.frame"), &format!("{who} frame"), &self.frame)?;
+        if self.poses.is_empty() {
+            return Err(Invalid::new(
+                format!("{at}.poses"),
+                format!("{who}: needs at least one pose in poses = [...]"),
+            ));
+        }
+        for (k, p) in self.poses.iter().enumerate() {
+            let pat = format!("{at}.poses[{k}]");
+            check_pose(&pat, &format!("{who} pose '{}'", p.name), &p.pose)?;
+            if let Some(j) = self.poses[..k].iter().position(|o| o.name == p.name) {
+                return Err(Invalid::new(
+                    format!("{pat}.name"),
+                    format!(
+                        "{who}: pose name '{}' is used by pose {} already",
+                        p.name,
+                        j + 1
+                    ),
+                ));
+            }
+        }
+        match &self.final_goal {
+            Some(_) if self.mode == MultiGoalMode::Tour => {
+                let key = match self.final_goal {
+                    Some(FinalSpec::Joints(_)) => "final",
+                    _ => "final_pose",
+                };
+                return Err(Invalid::new(
+                    format!("{at}.{key}"),
+                    format!(
+                        "{who}: a closed tour (mode = \"tsp\") ends at its start: {key} is for mode = \"ssp\""
+                    ),
+                ));
+            }
+            Some(FinalSpec::Joints(q)) if !finite(q) => {
+                return Err(Invalid::new(
+                    format!("{at}.final"),
+                    format!("{who}: the final configuration has a NaN or infinite value"),
+                ));
+            }
+            Some(FinalSpec::Pose(p)) => {
+                check_pose(&format!("{at}.final_pose"), &format!("{who} final pose"), p)?
+            }
+            _ => {}
+        }
+        if self.max_configurations == Some(0) {
+            return Err(Invalid::new(
+                format!("{at}.max_configurations"),
+                format!("{who}: max_configurations must be at least 1"),
+            ));
+        }
+        Ok(())
     }
 }
 

@@ -6,9 +6,10 @@
 //! that the spanned document tree of the first pass turns into a line and column.
 
 use super::{
-    AngleUnit, DEFAULT_CLASS, DiscretizationSpec, ErrorKind, GoalSpec, Invalid, ObstacleSpec,
-    PlacedShape, PlannerSpec, RobotSpec, SceneDescription, SceneFileError, ShapeSpec, TaskSpec,
-    ToolSpec, UrdfSpec, mode_from_name, mode_name, model_from_name,
+    AngleUnit, DEFAULT_CLASS, DiscretizationSpec, ErrorKind, FinalSpec, GoalSpec, Invalid,
+    MultiGoalMode, MultiGoalSpec, NamedPose, ObstacleSpec, PlacedShape, PlannerSpec, RobotSpec,
+    SceneDescription, SceneFileError, ShapeSpec, StrategyName, TaskSpec, ToolSpec, UrdfSpec,
+    mode_from_name, mode_name, model_from_name,
 };
 use crate::kinematics::Joints;
 use crate::math::{Iso3, Point3, Real, Rot3, Vec3};
@@ -43,6 +44,8 @@ struct RawScene {
     obstacles: Vec<RawObstacle>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     tasks: Vec<RawTask>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    multi_goal: Vec<RawMultiGoal>,
 }
 
 #[derive(Debug, Deserialize, Serialize, Default)]
@@ -166,6 +169,45 @@ struct RawTask {
     goals: Option<Vec<Vec<Real>>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     goal_pose: Option<RawPose>,
+}
+
+#[derive(Debug, Deserialize, Serialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RawMultiGoal {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    name: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    mode: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    strategy: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    seed: Option<u64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    max_configurations: Option<usize>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    start: Option<Vec<Real>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    frame: Option<RawPose>,
+    #[serde(default, rename = "final", skip_serializing_if = "Option::is_none")]
+    final_joints: Option<Vec<Real>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    final_pose: Option<RawPose>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    poses: Vec<RawNamedPose>,
+}
+
+/// A pose with an optional name (the entries of `poses = [...]`).
+#[derive(Debug, Deserialize, Serialize, Default, Clone)]
+#[serde(deny_unknown_fields)]
+struct RawNamedPose {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    name: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    xyz: Option<[Real; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    rpy: Option<[Real; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    quat_xyzw: Option<[Real; 4]>,
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -584,6 +626,10 @@ fn description(raw: RawScene, file: &Path) -> Result<SceneDescription, Invalid> 
         };
         tasks.push(TaskSpec { name, starts, goal });
     }
+    let mut multi_goal = Vec::new();
+    for (i, m) in raw.multi_goal.iter().enumerate() {
+        multi_goal.push(multi_goal_of(m, i, unit)?);
+    }
     let name = raw.name.clone().unwrap_or_else(|| {
         file.file_stem()
             .map(|s| s.to_string_lossy().into_owned())
@@ -599,9 +645,113 @@ fn description(raw: RawScene, file: &Path) -> Result<SceneDescription, Invalid> 
         discretization,
         planner,
         tasks,
+        multi_goal,
     };
     d.validate()?;
     Ok(d)
+}
+
+fn multi_goal_of(m: &RawMultiGoal, i: usize, unit: AngleUnit) -> Result<MultiGoalSpec, Invalid> {
+    let at = format!("multi_goal[{i}]");
+    let name = m
+        .name
+        .clone()
+        .unwrap_or_else(|| format!("multi-goal {}", i + 1));
+    let who = format!("multi-goal task '{name}'");
+    let mode = match m.mode.as_deref() {
+        None => MultiGoalMode::default(),
+        Some(s) => MultiGoalMode::from_name(s).ok_or_else(|| {
+            Invalid::new(
+                format!("{at}.mode"),
+                format!(
+                    "{who}: unknown mode \"{s}\" (\"tsp\": closed tour, \"ssp\": open sequence)"
+                ),
+            )
+        })?,
+    };
+    let strategy = match m.strategy.as_deref() {
+        None => None,
+        Some(s) => Some(StrategyName::from_name(s).ok_or_else(|| {
+            Invalid::new(
+                format!("{at}.strategy"),
+                format!("{who}: unknown strategy \"{s}\" (P0, P1, P2 or P3)"),
+            )
+        })?),
+    };
+    let start = match &m.start {
+        Some(s) => joints(&format!("{at}.start"), &format!("{who} start"), s, unit)?,
+        None => {
+            return Err(Invalid::new(
+                &at,
+                format!("{who}: needs start = [...] (one configuration)"),
+            ));
+        }
+    };
+    let frame = pose(
+        &format!("{at}.frame"),
+        &format!("{who} frame"),
+        &m.frame,
+        unit,
+    )?;
+    let mut poses = Vec::with_capacity(m.poses.len());
+    for (k, p) in m.poses.iter().enumerate() {
+        let pat = format!("{at}.poses[{k}]");
+        let pname = p.name.clone().unwrap_or_else(|| format!("pose {}", k + 1));
+        if pname.is_empty() {
+            return Err(Invalid::new(
+                format!("{pat}.name"),
+                format!("{who}: pose {} has an empty name", k + 1),
+            ));
+        }
+        if p.xyz.is_none() {
+            return Err(Invalid::new(
+                &pat,
+                format!("{who}: pose '{pname}' needs xyz = [x, y, z]"),
+            ));
+        }
+        let raw = RawPose {
+            xyz: p.xyz,
+            rpy: p.rpy,
+            quat_xyzw: p.quat_xyzw,
+        };
+        let q = pose(&pat, &format!("{who} pose '{pname}'"), &Some(raw), unit)?;
+        poses.push(NamedPose {
+            name: pname,
+            pose: q,
+        });
+    }
+    let final_goal = match (&m.final_joints, &m.final_pose) {
+        (Some(_), Some(_)) => {
+            return Err(Invalid::new(
+                format!("{at}.final_pose"),
+                format!("{who}: give final or final_pose, not both"),
+            ));
+        }
+        (Some(q), None) => Some(FinalSpec::Joints(joints(
+            &format!("{at}.final"),
+            &format!("{who} final configuration"),
+            q,
+            unit,
+        )?)),
+        (None, Some(p)) => Some(FinalSpec::Pose(pose(
+            &format!("{at}.final_pose"),
+            &format!("{who} final pose"),
+            &Some(p.clone()),
+            unit,
+        )?)),
+        (None, None) => None,
+    };
+    Ok(MultiGoalSpec {
+        name,
+        mode,
+        start,
+        frame,
+        poses,
+        final_goal,
+        strategy,
+        seed: m.seed,
+        max_configurations: m.max_configurations,
+    })
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -769,6 +919,14 @@ fn raw_pose(p: &Iso3, unit: AngleUnit) -> Option<RawPose> {
     })
 }
 
+/// As [`raw_pose`], but the identity is written as `xyz = [0, 0, 0]` (a required pose).
+fn raw_pose_always(p: &Iso3, unit: AngleUnit) -> RawPose {
+    raw_pose(p, unit).unwrap_or(RawPose {
+        xyz: Some([0.0; 3]),
+        ..RawPose::default()
+    })
+}
+
 fn raw_shape(s: &ShapeSpec) -> RawPart {
     let mut p = RawPart {
         shape: Some(s.kind().to_owned()),
@@ -900,6 +1058,40 @@ pub fn to_toml(d: &SceneDescription) -> String {
             r
         })
         .collect();
+    let multi_goal = d
+        .multi_goal
+        .iter()
+        .map(|m| RawMultiGoal {
+            name: Some(m.name.clone()),
+            mode: Some(m.mode.name().to_owned()),
+            strategy: m.strategy.map(|s| s.name().to_owned()),
+            seed: m.seed,
+            max_configurations: m.max_configurations,
+            start: Some(in_unit(&m.start, unit)),
+            frame: raw_pose(&m.frame, unit),
+            final_joints: match &m.final_goal {
+                Some(FinalSpec::Joints(q)) => Some(in_unit(q, unit)),
+                _ => None,
+            },
+            final_pose: match &m.final_goal {
+                Some(FinalSpec::Pose(p)) => Some(raw_pose_always(p, unit)),
+                _ => None,
+            },
+            poses: m
+                .poses
+                .iter()
+                .map(|p| {
+                    let r = raw_pose_always(&p.pose, unit);
+                    RawNamedPose {
+                        name: Some(p.name.clone()),
+                        xyz: r.xyz,
+                        rpy: r.rpy,
+                        quat_xyzw: r.quat_xyzw,
+                    }
+                })
+                .collect(),
+        })
+        .collect();
     let mut robot = robot;
     robot.base = raw_pose(&d.base, unit);
     let raw = RawScene {
@@ -911,6 +1103,7 @@ pub fn to_toml(d: &SceneDescription) -> String {
         planner,
         obstacles,
         tasks,
+        multi_goal,
     };
     // Serializing plain data with string keys cannot fail; an empty string would only show a bug.
     toml::to_string(&raw).unwrap_or_default()
