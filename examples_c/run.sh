@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds the C and C++ programs of examples_c/ against the release libmgp.a, runs them and
-# compares their standard output with examples_c/expected/, runs them again under
+# compares their standard output with examples_c/expected/ (lines starting with "~" depend on
+# the search's internals or struct sizes and are left out of the comparison), runs them again under
 # AddressSanitizer + UBSan and under valgrind (zero errors, zero leaks), then installs mgp into
 # a scratch prefix and builds a downstream C++ project with pkg-config and with CMake.
 #
@@ -21,7 +22,7 @@ mkdir -p "$out"
 syslibs=(-lgcc_s -lutil -lrt -lpthread -lm -ldl)
 cflags=(-std=c99 -Wall -Wextra -Wpedantic -Werror -g -Iinclude)
 cxxflags=(-std=c++17 -Wall -Wextra -Wpedantic -Werror -g -Iinclude)
-c_programs=(builtin_robot urdf_robot test_status)
+c_programs=(builtin_robot urdf_robot plan_builtin static_planner test_status test_no_malloc)
 cxx_programs=(plugin)
 
 args_of() {
@@ -32,11 +33,20 @@ args_of() {
   esac
 }
 
+# test_no_malloc routes every allocation of libmgp.a through its own wrappers.
+ldflags_of() {
+  case "$1" in
+    test_no_malloc) echo "-Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=posix_memalign,--wrap=aligned_alloc,--wrap=memalign,--wrap=free" ;;
+    *) echo "" ;;
+  esac
+}
+
 build() { # build VARIANT EXTRA_FLAGS...
   local dir="$out/$1"; shift
   mkdir -p "$dir"
   for p in "${c_programs[@]}"; do
-    gcc "${cflags[@]}" "$@" "examples_c/$p.c" "$lib" "${syslibs[@]}" -o "$dir/$p"
+    # shellcheck disable=SC2046
+    gcc "${cflags[@]}" "$@" "examples_c/$p.c" "$lib" "${syslibs[@]}" $(ldflags_of "$p") -o "$dir/$p"
   done
   for p in "${cxx_programs[@]}"; do
     g++ "${cxxflags[@]}" "$@" "examples_c/$p.cpp" "$lib" "${syslibs[@]}" -o "$dir/$p"
@@ -50,11 +60,13 @@ run_all() { # run_all BUILD LABEL [WRAPPER...]
     local args
     args="$(args_of "$p")"
     # shellcheck disable=SC2086
-    if ! "$@" "$dir/$p" $args > "$dir/$p.out" 2> "$dir/$p.err"; then
-      echo "FAIL [$variant] $p exited nonzero; stderr:"; tail -n 40 "$dir/$p.err"
+    if ! "$@" "$dir/$p" $args > "$dir/$p.full" 2> "$dir/$p.err"; then
+      echo "FAIL [$variant] $p exited nonzero; stdout and stderr:"
+      tail -n 20 "$dir/$p.full"; tail -n 40 "$dir/$p.err"
       failures=$((failures + 1))
       continue
     fi
+    grep -v '^~' "$dir/$p.full" > "$dir/$p.out" || true
     if [ "${MGP_BLESS:-0}" = 1 ] && [ "$variant" = plain ]; then
       cp "$dir/$p.out" "examples_c/expected/$p.out"
     fi

@@ -1,6 +1,8 @@
 /* The C test suite of the ABI's status paths: NULL arguments, wrong DOF, NaN, out-of-limit
  * values, too-small buffers (with the size needed), bad shapes, freed and invalid handles,
- * poisoned handles, URDF errors and the status strings. Prints one line per check and
+ * poisoned handles, URDF errors and the status strings; for the planner also bad configs, no
+ * path, start/goal in collision, budget, out of memory (tiny block), cancel, fixed-memory
+ * capacities, and the robot or scene freed or poisoned under a planner. Prints one line per check and
  * "N passed, N failed"; exits nonzero on any failure.
  * Usage: test_status REPO_ROOT (for the robots/ and examples_c/data/ files). */
 #include <math.h>
@@ -617,6 +619,543 @@ static void test_threads(void) {
     EXPECT("threads with separate handles agree with one thread", same);
 }
 
+/* ---------------------------------------------------------------------------------------- */
+/* The planner. */
+
+#define PDOF 6
+/* The PUMA 260 example of the Rust documentation: around a box in front of the arm. */
+static const double P_START[PDOF] = {-1.0, 0.3, -2.4, 0.0, 0.3, 0.0};
+static const double P_GOAL[PDOF] = {-0.7, 0.3, -2.4, 0.0, 0.5, 0.0};
+
+static unsigned cancel_calls = 0;
+static int cancel_at_once(void *userdata) {
+    cancel_calls++;
+    return userdata == &cancel_calls ? 1 : 0;
+}
+
+static int same_q(const double *a, const double *b, size_t n) {
+    size_t j;
+    for (j = 0; j < n; j++) {
+        if (a[j] != b[j]) return 0;
+    }
+    return 1;
+}
+
+static void test_planner_config(mgp_robot *r, mgp_scene *s) {
+    mgp_planner_config c = mgp_planner_config_default();
+    mgp_planner *p = (mgp_planner *)&passed; /* sentinel */
+    const double steps6[6] = {0.02, 0.02, 0.02, 0.05, 0.05, 0.05};
+    const double steps5[5] = {0.02, 0.02, 0.02, 0.05, 0.05};
+    double bad_steps[6];
+    size_t size = 0, align = 0;
+    char msg[256];
+
+    EXPECT("config defaults", c.max_step == 0.01 && c.weight == 0.99 &&
+                                  c.mode == MGP_SEARCH_FORWARD && c.flags == 0 &&
+                                  c.joint_steps == NULL && c.max_expansions == 0 &&
+                                  c.cancel == NULL && c.memory_bytes > 0);
+    EXPECT_STATUS("planner_new(NULL robot)", mgp_planner_new(NULL, s, &c, &p),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("planner_new(NULL scene)", mgp_planner_new(r, NULL, &c, &p),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("planner_new(NULL config)", mgp_planner_new(r, s, NULL, &p),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("planner_new(NULL out)", mgp_planner_new(r, s, &c, NULL),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("planner_new(scene as robot)",
+                  mgp_planner_new((mgp_robot *)(void *)s, s, &c, &p),
+                  MGP_STATUS_ERR_INVALID_HANDLE);
+    c.weight = NAN;
+    EXPECT_STATUS("config weight NaN", mgp_planner_new(r, s, &c, &p), MGP_STATUS_ERR_NON_FINITE);
+    c.weight = 1.5;
+    EXPECT_STATUS("config weight 1.5", mgp_planner_new(r, s, &c, &p),
+                  MGP_STATUS_ERR_INVALID_CONFIG);
+    EXPECT_STATUS("config error message", mgp_last_error_message(NULL, msg, sizeof msg, NULL),
+                  MGP_STATUS_OK);
+    EXPECT("config error names the weight", strstr(msg, "weight") != NULL);
+    c = mgp_planner_config_default();
+    c.mode = 0;
+    EXPECT_STATUS("config mode 0", mgp_planner_new(r, s, &c, &p), MGP_STATUS_ERR_INVALID_CONFIG);
+    c.mode = 99;
+    EXPECT_STATUS("config mode 99", mgp_planner_new(r, s, &c, &p), MGP_STATUS_ERR_INVALID_CONFIG);
+    c = mgp_planner_config_default();
+    c.flags = 0x100;
+    EXPECT_STATUS("config unknown flags", mgp_planner_new(r, s, &c, &p),
+                  MGP_STATUS_ERR_INVALID_CONFIG);
+    c = mgp_planner_config_default();
+    c.max_step = 0;
+    EXPECT_STATUS("config max_step 0", mgp_planner_new(r, s, &c, &p),
+                  MGP_STATUS_ERR_INVALID_CONFIG);
+    c.max_step = -0.01;
+    EXPECT_STATUS("config max_step < 0", mgp_planner_new(r, s, &c, &p),
+                  MGP_STATUS_ERR_INVALID_CONFIG);
+    c.max_step = INFINITY;
+    EXPECT_STATUS("config max_step inf", mgp_planner_new(r, s, &c, &p),
+                  MGP_STATUS_ERR_NON_FINITE);
+    c.max_step = 1e-7; /* more than 65535 steps per joint */
+    EXPECT_STATUS("config grid too fine", mgp_planner_new(r, s, &c, &p),
+                  MGP_STATUS_ERR_INVALID_CONFIG);
+    c = mgp_planner_config_default();
+    c.joint_steps = steps5;
+    c.joint_steps_len = 5;
+    EXPECT_STATUS("config 5 joint steps", mgp_planner_new(r, s, &c, &p),
+                  MGP_STATUS_ERR_DOF_MISMATCH);
+    c.joint_steps = NULL;
+    c.joint_steps_len = 6;
+    EXPECT_STATUS("config NULL joint steps", mgp_planner_new(r, s, &c, &p),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    memcpy(bad_steps, steps6, sizeof bad_steps);
+    bad_steps[3] = 0;
+    c.joint_steps = bad_steps;
+    EXPECT_STATUS("config joint step 0", mgp_planner_new(r, s, &c, &p),
+                  MGP_STATUS_ERR_INVALID_CONFIG);
+    bad_steps[3] = NAN;
+    EXPECT_STATUS("config joint step NaN", mgp_planner_new(r, s, &c, &p),
+                  MGP_STATUS_ERR_NON_FINITE);
+    EXPECT("planner out untouched on failure", p == (mgp_planner *)&passed);
+
+    c = mgp_planner_config_default();
+    EXPECT_STATUS("mem_size(NULL config)", mgp_planner_mem_size(NULL, &size, &align),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("mem_size(NULL size)", mgp_planner_mem_size(&c, NULL, &align),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("mem_size ok", mgp_planner_mem_size(&c, &size, &align), MGP_STATUS_OK);
+    EXPECT("mem_size covers the block", size > c.memory_bytes && align >= 8 &&
+                                            (align & (align - 1)) == 0);
+    c.max_path_len = 0;
+    EXPECT_STATUS("mem_size(max_path_len 0)", mgp_planner_mem_size(&c, &size, &align),
+                  MGP_STATUS_ERR_INVALID_CONFIG);
+    c = mgp_planner_config_default();
+    c.memory_bytes = SIZE_MAX;
+    EXPECT_STATUS("mem_size overflow", mgp_planner_mem_size(&c, &size, &align),
+                  MGP_STATUS_ERR_INVALID_CONFIG);
+    c = mgp_planner_config_default();
+    c.joint_steps = steps6;
+    c.joint_steps_len = 6;
+    EXPECT_STATUS("planner_new(joint steps)", mgp_planner_new(r, s, &c, &p), MGP_STATUS_OK);
+    if (p != (mgp_planner *)&passed) {
+        mgp_plan_stats st;
+        double path[6 * 4096];
+        size_t needed = 0;
+        EXPECT_STATUS("plan with joint steps",
+                      mgp_plan(p, P_START, 6, P_GOAL, 6, path, 6 * 4096, &needed),
+                      MGP_STATUS_OK);
+        EXPECT_STATUS("stats", mgp_planner_stats(p, &st), MGP_STATUS_OK);
+        EXPECT("stats report the joint steps", same_q(st.joint_steps, steps6, 6) && st.dof == 6);
+        mgp_planner_free(p);
+    }
+}
+
+static void test_planner_plan(mgp_robot *r, mgp_scene *s) {
+    mgp_planner_config c = mgp_planner_config_default();
+    mgp_planner *p = NULL;
+    static double path[6 * 4096];
+    double few[6] = {7, 7, 7, 7, 7, 7}, bad[6], two[12], many[6 * 65];
+    size_t needed = 0, n = 0, i;
+    mgp_plan_stats st;
+    char msg[256];
+    c.memory_bytes = 4u << 20;
+    EXPECT_STATUS("planner_new", mgp_planner_new(r, s, &c, &p), MGP_STATUS_OK);
+    if (p == NULL) return;
+
+    EXPECT_STATUS("plan(NULL planner)", mgp_plan(NULL, P_START, 6, P_GOAL, 6, path, 0, &needed),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("plan(robot as planner)",
+                  mgp_plan((mgp_planner *)(void *)r, P_START, 6, P_GOAL, 6, path, 0, &needed),
+                  MGP_STATUS_ERR_INVALID_HANDLE);
+    EXPECT_STATUS("plan(NULL starts)", mgp_plan(p, NULL, 6, P_GOAL, 6, path, 0, &needed),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("plan(NULL goals)", mgp_plan(p, P_START, 6, NULL, 6, path, 0, &needed),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("plan(no starts)", mgp_plan(p, NULL, 0, P_GOAL, 6, path, 0, &needed),
+                  MGP_STATUS_ERR_DOF_MISMATCH);
+    EXPECT_STATUS("plan(start of 5)", mgp_plan(p, P_START, 5, P_GOAL, 6, path, 0, &needed),
+                  MGP_STATUS_ERR_DOF_MISMATCH);
+    EXPECT_STATUS("plan(goals of 7)", mgp_plan(p, P_START, 6, two, 7, path, 0, &needed),
+                  MGP_STATUS_ERR_DOF_MISMATCH);
+    for (i = 0; i < 65; i++) memcpy(&many[6 * i], P_GOAL, sizeof P_GOAL);
+    EXPECT_STATUS("plan(65 goals)", mgp_plan(p, P_START, 6, many, 6 * 65, path, 0, &needed),
+                  MGP_STATUS_ERR_INVALID_ARGUMENT);
+    memcpy(bad, P_START, sizeof bad);
+    bad[3] = NAN;
+    EXPECT_STATUS("plan(NaN start)", mgp_plan(p, bad, 6, P_GOAL, 6, path, 0, &needed),
+                  MGP_STATUS_ERR_NON_FINITE);
+    memcpy(bad, P_GOAL, sizeof bad);
+    bad[0] = -INFINITY;
+    EXPECT_STATUS("plan(inf goal)", mgp_plan(p, P_START, 6, bad, 6, path, 0, &needed),
+                  MGP_STATUS_ERR_NON_FINITE);
+    memcpy(bad, P_GOAL, sizeof bad);
+    bad[2] = 4.0;
+    EXPECT_STATUS("plan(out-of-limit goal)", mgp_plan(p, P_START, 6, bad, 6, path, 0, &needed),
+                  MGP_STATUS_ERR_OUT_OF_LIMITS);
+    EXPECT_STATUS("out-of-limit message", mgp_last_error_message(p, msg, sizeof msg, NULL),
+                  MGP_STATUS_OK);
+    EXPECT("out-of-limit message names goal and joint",
+           strstr(msg, "goal 0") != NULL && strstr(msg, "joint 3") != NULL);
+    EXPECT_STATUS("stats after an error", mgp_planner_stats(p, &st), MGP_STATUS_OK);
+    EXPECT("stats carry the error status",
+           st.status == MGP_STATUS_ERR_OUT_OF_LIMITS && st.path_len == 0 &&
+               st.start_index == MGP_NO_INDEX);
+    EXPECT_STATUS("stats(NULL)", mgp_planner_stats(p, NULL), MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("path before any success", mgp_planner_path(p, path, 0, &needed),
+                  MGP_STATUS_OK);
+    EXPECT("no path before any success", needed == 0);
+
+    EXPECT_STATUS("plan(NULL path, 12)", mgp_plan(p, P_START, 6, P_GOAL, 6, NULL, 12, &needed),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    /* Too small a buffer: the size is reported, the buffer untouched, the path kept. */
+    needed = 0;
+    EXPECT_STATUS("plan(buffer of 6)", mgp_plan(p, P_START, 6, P_GOAL, 6, few, 6, &needed),
+                  MGP_STATUS_ERR_BUFFER_TOO_SMALL);
+    EXPECT("plan reports the size needed", needed > 6 && needed % 6 == 0);
+    EXPECT("plan buffer untouched", few[0] == 7 && few[5] == 7);
+    EXPECT_STATUS("planner_path(exact)", mgp_planner_path(p, path, needed, &n), MGP_STATUS_OK);
+    EXPECT("planner_path size", n == needed);
+    EXPECT_STATUS("planner_path(too small)", mgp_planner_path(p, few, 6, &n),
+                  MGP_STATUS_ERR_BUFFER_TOO_SMALL);
+    EXPECT("path ends are the start and the goal",
+           same_q(path, P_START, 6) && same_q(&path[needed - 6], P_GOAL, 6));
+    EXPECT_STATUS("stats after a success", mgp_planner_stats(p, &st), MGP_STATUS_OK);
+    EXPECT("stats of a found path",
+           st.status == MGP_STATUS_ERR_BUFFER_TOO_SMALL && st.path_len * 6 == needed &&
+               st.start_index == 0 && st.goal_index == 0 && st.expanded > 0 &&
+               st.generated >= st.expanded && st.distance_computed > 0 &&
+               st.bytes_used > 0 && st.bytes_used <= st.bytes_capacity &&
+               st.nodes_used <= st.node_capacity && st.reached_by == MGP_REACHED_FORWARD &&
+               st.path_length > 0);
+
+    /* Every move between consecutive configurations stays collision-free: sampled check. */
+    {
+        size_t k, colliding = 0;
+        for (i = 0; i + 1 < needed / 6; i++) {
+            for (k = 0; k < 4; k++) {
+                double q[6];
+                size_t j;
+                mgp_distance_result d;
+                for (j = 0; j < 6; j++) {
+                    q[j] = path[6 * i + j] + (path[6 * i + 6 + j] - path[6 * i + j]) * k / 4.0;
+                }
+                if (mgp_scene_distance(s, r, q, 6, &d) != MGP_STATUS_OK || d.colliding) {
+                    colliding++;
+                }
+            }
+        }
+        EXPECT("path is collision-free at every sample", colliding == 0);
+    }
+
+    /* Several starts and goals: the path begins at one of the starts and ends at a goal. */
+    memcpy(two, P_START, sizeof P_START);
+    memcpy(&two[6], P_START, sizeof P_START);
+    two[6] = -1.1;
+    EXPECT_STATUS("plan(two starts)", mgp_plan(p, two, 12, P_GOAL, 6, path, 6 * 4096, &needed),
+                  MGP_STATUS_OK);
+    EXPECT_STATUS("stats", mgp_planner_stats(p, &st), MGP_STATUS_OK);
+    EXPECT("path starts at the start it names",
+           st.start_index < 2 && same_q(path, &two[6 * st.start_index], 6));
+    mgp_planner_free(p);
+
+    /* Every search mode, and shortcuts. */
+    {
+        const uint32_t modes[4] = {MGP_SEARCH_FORWARD, MGP_SEARCH_BACKWARD,
+                                   MGP_SEARCH_BIDIRECTIONAL_ONE_LIST,
+                                   MGP_SEARCH_BIDIRECTIONAL_TWO_LISTS};
+        int ok = 1;
+        size_t grid_len = 0;
+        for (i = 0; i < 4; i++) {
+            c = mgp_planner_config_default();
+            c.memory_bytes = 4u << 20;
+            c.mode = modes[i];
+            p = NULL;
+            if (mgp_planner_new(r, s, &c, &p) != MGP_STATUS_OK ||
+                mgp_plan(p, P_START, 6, P_GOAL, 6, path, 6 * 4096, &needed) != MGP_STATUS_OK ||
+                !same_q(path, P_START, 6) || !same_q(&path[needed - 6], P_GOAL, 6)) {
+                ok = 0;
+            }
+            mgp_planner_free(p);
+        }
+        EXPECT("every search mode finds the path", ok);
+        c = mgp_planner_config_default();
+        c.memory_bytes = 4u << 20;
+        c.flags = MGP_PLANNER_SHORTCUT;
+        p = NULL;
+        EXPECT_STATUS("planner_new(shortcut)", mgp_planner_new(r, s, &c, &p), MGP_STATUS_OK);
+        EXPECT_STATUS("plan(shortcut)", mgp_plan(p, P_START, 6, P_GOAL, 6, path, 6 * 4096, &needed),
+                      MGP_STATUS_OK);
+        EXPECT_STATUS("stats", mgp_planner_stats(p, &st), MGP_STATUS_OK);
+        grid_len = st.grid_path_len;
+        EXPECT("shortcut path is not longer and keeps its ends",
+               st.path_len <= grid_len && st.path_len >= 2 && same_q(path, P_START, 6) &&
+                   same_q(&path[needed - 6], P_GOAL, 6));
+        mgp_planner_free(p);
+    }
+}
+
+/* A one-joint arm (a ball at 0.5 m) with a ball obstacle on the circle at q = 0: from q = -1 to
+ * q = +1 every path crosses q = 0 (the joint does not wrap), so there is none. */
+static void test_planner_outcomes(mgp_robot *puma, mgp_scene *puma_scene) {
+    mgp_dh_joint one = {MGP_JOINT_REVOLUTE, 0.5, 0, 0, 0, 1, -3, 3};
+    mgp_link_part ball = {1, {MGP_SHAPE_SPHERE, 0.1, 0, {0, 0, 0}, NULL, 0},
+                          {{0, 0, 0}, {1, 0, 0, 0}}};
+    mgp_shape blocker = {MGP_SHAPE_SPHERE, 0.1, 0, {0, 0, 0}, NULL, 0};
+    mgp_pose on_circle = {{0.5, 0, 0}, {1, 0, 0, 0}};
+    mgp_robot_desc desc;
+    mgp_robot *arm = NULL;
+    mgp_scene *s = NULL;
+    mgp_planner *p = NULL;
+    mgp_planner_config c = mgp_planner_config_default();
+    mgp_plan_stats st;
+    static double path[4096 * 6];
+    size_t needed = 99, i;
+    uint32_t id = 0;
+    double q_neg = -1.0, q_pos = 1.0, q_far = -2.0, q_zero = 0.0;
+    mgp_robot_desc_init(&desc);
+    desc.joints = &one;
+    desc.joint_count = 1;
+    desc.parts = &ball;
+    desc.part_count = 1;
+    EXPECT_STATUS("one-joint arm", mgp_robot_new_desc(&desc, &arm), MGP_STATUS_OK);
+    EXPECT_STATUS("scene", mgp_scene_new(&s), MGP_STATUS_OK);
+    EXPECT_STATUS("blocker", mgp_scene_add_obstacle(s, &blocker, &on_circle, &id), MGP_STATUS_OK);
+    EXPECT_STATUS("planner for the arm", mgp_planner_new(arm, s, &c, &p), MGP_STATUS_OK);
+    if (p == NULL) return;
+    EXPECT_STATUS("no path across the blocker", mgp_plan(p, &q_neg, 1, &q_pos, 1, path, 4096,
+                                                        &needed),
+                  MGP_STATUS_NO_PATH);
+    EXPECT("no path: needed is 0", needed == 0);
+    EXPECT_STATUS("stats of no path", mgp_planner_stats(p, &st), MGP_STATUS_OK);
+    EXPECT("no path: the start side was searched",
+           st.status == MGP_STATUS_NO_PATH && st.expanded > 0 && st.path_len == 0 &&
+               st.goal_index == MGP_NO_INDEX);
+    EXPECT_STATUS("start in collision", mgp_plan(p, &q_zero, 1, &q_pos, 1, path, 4096, &needed),
+                  MGP_STATUS_START_IN_COLLISION);
+    EXPECT_STATUS("goal in collision", mgp_plan(p, &q_neg, 1, &q_zero, 1, path, 4096, &needed),
+                  MGP_STATUS_GOAL_IN_COLLISION);
+    EXPECT_STATUS("path on the free side", mgp_plan(p, &q_neg, 1, &q_far, 1, path, 4096, &needed),
+                  MGP_STATUS_OK);
+    {
+        /* The ends join the nearest grid nodes (within one step); the grid part is monotone. */
+        int monotone = needed >= 2 && path[0] == -1.0 && path[needed - 1] == -2.0;
+        EXPECT_STATUS("stats", mgp_planner_stats(p, &st), MGP_STATUS_OK);
+        for (i = 0; i < needed; i++) {
+            monotone &= path[i] >= -2.0 - st.joint_steps[0] && path[i] <= -1.0 + st.joint_steps[0];
+        }
+        for (i = 1; i + 2 < needed; i++) monotone &= path[i + 1] < path[i];
+        EXPECT("one-joint path runs from -1 to -2 without detours", monotone);
+    }
+    /* The blocker moved away (between plans): now the path across exists. */
+    EXPECT_STATUS("move the blocker", mgp_scene_move_obstacle(s, id, &(mgp_pose){{0, 0, 3}, {1, 0, 0, 0}}),
+                  MGP_STATUS_OK);
+    EXPECT_STATUS("path after the move", mgp_plan(p, &q_neg, 1, &q_pos, 1, path, 4096, &needed),
+                  MGP_STATUS_OK);
+    EXPECT("path after the move crosses q = 0", needed >= 2 && path[needed - 1] == 1.0);
+    mgp_planner_free(p);
+
+    /* The scene freed before the planner: a status, not a crash. */
+    p = NULL;
+    EXPECT_STATUS("planner again", mgp_planner_new(arm, s, &c, &p), MGP_STATUS_OK);
+    mgp_scene_free(s);
+    EXPECT_STATUS("plan with a freed scene", mgp_plan(p, &q_neg, 1, &q_far, 1, path, 4096, &needed),
+                  MGP_STATUS_ERR_INVALID_HANDLE);
+    mgp_planner_free(p);
+    mgp_robot_free(arm);
+
+    /* Budget, memory and cancel on the PUMA task. */
+    c = mgp_planner_config_default();
+    c.max_expansions = 1;
+    p = NULL;
+    EXPECT_STATUS("planner(max_expansions 1)", mgp_planner_new(puma, puma_scene, &c, &p),
+                  MGP_STATUS_OK);
+    EXPECT_STATUS("budget exhausted",
+                  mgp_plan(p, P_START, 6, P_GOAL, 6, path, 4096 * 6, &needed),
+                  MGP_STATUS_BUDGET_EXHAUSTED);
+    EXPECT_STATUS("stats", mgp_planner_stats(p, &st), MGP_STATUS_OK);
+    EXPECT("budget: one expansion", st.expanded <= 1 && st.status == MGP_STATUS_BUDGET_EXHAUSTED);
+    mgp_planner_free(p);
+
+    c = mgp_planner_config_default();
+    c.memory_bytes = 2048; /* a tiny block */
+    p = NULL;
+    EXPECT_STATUS("planner(2 KiB block)", mgp_planner_new(puma, puma_scene, &c, &p),
+                  MGP_STATUS_OK);
+    EXPECT_STATUS("out of memory", mgp_plan(p, P_START, 6, P_GOAL, 6, path, 4096 * 6, &needed),
+                  MGP_STATUS_OUT_OF_MEMORY);
+    EXPECT_STATUS("stats", mgp_planner_stats(p, &st), MGP_STATUS_OK);
+    EXPECT("out of memory: the block is full",
+           st.status == MGP_STATUS_OUT_OF_MEMORY && st.bytes_capacity <= 2048 &&
+               st.nodes_used == st.node_capacity);
+    mgp_planner_free(p);
+    c.memory_bytes = 0;
+    p = NULL;
+    EXPECT_STATUS("planner(empty block)", mgp_planner_new(puma, puma_scene, &c, &p),
+                  MGP_STATUS_OK);
+    EXPECT_STATUS("out of memory (empty block)",
+                  mgp_plan(p, P_START, 6, P_GOAL, 6, path, 4096 * 6, &needed),
+                  MGP_STATUS_OUT_OF_MEMORY);
+    mgp_planner_free(p);
+
+    c = mgp_planner_config_default();
+    c.cancel = cancel_at_once;
+    c.cancel_userdata = &cancel_calls;
+    p = NULL;
+    cancel_calls = 0;
+    EXPECT_STATUS("planner(cancel)", mgp_planner_new(puma, puma_scene, &c, &p), MGP_STATUS_OK);
+    {
+        double far_goal[6];
+        memcpy(far_goal, P_GOAL, sizeof far_goal);
+        far_goal[0] = 1.0; /* around the far side: many expansions */
+        EXPECT_STATUS("cancelled", mgp_plan(p, P_START, 6, far_goal, 6, path, 4096 * 6, &needed),
+                      MGP_STATUS_CANCELLED);
+        EXPECT("the callback was asked once with its userdata", cancel_calls == 1);
+        EXPECT_STATUS("stats", mgp_planner_stats(p, &st), MGP_STATUS_OK);
+        EXPECT("cancelled: stats", st.status == MGP_STATUS_CANCELLED && st.path_len == 0 &&
+                                       st.expanded <= 64);
+    }
+    mgp_planner_free(p);
+}
+
+static void test_planner_memory(mgp_robot *r, mgp_scene *s) {
+    static union {
+        uint64_t words[(5u << 20) / 8];
+        double d;
+    } mem;
+    mgp_planner_config c = mgp_planner_config_default();
+    mgp_planner *p = NULL;
+    size_t size = 0, align = 0, needed = 0;
+    static double path[6 * 4096];
+    mgp_plan_stats st;
+    uint32_t id = 0;
+    c.memory_bytes = 4u << 20;
+    c.max_obstacles = 2;
+    c.max_path_len = 4096;
+    EXPECT_STATUS("mem_size", mgp_planner_mem_size(&c, &size, &align), MGP_STATUS_OK);
+    EXPECT("fits the test buffer", size <= sizeof mem && align <= 8);
+    EXPECT_STATUS("init(NULL mem)", mgp_planner_init(NULL, size, r, s, &c, &p),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("init(misaligned)",
+                  mgp_planner_init((char *)&mem + 1, sizeof mem - 1, r, s, &c, &p),
+                  MGP_STATUS_ERR_INVALID_ARGUMENT);
+    EXPECT_STATUS("init(one byte short)", mgp_planner_init(&mem, size - 1, r, s, &c, &p),
+                  MGP_STATUS_ERR_BUFFER_TOO_SMALL);
+    EXPECT_STATUS("init(NULL robot)", mgp_planner_init(&mem, size, NULL, s, &c, &p),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT("init out untouched", p == NULL);
+    EXPECT_STATUS("init(exact size)", mgp_planner_init(&mem, size, r, s, &c, &p), MGP_STATUS_OK);
+    EXPECT("the handle is in the caller's memory",
+           (char *)p >= (char *)&mem && (char *)p < (char *)&mem + size);
+    EXPECT_STATUS("plan in caller memory",
+                  mgp_plan(p, P_START, 6, P_GOAL, 6, path, 6 * 4096, &needed), MGP_STATUS_OK);
+    EXPECT("fixed-memory path ends", same_q(path, P_START, 6) && same_q(&path[needed - 6], P_GOAL, 6));
+    {
+        /* The same search on the heap gives the same path. */
+        mgp_planner *h = NULL;
+        static double heap_path[6 * 4096];
+        size_t heap_needed = 0;
+        EXPECT_STATUS("heap planner", mgp_planner_new(r, s, &c, &h), MGP_STATUS_OK);
+        EXPECT_STATUS("heap plan",
+                      mgp_plan(h, P_START, 6, P_GOAL, 6, heap_path, 6 * 4096, &heap_needed),
+                      MGP_STATUS_OK);
+        EXPECT("fixed and heap planners agree",
+               heap_needed == needed && memcmp(heap_path, path, needed * sizeof(double)) == 0);
+        mgp_planner_free(h);
+    }
+    /* Capacities: more obstacles than max_obstacles, a path longer than max_path_len. */
+    {
+        mgp_shape far_ball = {MGP_SHAPE_SPHERE, 0.01, 0, {0, 0, 0}, NULL, 0};
+        mgp_pose far = {{5, 5, 5}, {1, 0, 0, 0}};
+        uint32_t id2 = 0;
+        EXPECT_STATUS("add a second obstacle", mgp_scene_add_obstacle(s, &far_ball, &far, &id),
+                      MGP_STATUS_OK);
+        EXPECT_STATUS("plan(2 obstacles, room for 2)",
+                      mgp_plan(p, P_START, 6, P_GOAL, 6, path, 6 * 4096, &needed),
+                      MGP_STATUS_OK);
+        EXPECT_STATUS("add a third obstacle", mgp_scene_add_obstacle(s, &far_ball, &far, &id2),
+                      MGP_STATUS_OK);
+        EXPECT_STATUS("plan(3 obstacles, room for 2)",
+                      mgp_plan(p, P_START, 6, P_GOAL, 6, path, 6 * 4096, &needed),
+                      MGP_STATUS_ERR_CAPACITY);
+        EXPECT_STATUS("remove them", mgp_scene_remove_obstacle(s, id), MGP_STATUS_OK);
+        EXPECT_STATUS("remove them", mgp_scene_remove_obstacle(s, id2), MGP_STATUS_OK);
+    }
+    mgp_planner_deinit(p);
+    EXPECT_STATUS("deinit'ed planner", mgp_plan(p, P_START, 6, P_GOAL, 6, path, 0, &needed),
+                  MGP_STATUS_ERR_INVALID_HANDLE);
+    mgp_planner_deinit(p); /* detected and ignored */
+    mgp_planner_deinit(NULL);
+    c.max_path_len = 3;
+    p = NULL;
+    EXPECT_STATUS("mem_size(3 path entries)", mgp_planner_mem_size(&c, &size, &align),
+                  MGP_STATUS_OK);
+    EXPECT_STATUS("init(3 path entries)", mgp_planner_init(&mem, size, r, s, &c, &p),
+                  MGP_STATUS_OK);
+    EXPECT_STATUS("plan(path longer than max_path_len)",
+                  mgp_plan(p, P_START, 6, P_GOAL, 6, path, 6 * 4096, &needed),
+                  MGP_STATUS_ERR_CAPACITY);
+    EXPECT_STATUS("stats", mgp_planner_stats(p, &st), MGP_STATUS_OK);
+    EXPECT("capacity: the search's counters and the size needed",
+           st.status == MGP_STATUS_ERR_CAPACITY && st.expanded > 0 && st.grid_path_len > 3 &&
+               st.path_len == 0);
+    mgp_planner_free(p); /* free releases init'ed planners too */
+    EXPECT_STATUS("freed init'ed planner", mgp_planner_stats(p, &st),
+                  MGP_STATUS_ERR_INVALID_HANDLE);
+}
+
+static void test_planner_handles(void) {
+    mgp_robot *r = NULL;
+    mgp_scene *s = NULL;
+    mgp_planner *p = NULL, *q = NULL;
+    mgp_planner_config c = mgp_planner_config_default();
+    mgp_plan_stats st;
+    double path[6];
+    size_t needed = 0;
+    char msg[256];
+    c.memory_bytes = 1u << 20;
+    EXPECT_STATUS("puma260", mgp_robot_new_builtin("puma260", &r), MGP_STATUS_OK);
+    EXPECT_STATUS("scene", mgp_scene_new(&s), MGP_STATUS_OK);
+    EXPECT_STATUS("planner", mgp_planner_new(r, s, &c, &p), MGP_STATUS_OK);
+    EXPECT_STATUS("second planner", mgp_planner_new(r, s, &c, &q), MGP_STATUS_OK);
+    EXPECT_STATUS("planner passed as scene", mgp_scene_obstacle_count((mgp_scene *)(void *)p, &needed),
+                  MGP_STATUS_ERR_INVALID_HANDLE);
+    EXPECT_STATUS("planner panic is caught", mgp_planner_test_panic(p), MGP_STATUS_ERR_PANIC);
+    EXPECT_STATUS("poisoned planner", mgp_plan(p, P_START, 6, P_GOAL, 6, path, 6, &needed),
+                  MGP_STATUS_ERR_POISONED);
+    EXPECT_STATUS("poisoned planner stats", mgp_planner_stats(p, &st), MGP_STATUS_ERR_POISONED);
+    EXPECT_STATUS("poisoned planner message", mgp_last_error_message(p, msg, sizeof msg, NULL),
+                  MGP_STATUS_OK);
+    EXPECT("poisoned planner message says panic", strstr(msg, "panic") != NULL);
+    EXPECT_STATUS("other planner unaffected", mgp_plan(q, P_START, 6, P_GOAL, 6, NULL, 0, &needed),
+                  MGP_STATUS_ERR_BUFFER_TOO_SMALL);
+    EXPECT_STATUS("poison the robot", mgp_robot_test_panic(r), MGP_STATUS_ERR_PANIC);
+    EXPECT_STATUS("plan with a poisoned robot", mgp_plan(q, P_START, 6, P_GOAL, 6, NULL, 0, &needed),
+                  MGP_STATUS_ERR_POISONED);
+    mgp_planner_free(p);
+    mgp_planner_free(p); /* detected and ignored */
+    mgp_planner_free(NULL);
+    EXPECT_STATUS("freed planner", mgp_planner_stats(p, &st), MGP_STATUS_ERR_INVALID_HANDLE);
+    mgp_planner_free(q);
+    mgp_scene_free(s);
+    mgp_robot_free(r);
+}
+
+static void test_planner(void) {
+    mgp_robot *r = NULL;
+    mgp_scene *s = NULL;
+    const mgp_shape wall = {MGP_SHAPE_BOX, 0, 0, {0.12, 0.04, 0.2}, NULL, 0};
+    const mgp_pose wall_at = {{0.42, 0.0, 0.1}, {1, 0, 0, 0}};
+    uint32_t id = 0;
+    if (mgp_robot_new_builtin("puma260", &r) != MGP_STATUS_OK || mgp_scene_new(&s) != MGP_STATUS_OK ||
+        mgp_scene_add_obstacle(s, &wall, &wall_at, &id) != MGP_STATUS_OK) {
+        EXPECT("planner setup", 0);
+        return;
+    }
+    test_planner_config(r, s);
+    test_planner_plan(r, s);
+    test_planner_outcomes(r, s);
+    test_planner_memory(r, s);
+    mgp_scene_free(s);
+    mgp_robot_free(r);
+    test_planner_handles();
+}
+
 int main(int argc, char **argv) {
     mgp_robot *r = NULL;
     const char *root = argc > 1 ? argv[1] : ".";
@@ -633,6 +1172,7 @@ int main(int argc, char **argv) {
     test_handles();
     test_desc();
     test_threads();
+    test_planner();
     printf("%d passed, %d failed\n", passed, failed);
     return failed != 0;
 }

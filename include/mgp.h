@@ -15,7 +15,9 @@
  * - Every buffer is followed by its size_t length (in elements). (NULL, 0) is an empty buffer.
  * - Inputs are copied, never retained: any buffer may be freed or reused after the call.
  *   The library never hands out memory the caller must free, except handles (mgp_X_free).
- * - Handles (mgp_robot, mgp_scene; later mgp_planner) are opaque, created by mgp_X_new* and
+ *   The one exception: a planner refers to the robot and scene it was created with (each
+ *   mgp_plan uses them as they are then); free the planner before them.
+ * - Handles (mgp_robot, mgp_scene, mgp_planner) are opaque, created by mgp_X_new* and
  *   released by mgp_X_free; free(NULL) is a no-op and freeing twice is detected and ignored.
  *   Every call validates its handles: NULL, freed or wrongly typed handles return
  *   MGP_STATUS_ERR_NULL_ARGUMENT / MGP_STATUS_ERR_INVALID_HANDLE instead of crashing (a freed
@@ -25,9 +27,19 @@
  *   out-of-limit joint values and bad shapes are statuses too.
  * - Enumerated inputs are plain uint32_t (kinds, flags), so unknown values are statuses.
  *
+ * Fixed memory: mgp_planner_mem_size(config, &size, &align) then mgp_planner_init(mem, len,
+ * robot, scene, config, &planner) puts the planner (handle, obstacle storage, the robot's
+ * collision class, path storage, search block) in the caller's memory. From then on
+ * mgp_plan, mgp_planner_path, mgp_planner_stats, mgp_planner_deinit, mgp_scene_move_obstacle,
+ * mgp_status_str and mgp_last_error_message never call malloc (examples_c/test_no_malloc.c
+ * fails every allocation after init and plans). The robot and scene are heap handles created
+ * before init; creating them, adding obstacles and the init call itself may allocate.
+ * An internal panic (a bug) is the exception: unwinding allocates.
+ *
  * Thread safety: separate handles are independent and may be used from different threads at
  * the same time; one handle must be used by one thread at a time (calls that take two handles
- * use both). mgp_status_str and mgp_builtin_robot_name are always safe.
+ * use both; mgp_plan uses the planner, its robot and its scene). mgp_status_str and
+ * mgp_builtin_robot_name are always safe.
  *
  * Safety contract (the only thing the library cannot check): a non-NULL pointer argument must
  * be valid for the documented number of elements of its type.
@@ -48,6 +60,40 @@
 // `mgp_robot_ik` flag: one solution per analytic branch (at most 8), the 2π variant nearest
 // to the reference. Without it every 2π variant within the limits is returned.
 #define MGP_IK_NEAREST_TURN 1
+
+// The most joints a robot may have (the length of per-joint arrays in the structs here).
+#define MGP_MAX_DOF 8
+
+// The most start (and the most goal) configurations of one `mgp_plan` call.
+#define MGP_MAX_TERMINALS MAX_TERMINALS
+
+// `mgp_plan_stats` index fields: no such index (nothing was found).
+#define MGP_NO_INDEX 4294967295
+
+// `mgp_planner_config.mode`: search from the starts to the goals.
+#define MGP_SEARCH_FORWARD 1
+
+// `mgp_planner_config.mode`: search from the goals to the starts.
+#define MGP_SEARCH_BACKWARD 2
+
+// `mgp_planner_config.mode`: both directions with one common OPEN list (paper, section 3.2).
+#define MGP_SEARCH_BIDIRECTIONAL_ONE_LIST 3
+
+// `mgp_planner_config.mode`: both directions with one OPEN list each, expanded alternately.
+#define MGP_SEARCH_BIDIRECTIONAL_TWO_LISTS 4
+
+// `mgp_planner_config.flags`: shorten a found path by verified straight shortcuts (every move
+// of the result is still collision-free); the grid path is returned without it.
+#define MGP_PLANNER_SHORTCUT 1
+
+// `mgp_plan_stats.reached_by`: nothing was found.
+#define MGP_REACHED_NONE 0
+
+// `mgp_plan_stats.reached_by`: the forward search (from a start) reached the other side.
+#define MGP_REACHED_FORWARD 1
+
+// `mgp_plan_stats.reached_by`: the backward search (from a goal) reached the other side.
+#define MGP_REACHED_BACKWARD 2
 
 // `mgp_dh_joint.kind`: a revolute joint (`theta` is the angle offset, `d` fixed).
 #define MGP_JOINT_REVOLUTE 1
@@ -86,7 +132,7 @@
 // renumbered (new codes get new values). The detail of a failure is available from
 // `mgp_last_error_message`.
 //
-// Codes 32–63 are reserved for the planner (not returned by this version of the library).
+// Codes 32–63 belong to the planner (`mgp_plan`); 39–63 are not used yet.
 enum mgp_status
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
   : uint32_t
@@ -131,19 +177,19 @@ enum mgp_status
   MGP_STATUS_ERR_INVALID_ROBOT = 16,
   // Fixed-capacity storage is full (e.g. obstacle ids exhausted).
   MGP_STATUS_ERR_CAPACITY = 17,
-  // Reserved for the planner: no collision-free path exists at this discretization.
+  // Planner: no collision-free path exists through free grid nodes at this discretization.
   MGP_STATUS_NO_PATH = 32,
-  // Reserved for the planner: the node or time budget ran out before a path was found.
+  // Planner: the expansion limit (`max_expansions`) was reached before a path was found.
   MGP_STATUS_BUDGET_EXHAUSTED = 33,
-  // Reserved for the planner: the planner's memory (heap or caller block) is exhausted.
+  // Planner: the search block is full (the paper's memory overflow; raise `memory_bytes`).
   MGP_STATUS_OUT_OF_MEMORY = 34,
-  // Reserved for the planner: the cancel callback asked to stop.
+  // Planner: the cancel callback returned nonzero.
   MGP_STATUS_CANCELLED = 35,
-  // Reserved for the planner: the start configuration collides.
+  // Planner: a start configuration collides (or has less than 2 µm clearance).
   MGP_STATUS_START_IN_COLLISION = 36,
-  // Reserved for the planner: the goal configuration collides.
+  // Planner: a goal configuration collides (or has less than 2 µm clearance).
   MGP_STATUS_GOAL_IN_COLLISION = 37,
-  // Reserved for the planner: a planner option is out of its domain.
+  // Planner: a config field is out of its domain (weight, mode, flags, steps, sizes).
   MGP_STATUS_ERR_INVALID_CONFIG = 38,
 };
 #ifndef __cplusplus
@@ -153,6 +199,10 @@ typedef enum mgp_status mgp_status;
 typedef uint32_t mgp_status;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
+
+// An opaque planner. Create with `mgp_planner_new` (free with `mgp_planner_free`) or in
+// caller memory with `mgp_planner_init` (release with `mgp_planner_deinit`).
+typedef struct mgp_planner mgp_planner;
 
 // An opaque robot: kinematic chain, analytic IK (built-in models), link geometry and
 // self-collision pairs. Create with `mgp_robot_new_builtin` or `mgp_robot_new_urdf`, free with
@@ -230,6 +280,97 @@ typedef struct mgp_distance_result {
   // The obstacle id, or the second body of a self pair; 0 for two shapes.
   uint32_t other;
 } mgp_distance_result;
+
+// A cancel callback: called with its `userdata` about every 64 expansions during `mgp_plan`;
+// a nonzero return stops the search (`MGP_STATUS_CANCELLED`). It must not call mgp functions
+// on the planner, its robot or its scene.
+typedef int (*mgp_cancel_fn)(void *userdata);
+
+// Planner options. Start from `mgp_planner_config_default()` and change the fields you need
+// (fields added in later ABI versions get their defaults there). The config is copied when the
+// planner is created; `joint_steps` is read then, never later.
+typedef struct mgp_planner_config {
+  // Δx_max (m): the optimal discretization (paper, section 2.2) moves no point of the arm,
+  // tool included, by more than this in one step of any joint. Used when `joint_steps` is
+  // NULL. Default 0.01.
+  double max_step;
+  // An explicit step per joint (rad, or m for prismatic joints) instead of `max_step`, or
+  // NULL (the default).
+  const double *joint_steps;
+  // The number of `joint_steps` (the robot's dof when given).
+  size_t joint_steps_len;
+  // `w` of `f = (1 − w)·g + w·h`, in `[0, 1]`. Default 0.99.
+  double weight;
+  // One of `MGP_SEARCH_*`. Default `MGP_SEARCH_FORWARD`.
+  uint32_t mode;
+  // `MGP_PLANNER_*` bits. Default 0.
+  uint32_t flags;
+  // Stop with `MGP_STATUS_BUDGET_EXHAUSTED` after this many expansions; 0 = no limit (the
+  // default).
+  uint64_t max_expansions;
+  // Bytes of the search block (nodes, OPEN, CLOSED; about 40–60 bytes per node for 6
+  // joints). A full block ends the search with `MGP_STATUS_OUT_OF_MEMORY`. Default 16 MiB.
+  size_t memory_bytes;
+  // Fixed-memory planners only: the most obstacles the scene may have at `mgp_plan`
+  // (planners from `mgp_planner_new` grow). Default 64.
+  size_t max_obstacles;
+  // Fixed-memory planners only: the most configurations a found path may have (planners
+  // from `mgp_planner_new` grow). Default 4096.
+  size_t max_path_len;
+  // The cancel callback, or NULL (the default).
+  mgp_cancel_fn cancel;
+  // Passed to `cancel`; never dereferenced by the library.
+  void *cancel_userdata;
+} mgp_planner_config;
+
+// What the last `mgp_plan` did (read with `mgp_planner_stats`). Zero counts and
+// `MGP_NO_INDEX` indices when it failed before searching.
+typedef struct mgp_plan_stats {
+  // The status that `mgp_plan` returned.
+  uint32_t status;
+  // `MGP_REACHED_*`: which direction's expansion reached the other side.
+  uint32_t reached_by;
+  // The start the path begins at (index into the starts), or `MGP_NO_INDEX`.
+  uint32_t start_index;
+  // The goal the path ends at (index into the goals), or `MGP_NO_INDEX`.
+  uint32_t goal_index;
+  // Nodes expanded (tested free and their successors generated).
+  uint64_t expanded;
+  // Nodes generated (entered OPEN), roots included.
+  uint64_t generated;
+  // Nodes found not free when chosen for expansion.
+  uint64_t colliding;
+  // Times the nearest target of consecutively expanded nodes changed (goal/start switching).
+  uint64_t target_switches;
+  // Nodes tested by the free test.
+  uint64_t nodes_tested;
+  // Distance checks decided by a distance computation.
+  uint64_t distance_computed;
+  // Distance checks decided from a buffered distance, without computation.
+  uint64_t distance_skipped;
+  // Distance computations that did not converge (treated as colliding).
+  uint64_t distance_errors;
+  // Distance computations of the shortcut pass (`MGP_PLANNER_SHORTCUT`).
+  uint64_t shortcut_distance_computed;
+  // Bytes of the smallest block that would have held this search.
+  size_t bytes_used;
+  // Bytes of the block.
+  size_t bytes_capacity;
+  // Nodes the block can hold.
+  uint64_t node_capacity;
+  // Nodes stored.
+  uint64_t nodes_used;
+  // Configurations of the found path before the shortcut pass (0 unless found).
+  size_t grid_path_len;
+  // Configurations of the path `mgp_planner_path` returns (0 unless found).
+  size_t path_len;
+  // The joint-space length of that path (sum of the Euclidean lengths of its moves).
+  double path_length;
+  // The joint steps Δq_i of the discretization used (the first dof entries).
+  double joint_steps[MGP_MAX_DOF];
+  // The robot's number of joints.
+  size_t dof;
+} mgp_plan_stats;
 
 // The range of one joint (rad for revolute, m for prismatic joints).
 typedef struct mgp_joint_limits {
@@ -384,7 +525,7 @@ mgp_status mgp_robot_self_distance(struct mgp_robot *robot,
                                    size_t q_len,
                                    struct mgp_distance_result *out);
 
-// The detail of the most recent failed call on `handle` (a robot or scene handle), or, for
+// The detail of the most recent failed call on `handle` (a robot, scene or planner handle), or, for
 // `handle == NULL`, of the most recent failed call on this thread that had no valid handle
 // (constructors, `mgp_distance_shapes`, calls given an invalid handle). Writes the message and
 // its NUL terminator to `buf` (`len` bytes); `*needed` (if `needed` is not NULL) receives the
@@ -454,6 +595,147 @@ mgp_status mgp_robot_ik(struct mgp_robot *robot,
                         double *solutions,
                         size_t solutions_len,
                         size_t *needed);
+
+// The defaults: Δx_max = 1 cm, w = 0.99, forward search, no shortcut, no expansion limit,
+// a 16 MiB block, room for 64 obstacles and 4096 path configurations, no cancel callback.
+struct mgp_planner_config mgp_planner_config_default(void);
+
+// Creates a planner for `robot` among the obstacles of `scene` (the library allocates it;
+// free it with `mgp_planner_free`).
+//
+// The planner refers to `robot` and `scene` (the one exception to "inputs are copied"): every
+// `mgp_plan` uses them as they are then, so obstacles may be moved, added and removed between
+// plans. Both must outlive the planner; a freed one makes `mgp_plan` return
+// `MGP_STATUS_ERR_INVALID_HANDLE`, never a crash. `mgp_plan` uses all three handles, so none
+// of them may be in use by another thread during it.
+//
+// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_HANDLE`,
+// `MGP_STATUS_ERR_POISONED`, `MGP_STATUS_ERR_INVALID_CONFIG` (weight outside [0, 1], unknown
+// mode or flags, `max_step` or a joint step not positive, a grid of more than 65,535 steps
+// per joint), `MGP_STATUS_ERR_NON_FINITE`, `MGP_STATUS_ERR_DOF_MISMATCH` (`joint_steps_len`).
+//
+// # Safety
+// `config` NULL or valid (its `joint_steps` valid for `joint_steps_len` values); `out` NULL or
+// valid for writing a pointer.
+mgp_status mgp_planner_new(struct mgp_robot *robot,
+                           struct mgp_scene *scene,
+                           const struct mgp_planner_config *config,
+                           struct mgp_planner **out);
+
+// The size and alignment of the memory `mgp_planner_init` needs for `config`: the handle,
+// room for `max_obstacles` obstacles and their tree, the robot's collision class (about
+// 40 KB), `max_path_len` path configurations and the `memory_bytes` search block.
+//
+// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_CONFIG` (`max_path_len` 0,
+// sizes that overflow).
+//
+// # Safety
+// `config` NULL or valid; `size` and `align` NULL or valid for writing.
+mgp_status mgp_planner_mem_size(const struct mgp_planner_config *config,
+                                size_t *size,
+                                size_t *align);
+
+// Creates a planner inside the caller's memory `mem` (`len` bytes, at least
+// `mgp_planner_mem_size` bytes aligned to its `align`): the handle, its obstacle storage, the
+// robot's collision class, the path storage and the search block all live there, and no
+// `mgp_plan`, `mgp_planner_path`, `mgp_planner_stats` or `mgp_planner_deinit` on it calls
+// malloc. `*out` receives the handle (an address inside `mem`). Release it with
+// `mgp_planner_deinit` before reusing or freeing `mem`.
+//
+// The robot and the scene are heap handles created before (their creation and adding
+// obstacles allocate; moving obstacles does not); the planner refers to them as
+// `mgp_planner_new` does. This call itself may allocate a registry entry for the handle.
+//
+// Errors: as `mgp_planner_new`, and `MGP_STATUS_ERR_BUFFER_TOO_SMALL` (`len` too small),
+// `MGP_STATUS_ERR_INVALID_ARGUMENT` (`mem` misaligned).
+//
+// # Safety
+// `mem` valid for reading and writing `len` bytes and not used by the caller until
+// `mgp_planner_deinit`; `config` and `out` as for `mgp_planner_new`.
+mgp_status mgp_planner_init(void *mem,
+                            size_t len,
+                            struct mgp_robot *robot,
+                            struct mgp_scene *scene,
+                            const struct mgp_planner_config *config,
+                            struct mgp_planner **out);
+
+// Frees a planner. NULL is a no-op, and so is a pointer that is not a live planner (freed
+// twice). A planner made by `mgp_planner_init` is released as by `mgp_planner_deinit`.
+// The robot and scene are not freed.
+//
+// # Safety
+// No other thread may be using `planner`.
+void mgp_planner_free(struct mgp_planner *planner);
+
+// Releases a planner made by `mgp_planner_init` (its memory may then be reused or freed);
+// the same as `mgp_planner_free` (either releases either kind). NULL is a no-op. Never calls
+// malloc.
+//
+// # Safety
+// No other thread may be using `planner`.
+void mgp_planner_deinit(struct mgp_planner *planner);
+
+// Plans from any of the starts to any of the goals with the planner's robot and scene as
+// they are now (goal and start switching: the search heads for the nearest target and ends
+// at the first it reaches). `starts` holds `starts_len / dof` configurations of `dof` values
+// each (1 to `MGP_MAX_TERMINALS`), one after the other; `goals` likewise.
+//
+// On success the path (the start, the grid configurations, the goal; consecutive entries are
+// joined by collision-free straight joint-space moves) is kept in the planner and copied to
+// `path` (`path_len` values, `dof` per configuration); `*path_needed` (if not NULL) receives
+// the number of values (0 unless found). A `path` buffer too small (e.g. `(NULL, 0)` to ask
+// the size) returns `MGP_STATUS_ERR_BUFFER_TOO_SMALL` and the path stays readable with
+// `mgp_planner_path`. `mgp_planner_stats` reports on every search, found or not.
+//
+// Outcomes of the search: `MGP_STATUS_OK` (found), `MGP_STATUS_NO_PATH` (no path through free
+// grid nodes at this discretization, or a terminal that no free neighbouring grid node can be
+// joined to), `MGP_STATUS_BUDGET_EXHAUSTED` (`max_expansions`), `MGP_STATUS_CANCELLED` (the
+// callback returned nonzero), `MGP_STATUS_OUT_OF_MEMORY` (the block is full),
+// `MGP_STATUS_START_IN_COLLISION` / `MGP_STATUS_GOAL_IN_COLLISION` (a terminal collides or
+// has less than 2 µm clearance).
+//
+// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_HANDLE` (the planner, or
+// its robot or scene was freed), `MGP_STATUS_ERR_POISONED` (the planner, its robot or its
+// scene), `MGP_STATUS_ERR_DOF_MISMATCH` (a length that is not a positive multiple of dof),
+// `MGP_STATUS_ERR_INVALID_ARGUMENT` (more than `MGP_MAX_TERMINALS` configurations),
+// `MGP_STATUS_ERR_NON_FINITE`, `MGP_STATUS_ERR_OUT_OF_LIMITS`, `MGP_STATUS_ERR_CAPACITY`
+// (fixed memory: more obstacles than `max_obstacles`, a path longer than `max_path_len`),
+// `MGP_STATUS_ERR_BUFFER_TOO_SMALL`.
+//
+// # Safety
+// `starts`, `goals` NULL or valid for their lengths; `path` NULL or valid for `path_len`
+// values; `path_needed` NULL or valid. The cancel callback runs on this thread.
+mgp_status mgp_plan(struct mgp_planner *planner,
+                    const double *starts,
+                    size_t starts_len,
+                    const double *goals,
+                    size_t goals_len,
+                    double *path,
+                    size_t path_len,
+                    size_t *path_needed);
+
+// The path of the last successful `mgp_plan` (flat, `dof` values per configuration) into
+// `path` (`len` values); `*needed` (if not NULL) receives the number of values (0 when the
+// last plan found nothing: then nothing is written and the status is `MGP_STATUS_OK`).
+//
+// Errors: `MGP_STATUS_ERR_BUFFER_TOO_SMALL`, `MGP_STATUS_ERR_NULL_ARGUMENT`.
+//
+// # Safety
+// `path` NULL or valid for `len` values; `needed` NULL or valid.
+mgp_status mgp_planner_path(struct mgp_planner *planner, double *path, size_t len, size_t *needed);
+
+// The statistics of the last `mgp_plan` (its status, search counters, memory, path size).
+//
+// # Safety
+// `stats` NULL or valid for writing.
+mgp_status mgp_planner_stats(struct mgp_planner *planner, struct mgp_plan_stats *stats);
+
+// Testing aid for the panic boundary, as `mgp_robot_test_panic`: the call returns
+// `MGP_STATUS_ERR_PANIC` and `planner` is poisoned. Never call it in production code.
+//
+// # Safety
+// No other thread may be using `planner`.
+mgp_status mgp_planner_test_panic(struct mgp_planner *planner);
 
 // The number of built-in robot models.
 size_t mgp_builtin_robot_count(void);

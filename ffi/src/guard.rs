@@ -74,6 +74,7 @@ pub(crate) type Res<T = ()> = Result<T, Error>;
 pub(crate) enum Kind {
     Robot,
     Scene,
+    Planner,
 }
 
 /// State every handle carries: poisoning and the last error message.
@@ -117,8 +118,28 @@ pub(crate) fn register<T: Handle>(value: T) -> *mut T {
     p
 }
 
+/// Registers a handle the caller has already placed at `p` (caller-provided memory). The
+/// registry's map may allocate here, never on later lookups.
+///
+/// # Safety
+/// `p` must point to a live, initialized `T` that stays valid until [`release_with`] removes it.
+pub(crate) unsafe fn register_in_place<T: Handle>(p: *mut T) {
+    registry().insert(p as usize, T::KIND);
+}
+
 /// Unregisters and drops the handle `p`; NULL, unknown and already freed pointers are ignored.
 pub(crate) fn release<T: Handle>(p: *mut T) {
+    release_with(p, |p| {
+        // SAFETY: `p` was in the registry with type `T`, registered by `register::<T>` (every
+        // type released with `release` is registered only there), so it came from
+        // `Box::into_raw` and has not been freed (it left the registry once, just now).
+        drop(unsafe { Box::from_raw(p) })
+    })
+}
+
+/// Unregisters the handle `p` and passes it to `destroy` (which frees it); NULL, unknown and
+/// already freed pointers are ignored.
+pub(crate) fn release_with<T: Handle>(p: *mut T, destroy: impl FnOnce(*mut T)) {
     if p.is_null() {
         return;
     }
@@ -130,16 +151,13 @@ pub(crate) fn release<T: Handle>(p: *mut T) {
         }
     };
     if removed {
-        // SAFETY: `p` was in the registry with type `T`, so it came from `Box::into_raw` in
-        // `register::<T>` and has not been freed (it is removed from the registry here, once).
-        let b = unsafe { Box::from_raw(p) };
         // A panicking destructor must not unwind into C.
-        let _ = catch_unwind(AssertUnwindSafe(move || drop(b)));
+        let _ = catch_unwind(AssertUnwindSafe(move || destroy(p)));
     }
 }
 
 /// Resolves `p` to a live, unpoisoned handle of type `T` (errors name `what`).
-fn resolve<'a, T: Handle>(p: *mut T, what: &str) -> Res<&'a mut T> {
+pub(crate) fn resolve<'a, T: Handle>(p: *mut T, what: &str) -> Res<&'a mut T> {
     if p.is_null() {
         return Err(Error::new(
             mgp_status::ErrNullArgument,
@@ -260,7 +278,7 @@ pub(crate) fn with2<A: Handle, B: Handle>(
     status
 }
 
-/// The detail of the most recent failed call on `handle` (a robot or scene handle), or, for
+/// The detail of the most recent failed call on `handle` (a robot, scene or planner handle), or, for
 /// `handle == NULL`, of the most recent failed call on this thread that had no valid handle
 /// (constructors, `mgp_distance_shapes`, calls given an invalid handle). Writes the message and
 /// its NUL terminator to `buf` (`len` bytes); `*needed` (if `needed` is not NULL) receives the
@@ -294,6 +312,12 @@ pub unsafe extern "C" fn mgp_last_error_message(
                 Some(Kind::Scene) => {
                     // SAFETY: registered as a scene handle, so a live `Box<SceneHandle>`.
                     let h = unsafe { &mut *(handle as *mut crate::scene::SceneHandle) };
+                    h.header().last_error.clone()
+                }
+                Some(Kind::Planner) => {
+                    // SAFETY: registered as a planner handle, so a live `PlannerHandle` (boxed
+                    // or in the caller's memory).
+                    let h = unsafe { &mut *(handle as *mut crate::planner::PlannerHandle) };
                     h.header().last_error.clone()
                 }
                 None => {

@@ -13,14 +13,13 @@
 //! wrong lengths, misalignment) is checked and reported as a status.
 //!
 //! Modules: [`status`] (codes), [`guard`] (the one guard: handle registry, pointer checks,
-//! panic boundary), [`robot`], [`scene`] (obstacles), [`kinematics`], [`distance`].
+//! panic boundary), [`robot`], [`scene`] (obstacles), [`kinematics`], [`distance`],
+//! [`planner`] (point-to-point planning, on the heap or in caller memory).
 //!
-//! ## Room for the planner
-//! The planner joins as a third handle type (`mgp_planner`) with `mgp_planner_new`/`_free` and,
-//! for fixed memory, `mgp_planner_mem_size(config, &size, &align)` / `mgp_planner_init(mem,
-//! len, config, &out)` / `mgp_planner_deinit`; its options will be a `repr(C)` config struct
-//! filled by a `_default` function, and its outcomes use the status values reserved in
-//! [`status::mgp_status`] (32–63). Nothing here needs renumbering for it.
+//! ## Room for multi-goal planning
+//! Multi-goal planning joins the planner handle (same robot, scene, block and path storage) as
+//! further functions on `mgp_planner`; its outcomes take status values from the planner range
+//! (32–63) that are still free. Nothing here needs renumbering for it.
 
 // The per-function `# Safety` sections state only what differs from the crate-level contract.
 #![allow(clippy::missing_safety_doc)]
@@ -33,6 +32,7 @@
 pub mod distance;
 pub mod guard;
 pub mod kinematics;
+pub mod planner;
 pub mod robot;
 pub mod scene;
 pub mod status;

@@ -6,7 +6,7 @@ use core::ffi::c_char;
 /// renumbered (new codes get new values). The detail of a failure is available from
 /// `mgp_last_error_message`.
 ///
-/// Codes 32–63 are reserved for the planner (not returned by this version of the library).
+/// Codes 32–63 belong to the planner (`mgp_plan`); 39–63 are not used yet.
 #[repr(u32)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum mgp_status {
@@ -49,19 +49,19 @@ pub enum mgp_status {
     ErrInvalidRobot = 16,
     /// Fixed-capacity storage is full (e.g. obstacle ids exhausted).
     ErrCapacity = 17,
-    /// Reserved for the planner: no collision-free path exists at this discretization.
+    /// Planner: no collision-free path exists through free grid nodes at this discretization.
     NoPath = 32,
-    /// Reserved for the planner: the node or time budget ran out before a path was found.
+    /// Planner: the expansion limit (`max_expansions`) was reached before a path was found.
     BudgetExhausted = 33,
-    /// Reserved for the planner: the planner's memory (heap or caller block) is exhausted.
+    /// Planner: the search block is full (the paper's memory overflow; raise `memory_bytes`).
     OutOfMemory = 34,
-    /// Reserved for the planner: the cancel callback asked to stop.
+    /// Planner: the cancel callback returned nonzero.
     Cancelled = 35,
-    /// Reserved for the planner: the start configuration collides.
+    /// Planner: a start configuration collides (or has less than 2 µm clearance).
     StartInCollision = 36,
-    /// Reserved for the planner: the goal configuration collides.
+    /// Planner: a goal configuration collides (or has less than 2 µm clearance).
     GoalInCollision = 37,
-    /// Reserved for the planner: a planner option is out of its domain.
+    /// Planner: a config field is out of its domain (weight, mode, flags, steps, sizes).
     ErrInvalidConfig = 38,
 }
 
