@@ -60,6 +60,13 @@ pub const SEGMENT_CLEARANCE: Real = 1e-6;
 /// The most samples [`FreeTest::segment_free`] takes before it gives up (reports "not free").
 pub const SEGMENT_MAX_SAMPLES: u32 = 100_000;
 
+/// Interior samples of [`FreeTest::segment_free`]'s fast rejection, in the order tested.
+const PROBE_T: [Real; 7] = [0.5, 0.25, 0.75, 0.125, 0.375, 0.625, 0.875];
+
+/// One fast-rejection sample per this much motion bound of the segment (m), up to
+/// `PROBE_T.len()`: short segments go straight to the verified advancement.
+const PROBE_SPACING: Real = 0.04;
+
 /// The neighbourhood of a grid node that the free test certifies collision-free.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FreeRegion {
@@ -286,6 +293,101 @@ impl FreeTest {
         Ok(true)
     }
 
+    /// Distance buffering alone, without any computation: when every check's buffered bound
+    /// carries over the move `δ` (`D_i − m_i(δ) > Δd_i` for all `i`, the test of
+    /// [`FreeTest::node_free`]), writes the carried bounds `D_i − m_i(δ)` into `out` and returns
+    /// `true`. Then the destination passes the free test **and the whole straight move is
+    /// collision-free**: along `q(t) = q + t·δ` every point of a body moves at most
+    /// `m_i(t·δ) ≤ m_i(δ)` (the motion bound of [`Reach`](crate::discretization::Reach), proved
+    /// there), so `d_i(q(t)) ≥ D_i − m_i(δ) > Δd_i ≥ 0`. Returns `false` (and counts nothing)
+    /// when some check does not carry, or when buffering is off.
+    pub fn carry(&mut self, parent: &[f32], delta: &[Real], out: &mut [f32]) -> bool {
+        let m = self.checks.len();
+        if !self.options.buffering || parent.len() < m || out.len() < m || delta.len() != self.dof {
+            return false;
+        }
+        for i in 0..m {
+            let carried = parent[i] as Real - self.motion(i, delta);
+            if carried.is_nan() || carried <= self.free_bound[i] {
+                return false;
+            }
+            out[i] = round_down(carried);
+        }
+        self.stats.nodes_tested += 1;
+        self.stats.nodes_free += 1;
+        self.stats.skipped += m as u64;
+        true
+    }
+
+    /// The largest `k ≤ max` such that the buffered bounds `buf` carry over a move of joint
+    /// `joint` by `k·step` (see [`FreeTest::carry`]; an estimate: `carry` decides). 0 when
+    /// buffering is off.
+    pub fn certified_steps(&self, buf: &[f32], joint: usize, step: Real, max: u32) -> u32 {
+        if !self.options.buffering || joint >= self.dof {
+            return 0;
+        }
+        let mut k = max as Real;
+        for (i, c) in self.coeff.iter().enumerate() {
+            let per_step = c[joint] * libm::fabs(step);
+            let margin = buf[i] as Real - self.free_bound[i];
+            if margin.is_nan() || margin <= 0.0 {
+                return 0;
+            }
+            if per_step > 0.0 {
+                // Strict: D_i − k·c·Δq > Δd_i.
+                let ki = libm::ceil(margin / per_step) - 1.0;
+                k = k.min(ki);
+            }
+        }
+        if k < 0.0 { 0 } else { k as u32 }
+    }
+
+    /// Raises the buffered bounds of a free configuration `q` by computing the checks whose
+    /// bound `buf[i]` is below `Δd_i + level·(τ_i − Δd_i)` (distances carried over long moves
+    /// decay; fresh ones let the next moves be long too). A check that now fails keeps its old
+    /// bound (it is still a valid lower bound) and the answer is `false`: the caller must not
+    /// trust `q` (this cannot happen unless a bound was wrong). Returns whether every check is
+    /// still above `Δd_i`.
+    pub fn refresh(
+        &mut self,
+        scene: &mut Scene<'_, '_, '_>,
+        q: &[Real],
+        buf: &mut [f32],
+        level: Real,
+    ) -> Result<bool, SceneError> {
+        let m = self.checks.len();
+        if buf.len() < m || q.len() != self.dof {
+            return Err(SceneError::BadConfiguration);
+        }
+        let mut placed = false;
+        for pos in 0..m {
+            let i = self.order[pos] as usize;
+            let dd = self.free_bound[i];
+            if buf[i] as Real >= dd + level * (self.threshold[i] - dd) {
+                continue;
+            }
+            if !placed {
+                scene.set_configuration(q)?;
+                self.stats.placements += 1;
+                placed = true;
+            }
+            self.stats.computed += 1;
+            match self.query(scene, i, self.threshold[i]) {
+                Verdict::Bound(d) if d > dd => {
+                    let d = round_down(d);
+                    if d > buf[i] {
+                        buf[i] = d;
+                    }
+                }
+                _ => {
+                    self.stats.hits[i] += 1;
+                    return Ok(false);
+                }
+            }
+        }
+        Ok(true)
+    }
+
     /// The smallest distance lower bound over all checks at `q` (exact when below `threshold`),
     /// 0 when some check collides or cannot be decided. Independent of the grid.
     pub fn clearance(
@@ -328,6 +430,21 @@ impl FreeTest {
             return Err(SceneError::BadConfiguration);
         }
         let mut q = [0.0; MAX_DOF];
+        // Fast rejection: a few interior samples (midpoint first) tested for contact only, with
+        // the failing check first. A touching or colliding sample proves the segment is not
+        // free; the verified advancement below decides every segment this lets through.
+        let longest = (0..self.checks.len())
+            .map(|i| self.motion(i, &delta[..n]))
+            .fold(0.0, Real::max);
+        let probes = PROBE_T.len().min((longest / PROBE_SPACING) as usize);
+        for &pt in &PROBE_T[..probes] {
+            for j in 0..n {
+                q[j] = a[j] + pt * delta[j];
+            }
+            if !self.probe(scene, &q[..n])? {
+                return Ok(false);
+            }
+        }
         let mut t: Real = 0.0;
         for _ in 0..SEGMENT_MAX_SAMPLES {
             for j in 0..n {
@@ -357,6 +474,27 @@ impl FreeTest {
             t += advance;
         }
         Ok(false)
+    }
+
+    /// `false` when some check touches or collides at `q` (a contact-only query, cheapest
+    /// check order first; a failing check moves to the front).
+    fn probe(&mut self, scene: &mut Scene<'_, '_, '_>, q: &[Real]) -> Result<bool, SceneError> {
+        scene.set_configuration(q)?;
+        self.stats.placements += 1;
+        for pos in 0..self.checks.len() {
+            let i = self.order[pos] as usize;
+            self.stats.computed += 1;
+            match self.query(scene, i, 2.0 * SEGMENT_CLEARANCE) {
+                Verdict::Bound(d) if d > SEGMENT_CLEARANCE => {}
+                _ => {
+                    if self.options.reorder && pos > 0 {
+                        self.order[..=pos].rotate_right(1);
+                    }
+                    return Ok(false);
+                }
+            }
+        }
+        Ok(true)
     }
 
     /// One check at the scene's current configuration.

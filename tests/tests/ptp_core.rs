@@ -152,6 +152,22 @@ fn config_path(p: &Plan<'_>) -> Vec<Joints> {
     out
 }
 
+/// Consecutive nodes differ in exactly one joint (by any number of steps: long steps), except
+/// for at most `connections` pairs joined by a verified segment.
+fn axis_moves(path: &[GridNode], connections: usize) {
+    let mut other = 0;
+    for w in path.windows(2) {
+        let joints = (0..6).filter(|&j| w[0][j] != w[1][j]).count();
+        if joints != 1 {
+            other += 1;
+        }
+    }
+    assert!(
+        other <= connections,
+        "{other} moves are not along one joint"
+    );
+}
+
 fn single_steps(path: &[GridNode]) {
     for w in path.windows(2) {
         let diff: u32 = (0..6)
@@ -209,10 +225,12 @@ fn found_paths_are_single_steps_and_collision_free() {
     ];
     for mode in modes {
         let mut mem = vec![0u64; MEM_WORDS];
+        // The paper's planner: unit steps, no connections.
         let opts = PlanOptions {
             mode,
             ..PlanOptions::default()
-        };
+        }
+        .paper();
         with_scene(&robot, |scene| {
             let t0 = std::time::Instant::now();
             let p = plan(scene, &d, &[start()], &[goal()], &opts, &mut mem, None).unwrap();
@@ -241,6 +259,89 @@ fn found_paths_are_single_steps_and_collision_free() {
             assert!(p.stats.collision.skipped > 0, "buffering never skipped");
         });
     }
+}
+
+/// The default planner (direct connection, connection attempts, long steps) in every mode:
+/// paths along one joint at a time except at a connection, re-checked with FCL.
+#[test]
+fn long_steps_and_connections_are_collision_free() {
+    let robot = robot();
+    let d = disc(&robot, DX);
+    let modes = [
+        SearchMode::Forward,
+        SearchMode::Backward,
+        SearchMode::Bidirectional(OpenLists::One),
+        SearchMode::Bidirectional(OpenLists::Two),
+    ];
+    let mut long_steps = 0;
+    // The wall task, the wrist task and a task across the cell from behind.
+    let tasks = [
+        (start(), goal()),
+        (
+            start(),
+            Joints::from_slice(&[-1.0, 0.4, -2.3, -1.5, 0.8, 1.0]).unwrap(),
+        ),
+        (
+            Joints::from_slice(&[-2.0, 0.3, -2.4, 0.0, 0.3, 0.0]).unwrap(),
+            goal(),
+        ),
+    ];
+    for (a, b) in tasks {
+        for mode in modes {
+            let mut mem = vec![0u64; MEM_WORDS];
+            let opts = PlanOptions {
+                mode,
+                ..PlanOptions::default()
+            };
+            with_scene(&robot, |scene| {
+                let p = plan(scene, &d, &[a], &[b], &opts, &mut mem, None).unwrap();
+                report(&format!("default {mode:?}"), &p);
+                assert_eq!(p.status, Status::Found);
+                long_steps += p.stats.long_steps;
+                let g = grid_path(&p);
+                axis_moves(&g, usize::from(p.stats.connected));
+                let c = config_path(&p);
+                assert_eq!((c[0], c[c.len() - 1]), (a, b));
+                recheck(&robot, &c);
+            });
+        }
+    }
+    assert!(long_steps > 0, "no long step taken");
+}
+
+/// A task whose straight joint move is free (FCL agrees, densely) is the two-configuration
+/// path of the direct connection: no grid node, no expansion.
+#[test]
+fn free_straight_move_is_the_direct_path() {
+    let robot = robot();
+    let d = disc(&robot, DX);
+    let a = start();
+    let b = Joints::from_slice(&[-0.7, 0.3, -2.4, 0.0, 0.5, 0.0]).unwrap();
+    recheck(&robot, &[a, b]);
+    let mut mem = vec![0u64; 1 << 16];
+    with_scene(&robot, |scene| {
+        let p = plan(
+            scene,
+            &d,
+            &[a],
+            &[b],
+            &PlanOptions::default(),
+            &mut mem,
+            None,
+        )
+        .unwrap();
+        assert_eq!(p.status, Status::Found);
+        assert!(p.stats.connected);
+        assert_eq!((p.stats.expanded, p.grid_len(), p.path_len()), (0, 0, 2));
+        assert_eq!(config_path(&p), vec![a, b]);
+        assert_eq!((p.start_index, p.goal_index), (Some(0), Some(0)));
+        // Switched off, the same task is searched on the grid.
+        let paper = PlanOptions::default().paper();
+        let p = plan(scene, &d, &[a], &[b], &paper, &mut mem, None).unwrap();
+        assert_eq!(p.status, Status::Found);
+        assert!(p.stats.expanded > 0 && !p.stats.connected);
+        single_steps(&grid_path(&p));
+    });
 }
 
 #[test]
@@ -294,7 +395,7 @@ fn goal_and_start_switching_pick_a_reachable_pair() {
         let (si, gi) = (p.start_index.unwrap(), p.goal_index.unwrap());
         assert_eq!(c.first().unwrap(), &[start(), other_start][si as usize]);
         assert_eq!(c.last().unwrap(), &[goal(), near][gi as usize]);
-        single_steps(&grid_path(&p));
+        axis_moves(&grid_path(&p), usize::from(p.stats.connected));
         recheck(&robot, &c);
     });
 }
@@ -338,7 +439,7 @@ fn goal_switching_leaves_an_unreachable_goal() {
             &d,
             &[start()],
             &[behind, turned],
-            &PlanOptions::default(),
+            &PlanOptions::default().paper(),
             &mut mem,
             None,
         )
@@ -629,9 +730,23 @@ fn no_path_matches_exhaustive_breadth_first_search() {
     };
     let mut mem = vec![0u64; MEM_WORDS];
     with_scene(&robot, |scene| {
-        let opts = PlanOptions::default();
+        // With long steps the exhaustion is repeated with unit steps, whose proof counts.
+        let p = plan(
+            scene,
+            &d,
+            &[start()],
+            &[goal()],
+            &PlanOptions::default(),
+            &mut mem,
+            None,
+        )
+        .unwrap();
+        assert_eq!(p.status, Status::NoPath);
+        assert!(p.stats.unit_rerun);
+        let opts = PlanOptions::default().paper();
         let p = plan(scene, &d, &[start()], &[goal()], &opts, &mut mem, None).unwrap();
         assert_eq!(p.status, Status::NoPath);
+        assert!(!p.stats.unit_rerun);
         let expanded = p.stats.expanded;
         let mut ft = FreeTest::new(scene, d.steps(), FreeTestOptions::default()).unwrap();
         let mut buf = vec![0f32; ft.check_count()];
@@ -696,7 +811,7 @@ fn cross_region_at_a_coarser_grid() {
                     let p = r.unwrap();
                     report("cross, 2 cm", &p);
                     assert_eq!(p.status, Status::Found);
-                    single_steps(&grid_path(&p));
+                    axis_moves(&grid_path(&p), usize::from(p.stats.connected));
                     recheck_dx(&robot, &config_path(&p), dx);
                 }
             }
@@ -740,7 +855,7 @@ fn kr16_with_convex_hulls_plans_collision_free_paths() {
             let ms = t0.elapsed().as_secs_f64() * 1e3;
             report(&format!("KR 16-2 {mode:?} ({ms:.1} ms, informational)"), &p);
             assert_eq!(p.status, Status::Found);
-            single_steps(&grid_path(&p));
+            axis_moves(&grid_path(&p), usize::from(p.stats.connected));
             let c = config_path(&p);
             let samples = recheck_in(&robot, cell, &c, dx);
             println!("  {} configurations, {samples} FCL samples", c.len());
@@ -764,6 +879,20 @@ fn start_equal_to_goal_is_a_one_node_path() {
                 ..PlanOptions::default()
             };
             let p = plan(scene, &d, &[start()], &[start()], &opts, &mut mem, None).unwrap();
+            assert_eq!(p.status, Status::Found, "{mode:?}");
+            // The direct connection: one configuration, no grid node.
+            assert_eq!((p.grid_len(), p.path_len()), (0, 1));
+            assert_eq!(config_path(&p), vec![start()]);
+            let p = plan(
+                scene,
+                &d,
+                &[start()],
+                &[start()],
+                &opts.paper(),
+                &mut mem,
+                None,
+            )
+            .unwrap();
             assert_eq!(p.status, Status::Found, "{mode:?}");
             assert_eq!(p.grid_len(), 1);
             let c = config_path(&p);

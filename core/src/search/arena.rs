@@ -126,26 +126,69 @@ fn encode_distance(d: f32) -> u64 {
     }
 }
 
+/// What an arena holds besides its block: enough to view the same block again
+/// ([`Arena::saved`], [`Arena::restore`]) after the borrow that filled it has ended.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Saved {
+    len: u32,
+    mask: u32,
+    heap_len: [u32; 2],
+}
+
+/// The layout for `words` words and `stride`-word nodes: node capacity `C` and table size `H`.
+fn layout(words: usize, stride: usize) -> (usize, usize) {
+    // Maximize C over table sizes H = 2^k: C = min((T − H/2)/(W + 1/2), 3H/4).
+    let (mut best_c, mut best_h) = (0usize, 2usize);
+    for k in 1..32 {
+        let h = 1usize << k;
+        if h / 2 > words {
+            break;
+        }
+        let c = ((words - h / 2) * 2 / (2 * stride + 1))
+            .min(h / 4 * 3)
+            .min(NONE as usize - 1);
+        if c > best_c {
+            best_c = c;
+            best_h = h;
+        }
+    }
+    (best_c, best_h)
+}
+
 impl<'m> Arena<'m> {
+    /// The state to [`Arena::restore`] this arena from.
+    pub fn saved(&self) -> Saved {
+        Saved {
+            len: self.len,
+            mask: self.mask,
+            heap_len: self.heap_len,
+        }
+    }
+
+    /// The arena `saved` describes, over the same block `mem` (same `n`, `m`) it was filled in.
+    pub fn restore(mem: &'m mut [u64], n: usize, m: usize, saved: Saved) -> Arena<'m> {
+        let mut a = Arena::split(mem, n, m);
+        a.len = saved.len;
+        a.mask = saved.mask;
+        a.heap_len = saved.heap_len;
+        a
+    }
+
     /// An empty arena in `mem` for `n` joints and `m` buffered distances (capacity may be 0).
     pub fn new(mem: &'m mut [u64], n: usize, m: usize) -> Arena<'m> {
+        let a = Arena::split(mem, n, m);
+        if a.cap > 0 {
+            let slots = a.mask as usize + 1;
+            a.table[..slots / 2].fill(0);
+        }
+        a
+    }
+
+    /// The block cut into nodes, heap and table, nothing cleared.
+    fn split(mem: &'m mut [u64], n: usize, m: usize) -> Arena<'m> {
         let stride = node_words(n, m);
         let words = mem.len();
-        // Maximize C over table sizes H = 2^k: C = min((T − H/2)/(W + 1/2), 3H/4).
-        let (mut best_c, mut best_h) = (0usize, 2usize);
-        for k in 1..32 {
-            let h = 1usize << k;
-            if h / 2 > words {
-                break;
-            }
-            let c = ((words - h / 2) * 2 / (2 * stride + 1))
-                .min(h / 4 * 3)
-                .min(NONE as usize - 1);
-            if c > best_c {
-                best_c = c;
-                best_h = h;
-            }
-        }
+        let (best_c, best_h) = layout(words, stride);
         let (nodes, rest) = mem.split_at_mut(best_c * stride);
         let (heap, rest) = rest.split_at_mut(best_c.div_ceil(2));
         let table_words = if best_c == 0 { 0 } else { best_h / 2 };
@@ -157,9 +200,6 @@ impl<'m> Arena<'m> {
         } else {
             best_h.min(INITIAL_SLOTS)
         };
-        if best_c > 0 {
-            table[..slots / 2].fill(0);
-        }
         Arena {
             nodes,
             heap,
@@ -297,8 +337,11 @@ impl<'m> Arena<'m> {
         *w = (*w & !(0xffff_ffffu64 << sh)) | ((v as u64) << sh);
     }
 
+    #[inline]
     fn same(&self, i: u32, key: &[u64; 2]) -> bool {
-        self.rec(i)[..self.coord_words] == key[..self.coord_words]
+        // Word by word (a slice comparison calls memcmp, which dominated the profile).
+        let s = i as usize * self.stride;
+        (0..self.coord_words).all(|w| self.nodes[s + w] == key[w])
     }
 
     /// The node at `k`, if generated.

@@ -4,7 +4,7 @@
 // Joint-indexed loops over several parallel arrays read better with an index.
 #![allow(clippy::needless_range_loop)]
 
-use super::arena::{Arena, Full, GridNode, Meta, NONE, State};
+use super::arena::{Arena, Full, GridNode, Meta, NONE, Saved, State};
 use super::{
     Direction, Grid, MAX_TERMINALS, OpenLists, Plan, PlanError, PlanOptions, PlanStats, SearchMode,
     Status, Terminal,
@@ -17,6 +17,60 @@ use crate::scene::Scene;
 
 /// How often (in loop iterations) the cancel callback is asked.
 const CANCEL_INTERVAL: u64 = 64;
+
+/// The most start/goal pairs whose straight segment [`PlanOptions::direct`] tries (nearest
+/// pairs first).
+pub const MAX_DIRECT: usize = 16;
+
+/// A connection attempt is made when a direction's best `h` has halved since its last attempt,
+/// or when this many expansions (doubling after each failed attempt) have passed and `h` is at
+/// a new minimum.
+const CONNECT_GAP: u64 = 256;
+
+/// A long step's destination recomputes the checks whose carried bound is below
+/// `Δd_i + REFRESH_LEVEL·(τ_i − Δd_i)`.
+const REFRESH_LEVEL: Real = 0.5;
+
+/// What a search needs besides the scene, the free test and the memory.
+struct Ctx<'a> {
+    grid: Grid,
+    m: usize,
+    starts: &'a [Joints],
+    goals: &'a [Joints],
+    snapped: &'a [[GridNode; MAX_TERMINALS]; 2],
+    options: &'a PlanOptions,
+}
+
+impl Ctx<'_> {
+    /// Forward nodes head for the goals, backward nodes for the starts.
+    fn targets(&self, dir: usize) -> &[GridNode] {
+        if dir == 0 {
+            &self.snapped[1][..self.goals.len()]
+        } else {
+            &self.snapped[0][..self.starts.len()]
+        }
+    }
+
+    /// The continuous terminal behind target `i` of direction `dir`.
+    fn target_q(&self, dir: usize, i: usize) -> &Joints {
+        if dir == 0 {
+            &self.goals[i]
+        } else {
+            &self.starts[i]
+        }
+    }
+}
+
+/// A finished search, without its borrow of the block.
+struct Run {
+    status: Status,
+    saved: Saved,
+    fwd_end: Option<u32>,
+    bwd_end: Option<u32>,
+    start_index: Option<u8>,
+    goal_index: Option<u8>,
+    reached_by: Option<Direction>,
+}
 
 /// Plans from any of `starts` to any of `goals` in `scene` on the grid of `disc`, in the memory
 /// block `memory` (see [`crate::search`]). `cancel`, if given, is called every 64 iterations;
@@ -60,7 +114,6 @@ pub fn plan<'m>(
 
     // Snap every terminal to a grid node (errors first, before the search's memory is touched).
     let mut snapped: [[GridNode; MAX_TERMINALS]; 2] = [[[0; MAX_DOF]; MAX_TERMINALS]; 2];
-    let mut dists = [[0.0f32; MAX_CHECKS]; 2];
     for (d, set) in [starts, goals].iter().enumerate() {
         for (i, q) in set.iter().enumerate() {
             let t = if d == 0 {
@@ -71,28 +124,165 @@ pub fn plan<'m>(
             snapped[d][i] = snap(scene, &mut ft, &grid, q, t, &mut buf[..m])?;
         }
     }
-    let targets = |dir: usize| -> &[GridNode] {
-        // Forward nodes head for the goals, backward nodes for the starts.
-        if dir == 0 {
-            &snapped[1][..goals.len()]
-        } else {
-            &snapped[0][..starts.len()]
-        }
-    };
-
-    let mut arena = Arena::new(memory, n, m);
     let mut stats = PlanStats {
         expanded: 0,
         generated: 0,
         colliding: 0,
         target_switches: 0,
+        connect_attempts: 0,
+        connected: false,
+        long_steps: 0,
+        unit_rerun: false,
         collision: ft.stats,
         bytes_used: 0,
-        bytes_capacity: arena.bytes_capacity(),
-        node_capacity: arena.capacity(),
+        bytes_capacity: 8 * memory.len(),
+        node_capacity: 0,
         nodes_used: 0,
     };
-    let (dirs, two_lists): (&[usize], bool) = match options.mode {
+
+    // Direct connection: the straight segment of a start/goal pair, when verified free, is the
+    // path (no grid node at all).
+    if options.direct
+        && let Some((si, gi)) = direct(scene, &mut ft, starts, goals, &mut stats)?
+    {
+        stats.connected = true;
+        stats.collision = ft.stats;
+        let arena = Arena::new(memory, n, m);
+        stats.node_capacity = arena.capacity();
+        return Ok(Plan {
+            status: Status::Found,
+            stats,
+            reached_by: Some(Direction::Forward),
+            start_index: Some(si),
+            goal_index: Some(gi),
+            arena,
+            fwd_end: None,
+            bwd_end: None,
+            grid,
+            start_q: starts[si as usize],
+            goal_q: goals[gi as usize],
+            direct: true,
+        });
+    }
+
+    let cx = Ctx {
+        grid,
+        m,
+        starts,
+        goals,
+        snapped: &snapped,
+        options,
+    };
+    let max_step = u32::from(options.max_step.max(1));
+    let mut run = search(
+        scene,
+        &mut ft,
+        &cx,
+        &mut *memory,
+        max_step,
+        &mut stats,
+        &mut cancel,
+    )?;
+    if run.status == Status::NoPath && max_step > 1 {
+        // Long steps skip grid nodes, so their exhaustion proves nothing: search again with
+        // the paper's unit steps, whose exhaustion is the proof that no path exists.
+        stats.unit_rerun = true;
+        run = search(
+            scene,
+            &mut ft,
+            &cx,
+            &mut *memory,
+            1,
+            &mut stats,
+            &mut cancel,
+        )?;
+    }
+    stats.collision = ft.stats;
+    let arena = Arena::restore(memory, n, m, run.saved);
+    stats.nodes_used = arena.len();
+    let start_q = run
+        .start_index
+        .map(|i| starts[i as usize])
+        .unwrap_or(starts[0]);
+    let goal_q = run
+        .goal_index
+        .map(|i| goals[i as usize])
+        .unwrap_or(goals[0]);
+    Ok(Plan {
+        status: run.status,
+        stats,
+        reached_by: run.reached_by,
+        start_index: run.start_index,
+        goal_index: run.goal_index,
+        arena,
+        fwd_end: run.fwd_end,
+        bwd_end: run.bwd_end,
+        grid,
+        start_q,
+        goal_q,
+        direct: false,
+    })
+}
+
+/// The first start/goal pair, nearest (Euclidean in joint space, ties by index) first, whose
+/// straight segment is verified free; at most [`MAX_DIRECT`] pairs are tried.
+fn direct(
+    scene: &mut Scene<'_, '_, '_>,
+    ft: &mut FreeTest,
+    starts: &[Joints],
+    goals: &[Joints],
+    stats: &mut PlanStats,
+) -> Result<Option<(u8, u8)>, PlanError> {
+    // Tried pairs, one bit per (start, goal).
+    let mut tried = [0u64; MAX_TERMINALS];
+    let dist = |a: &Joints, b: &Joints| -> Real {
+        a.iter().zip(b.iter()).map(|(x, y)| (x - y) * (x - y)).sum()
+    };
+    for _ in 0..MAX_DIRECT.min(starts.len() * goals.len()) {
+        let mut best: Option<(Real, usize, usize)> = None;
+        for (i, a) in starts.iter().enumerate() {
+            for (k, b) in goals.iter().enumerate() {
+                if tried[i] >> k & 1 == 1 {
+                    continue;
+                }
+                let d = dist(a, b);
+                if best.is_none_or(|(bd, _, _)| d < bd) {
+                    best = Some((d, i, k));
+                }
+            }
+        }
+        let Some((_, i, k)) = best else {
+            break;
+        };
+        tried[i] |= 1 << k;
+        stats.connect_attempts += 1;
+        if ft.segment_free(scene, &starts[i], &goals[k])? {
+            return Ok(Some((i as u8, k as u8)));
+        }
+    }
+    Ok(None)
+}
+
+/// One weighted A* search (see the module docs) with steps of up to `max_step` grid steps.
+/// Counters accumulate in `stats`.
+fn search(
+    scene: &mut Scene<'_, '_, '_>,
+    ft: &mut FreeTest,
+    cx: &Ctx<'_>,
+    memory: &mut [u64],
+    max_step: u32,
+    stats: &mut PlanStats,
+    cancel: &mut Option<&mut dyn FnMut() -> bool>,
+) -> Result<Run, PlanError> {
+    let grid = &cx.grid;
+    let (n, m, w) = (grid.n, cx.m, cx.options.weight);
+    let long = max_step > 1;
+    let mut arena = Arena::new(memory, n, m);
+    stats.node_capacity = arena.capacity();
+    stats.bytes_capacity = arena.bytes_capacity();
+    let mut buf = [0.0f32; MAX_CHECKS];
+    let mut dists = [[0.0f32; MAX_CHECKS]; 2];
+    let (dirs, two_lists): (&[usize], bool) = match cx.options.mode {
         SearchMode::Forward => (&[0], false),
         SearchMode::Backward => (&[1], false),
         SearchMode::Bidirectional(OpenLists::One) => (&[0, 1], false),
@@ -103,11 +293,17 @@ pub fn plan<'m>(
 
     let mut out = Outcome::default();
     let mut open = [0u64; 2];
+    // Per direction: the best (smallest h) expanded node, and the connection attempts' pacing.
+    let mut best = [NONE; 2];
+    let mut best_h = [u32::MAX; 2];
+    let mut tried_h = [u32::MAX; 2];
+    let mut gap = [CONNECT_GAP; 2];
+    let mut next_try = [CONNECT_GAP; 2];
     // Roots: starts (forward) and goals (backward), all in OPEN at once (start switching).
     'roots: for &dir in dirs {
-        let set = if dir == 0 { starts } else { goals };
+        let set = if dir == 0 { cx.starts } else { cx.goals };
         for i in 0..set.len() {
-            let k = snapped[dir][i];
+            let k = cx.snapped[dir][i];
             if let Some(x) = arena.find(&k) {
                 let mx = arena.meta(x);
                 if mx.dir != dir as u8 {
@@ -127,10 +323,15 @@ pub fn plan<'m>(
                 };
                 return Err(PlanError::NotConnectable(t));
             }
+            let h = h_min(&k, cx.targets(dir), n).0;
+            if cx.options.direct {
+                // The direct connection tried the roots' terminals already.
+                tried_h[dir] = tried_h[dir].min(h);
+            }
             let meta = Meta {
                 parent: NONE,
                 g: 0,
-                h: h_min(&k, targets(dir), n).0,
+                h,
                 state: State::FreeOpen,
                 dir: dir as u8,
                 root: i as u8,
@@ -155,7 +356,11 @@ pub fn plan<'m>(
     let mut last_target: Option<(u8, usize)> = None;
     while out.status.is_none() {
         // Limits.
-        if options.max_expansions.is_some_and(|l| stats.expanded >= l) {
+        if cx
+            .options
+            .max_expansions
+            .is_some_and(|l| stats.expanded >= l)
+        {
             out.status = Some(Status::BudgetExhausted);
             break;
         }
@@ -190,7 +395,18 @@ pub fn plan<'m>(
         match mx.state {
             State::Closed | State::Colliding => continue,
             State::Unchecked => {
-                if !test_from(scene, &mut ft, &grid, &arena, mx.parent, &kx, &mut dists, m)? {
+                if !test_from(scene, ft, grid, &arena, mx.parent, &kx, &mut dists, m)? {
+                    arena.set_state(x, State::Colliding);
+                    stats.colliding += 1;
+                    continue;
+                }
+                arena.set_distances(x, &dists[0][..m]);
+            }
+            State::FreeOpen if long && mx.parent != NONE => {
+                // A long step's destination: its bounds decayed along the move; compute the
+                // ones the next long steps need.
+                arena.distances(x, &mut dists[0][..m]);
+                if !ft.refresh(scene, &grid.config(&kx), &mut dists[0][..m], REFRESH_LEVEL)? {
                     arena.set_state(x, State::Colliding);
                     stats.colliding += 1;
                     continue;
@@ -200,7 +416,7 @@ pub fn plan<'m>(
             State::FreeOpen => {}
         }
         arena.set_state(x, State::Closed);
-        let (h, target) = h_min(&kx, targets(dir), n);
+        let (h, target) = h_min(&kx, cx.targets(dir), n);
         if last_target.is_some_and(|t| t != (mx.dir, target)) {
             stats.target_switches += 1;
         }
@@ -212,13 +428,128 @@ pub fn plan<'m>(
         }
         stats.expanded += 1;
         arena.distances(x, &mut dists[1][..m]);
-        // Successors: one step in one joint, in a fixed order (determinism).
+
+        // Connection attempt (beyond the paper, as RRT-Connect does): at a new best h, now and
+        // then, the straight segment to the other front's best node (bidirectional) or to the
+        // nearest target's terminal, verified free, ends the search.
+        if h < best_h[dir] {
+            best_h[dir] = h;
+            best[dir] = x;
+            if cx.options.connect
+                && h > 0
+                && (2 * h <= tried_h[dir] || stats.expanded >= next_try[dir])
+            {
+                tried_h[dir] = h;
+                stats.connect_attempts += 1;
+                let qx = grid.config(&kx);
+                let other = best[dir ^ 1];
+                let meet = (bidirectional && other != NONE && arena.meta(other).parent != NONE)
+                    .then_some(other);
+                let qt = match meet {
+                    Some(y) => grid.config(&arena.coords(y)),
+                    None => *cx.target_q(dir, target),
+                };
+                let free = if dir == 0 {
+                    ft.segment_free(scene, &qx, &qt)?
+                } else {
+                    ft.segment_free(scene, &qt, &qx)?
+                };
+                if free {
+                    stats.connected = true;
+                    out.found(dir, x, meet);
+                    if meet.is_none() {
+                        out.target = Some(target as u8);
+                    }
+                    break;
+                }
+                gap[dir] = gap[dir].saturating_mul(2);
+                next_try[dir] = stats.expanded.saturating_add(gap[dir]);
+            }
+        }
+
+        // Successors along each joint, in a fixed order (determinism): a long step when the
+        // buffered bounds certify it, else one step (checked lazily when expanded).
+        let qx = if long {
+            grid.config(&kx)
+        } else {
+            Joints::zeros(n)
+        };
         'succ: for j in 0..n {
             for s in [-1i32, 1] {
-                let v = kx[j] as i32 + s;
-                if v < 0 || v > grid.count[j] as i32 {
+                let room = if s < 0 {
+                    kx[j] as u32
+                } else {
+                    (grid.count[j] - kx[j]) as u32
+                };
+                if room == 0 {
                     continue;
                 }
+                if long {
+                    // Never past a target's coordinate in this joint, so targets are hit.
+                    let mut cap = room.min(max_step);
+                    for t in cx.targets(dir) {
+                        let d = (t[j] as i32 - kx[j] as i32) * s;
+                        if d > 0 {
+                            cap = cap.min(d as u32);
+                        }
+                    }
+                    let k = if cap > 1 {
+                        ft.certified_steps(&dists[1][..m], j, grid.step[j], cap)
+                    } else {
+                        0
+                    };
+                    if k > 1 {
+                        let mut ky = kx;
+                        ky[j] = (kx[j] as i32 + s * k as i32) as u16;
+                        let qy = grid.config(&ky);
+                        let mut delta = [0.0; MAX_DOF];
+                        delta[j] = qy[j] - qx[j];
+                        // Certified: y is free and so is the whole straight move x → y
+                        // (FreeTest::carry).
+                        if ft.carry(&dists[1][..m], &delta[..n], &mut buf[..m]) {
+                            match arena.find(&ky) {
+                                None => {
+                                    let meta = Meta {
+                                        parent: x,
+                                        g: mx.g + k,
+                                        h: h_min(&ky, cx.targets(dir), n).0,
+                                        state: State::FreeOpen,
+                                        dir: mx.dir,
+                                        root: mx.root,
+                                    };
+                                    match arena.insert(&ky, meta) {
+                                        Ok(y) => {
+                                            arena.set_distances(y, &buf[..m]);
+                                            arena.push(list_of(dir), y, w);
+                                            open[dir] += 1;
+                                            stats.generated += 1;
+                                            stats.long_steps += 1;
+                                            continue;
+                                        }
+                                        Err(Full) => {
+                                            out.status = Some(Status::OutOfMemory);
+                                            break 'succ;
+                                        }
+                                    }
+                                }
+                                Some(z) => {
+                                    let mz = arena.meta(z);
+                                    if mz.dir != mx.dir && mz.state != State::Colliding {
+                                        // The certified move reaches the other front.
+                                        if mz.state == State::Unchecked {
+                                            arena.set_distances(z, &buf[..m]);
+                                            arena.set_state(z, State::FreeOpen);
+                                        }
+                                        out.found(dir, x, Some(z));
+                                        break 'succ;
+                                    }
+                                    // Taken: one step instead.
+                                }
+                            }
+                        }
+                    }
+                }
+                let v = kx[j] as i32 + s;
                 let mut ky = kx;
                 ky[j] = v as u16;
                 if let Some(z) = arena.find(&ky) {
@@ -250,7 +581,7 @@ pub fn plan<'m>(
                 let meta = Meta {
                     parent: x,
                     g: mx.g + 1,
-                    h: h_min(&ky, targets(dir), n).0,
+                    h: h_min(&ky, cx.targets(dir), n).0,
                     state: State::Unchecked,
                     dir: mx.dir,
                     root: mx.root,
@@ -270,9 +601,7 @@ pub fn plan<'m>(
         }
     }
 
-    stats.collision = ft.stats;
-    stats.bytes_used = arena.bytes_used();
-    stats.nodes_used = arena.len();
+    stats.bytes_used = stats.bytes_used.max(arena.bytes_used());
     let status = out.status.unwrap_or(Status::NoPath);
     // Resolve which start and goal the path joins.
     let (mut fwd_end, mut bwd_end) = (None, None);
@@ -306,7 +635,7 @@ pub fn plan<'m>(
         // A unidirectional end (or a shared start/goal node) names the reached terminal.
         let reached = |dir: usize, x: u32| {
             let k = arena.coords(x);
-            h_min(&k, targets(dir), n).1 as u8
+            h_min(&k, cx.targets(dir), n).1 as u8
         };
         if si.is_none() {
             si = Some(out.target.unwrap_or_else(|| reached(1, a)));
@@ -320,21 +649,14 @@ pub fn plan<'m>(
     } else {
         Direction::Backward
     };
-    let reached_by = (status == Status::Found).then_some(dir_found);
-    let start_q = si.map(|i| starts[i as usize]).unwrap_or(starts[0]);
-    let goal_q = gi.map(|i| goals[i as usize]).unwrap_or(goals[0]);
-    Ok(Plan {
+    Ok(Run {
         status,
-        stats,
-        reached_by,
-        start_index: si,
-        goal_index: gi,
-        arena,
+        saved: arena.saved(),
         fwd_end,
         bwd_end,
-        grid,
-        start_q,
-        goal_q,
+        start_index: si,
+        goal_index: gi,
+        reached_by: (status == Status::Found).then_some(dir_found),
     })
 }
 

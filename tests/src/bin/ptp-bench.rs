@@ -248,6 +248,9 @@ struct MgpRun {
     colliding: bool,
     start_index: usize,
     goal_index: usize,
+    long_steps: u64,
+    connect_attempts: u64,
+    connected: bool,
 }
 
 /// Plans with mgp, extracts and smooths the path, re-checks both paths with FCL.
@@ -298,6 +301,9 @@ fn run_mgp(
         bytes: p.stats.bytes_used,
         start_index: p.start_index.unwrap_or(0) as usize,
         goal_index: p.goal_index.unwrap_or(0) as usize,
+        long_steps: p.stats.long_steps,
+        connect_attempts: p.stats.connect_attempts,
+        connected: p.stats.connected,
         ..MgpRun::default()
     };
     if !run.solved {
@@ -432,7 +438,9 @@ fn run_ompl(
     out
 }
 
-/// The ablation variants (paper): one switch changed from the cell's options each.
+/// The ablation variants: the paper's switches, one changed from the cell's options (in
+/// forward mode) each; then the additions beyond the paper (direct connection, connection
+/// attempts, long steps) off one at a time, and all off ("paper"), in the cell's own mode.
 fn ablations(base: &PlanOptions) -> Vec<(&'static str, PlanOptions)> {
     let fwd = PlanOptions {
         mode: SearchMode::Forward,
@@ -467,6 +475,29 @@ fn ablations(base: &PlanOptions) -> Vec<(&'static str, PlanOptions)> {
             ..fwd
         },
     ));
+    // Beyond the paper, from the cell's own options: each addition off, then all of them.
+    v.push((
+        "no-direct",
+        PlanOptions {
+            direct: false,
+            ..*base
+        },
+    ));
+    v.push((
+        "no-connect",
+        PlanOptions {
+            connect: false,
+            ..*base
+        },
+    ));
+    v.push((
+        "unit-steps",
+        PlanOptions {
+            max_step: 1,
+            ..*base
+        },
+    ));
+    v.push(("paper", base.paper()));
     v
 }
 
@@ -489,7 +520,7 @@ fn task_json(t: &TaskResult) -> String {
             "\"grid_length_rad\":{},\"tcp_length_m\":{},\"ompl_length_rad\":{},",
             "\"ompl_tcp_length_m\":{},\"ompl_solved\":{},\"ompl_runs\":{},",
             "\"ompl_colliding_paths\":{},\"ompl_validity_checks\":{},\"bytes\":{},",
-            "\"recheck_samples\":{}"
+            "\"recheck_samples\":{},\"long_steps\":{},\"connect_attempts\":{},\"connected\":{}"
         ),
         json_str(&t.cell),
         json_str(&t.task),
@@ -514,6 +545,9 @@ fn task_json(t: &TaskResult) -> String {
         num(o.median_checks),
         m.bytes,
         m.samples,
+        m.long_steps,
+        m.connect_attempts,
+        m.connected,
     );
     if !t.ablations.is_empty() {
         s.push_str(",\"ablations\":{");
@@ -763,11 +797,14 @@ fn main() -> ExitCode {
             }
             if !args.json {
                 println!(
-                    "{:<28} mgp {:<8} {:>9.2} ms  exp {:>7}  dist {:>8}  {:>6.3} rad {:>6.3} m  {:>9} B{}  | OMPL {}/{} {:>9.2} ms  {:>6.3} rad {:>6.3} m  colliding {}/{}",
+                    "{:<28} mgp {:<8} {:>9.2} ms  exp {:>7}  long {:>6}  conn {:>3}{} dist {:>8}  {:>6.3} rad {:>6.3} m  {:>9} B{}  | OMPL {}/{} {:>9.2} ms  {:>6.3} rad {:>6.3} m  colliding {}/{}",
                     task.name,
                     mgp.status,
                     mgp.ms,
                     mgp.expanded,
+                    mgp.long_steps,
+                    mgp.connect_attempts,
+                    if mgp.connected { "+" } else { " " },
                     mgp.distance_calls,
                     mgp.length,
                     mgp.tcp_length,
