@@ -1,14 +1,17 @@
 // mgp.hpp: a small C++17 RAII wrapper over the C API in mgp.h (hand-written, header-only).
 //
-// Handles become move-only owners (mgp::Robot, mgp::Scene) that free themselves; statuses other
-// than MGP_STATUS_OK become mgp::Error exceptions carrying the status and the library's detail
-// message; buffers become std::vector / std::string (the size is asked first, then filled).
+// Handles become move-only owners (mgp::Robot, mgp::Scene, mgp::Planner) that free themselves;
+// statuses other than MGP_STATUS_OK become mgp::Error exceptions carrying the status and the
+// library's detail message (except the planner's outcomes, which mgp::Planner::plan returns);
+// buffers become std::vector / std::string (the size is asked first, then filled).
 // The threading rule of mgp.h applies: one object is used by one thread at a time.
 #ifndef MGP_HPP
 #define MGP_HPP
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -259,6 +262,136 @@ public:
 
 private:
     mgp_scene *p_ = nullptr;
+};
+
+/// The outcome of a search: its status (MGP_STATUS_OK when found; otherwise one of the planner
+/// outcomes NO_PATH, BUDGET_EXHAUSTED, OUT_OF_MEMORY, CANCELLED, START/GOAL_IN_COLLISION), the
+/// path (one vector of dof values per configuration; empty unless found) and the statistics.
+struct PlanResult {
+    mgp_status status;
+    std::vector<std::vector<double>> path;
+    mgp_plan_stats stats;
+    bool found() const noexcept { return status == MGP_STATUS_OK; }
+};
+
+/// A planner for a robot among a scene's obstacles (owns an mgp_planner). It refers to the
+/// robot and the scene (each plan sees their current state), so both must outlive it.
+/// `cancel`, if set, is asked about every 64 expansions; returning true stops the search.
+class Planner {
+public:
+    using Cancel = std::function<bool()>;
+
+    /// A planner the library allocates.
+    Planner(Robot &robot, Scene &scene,
+            const mgp_planner_config &config = mgp_planner_config_default(),
+            Cancel cancel = nullptr)
+        : cancel_(std::make_unique<Cancel>(std::move(cancel))), dof_(robot.dof()) {
+        mgp_planner_config c = with_cancel(config);
+        detail::check(mgp_planner_new(robot.get(), scene.get(), &c, &p_), nullptr);
+    }
+
+    /// A planner inside caller memory `mem` (`len` bytes; see mgp_planner_mem_size): planning
+    /// never allocates in the library. `mem` must outlive the planner.
+    static Planner in_memory(void *mem, std::size_t len, Robot &robot, Scene &scene,
+                             const mgp_planner_config &config = mgp_planner_config_default(),
+                             Cancel cancel = nullptr) {
+        return Planner(mem, len, robot, scene, config, std::move(cancel));
+    }
+
+    /// The bytes and alignment `in_memory` needs for `config`.
+    static std::pair<std::size_t, std::size_t> mem_size(const mgp_planner_config &config) {
+        std::size_t size = 0, align = 0;
+        detail::check(mgp_planner_mem_size(&config, &size, &align), nullptr);
+        return {size, align};
+    }
+
+    Planner(Planner &&o) noexcept
+        : p_(std::exchange(o.p_, nullptr)), cancel_(std::move(o.cancel_)), dof_(o.dof_) {}
+    Planner &operator=(Planner &&o) noexcept {
+        if (this != &o) {
+            mgp_planner_free(p_);
+            p_ = std::exchange(o.p_, nullptr);
+            cancel_ = std::move(o.cancel_);
+            dof_ = o.dof_;
+        }
+        return *this;
+    }
+    Planner(const Planner &) = delete;
+    Planner &operator=(const Planner &) = delete;
+    ~Planner() { mgp_planner_free(p_); }
+
+    mgp_planner *get() noexcept { return p_; }
+
+    /// Plans from any of `starts` to any of `goals`. Errors (bad values, freed handles, ...)
+    /// throw mgp::Error; the search's outcomes are returned.
+    PlanResult plan(const std::vector<std::vector<double>> &starts,
+                    const std::vector<std::vector<double>> &goals) {
+        const std::vector<double> s = flatten(starts), g = flatten(goals);
+        std::size_t needed = 0;
+        PlanResult r;
+        r.status = mgp_plan(p_, s.data(), s.size(), g.data(), g.size(), nullptr, 0, &needed);
+        if (r.status != MGP_STATUS_OK && r.status != MGP_STATUS_ERR_BUFFER_TOO_SMALL &&
+            !is_outcome(r.status)) {
+            detail::check(r.status, p_);
+        }
+        std::vector<double> flat(needed);
+        if (needed > 0) {
+            detail::check(mgp_planner_path(p_, flat.data(), flat.size(), &needed), p_);
+            r.status = MGP_STATUS_OK;
+        }
+        for (std::size_t i = 0; i + dof_ <= flat.size(); i += dof_) {
+            r.path.emplace_back(flat.begin() + static_cast<std::ptrdiff_t>(i),
+                                flat.begin() + static_cast<std::ptrdiff_t>(i + dof_));
+        }
+        detail::check(mgp_planner_stats(p_, &r.stats), p_);
+        return r;
+    }
+    /// One start, one goal.
+    PlanResult plan(const std::vector<double> &start, const std::vector<double> &goal) {
+        return plan(std::vector<std::vector<double>>{start},
+                    std::vector<std::vector<double>>{goal});
+    }
+
+private:
+    Planner(void *mem, std::size_t len, Robot &robot, Scene &scene,
+            const mgp_planner_config &config, Cancel cancel)
+        : cancel_(std::make_unique<Cancel>(std::move(cancel))), dof_(robot.dof()) {
+        mgp_planner_config c = with_cancel(config);
+        detail::check(mgp_planner_init(mem, len, robot.get(), scene.get(), &c, &p_), nullptr);
+    }
+
+    static bool is_outcome(mgp_status s) {
+        return s == MGP_STATUS_NO_PATH || s == MGP_STATUS_BUDGET_EXHAUSTED ||
+               s == MGP_STATUS_OUT_OF_MEMORY || s == MGP_STATUS_CANCELLED ||
+               s == MGP_STATUS_START_IN_COLLISION || s == MGP_STATUS_GOAL_IN_COLLISION;
+    }
+    /// The callback goes through a trampoline; the std::function lives on the heap, so its
+    /// address (the userdata) survives moves of the Planner. Exceptions must not cross into C.
+    static int trampoline(void *userdata) {
+        Cancel *f = static_cast<Cancel *>(userdata);
+        try {
+            return (*f && (*f)()) ? 1 : 0;
+        } catch (...) {
+            return 1;
+        }
+    }
+    mgp_planner_config with_cancel(const mgp_planner_config &config) {
+        mgp_planner_config c = config;
+        if (*cancel_) {
+            c.cancel = &Planner::trampoline;
+            c.cancel_userdata = cancel_.get();
+        }
+        return c;
+    }
+    std::vector<double> flatten(const std::vector<std::vector<double>> &qs) const {
+        std::vector<double> out;
+        for (const auto &q : qs) out.insert(out.end(), q.begin(), q.end());
+        return out;
+    }
+
+    mgp_planner *p_ = nullptr;
+    std::unique_ptr<Cancel> cancel_;
+    std::size_t dof_;
 };
 
 }  // namespace mgp
