@@ -265,23 +265,23 @@ impl Layout {
     const fn u32_lens(&self) -> [usize; 17] {
         let (n, g) = (self.n, self.g);
         [
-            g.saturating_add(1),                            // offsets
-            g,                                              // group → pose
-            self.poses.saturating_add(1).saturating_mul(4), // pose reports
-            n,                                              // node flags
-            self.graph.u32s,                                // graph
-            self.ga.u32s,                                   // GA
-            g,                                              // best nodes
-            g,                                              // order scratch
-            g,                                              // active groups
-            g,                                              // group reached
-            g,                                              // group hopeful
-            g,                                              // P2 visited
-            n,                                              // BFS queue
-            n,                                              // reach mark
-            n,                                              // hope mark
-            tri(n),                                         // edge path offset
-            tri(n).saturating_mul(2),                       // edge path length, from
+            g.saturating_add(1),                                       // offsets
+            g,                                                         // group → pose
+            self.poses.saturating_add(1).saturating_mul(REPORT_WORDS), // pose reports
+            n,                                                         // node flags
+            self.graph.u32s,                                           // graph
+            self.ga.u32s,                                              // GA
+            g,                                                         // best nodes
+            g,                                                         // order scratch
+            g,                                                         // active groups
+            g,                                                         // group reached
+            g,                                                         // group hopeful
+            g,                                                         // P2 visited
+            n,                                                         // BFS queue
+            n,                                                         // reach mark
+            n,                                                         // hope mark
+            tri(n),                                                    // edge path offset
+            tri(n).saturating_mul(2),                                  // edge path length, from
         ]
     }
 }
@@ -435,7 +435,7 @@ pub enum PoseStatus {
     Pending,
     /// Visited by the best sequence.
     InSequence,
-    /// No IK solution within the joint limits.
+    /// No IK solution within the joint limits (or no given configuration within them).
     Unreachable,
     /// IK solutions exist but every one collides (or the planner cannot use it).
     NoFreeConfiguration,
@@ -453,15 +453,22 @@ pub struct PoseReport {
     pub solutions: usize,
     /// Solutions dropped as colliding (or not usable by the planner).
     pub colliding: usize,
+    /// Configurations given outside the joint limits (only [`MtpBuilder::add_configurations`]
+    /// and [`MtpBuilder::set_final_configuration`]; IK solutions are within them).
+    pub outside_limits: usize,
     /// Configurations kept (the pose's group).
     pub kept: usize,
 }
 
-// Per-pose report words: status, solutions, colliding, kept.
-const REPORT_WORDS: usize = 4;
+// Per-pose report words: status, solutions, colliding, kept, outside the limits.
+const REPORT_WORDS: usize = 5;
 const ST_PENDING: u32 = 0;
 const ST_UNREACHABLE: u32 = 1;
 const ST_NO_FREE: u32 = 2;
+
+/// How far outside the limits a configuration may be and still be clamped into them (rad, m):
+/// above IK's own tolerance of 1e-10.
+const LIMIT_SLACK: Real = 1e-9;
 
 /// Node flag: the planner rejected this configuration as a terminal.
 const NODE_REJECTED: u32 = 1;
@@ -760,8 +767,8 @@ impl<'m> MtpBuilder<'m> {
         self.layout.u32_lens()[..r].iter().sum()
     }
 
-    /// Filters `cands` (first `k` of `buf`) to the usable ones, nearest the reference first, at
-    /// most `max`; appends them as a group. Returns (kept, colliding).
+    /// Filters `buf` to the usable configurations, nearest the reference first, at most `max`;
+    /// appends them as a group. Returns (kept, colliding, outside the limits).
     fn push_group(
         &mut self,
         scene: &mut Scene<'_, '_, '_>,
@@ -769,12 +776,13 @@ impl<'m> MtpBuilder<'m> {
         buf: &mut [Joints],
         reference: &Joints,
         max: usize,
-    ) -> Result<(usize, usize), MtpError> {
+    ) -> Result<(usize, usize, usize), MtpError> {
         let dof = self.cap.dof;
         let mut test = FreeTest::new(scene, &disc.steps()[..dof], self.options.plan.free_test)?;
         let (lo, hi) = scene.robot().chain().limits();
         let mut kept = 0;
         let mut colliding = 0;
+        let mut outside = 0;
         for i in 0..buf.len() {
             let mut q = buf[i];
             if q.dof() != dof || q.iter().any(|v| !v.is_finite()) {
@@ -782,7 +790,12 @@ impl<'m> MtpBuilder<'m> {
                     "configuration of the wrong length or not finite",
                 ));
             }
-            // IK solutions may lie up to 1e-10 rad outside the limits; the planner is strict.
+            // IK solutions may lie up to 1e-10 rad outside the limits and the planner is strict:
+            // clamp those; a configuration further out is not usable.
+            if (0..dof).any(|j| q[j] < lo[j] - LIMIT_SLACK || q[j] > hi[j] + LIMIT_SLACK) {
+                outside += 1;
+                continue;
+            }
             for j in 0..dof {
                 q[j] = q[j].clamp(lo[j], hi[j]);
             }
@@ -810,7 +823,7 @@ impl<'m> MtpBuilder<'m> {
             self.groups += 1;
             self.mem.u32s[U32::OFFSETS + self.groups] = self.nodes as u32;
         }
-        Ok((kept, colliding))
+        Ok((kept, colliding, outside))
     }
 
     fn check_room(&self) -> Result<(), MtpError> {
@@ -831,6 +844,7 @@ impl<'m> MtpBuilder<'m> {
         self.mem.u32s[base + 1] = r.solutions as u32;
         self.mem.u32s[base + 2] = r.colliding as u32;
         self.mem.u32s[base + 3] = r.kept as u32;
+        self.mem.u32s[base + 4] = r.outside_limits as u32;
         if group_added {
             let gp = self.region(U32::GROUP_POSE) + self.groups - 1;
             self.mem.u32s[gp] = pose as u32;
@@ -868,7 +882,7 @@ impl<'m> MtpBuilder<'m> {
             0 => self.cap.configs_per_pose,
             m => m.min(self.cap.configs_per_pose),
         };
-        let (kept, colliding) =
+        let (kept, colliding, outside_limits) =
             self.push_group(scene, disc, &mut buf[..c.written], &reference, max)?;
         Ok(PoseReport {
             status: if c.found == 0 {
@@ -880,6 +894,7 @@ impl<'m> MtpBuilder<'m> {
             },
             solutions: c.found,
             colliding,
+            outside_limits,
             kept,
         })
     }
@@ -953,7 +968,7 @@ impl<'m> MtpBuilder<'m> {
             });
         }
         buf[..k].copy_from_slice(configurations);
-        let (kept, colliding) = self.push_group(
+        let (kept, colliding, outside_limits) = self.push_group(
             scene,
             disc,
             &mut buf[..k],
@@ -961,7 +976,7 @@ impl<'m> MtpBuilder<'m> {
             self.cap.configs_per_pose,
         )?;
         let r = PoseReport {
-            status: if k == 0 {
+            status: if k == outside_limits {
                 PoseStatus::Unreachable
             } else if kept == 0 {
                 PoseStatus::NoFreeConfiguration
@@ -970,6 +985,7 @@ impl<'m> MtpBuilder<'m> {
             },
             solutions: k,
             colliding,
+            outside_limits,
             kept,
         };
         Ok((r, self.groups > groups))
@@ -1146,6 +1162,7 @@ fn read_report(words: &[u32], i: usize) -> PoseReport {
         solutions: w[1] as usize,
         colliding: w[2] as usize,
         kept: w[3] as usize,
+        outside_limits: w[4] as usize,
     }
 }
 
