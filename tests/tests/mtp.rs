@@ -777,8 +777,13 @@ fn callback_stop_and_continue() {
         assert_eq!(rep2.stop, StopReason::MaxRuns);
         assert_eq!(rep2.runs, rep.runs + 10);
         assert!(rep2.best_length.unwrap() <= first);
-        // A cancel callback that fires at once stops inside the next search.
-        let mut cancel = || true;
+        // A cancel callback that fires at once stops the first search that asks it (searches
+        // shorter than its 64-iteration interval finish first); that run is not counted.
+        let mut asked = 0;
+        let mut cancel = || {
+            asked += 1;
+            true
+        };
         let rep3 = p
             .run(
                 scene,
@@ -790,8 +795,10 @@ fn callback_stop_and_continue() {
             )
             .unwrap();
         assert_eq!(rep3.stop, StopReason::Cancelled);
-        assert_eq!(rep3.runs, rep2.runs);
-        assert_eq!(p.best().unwrap().length, rep2.best_length.unwrap());
+        assert_eq!(asked, 1);
+        assert!(rep3.runs >= rep2.runs);
+        assert!(p.best().unwrap().length <= rep2.best_length.unwrap());
+        assert!(p.stats().failed + p.stats().found == rep3.runs);
     });
 }
 
