@@ -1016,8 +1016,19 @@ impl<'m> MtpBuilder<'m> {
         disc: &Discretization,
         q: &Joints,
     ) -> Result<PoseReport, MtpError> {
+        self.set_final_configurations(scene, disc, core::slice::from_ref(q))
+    }
+
+    /// Sets a final pose given as its configurations (set it last): the sequence ends at one
+    /// of them. Filtered like [`MtpBuilder::add_configurations`].
+    pub fn set_final_configurations(
+        &mut self,
+        scene: &mut Scene<'_, '_, '_>,
+        disc: &Discretization,
+        configurations: &[Joints],
+    ) -> Result<PoseReport, MtpError> {
         self.check_room()?;
-        let (r, added) = self.configurations(scene, disc, core::slice::from_ref(q))?;
+        let (r, added) = self.configurations(scene, disc, configurations)?;
         self.final_set = added;
         self.final_report = Some(r);
         Ok(r)

@@ -1,11 +1,35 @@
-//! Multi-goal benchmark. For now the GTSPLIB part: each instance solved by mgp's GA (seed 1),
-//! gap to the best-known length and thread CPU time (`ms`: until the stopping rule, 5000 offspring
-//! without improvement; the table adds the time until the final best was found). The MTP cells
-//! (`"cells"`) come with the planner.
+//! Multi-goal benchmark: the MTP cells and GTSPLIB.
 //!
-//! `cargo run --release -p mgp-tests --bin mtp-bench -- [--json]`
+//! **Cells** (`"cells"`): every `[[multi_goal]]` task of `scenes/*.toml` (with `--builtin`, or
+//! when no scene has one, also a built-in PUMA 260 cell), planned with each strategy P0–P3 by
+//! `mgp_core::sequence::planner` until every candidate pair is planned (or `--max-runs K` runs).
+//! Per strategy: runs used, `R_max = N(N−1)/2`, runs until the first valid sequence, its
+//! length, the final length, thread CPU time, and the sequence length against the runs (the
+//! paper's Figure 20). The **all-edges reference** is every candidate pair planned one pair per
+//! run (P1 to the end, without a run limit) and then the GA; each strategy's gap to it.
+//!
+//! **GTSPLIB** (`"gtsp"`): each instance solved by mgp's GA (seed 1), gap to the best-known length
+//! and thread CPU time (`ms`: until the stopping rule, 5000 offspring without improvement; the
+//! table adds the time until the final best was found).
+//!
+//! `cargo run --release -p mgp-tests --bin mtp-bench -- [--json] [--max-runs K] [--builtin]
+//! [--scene NAME] [--no-gtsp] [--no-cells] [--seeds K]`
 
+use mgp_core::discretization::{Discretization, Reach};
+use mgp_core::geometry::hierarchy::{Class, Node, Object, nodes_needed};
+use mgp_core::geometry::{Cuboid, Shape};
+use mgp_core::kinematics::Joints;
+use mgp_core::math::{Iso3, Real, Vec3};
+use mgp_core::models::Model;
+use mgp_core::robot::builtin;
+use mgp_core::scene::{RobotParts, Scene};
+use mgp_core::sequence::graph::Task;
+use mgp_core::sequence::planner::{
+    Capacity, Control, ExpandOptions, Limits, MtpBuilder, MtpError, Options, OwnedMemory, Progress,
+    Strategy, required_sizes,
+};
 use mgp_tests::gtsplib;
+use std::path::PathBuf;
 
 /// Thread CPU time in ms (wall time is unreliable on a shared machine).
 fn cpu_ms() -> f64 {
@@ -25,41 +49,383 @@ fn cpu_ms() -> f64 {
 const STALL: u64 = 5000;
 const MAX_OFFSPRING: u64 = 200_000;
 
-fn main() {
-    let args: Vec<String> = std::env::args().collect();
-    let json = args.iter().any(|a| a == "--json");
-    // `--seeds K`: robustness over seeds 1..=K (table only).
-    let seeds: u64 = args
-        .iter()
-        .position(|a| a == "--seeds")
-        .and_then(|i| args.get(i + 1))
-        .and_then(|k| k.parse().ok())
-        .unwrap_or(1);
-    let best = match gtsplib::best_known() {
-        Ok(b) => b,
-        Err(e) => {
-            eprintln!("mtp-bench: {e}");
-            std::process::exit(1);
+fn die(msg: impl std::fmt::Display) -> ! {
+    eprintln!("mtp-bench: {msg}");
+    std::process::exit(1)
+}
+
+// ---- cells ----
+
+/// One strategy's run on one task.
+#[derive(Debug, Clone)]
+struct CellRow {
+    cell: String,
+    strategy: &'static str,
+    n: usize,
+    runs: u32,
+    runs_max: u64,
+    first_valid_runs: Option<u32>,
+    first_length: Option<Real>,
+    length: Option<Real>,
+    ms: f64,
+    ms_first_valid: Option<f64>,
+    /// `(runs, ms, best length)` after every run once valid (Figure 20).
+    progress: Vec<(u32, f64, Real)>,
+}
+
+/// How to put a task's goals into the builder.
+type Setup<'a> = dyn Fn(&mut MtpBuilder<'_>, &mut Scene<'_, '_, '_>, &Discretization) -> Result<(), MtpError>
+    + 'a;
+
+/// A task to run: capacity, options, search block, and how to add its goals.
+struct TaskSpec<'a> {
+    cell: String,
+    cap: Capacity,
+    options: Options,
+    search_words: usize,
+    start: Joints,
+    setup: Box<Setup<'a>>,
+}
+
+/// Runs `strategy` on `task` with at most `max_runs` runs.
+fn run_cell(
+    scene: &mut Scene<'_, '_, '_>,
+    disc: &Discretization,
+    task: &TaskSpec<'_>,
+    strategy: Strategy,
+    max_runs: Option<u32>,
+) -> Result<CellRow, MtpError> {
+    let mut mem = OwnedMemory::new(&required_sizes(&task.cap), task.search_words);
+    let mut b = MtpBuilder::new(&task.cap, &task.options, mem.memory(), &task.start)?;
+    (task.setup)(&mut b, scene, disc)?;
+    let mut p = b.build(scene, disc)?;
+    let t0 = cpu_ms();
+    let mut progress = Vec::new();
+    let mut first: Option<(u32, f64, Real)> = None;
+    p.run(
+        scene,
+        disc,
+        strategy,
+        &Limits {
+            max_runs,
+            stop_at_first_valid: false,
+        },
+        &mut |pr: &Progress| {
+            if let Some(l) = pr.best_length {
+                let ms = cpu_ms() - t0;
+                first.get_or_insert((pr.runs, ms, l));
+                progress.push((pr.runs, ms, l));
+            }
+            Control::Continue
+        },
+        None,
+    )?;
+    let ms = cpu_ms() - t0;
+    Ok(CellRow {
+        cell: task.cell.clone(),
+        strategy: strategy.name(),
+        n: p.n_nodes(),
+        runs: p.runs(),
+        runs_max: p.runs_max(),
+        first_valid_runs: p.first_valid_runs(),
+        first_length: first.map(|f| f.2),
+        length: p.best().map(|s| s.length),
+        ms,
+        ms_first_valid: first.map(|f| f.1),
+        progress,
+    })
+}
+
+/// The cells of `scenes/*.toml` with multi-goal tasks, each task run with every strategy and
+/// the all-edges reference; `f` gets each task's rows and reference.
+fn scene_cells(
+    filter: Option<&str>,
+    max_runs: Option<u32>,
+    mut f: impl FnMut(Vec<CellRow>, Option<Real>),
+) -> usize {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| die(format!("{}: {e}", dir.display())))
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    let mut tasks = 0;
+    for path in files {
+        let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("");
+        if filter.is_some_and(|n| n != stem) {
+            continue;
         }
+        let loaded = match mgp_core::scene_file::load_file(&path) {
+            Ok(l) => l,
+            Err(e) => die(format!("{}: {e}", path.display())),
+        };
+        if loaded.multi_goal.is_empty() {
+            continue;
+        }
+        let dof = loaded.robot.chain().dof();
+        let scene_name = loaded.description.name.clone();
+        for m in &loaded.multi_goal {
+            tasks += 1;
+            let max_cfg = m
+                .poses
+                .iter()
+                .chain(m.final_goal.iter())
+                .map(|p| p.configs.len())
+                .max()
+                .unwrap_or(1)
+                .max(1);
+            let cap = Capacity {
+                configs_per_pose: max_cfg,
+                ..Capacity::new(m.poses.len(), dof)
+            };
+            let options = Options {
+                task: m.mode.task(),
+                plan: loaded.options,
+                shortcut_checks: if loaded.description.planner.shortcut {
+                    2000
+                } else {
+                    0
+                },
+                seed: m.seed.unwrap_or(1),
+                ..Options::default()
+            };
+            let spec = TaskSpec {
+                cell: if loaded.multi_goal.len() == 1 {
+                    scene_name.clone()
+                } else {
+                    format!("{scene_name}/{}", m.name)
+                },
+                cap,
+                options,
+                search_words: loaded.description.planner.memory_words(),
+                start: m.start,
+                setup: Box::new(|b, scene, disc| {
+                    for p in &m.poses {
+                        b.add_configurations(scene, disc, &p.configs)?;
+                    }
+                    if let Some(fin) = &m.final_goal {
+                        b.set_final_configurations(scene, disc, &fin.configs)?;
+                    }
+                    Ok(())
+                }),
+            };
+            let r = loaded.with_scene(|scene, _| {
+                run_task(scene, &loaded.discretization, &spec, max_runs, &mut f)
+            });
+            if let Err(e) = r.map_err(MtpError::Scene).and_then(|x| x) {
+                die(format!("{}: {e}", spec.cell));
+            }
+        }
+    }
+    tasks
+}
+
+/// Every strategy on one task, then the reference (reused from P1 when it ran to the end).
+fn run_task(
+    scene: &mut Scene<'_, '_, '_>,
+    disc: &Discretization,
+    spec: &TaskSpec<'_>,
+    max_runs: Option<u32>,
+    f: &mut impl FnMut(Vec<CellRow>, Option<Real>),
+) -> Result<(), MtpError> {
+    let mut rows = Vec::new();
+    for s in Strategy::ALL {
+        eprintln!("mtp-bench: {} {} ...", spec.cell, s.name());
+        rows.push(run_cell(scene, disc, spec, s, max_runs)?);
+    }
+    let reference = if max_runs.is_none() {
+        rows[1].length
+    } else {
+        eprintln!("mtp-bench: {} all-edges reference ...", spec.cell);
+        run_cell(scene, disc, spec, Strategy::P1NearestPair, None)?.length
     };
+    f(rows, reference);
+    Ok(())
+}
+
+/// The built-in cell (tests/tests/mtp.rs's): PUMA 260, floor, wall, pillar; five tool poses of
+/// up to three configurations each and a final configuration.
+fn builtin_cell(max_runs: Option<u32>, f: &mut impl FnMut(Vec<CellRow>, Option<Real>)) {
+    let robot = builtin::robot_model(Model::Puma260).unwrap_or_else(|e| die(e));
+    let arm = Model::Puma260
+        .arm()
+        .with_base(*robot.chain().base())
+        .and_then(|a| a.with_tool(*robot.chain().tool()))
+        .unwrap_or_else(|e| die(e));
+    let boxes: [([Real; 3], [Real; 3]); 3] = [
+        ([0.0, 0.0, -0.12], [1.0, 1.0, 0.05]),
+        ([0.42, 0.0, 0.1], [0.12, 0.04, 0.2]),
+        ([-0.35, -0.35, 0.4], [0.06, 0.06, 0.4]),
+    ];
+    let mut objs: Vec<Object<'static>> = boxes
+        .iter()
+        .map(|(c, h)| {
+            Object::new(Shape::Cuboid(
+                Cuboid::new(Vec3::new(h[0], h[1], h[2])).unwrap_or_else(|e| die(e)),
+            ))
+            .at(Iso3::translation(c[0], c[1], c[2]))
+        })
+        .collect();
+    let mut nodes = vec![Node::EMPTY; nodes_needed(objs.len())];
+    let cell = Class::new(&mut objs, &mut nodes).unwrap_or_else(|e| die(e));
+    let mut parts = RobotParts::new(&robot).unwrap_or_else(|e| die(e));
+    let mut scene = Scene::new(&robot, &mut parts, &cell).unwrap_or_else(|e| die(e));
+    let reach =
+        Reach::with_segment_radii(robot.chain(), &robot.segment_radii(), robot.tool_radius())
+            .unwrap_or_else(|e| die(e));
+    let disc = Discretization::optimal(robot.chain(), &reach, 0.01).unwrap_or_else(|e| die(e));
+    let j = |v: [Real; 6]| Joints::from_slice(&v).unwrap_or_else(|e| die(e));
+    let goals = [
+        j([-0.5, 0.4, -2.3, 0.0, 0.5, 0.3]),
+        j([0.0, 0.2, -2.2, 0.2, 0.4, 0.0]),
+        j([0.6, 0.4, -2.4, 0.0, 0.6, -0.3]),
+        j([1.0, 0.3, -2.4, 0.0, 0.5, 0.0]),
+        j([1.5, 0.5, -2.5, -0.2, 0.3, 0.4]),
+    ];
+    let poses: Vec<Iso3> = goals
+        .iter()
+        .map(|g| robot.chain().fk(g).unwrap_or_else(|e| die(e)))
+        .collect();
+    let final_q = j([1.8, 0.3, -2.4, 0.0, 0.3, 0.0]);
+    let spec = TaskSpec {
+        cell: "PUMA CELL (built-in)".into(),
+        cap: Capacity {
+            configs_per_pose: 3,
+            ..Capacity::new(poses.len(), 6)
+        },
+        options: Options {
+            task: Task::Sequence,
+            ..Options::default()
+        },
+        search_words: 1 << 20,
+        start: j([-1.0, 0.3, -2.4, 0.0, 0.3, 0.0]),
+        setup: Box::new(|b, scene, disc| {
+            for p in &poses {
+                b.add_pose(scene, disc, &arm, p, &ExpandOptions::default())?;
+            }
+            b.set_final_configuration(scene, disc, &final_q)?;
+            Ok(())
+        }),
+    };
+    if let Err(e) = run_task(&mut scene, &disc, &spec, max_runs, f) {
+        die(format!("{}: {e}", spec.cell));
+    }
+}
+
+fn gap_pct(length: Option<Real>, reference: Option<Real>) -> Option<Real> {
+    match (length, reference) {
+        (Some(l), Some(r)) if r > 0.0 => Some((l - r) / r * 100.0),
+        _ => None,
+    }
+}
+
+fn opt_json(v: Option<Real>, prec: usize) -> String {
+    v.filter(|x| x.is_finite())
+        .map_or_else(|| "null".into(), |x| format!("{x:.prec$}"))
+}
+
+fn row_json(r: &CellRow, reference: Option<Real>) -> String {
+    let progress: Vec<String> = r
+        .progress
+        .iter()
+        .map(|(k, ms, l)| format!("[{k},{ms:.1},{l:.6}]"))
+        .collect();
+    format!(
+        "{{\"cell\":\"{}\",\"strategy\":\"{}\",\"runs\":{},\"runs_max\":{},\"length\":{},\"ms\":{:.1},\"first_valid_runs\":{},\"n_configurations\":{},\"first_valid_length\":{},\"first_valid_ms\":{},\"reference_length\":{},\"gap_pct\":{},\"progress\":[{}]}}",
+        r.cell.replace('"', "'"),
+        r.strategy,
+        r.runs,
+        r.runs_max,
+        opt_json(r.length, 6),
+        r.ms,
+        r.first_valid_runs
+            .map_or_else(|| "null".into(), |k| k.to_string()),
+        r.n,
+        opt_json(r.first_length, 6),
+        opt_json(r.ms_first_valid, 1),
+        opt_json(reference, 6),
+        opt_json(gap_pct(r.length, reference), 3),
+        progress.join(",")
+    )
+}
+
+fn print_task(rows: &[CellRow], reference: Option<Real>) {
+    let Some(r0) = rows.first() else { return };
+    println!(
+        "\n{}: N = {} configurations, R_max = {}, all-edges reference length {}",
+        r0.cell,
+        r0.n,
+        r0.runs_max,
+        opt_json(reference, 4)
+    );
+    println!(
+        "{:<4} {:>6} {:>7} {:>11} {:>12} {:>10} {:>10} {:>9} {:>10}",
+        "str", "runs", "R_max", "first valid", "first length", "length", "gap %", "ms", "ms first"
+    );
+    for r in rows {
+        println!(
+            "{:<4} {:>6} {:>7} {:>11} {:>12} {:>10} {:>10} {:>9.0} {:>10}",
+            r.strategy,
+            r.runs,
+            r.runs_max,
+            r.first_valid_runs
+                .map_or_else(|| "-".into(), |k| k.to_string()),
+            opt_json(r.first_length, 4),
+            opt_json(r.length, 4),
+            opt_json(gap_pct(r.length, reference), 2),
+            r.ms,
+            opt_json(r.ms_first_valid, 0),
+        );
+    }
+    // Figure 20: the best length after k runs (and the CPU time then), per strategy.
+    let max_runs = rows.iter().map(|r| r.runs).max().unwrap_or(0);
+    let mut marks: Vec<u32> = Vec::new();
+    let mut k = 5u32;
+    while k < max_runs {
+        marks.push(k);
+        k = if k.to_string().starts_with('1') || k.to_string().starts_with('5') {
+            k * 2
+        } else {
+            k * 5 / 2
+        };
+    }
+    marks.push(max_runs);
+    print!("length after runs (Figure 20):\n{:<4}", "str");
+    for m in &marks {
+        print!(" {:>9}", m);
+    }
+    println!();
+    for r in rows {
+        print!("{:<4}", r.strategy);
+        for &m in &marks {
+            let at = r.progress.iter().take_while(|p| p.0 <= m).last();
+            match at {
+                Some(p) => print!(" {:>9.4}", p.2),
+                None => print!(" {:>9}", "-"),
+            }
+        }
+        println!();
+    }
+}
+
+// ---- GTSPLIB ----
+
+/// The GTSPLIB part: table (or the `--seeds` robustness table) and JSON entries.
+fn gtsp_part(json: bool, seeds: u64) -> Vec<String> {
+    let best = gtsplib::best_known().unwrap_or_else(|e| die(e));
     if seeds > 1 && !json {
         println!(
             "{:<12} {:>6} {:>10} {:>10} {:>12}",
             "instance", "seeds", "optimal", "max gap %", "max ms"
         );
         for (name, best_known) in &best {
-            let inst = gtsplib::Instance::load(name).unwrap_or_else(|e| {
-                eprintln!("mtp-bench: {e}");
-                std::process::exit(1)
-            });
+            let inst = gtsplib::Instance::load(name).unwrap_or_else(|e| die(e));
             let (mut hits, mut worst, mut max_ms) = (0, 0.0f64, 0.0f64);
             for seed in 1..=seeds {
                 let t0 = cpu_ms();
-                let r =
-                    gtsplib::solve(&inst, seed, STALL, MAX_OFFSPRING, |_| {}).unwrap_or_else(|e| {
-                        eprintln!("mtp-bench: {e}");
-                        std::process::exit(1)
-                    });
+                let r = gtsplib::solve(&inst, seed, STALL, MAX_OFFSPRING, |_| {})
+                    .unwrap_or_else(|e| die(e));
                 max_ms = max_ms.max(cpu_ms() - t0);
                 let gap = (r.length - best_known) / best_known * 100.0;
                 hits += usize::from(r.length == *best_known);
@@ -67,35 +433,25 @@ fn main() {
             }
             println!("{name:<12} {seeds:>6} {hits:>10} {worst:>10.3} {max_ms:>12.1}");
         }
-        return;
+        return Vec::new();
     }
     let mut rows = Vec::new();
     for (name, best_known) in &best {
-        let inst = match gtsplib::Instance::load(name) {
-            Ok(i) => i,
-            Err(e) => {
-                eprintln!("mtp-bench: {name}: {e}");
-                std::process::exit(1);
-            }
-        };
+        let inst = gtsplib::Instance::load(name).unwrap_or_else(|e| die(format!("{name}: {e}")));
         let t0 = cpu_ms();
         let mut ms_to_best = 0.0;
-        let solved = match gtsplib::solve(&inst, 1, STALL, MAX_OFFSPRING, |_| {
+        let solved = gtsplib::solve(&inst, 1, STALL, MAX_OFFSPRING, |_| {
             ms_to_best = cpu_ms() - t0;
-        }) {
-            Ok(r) => r,
-            Err(e) => {
-                eprintln!("mtp-bench: {name}: {e}");
-                std::process::exit(1);
-            }
-        };
+        })
+        .unwrap_or_else(|e| die(format!("{name}: {e}")));
         let ms = cpu_ms() - t0;
         let found = solved.length;
         // Re-check from the coordinates: the benchmark reports only verified lengths.
         let recomputed = inst.tour_length(&solved.tour).unwrap_or(f64::NAN);
         if recomputed != found {
-            eprintln!("mtp-bench: {name}: reported {found} but tour length is {recomputed}");
-            std::process::exit(1);
+            die(format!(
+                "{name}: reported {found} but tour length is {recomputed}"
+            ));
         }
         let gap = (found - best_known) / best_known * 100.0;
         rows.push((
@@ -108,23 +464,64 @@ fn main() {
             solved.offspring,
         ));
     }
-    if json {
-        let gtsp: Vec<String> = rows
-            .iter()
-            .map(|(n, b, f, g, ms, _, _)| {
-                format!(
-                    "{{\"instance\":\"{n}\",\"best_known\":{b},\"found\":{f},\"gap_pct\":{g:.3},\"ms\":{ms:.1}}}"
-                )
-            })
-            .collect();
-        println!("{{\"cells\":[],\"gtsp\":[{}]}}", gtsp.join(","));
-    } else {
+    if !json {
         println!(
-            "{:<12} {:>10} {:>10} {:>8} {:>10} {:>12} {:>10}",
+            "\n{:<12} {:>10} {:>10} {:>8} {:>10} {:>12} {:>10}",
             "instance", "best_known", "found", "gap %", "ms", "ms to best", "offspring"
         );
         for (n, b, f, g, ms, tb, o) in &rows {
             println!("{n:<12} {b:>10} {f:>10} {g:>8.3} {ms:>10.1} {tb:>12.1} {o:>10}");
         }
+    }
+    rows.iter()
+        .map(|(n, b, f, g, ms, _, _)| {
+            format!(
+                "{{\"instance\":\"{n}\",\"best_known\":{b},\"found\":{f},\"gap_pct\":{g:.3},\"ms\":{ms:.1}}}"
+            )
+        })
+        .collect()
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let has = |f: &str| args.iter().any(|a| a == f);
+    let value = |f: &str| {
+        args.iter()
+            .position(|a| a == f)
+            .and_then(|i| args.get(i + 1))
+            .cloned()
+    };
+    let json = has("--json");
+    // `--seeds K`: GTSPLIB robustness over seeds 1..=K (table only).
+    let seeds: u64 = value("--seeds").and_then(|k| k.parse().ok()).unwrap_or(1);
+    let max_runs: Option<u32> = value("--max-runs").map(|k| {
+        k.parse()
+            .unwrap_or_else(|_| die(format!("--max-runs {k}: not a number")))
+    });
+    let scene = value("--scene");
+    let mut cells = Vec::new();
+    if !has("--no-cells") && seeds <= 1 {
+        let mut emit = |rows: Vec<CellRow>, reference: Option<Real>| {
+            if !json {
+                print_task(&rows, reference);
+            }
+            cells.extend(rows.iter().map(|r| row_json(r, reference)));
+        };
+        let n = scene_cells(scene.as_deref(), max_runs, &mut emit);
+        if has("--builtin") || (n == 0 && scene.is_none()) {
+            builtin_cell(max_runs, &mut emit);
+        }
+    }
+    let gtsp = if has("--no-gtsp") {
+        Vec::new()
+    } else {
+        gtsp_part(json, seeds)
+    };
+    if json {
+        println!(
+            "{{\"cells\":[{}],\"gtsp\":[{}]}}",
+            cells.join(","),
+            gtsp.join(",")
+        );
     }
 }
