@@ -409,15 +409,34 @@ impl FreeTest {
         Ok(best)
     }
 
-    /// True when the straight joint-space segment `a → b` is collision-free, verified by
-    /// conservative advancement (module docs). `false` also when a clearance along it is below
-    /// `2·`[`SEGMENT_CLEARANCE`] or the sample limit is reached.
-    pub fn segment_free(
+    /// The fast rejection of [`FreeTest::segment_free`] alone: `false` when one of a few
+    /// interior samples of `a → b` (midpoint first, one per 4 cm of motion bound, at most 7)
+    /// touches or collides, which proves the segment is not free; `true` proves nothing.
+    pub fn segment_probe(
         &mut self,
         scene: &mut Scene<'_, '_, '_>,
         a: &[Real],
         b: &[Real],
     ) -> Result<bool, SceneError> {
+        let n = self.dof;
+        let delta = self.segment_delta(a, b)?;
+        let longest = (0..self.checks.len())
+            .map(|i| self.motion(i, &delta[..n]))
+            .fold(0.0, Real::max);
+        let probes = PROBE_T.len().min((longest / PROBE_SPACING) as usize);
+        let mut q = [0.0; MAX_DOF];
+        for &pt in &PROBE_T[..probes] {
+            for j in 0..n {
+                q[j] = a[j] + pt * delta[j];
+            }
+            if !self.probe(scene, &q[..n])? {
+                return Ok(false);
+            }
+        }
+        Ok(true)
+    }
+
+    fn segment_delta(&self, a: &[Real], b: &[Real]) -> Result<[Real; MAX_DOF], SceneError> {
         let n = self.dof;
         if a.len() != n || b.len() != n {
             return Err(SceneError::BadConfiguration);
@@ -429,22 +448,27 @@ impl FreeTest {
         if delta[..n].iter().any(|d| !d.is_finite()) {
             return Err(SceneError::BadConfiguration);
         }
-        let mut q = [0.0; MAX_DOF];
-        // Fast rejection: a few interior samples (midpoint first) tested for contact only, with
-        // the failing check first. A touching or colliding sample proves the segment is not
-        // free; the verified advancement below decides every segment this lets through.
-        let longest = (0..self.checks.len())
-            .map(|i| self.motion(i, &delta[..n]))
-            .fold(0.0, Real::max);
-        let probes = PROBE_T.len().min((longest / PROBE_SPACING) as usize);
-        for &pt in &PROBE_T[..probes] {
-            for j in 0..n {
-                q[j] = a[j] + pt * delta[j];
-            }
-            if !self.probe(scene, &q[..n])? {
-                return Ok(false);
-            }
+        Ok(delta)
+    }
+
+    /// True when the straight joint-space segment `a → b` is collision-free, verified by
+    /// conservative advancement (module docs). `false` also when a clearance along it is below
+    /// `2·`[`SEGMENT_CLEARANCE`] or the sample limit is reached.
+    pub fn segment_free(
+        &mut self,
+        scene: &mut Scene<'_, '_, '_>,
+        a: &[Real],
+        b: &[Real],
+    ) -> Result<bool, SceneError> {
+        // Fast rejection first: a few interior samples tested for contact only, with the
+        // failing check first. The verified advancement below decides every segment it lets
+        // through.
+        if !self.segment_probe(scene, a, b)? {
+            return Ok(false);
         }
+        let n = self.dof;
+        let delta = self.segment_delta(a, b)?;
+        let mut q = [0.0; MAX_DOF];
         let mut t: Real = 0.0;
         for _ in 0..SEGMENT_MAX_SAMPLES {
             for j in 0..n {

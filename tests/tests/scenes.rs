@@ -195,6 +195,9 @@ fn press() {
 fn trap_catches_the_forward_search() {
     let mut l = load("trap");
     assert_eq!(l.options.mode, SearchMode::Backward);
+    // The trap is a property of the paper's grid search (no connections, via points or long
+    // steps, which exist to get out of such traps).
+    l.options = l.options.paper();
     let mut memory = vec![0u64; l.description.planner.memory_words()];
     let backward = l.plan_task(0, &mut memory, None).expect("plan");
     assert_eq!(backward.status, Status::Found);

@@ -31,6 +31,39 @@ const CONNECT_GAP: u64 = 256;
 /// `Δd_i + REFRESH_LEVEL·(τ_i − Δd_i)`.
 const REFRESH_LEVEL: Real = 0.5;
 
+/// Via points are tried when a direction's best `h` has not improved for this many of its
+/// expansions, and again after every further such run.
+const VIA_STALL: u64 = 128;
+
+/// A deterministic pseudo-random sequence (xorshift64*) for via points.
+struct Rng(u64);
+
+impl Rng {
+    /// Uniform in `[0, 1)`.
+    fn next(&mut self) -> Real {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        let x = self.0.wrapping_mul(0x2545_f491_4f6c_dd1d);
+        (x >> 11) as Real * (1.0 / (1u64 << 53) as Real)
+    }
+}
+
+/// A via point for the move `a → b`: a point of the segment (`t ∈ [0.25, 0.75]`) displaced in
+/// every joint by up to half the move's length (at least 0.2 rad or m), inside the limits.
+fn via_point(rng: &mut Rng, grid: &Grid, a: &Joints, b: &Joints) -> Joints {
+    let n = grid.n;
+    let len = libm::sqrt((0..n).map(|j| (b[j] - a[j]) * (b[j] - a[j])).sum::<Real>());
+    let spread = (0.5 * len).max(0.2);
+    let t = 0.25 + 0.5 * rng.next();
+    let mut q = *a;
+    for j in 0..n {
+        let v = a[j] + t * (b[j] - a[j]) + spread * (2.0 * rng.next() - 1.0);
+        q[j] = v.clamp(grid.min[j], grid.max[j]);
+    }
+    q
+}
+
 /// What a search needs besides the scene, the free test and the memory.
 struct Ctx<'a> {
     grid: Grid,
@@ -70,6 +103,7 @@ struct Run {
     start_index: Option<u8>,
     goal_index: Option<u8>,
     reached_by: Option<Direction>,
+    via: Option<Joints>,
 }
 
 /// Plans from any of `starts` to any of `goals` in `scene` on the grid of `disc`, in the memory
@@ -131,6 +165,8 @@ pub fn plan<'m>(
         target_switches: 0,
         connect_attempts: 0,
         connected: false,
+        via_attempts: 0,
+        via: false,
         long_steps: 0,
         unit_rerun: false,
         collision: ft.stats,
@@ -162,6 +198,7 @@ pub fn plan<'m>(
             start_q: starts[si as usize],
             goal_q: goals[gi as usize],
             direct: true,
+            via: None,
         });
     }
 
@@ -221,6 +258,7 @@ pub fn plan<'m>(
         start_q,
         goal_q,
         direct: false,
+        via: run.via,
     })
 }
 
@@ -299,6 +337,8 @@ fn search(
     let mut tried_h = [u32::MAX; 2];
     let mut gap = [CONNECT_GAP; 2];
     let mut next_try = [CONNECT_GAP; 2];
+    let mut since_best = [0u64; 2];
+    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
     // Roots: starts (forward) and goals (backward), all in OPEN at once (start switching).
     'roots: for &dir in dirs {
         let set = if dir == 0 { cx.starts } else { cx.goals };
@@ -433,6 +473,7 @@ fn search(
         // then, the straight segment to the other front's best node (bidirectional) or to the
         // nearest target's terminal, verified free, ends the search.
         if h < best_h[dir] {
+            since_best[dir] = 0;
             best_h[dir] = h;
             best[dir] = x;
             if cx.options.connect
@@ -464,6 +505,58 @@ fn search(
                 }
                 gap[dir] = gap[dir].saturating_mul(2);
                 next_try[dir] = stats.expanded.saturating_add(gap[dir]);
+            }
+        }
+
+        // Via points (beyond the paper): a direction stuck in a basin of the heuristic tries to
+        // leave it by two verified segments, from its best node and from a random expanded
+        // node, through a point drawn around the straight move to the nearest target.
+        since_best[dir] += 1;
+        let vias = cx.options.via_points;
+        if vias > 0 && since_best[dir].is_multiple_of(VIA_STALL) {
+            for a in 0..vias {
+                let from = if a % 2 == 0 {
+                    best[dir]
+                } else {
+                    // A random node of this direction that was expanded (a few draws).
+                    let mut pick = best[dir];
+                    for _ in 0..8 {
+                        let i = (rng.next() * arena.len() as Real) as u32;
+                        let mi = arena.meta(i.min(arena.len() - 1));
+                        if mi.dir == mx.dir && mi.state == State::Closed {
+                            pick = i.min(arena.len() - 1);
+                            break;
+                        }
+                    }
+                    pick
+                };
+                let kf = arena.coords(from);
+                let qf = grid.config(&kf);
+                let t = h_min(&kf, cx.targets(dir), n).1;
+                let qt = *cx.target_q(dir, t);
+                let v = via_point(&mut rng, grid, &qf, &qt);
+                stats.via_attempts += 1;
+                // Start side first in both segments.
+                let (s1, s2) = if dir == 0 {
+                    ((qf, v), (v, qt))
+                } else {
+                    ((qt, v), (v, qf))
+                };
+                if ft.segment_probe(scene, &s1.0, &s1.1)?
+                    && ft.segment_probe(scene, &s2.0, &s2.1)?
+                    && ft.segment_free(scene, &s1.0, &s1.1)?
+                    && ft.segment_free(scene, &s2.0, &s2.1)?
+                {
+                    stats.via = true;
+                    stats.connected = true;
+                    out.found(dir, from, None);
+                    out.target = Some(t as u8);
+                    out.via = Some(v);
+                    break;
+                }
+            }
+            if out.status.is_some() {
+                break;
             }
         }
 
@@ -657,6 +750,7 @@ fn search(
         start_index: si,
         goal_index: gi,
         reached_by: (status == Status::Found).then_some(dir_found),
+        via: out.via,
     })
 }
 
@@ -668,8 +762,10 @@ struct Outcome {
     a: u32,
     b: Option<u32>,
     dir: usize,
-    /// The target reached by a unidirectional search.
+    /// The target reached by a unidirectional search (or by a connection or via point).
     target: Option<u8>,
+    /// The via point between `a` and its target's terminal.
+    via: Option<Joints>,
 }
 
 impl Outcome {

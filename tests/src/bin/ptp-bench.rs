@@ -251,6 +251,8 @@ struct MgpRun {
     long_steps: u64,
     connect_attempts: u64,
     connected: bool,
+    via_attempts: u64,
+    via: bool,
 }
 
 /// Plans with mgp, extracts and smooths the path, re-checks both paths with FCL.
@@ -304,6 +306,8 @@ fn run_mgp(
         long_steps: p.stats.long_steps,
         connect_attempts: p.stats.connect_attempts,
         connected: p.stats.connected,
+        via_attempts: p.stats.via_attempts,
+        via: p.stats.via,
         ..MgpRun::default()
     };
     if !run.solved {
@@ -520,7 +524,7 @@ fn task_json(t: &TaskResult) -> String {
             "\"grid_length_rad\":{},\"tcp_length_m\":{},\"ompl_length_rad\":{},",
             "\"ompl_tcp_length_m\":{},\"ompl_solved\":{},\"ompl_runs\":{},",
             "\"ompl_colliding_paths\":{},\"ompl_validity_checks\":{},\"bytes\":{},",
-            "\"recheck_samples\":{},\"long_steps\":{},\"connect_attempts\":{},\"connected\":{}"
+            "\"recheck_samples\":{},\"long_steps\":{},\"connect_attempts\":{},\"connected\":{},\"via_attempts\":{},\"via\":{}"
         ),
         json_str(&t.cell),
         json_str(&t.task),
@@ -548,6 +552,8 @@ fn task_json(t: &TaskResult) -> String {
         m.long_steps,
         m.connect_attempts,
         m.connected,
+        m.via_attempts,
+        m.via,
     );
     if !t.ablations.is_empty() {
         s.push_str(",\"ablations\":{");
@@ -797,7 +803,7 @@ fn main() -> ExitCode {
             }
             if !args.json {
                 println!(
-                    "{:<28} mgp {:<8} {:>9.2} ms  exp {:>7}  long {:>6}  conn {:>3}{} dist {:>8}  {:>6.3} rad {:>6.3} m  {:>9} B{}  | OMPL {}/{} {:>9.2} ms  {:>6.3} rad {:>6.3} m  colliding {}/{}",
+                    "{:<28} mgp {:<8} {:>9.2} ms  exp {:>7}  long {:>6}  conn {:>3}{} via {:>4}{} dist {:>8}  {:>6.3} rad {:>6.3} m  {:>9} B{}  | OMPL {}/{} {:>9.2} ms  {:>6.3} rad {:>6.3} m  colliding {}/{}",
                     task.name,
                     mgp.status,
                     mgp.ms,
@@ -805,6 +811,8 @@ fn main() -> ExitCode {
                     mgp.long_steps,
                     mgp.connect_attempts,
                     if mgp.connected { "+" } else { " " },
+                    mgp.via_attempts,
+                    if mgp.via { "+" } else { " " },
                     mgp.distance_calls,
                     mgp.length,
                     mgp.tcp_length,
