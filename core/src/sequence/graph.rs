@@ -195,8 +195,9 @@ impl<'a> MtpGraph<'a> {
     }
 
     /// Records a planned path `i – j` of length `len` (both directions; paths are reversible).
-    /// A pair planned twice keeps the shorter length. Errors: bad endpoints, a negative, NaN or
-    /// infinite length.
+    /// A pair planned twice keeps the shorter length. An edge no shorter than the completed
+    /// distance between its endpoints changes no shortest path, so a completion stays valid;
+    /// any other invalidates it. Errors: bad endpoints, a negative, NaN or infinite length.
     pub fn add_edge(&mut self, i: u32, j: u32, len: f64) -> Result<(), SequenceError> {
         self.check_pair(i, j)?;
         if !(len.is_finite() && len >= 0.0) {
@@ -210,7 +211,10 @@ impl<'a> MtpGraph<'a> {
         if old < 0.0 || old > len {
             self.edges[a] = len;
             self.edges[b] = len;
-            self.completed = false;
+            // A path through the new edge is at least `len` + 0 long, so when `len` is not below
+            // d(i, j) no distance shrinks (and every predecessor chain is still a shortest path).
+            let keeps = self.completed && len >= self.dist[a] && len >= self.dist[b];
+            self.completed = keeps;
         }
         Ok(())
     }
@@ -686,6 +690,70 @@ mod tests {
                 "trial {trial}"
             );
         }
+    }
+
+    #[test]
+    fn completion_kept_only_when_no_distance_shrinks() {
+        // Edges added one at a time, completing after each: whether the completion was kept or
+        // redone, it equals Floyd–Warshall over the edges so far, and expansions are real edges.
+        let mut rng = Rng::new(5);
+        let mut kept = 0;
+        for _ in 0..50 {
+            let mut b = bufs();
+            let mut g = MtpGraph::new(&FIG17, true, &mut b.f, &mut b.u).unwrap();
+            let mut list = [(0u32, 0u32, 0f64); 28];
+            let mut k = 0;
+            g.complete();
+            for i in 0..8u32 {
+                for j in i + 1..8 {
+                    if !rng.chance(0.6) {
+                        continue;
+                    }
+                    let l = f64::from(1 + rng.below(12));
+                    let before = g.distance(i, j).unwrap();
+                    g.add_edge(i, j, l).unwrap();
+                    assert_eq!(g.is_completed(), l >= before);
+                    kept += usize::from(g.is_completed());
+                    list[k] = (i, j, l);
+                    k += 1;
+                    g.complete();
+                    let r = floyd(8, &list[..k]);
+                    let mut path = [0u32; 8];
+                    for a in 0..8u32 {
+                        for c in 0..8u32 {
+                            let d = g.distance(a, c).unwrap();
+                            assert_eq!(d, r[a as usize][c as usize]);
+                            if d.is_finite() && a != c {
+                                // Both walks are chains of real edges summing to the distance
+                                // (they may differ on ties).
+                                let m = g.expand(a, c, &mut path).unwrap();
+                                let mut sum = 0.0;
+                                for w in path[..m].windows(2) {
+                                    match g.edge(w[0], w[1]) {
+                                        EdgeState::Length(l) => sum += l,
+                                        s => panic!("{s:?}"),
+                                    }
+                                }
+                                assert_eq!(sum, d);
+                                let (mut v, mut sum, mut hops) = (a, 0.0, 0);
+                                while v != c {
+                                    let w = g.next_hop(v, c).unwrap();
+                                    match g.edge(v, w) {
+                                        EdgeState::Length(l) => sum += l,
+                                        s => panic!("{s:?}"),
+                                    }
+                                    v = w;
+                                    hops += 1;
+                                    assert!(hops < 8);
+                                }
+                                assert_eq!(sum, d);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert!(kept > 20, "the kept case is exercised ({kept})");
     }
 
     #[test]
