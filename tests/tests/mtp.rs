@@ -10,7 +10,7 @@
 //!   (recomputed here);
 //! - the reference length: every pair of configurations planned by the test itself (the
 //!   point-to-point planner and shortcut, one pair per run), completed by Floyd–Warshall, and
-//!   the shortest sequence by brute force over all pose orders and configuration choices.
+//!   the shortest sequence exactly by Held–Karp dynamic programming.
 
 use mgp_core::discretization::{Discretization, Reach};
 use mgp_core::geometry::hierarchy::{Class, Node, Object, nodes_needed};
@@ -54,14 +54,18 @@ fn start() -> Joints {
     q([-1.0, 0.3, -2.4, 0.0, 0.3, 0.0])
 }
 
-/// Configurations whose tool poses are the goals (both sides of the wall).
-fn goal_configs() -> [Joints; 5] {
+/// Configurations whose tool poses are the goals (on both sides of the wall, some low, some
+/// high).
+fn goal_configs() -> [Joints; 8] {
     [
         q([-0.5, 0.4, -2.3, 0.0, 0.5, 0.3]),
         q([0.0, 0.2, -2.2, 0.2, 0.4, 0.0]),
         q([0.6, 0.4, -2.4, 0.0, 0.6, -0.3]),
         q([1.0, 0.3, -2.4, 0.0, 0.5, 0.0]),
         q([1.5, 0.5, -2.5, -0.2, 0.3, 0.4]),
+        q([-1.4, 0.6, -2.0, 0.3, -0.5, 0.0]),
+        q([0.3, -0.3, -1.6, 0.0, 0.8, 0.5]),
+        q([-0.2, 0.8, -2.7, -0.4, 0.2, -0.6]),
     ]
 }
 
@@ -151,7 +155,7 @@ fn options(end: End) -> Options {
 
 fn capacity(poses: usize) -> Capacity {
     Capacity {
-        configs_per_pose: 3,
+        configs_per_pose: 4,
         ..Capacity::new(poses, 6)
     }
 }
@@ -348,7 +352,7 @@ fn run_and_check(
 
 /// The reference: every pair of configurations planned one pair per run (same planner options
 /// and shortcut), completed by Floyd–Warshall, the shortest open sequence (start → every pose
-/// once → final) by brute force over pose orders and configuration choices.
+/// once → final) by Held–Karp dynamic programming over pose sets and configurations.
 fn all_edges_reference(
     scene: &mut Scene<'_, '_, '_>,
     disc: &Discretization,
@@ -404,50 +408,55 @@ fn all_edges_reference(
     let groups: Vec<Vec<u32>> = groups.into_iter().filter(|g| !g.is_empty()).collect();
     let fin: Vec<u32> = p.final_nodes().collect();
     assert_eq!(fin.is_empty(), !with_final);
-    let mut perm: Vec<usize> = (0..groups.len()).collect();
-    let mut best = Real::INFINITY;
-    // Every permutation (Heap's algorithm), every choice of configurations (DP over the order
-    // would be the GA's cluster optimization; brute force keeps the reference independent).
-    let mut visit = |perm: &[usize]| {
-        let choices: usize = perm.iter().map(|&g| groups[g].len()).product();
-        for mut c in 0..choices {
-            let mut prev = 0u32;
-            let mut len = 0.0;
-            for &g in perm {
-                let v = groups[g][c % groups[g].len()];
-                c /= groups[g].len();
-                len += d[prev as usize][v as usize];
-                prev = v;
-            }
-            if with_final {
-                len += fin
-                    .iter()
-                    .map(|&f| d[prev as usize][f as usize])
-                    .fold(Real::INFINITY, Real::min);
-            }
-            best = best.min(len);
-        }
-    };
-    let m = perm.len();
-    let mut c = vec![0usize; m];
-    visit(&perm);
-    let mut i = 0;
-    while i < m {
-        if c[i] < i {
-            if i % 2 == 0 {
-                perm.swap(0, i);
-            } else {
-                perm.swap(c[i], i);
-            }
-            visit(&perm);
-            c[i] += 1;
-            i = 0;
-        } else {
-            c[i] = 0;
-            i += 1;
+    // Held–Karp over (set of poses visited, configuration last visited): exact, and a
+    // different algorithm from the GA.
+    let m = groups.len();
+    let mut best = vec![vec![Real::INFINITY; n]; 1 << m];
+    for (g, nodes) in groups.iter().enumerate() {
+        for &v in nodes {
+            best[1 << g][v as usize] = d[0][v as usize];
         }
     }
-    best
+    for mask in 1usize..(1 << m) {
+        for (g, nodes) in groups.iter().enumerate() {
+            if mask & (1 << g) == 0 {
+                continue;
+            }
+            for &v in nodes {
+                let here = best[mask][v as usize];
+                if !here.is_finite() {
+                    continue;
+                }
+                for (h, next) in groups.iter().enumerate() {
+                    if mask & (1 << h) != 0 {
+                        continue;
+                    }
+                    for &w in next {
+                        let l = here + d[v as usize][w as usize];
+                        let cell = &mut best[mask | (1 << h)][w as usize];
+                        if l < *cell {
+                            *cell = l;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let full = (1 << m) - 1;
+    let mut out = Real::INFINITY;
+    for nodes in &groups {
+        for &v in nodes {
+            let tail = if with_final {
+                fin.iter()
+                    .map(|&f| d[v as usize][f as usize])
+                    .fold(Real::INFINITY, Real::min)
+            } else {
+                0.0
+            };
+            out = out.min(best[full][v as usize] + tail);
+        }
+    }
+    out
 }
 
 #[test]
@@ -570,7 +579,7 @@ fn bad_poses_are_reported_and_the_rest_solves() {
         let disc = disc(robot);
         let arm = arm(robot);
         let mut poses = tool_poses(robot);
-        // Pose 5: 3 m away, no IK solution. Pose 6: the flange inside the cage box.
+        // Pose 8: 3 m away, no IK solution. Pose 9: the flange inside the cage box.
         poses.push(Iso3::translation(3.0, 0.0, 0.5));
         poses.push(robot.chain().fk(&caged_config()).unwrap());
         // The expansion alone reports them.
@@ -584,16 +593,16 @@ fn bad_poses_are_reported_and_the_rest_solves() {
                     .unwrap()
             })
             .collect();
-        assert_eq!(reports[5].status, PoseStatus::Unreachable);
-        assert_eq!((reports[5].solutions, reports[5].kept), (0, 0));
-        assert_eq!(reports[6].status, PoseStatus::NoFreeConfiguration);
-        assert!(reports[6].solutions > 0);
-        assert_eq!(reports[6].colliding, reports[6].solutions);
-        // Independently: FCL agrees that every IK solution of pose 6 collides.
+        assert_eq!(reports[8].status, PoseStatus::Unreachable);
+        assert_eq!((reports[8].solutions, reports[8].kept), (0, 0));
+        assert_eq!(reports[9].status, PoseStatus::NoFreeConfiguration);
+        assert!(reports[9].solutions > 0);
+        assert_eq!(reports[9].colliding, reports[9].solutions);
+        // Independently: FCL agrees that every IK solution of pose 9 collides.
         let mut ik = vec![Joints::zeros(6); 64];
         let c = arm
             .ik(
-                &poses[6],
+                &poses[9],
                 &mgp_core::kinematics::ik::IkOptions::nearest(start()),
                 &mut ik,
             )
@@ -616,17 +625,17 @@ fn bad_poses_are_reported_and_the_rest_solves() {
                 cage: true,
             },
         );
-        assert_eq!(o.nodes.len(), 1 + 5);
-        assert_eq!(p.pose_status(5).unwrap().status, PoseStatus::Unreachable);
+        assert_eq!(o.nodes.len(), 1 + 8);
+        assert_eq!(p.pose_status(8).unwrap().status, PoseStatus::Unreachable);
         assert_eq!(
-            p.pose_status(6).unwrap().status,
+            p.pose_status(9).unwrap().status,
             PoseStatus::NoFreeConfiguration
         );
-        for i in 0..5 {
+        for i in 0..8 {
             assert_eq!(p.pose_status(i).unwrap().status, PoseStatus::InSequence);
         }
-        assert_eq!(p.pose_nodes(5), 0..0);
-        assert!(p.pose_status(7).is_none());
+        assert_eq!(p.pose_nodes(8), 0..0);
+        assert!(p.pose_status(10).is_none());
     });
 }
 

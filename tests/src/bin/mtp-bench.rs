@@ -244,8 +244,8 @@ fn run_task(
     Ok(())
 }
 
-/// The built-in cell (tests/tests/mtp.rs's): PUMA 260, floor, wall, pillar; five tool poses of
-/// up to three configurations each and a final configuration.
+/// The built-in cell (tests/tests/mtp.rs's): PUMA 260, floor, wall, pillar; eight tool poses of
+/// up to four configurations each and a final configuration.
 fn builtin_cell(max_runs: Option<u32>, f: &mut impl FnMut(Vec<CellRow>, Option<Real>)) {
     let robot = builtin::robot_model(Model::Puma260).unwrap_or_else(|e| die(e));
     let arm = Model::Puma260
@@ -282,6 +282,9 @@ fn builtin_cell(max_runs: Option<u32>, f: &mut impl FnMut(Vec<CellRow>, Option<R
         j([0.6, 0.4, -2.4, 0.0, 0.6, -0.3]),
         j([1.0, 0.3, -2.4, 0.0, 0.5, 0.0]),
         j([1.5, 0.5, -2.5, -0.2, 0.3, 0.4]),
+        j([-1.4, 0.6, -2.0, 0.3, -0.5, 0.0]),
+        j([0.3, -0.3, -1.6, 0.0, 0.8, 0.5]),
+        j([-0.2, 0.8, -2.7, -0.4, 0.2, -0.6]),
     ];
     let poses: Vec<Iso3> = goals
         .iter()
@@ -291,7 +294,7 @@ fn builtin_cell(max_runs: Option<u32>, f: &mut impl FnMut(Vec<CellRow>, Option<R
     let spec = TaskSpec {
         cell: "PUMA CELL (built-in)".into(),
         cap: Capacity {
-            configs_per_pose: 3,
+            configs_per_pose: 4,
             ..Capacity::new(poses.len(), 6)
         },
         options: Options {
