@@ -107,8 +107,9 @@ struct Run {
 }
 
 /// Plans from any of `starts` to any of `goals` in `scene` on the grid of `disc`, in the memory
-/// block `memory` (see [`crate::search`]). `cancel`, if given, is called every 64 iterations;
-/// returning `true` stops the search with [`Status::BudgetExhausted`].
+/// block `memory` (see [`crate::search`]). `cancel`, if given, is called before the direct
+/// connection ([`PlanOptions::direct`]) and every 64 iterations of the search; returning `true`
+/// stops the search with [`Status::BudgetExhausted`].
 ///
 /// Errors are what the caller must fix ([`PlanError`]); every search outcome, including a full
 /// block, is a [`Plan`] with a [`Status`]. No heap allocation.
@@ -177,27 +178,37 @@ pub fn plan<'m>(
     };
 
     // Direct connection: the straight segment of a start/goal pair, when verified free, is the
-    // path (no grid node at all).
-    if options.direct
-        && let Some((si, gi)) = direct(scene, &mut ft, starts, goals, &mut stats)?
-    {
-        stats.connected = true;
+    // path (no grid node at all). The cancel callback is asked once before it.
+    let stop = options.direct && cancel.as_mut().is_some_and(|c| c());
+    let pair = if options.direct && !stop {
+        direct(scene, &mut ft, starts, goals, &mut stats)?
+    } else {
+        None
+    };
+    if stop || pair.is_some() {
+        let (si, gi) = pair.unwrap_or((0, 0));
+        stats.connected = pair.is_some();
         stats.collision = ft.stats;
         let arena = Arena::new(memory, n, m);
         stats.node_capacity = arena.capacity();
+        let found = pair.is_some();
         return Ok(Plan {
-            status: Status::Found,
+            status: if found {
+                Status::Found
+            } else {
+                Status::BudgetExhausted
+            },
             stats,
-            reached_by: Some(Direction::Forward),
-            start_index: Some(si),
-            goal_index: Some(gi),
+            reached_by: found.then_some(Direction::Forward),
+            start_index: pair.map(|p| p.0),
+            goal_index: pair.map(|p| p.1),
             arena,
             fwd_end: None,
             bwd_end: None,
             grid,
             start_q: starts[si as usize],
             goal_q: goals[gi as usize],
-            direct: true,
+            direct: found,
             via: None,
         });
     }
