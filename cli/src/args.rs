@@ -56,6 +56,12 @@ pub struct PlanArgs {
     pub memory_mib: Option<u32>,
     /// No progress on stderr.
     pub quiet: bool,
+    /// The multi-goal strategy (overrides the file's).
+    pub strategy: Option<mgp_core::scene_file::StrategyName>,
+    /// Most planning runs per multi-goal task.
+    pub max_runs: Option<u32>,
+    /// Stop a multi-goal task at its first valid sequence.
+    pub first_valid: bool,
 }
 
 /// Arguments of `mgp check`.
@@ -115,6 +121,23 @@ pub fn parse(argv: &[String]) -> Result<Command, String> {
                     })?;
                 plan.memory_mib = Some(m);
             }
+            "--strategy" if cmd == "plan" => {
+                let v = value(a, &mut it)?;
+                plan.strategy = Some(
+                    mgp_core::scene_file::StrategyName::from_name(v)
+                        .ok_or_else(|| format!("--strategy: '{v}' is not P0, P1, P2 or P3"))?,
+                );
+            }
+            "--max-runs" if cmd == "plan" => {
+                let v = value(a, &mut it)?;
+                let n: u32 = v
+                    .parse()
+                    .ok()
+                    .filter(|n| *n > 0)
+                    .ok_or_else(|| format!("--max-runs: '{v}' is not a positive number"))?;
+                plan.max_runs = Some(n);
+            }
+            "--first-valid" if cmd == "plan" => plan.first_valid = true,
             "--help" | "-h" => return Ok(Command::Help),
             f if f.starts_with('-') && f.len() > 1 => {
                 return Err(format!("unknown option '{f}' for '{cmd}'"));
@@ -179,6 +202,7 @@ mod tests {
                 timeout: Some(2.5),
                 memory_mib: Some(16),
                 quiet: true,
+                ..PlanArgs::default()
             })
         );
     }
@@ -197,6 +221,27 @@ mod tests {
         );
         assert!(parse(&args("plan --moveit a.yaml --urdf r.urdf")).is_err());
         assert!(parse(&args("plan a.toml --urdf r.urdf")).is_err());
+        assert!(parse(&args("plan a.toml --strategy P4")).is_err());
+        assert!(parse(&args("plan a.toml --max-runs 0")).is_err());
+        assert!(parse(&args("check a.toml --strategy P1")).is_err());
+    }
+
+    #[test]
+    fn multi_goal_flags() {
+        let c = parse(&args(
+            "plan s.toml --strategy p2 --max-runs 40 --first-valid",
+        ))
+        .unwrap();
+        assert_eq!(
+            c,
+            Command::Plan(PlanArgs {
+                source: Source::Toml("s.toml".into()),
+                strategy: Some(mgp_core::scene_file::StrategyName::P2),
+                max_runs: Some(40),
+                first_valid: true,
+                ..PlanArgs::default()
+            })
+        );
     }
 
     #[test]

@@ -2,9 +2,10 @@
 
 use crate::args::CheckArgs;
 use crate::plan::describe;
+use crate::source::Input;
 use crate::{EXIT_BAD_INPUT, EXIT_OK};
-use mgp_core::scene_file::{ErrorKind, SceneFileError};
-use serde_json::json;
+use mgp_core::scene_file::{ErrorKind, LoadedPose, SceneFileError};
+use serde_json::{Value, json};
 
 /// Clearances above this are reported as "at least" this (m).
 const CLEARANCE_CAP: f64 = 0.1;
@@ -119,16 +120,18 @@ pub fn run(a: &CheckArgs) -> u8 {
             "collision_free": c.iter().all(|x| x.1),
         }));
     }
+    let multi_goal = check_multi_goal(&input, &mut lines, &mut errors);
     if a.json {
-        println!(
-            "{}",
-            json!({
-                "valid": errors.is_empty(),
-                "scene": loaded.description.name,
-                "errors": errors.iter().map(error_json).collect::<Vec<_>>(),
-                "tasks": tasks,
-            })
-        );
+        let mut v = json!({
+            "valid": errors.is_empty(),
+            "scene": loaded.description.name,
+            "errors": errors.iter().map(error_json).collect::<Vec<_>>(),
+            "tasks": tasks,
+        });
+        if !multi_goal.is_empty() {
+            v["multi_goal"] = serde_json::Value::Array(multi_goal);
+        }
+        println!("{v}");
     } else {
         for l in &lines {
             println!("{l}");
@@ -145,4 +148,139 @@ pub fn run(a: &CheckArgs) -> u8 {
     } else {
         EXIT_BAD_INPUT
     }
+}
+
+/// One pose's line and JSON object, and its error if it has no configuration.
+fn pose_report(p: &LoadedPose, cap: Option<usize>) -> (String, Value) {
+    let mut line = format!("  pose '{}': ", p.name);
+    match p.issue() {
+        Some(mgp_core::scene_file::PoseIssue::NoIk) => {
+            line.push_str("no IK solution within the joint limits")
+        }
+        Some(issue) => line.push_str(&format!("{issue} ({} IK solutions)", p.ik_solutions)),
+        None => {
+            line.push_str(&format!(
+                "{} configuration{}",
+                p.configs.len(),
+                if p.configs.len() == 1 { "" } else { "s" }
+            ));
+            let mut why = vec![format!("{} IK solutions", p.ik_solutions)];
+            if p.colliding > 0 {
+                why.push(format!("{} colliding", p.colliding));
+            }
+            if p.unconnectable > 0 {
+                why.push(format!("{} not connectable", p.unconnectable));
+            }
+            if cap.is_some_and(|c| p.configs.len() == c) {
+                why.push(format!("capped at {}", p.configs.len()));
+            }
+            line.push_str(&format!(" ({})", why.join(", ")));
+        }
+    }
+    let v = json!({
+        "name": p.name,
+        "ik_solutions": p.ik_solutions,
+        "colliding": p.colliding,
+        "unconnectable": p.unconnectable,
+        "configurations": p.configs.len(),
+        "issue": p.issue().map(|i| i.to_string()),
+    });
+    (line, v)
+}
+
+/// The multi-goal tasks: the start's clearance, every pose's configurations (IK solutions,
+/// colliding, not connectable, kept). A colliding start or final configuration and a pose
+/// without configurations are errors (`mgp plan` leaves such a pose out and solves the rest).
+fn check_multi_goal(
+    input: &Input,
+    lines: &mut Vec<String>,
+    errors: &mut Vec<SceneFileError>,
+) -> Vec<Value> {
+    let loaded = &input.loaded;
+    let mut out = Vec::new();
+    for (i, m) in loaded.multi_goal.iter().enumerate() {
+        let spec = &loaded.description.multi_goal[i];
+        let at = format!("multi_goal[{i}]");
+        let who = format!("multi-goal task '{}'", m.name);
+        let start = match loaded.clearances(&[m.start], CLEARANCE_CAP) {
+            Ok(c) => c[0],
+            Err(e) => {
+                errors.push(input.error(ErrorKind::Task, &at, format!("{who}: {e}")));
+                continue;
+            }
+        };
+        if !start.1 {
+            errors.push(input.error(
+                ErrorKind::Task,
+                &format!("{at}.start"),
+                format!(
+                    "{who}: the start is in collision (clearance {:.6} m)",
+                    start.0
+                ),
+            ));
+        }
+        let n = m.node_count();
+        lines.push(format!(
+            "{who} ({}, {} poses{}): start clearance {}, N = {n} configurations, R_max = {}",
+            m.mode.name(),
+            m.poses.len(),
+            if m.final_goal.is_some() {
+                " + final"
+            } else {
+                ""
+            },
+            if start.0 >= CLEARANCE_CAP {
+                format!("≥ {CLEARANCE_CAP} m")
+            } else {
+                format!("{:.4} m", start.0)
+            },
+            n * n.saturating_sub(1) / 2
+        ));
+        let mut poses = Vec::new();
+        for (k, p) in m.poses.iter().enumerate() {
+            let (l, v) = pose_report(p, spec.max_configurations);
+            lines.push(l);
+            poses.push(v);
+            if let Some(issue) = p.issue() {
+                errors.push(input.error(
+                    ErrorKind::Task,
+                    &format!("{at}.poses[{k}]"),
+                    format!("{who}: pose '{}': {issue}", p.name),
+                ));
+            }
+        }
+        let final_goal = m.final_goal.as_ref().map(|f| {
+            let (l, v) = pose_report(f, spec.max_configurations);
+            lines.push(l);
+            let key = if f.pose.is_some() {
+                "final_pose"
+            } else {
+                "final"
+            };
+            if let Some(issue) = f.issue() {
+                let what = if f.pose.is_some() {
+                    format!("the final pose: {issue}")
+                } else {
+                    "the final configuration is in collision or not connectable".to_string()
+                };
+                errors.push(input.error(
+                    ErrorKind::Task,
+                    &format!("{at}.{key}"),
+                    format!("{who}: {what}"),
+                ));
+            }
+            v
+        });
+        out.push(json!({
+            "task": m.name,
+            "mode": m.mode.name(),
+            "poses": poses,
+            "final": final_goal,
+            "nodes": n,
+            "runs_max": n * n.saturating_sub(1) / 2,
+            "start_clearance_m": start.0.min(CLEARANCE_CAP),
+            "start_collision_free": start.1,
+        }));
+    }
+    out
 }

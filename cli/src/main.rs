@@ -2,6 +2,7 @@
 //!
 //! ```text
 //! mgp plan SCENE [--json] [--out DIR] [--timeout SECONDS] [--memory MIB] [--quiet]
+//!          [--strategy P0|P1|P2|P3] [--max-runs N] [--first-valid]
 //! mgp check SCENE [--json]
 //! mgp plan|check --moveit SCENE.yaml REQUEST.yaml --urdf FILE [--srdf FILE] [--package-root DIR] ...
 //! ```
@@ -11,6 +12,7 @@
 
 mod args;
 mod check;
+mod mtp;
 mod output;
 mod plan;
 mod source;
@@ -29,12 +31,20 @@ mgp: collision-free paths for industrial robot arms (scene format: docs/scene-fo
 
 Usage:
   mgp plan SCENE [--json] [--out DIR] [--timeout SECONDS] [--memory MIB] [--quiet]
+           [--strategy P0|P1|P2|P3] [--max-runs N] [--first-valid]
       Plans every task of SCENE, prints a summary per task and writes each path as CSV and
       JSON into DIR (default target/mgp-out/<scene name>/).
       --json      one JSON result object per task and line on stdout (progress stays on stderr)
       --timeout   wall-clock limit per task (overrides the scene's planner.timeout_s)
       --memory    the search's memory block in MiB (overrides planner.memory_mib)
       --quiet     no progress lines on stderr
+    Multi-goal tasks ([[multi_goal]]): the shortest sequence through every tool pose, planned
+    run by run (progress on stderr), printed with its order, configurations and leg lengths;
+    the full path is written like a task's.
+      --strategy  goal selection P0 (random pair), P1 (nearest pair), P2 (nearest goal) or
+                  P3 (adaptive pair; default unless the file names one)
+      --max-runs  stop after N planning runs (default: until every pair is planned)
+      --first-valid  stop at the first valid sequence
   mgp check SCENE [--json]
       Validates SCENE: syntax, values, joint limits, and that every start and goal is
       collision-free. Prints what it found.

@@ -151,7 +151,8 @@ pub fn csv(path: &[Joints]) -> String {
     s
 }
 
-fn rows(path: &[Joints]) -> Value {
+/// A path as a JSON array of rows.
+pub fn rows(path: &[Joints]) -> Value {
     Value::Array(
         path.iter()
             .map(|q| Value::Array(q.iter().map(|v| json!(v)).collect()))

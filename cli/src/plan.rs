@@ -19,8 +19,13 @@ pub fn describe(l: &Loaded) -> String {
         mgp_core::scene_file::RobotSpec::Urdf(u) => u.urdf.display().to_string(),
     };
     let classes = d.classes();
+    let multi = match l.multi_goal.len() {
+        0 => String::new(),
+        1 => ", 1 multi-goal task".to_string(),
+        n => format!(", {n} multi-goal tasks"),
+    };
     format!(
-        "scene '{}': robot {robot} ({} joints), {} obstacles in {} class{}, {} tasks, grid of 10^{:.1} nodes",
+        "scene '{}': robot {robot} ({} joints), {} obstacles in {} class{}, {} tasks{multi}, grid of 10^{:.1} nodes",
         d.name,
         l.robot.chain().dof(),
         d.obstacles.len(),
@@ -102,6 +107,38 @@ pub fn run(a: &PlanArgs) -> u8 {
             println!("{}", result.json());
         } else {
             println!("{}", result.summary());
+        }
+    }
+    let settings = crate::mtp::RunSettings {
+        strategy: a.strategy,
+        max_runs: a.max_runs,
+        first_valid: a.first_valid,
+        timeout,
+        memory_mib: mib,
+        quiet: a.quiet,
+    };
+    // The point-to-point block is not needed any more; the loop has its own.
+    drop(memory);
+    for i in 0..loaded.multi_goal.len() {
+        let mut r = crate::mtp::run(&loaded, i, &settings);
+        if r.error.is_some() {
+            code = code.max(EXIT_BAD_INPUT);
+        } else if !r.complete() {
+            code = code.max(EXIT_UNSOLVED);
+        }
+        if r.solved() {
+            match crate::mtp::write_files(&out_dir, &crate::mtp::file_slug(&loaded, i), &r) {
+                Ok(f) => r.files = f,
+                Err(e) => {
+                    eprintln!("mgp: cannot write into {}: {e}", out_dir.display());
+                    code = code.max(EXIT_BAD_INPUT);
+                }
+            }
+        }
+        if a.json {
+            println!("{}", r.json());
+        } else {
+            println!("{}", r.summary(d.angle_unit));
         }
     }
     code

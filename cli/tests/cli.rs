@@ -312,8 +312,8 @@ fn plan_a_moveit_problem() {
 
 #[test]
 fn a_deadline_stops_a_search() {
-    // A deadline of a microsecond has passed when the search first asks (after 64 iterations;
-    // every task of the default scene takes more).
+    // A deadline of a microsecond has passed when the search first asks (after 64 iterations).
+    // A task whose straight move is free is connected directly, before the search asks.
     let out = scratch("deadline");
     let o = mgp(&[
         "plan",
@@ -326,10 +326,260 @@ fn a_deadline_stops_a_search() {
         out.to_str().unwrap(),
     ]);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+    let mut timeouts = 0;
     for l in text(&o.stdout).lines() {
         let r: serde_json::Value = serde_json::from_str(l).unwrap();
-        assert_eq!(r["status"], "timeout", "{r}");
-        assert_eq!(r["solved"], false);
+        if r["status"] == "found" {
+            assert_eq!(r["expanded"], 0, "found only by the direct connection: {r}");
+        } else {
+            assert_eq!(r["status"], "timeout", "{r}");
+            assert_eq!(r["solved"], false);
+            timeouts += 1;
+        }
+    }
+    assert!(timeouts >= 1);
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Multi-goal tasks.
+
+fn spot_welding() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes/spot_welding.toml")
+}
+
+/// The pose names of a scene's `poses = [...]` entries (a plain text scan).
+fn pose_names(scene: &str) -> Vec<String> {
+    scene
+        .lines()
+        .filter(|l| l.trim_start().starts_with("{ name = \""))
+        .map(|l| l.split('"').nth(1).unwrap().to_string())
+        .collect()
+}
+
+/// The rows of a path CSV (radians).
+fn csv_rows(path: &str) -> Vec<Vec<f64>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("step,q1,q2,q3,q4,q5,q6"));
+    lines
+        .enumerate()
+        .map(|(i, l)| {
+            let v: Vec<&str> = l.split(',').collect();
+            assert_eq!(v[0], i.to_string());
+            v[1..].iter().map(|x| x.parse().unwrap()).collect()
+        })
+        .collect()
+}
+
+fn joint_length(rows: &[Vec<f64>]) -> f64 {
+    rows.windows(2)
+        .map(|w| {
+            w[0].iter()
+                .zip(&w[1])
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .sum()
+}
+
+fn plan_json(scene: &Path, out: &Path, extra: &[&str]) -> (Option<i32>, serde_json::Value) {
+    let mut args = vec![
+        "plan",
+        scene.to_str().unwrap(),
+        "--json",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let o = mgp(&args);
+    let stdout = text(&o.stdout);
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!(
+        lines.len(),
+        1,
+        "one object for the one task: {stdout}{}",
+        text(&o.stderr)
+    );
+    (o.status.code(), serde_json::from_str(lines[0]).unwrap())
+}
+
+#[test]
+fn plan_solves_the_spot_welding_cell() {
+    let out = scratch("spot");
+    let scene = spot_welding();
+    let (code, r) = plan_json(&scene, &out, &["--max-runs", "150"]);
+    assert_eq!(code, Some(0), "{r}");
+    assert_eq!(r["kind"], "multi_goal");
+    assert_eq!(
+        (&r["solved"], &r["complete"]),
+        (&json_true(), &json_true()),
+        "{r}"
+    );
+    assert_eq!(r["strategy"], "P3", "the file's strategy");
+    // The order is a permutation of the file's poses.
+    let text_ = std::fs::read_to_string(&scene).unwrap();
+    let mut names = pose_names(&text_);
+    assert_eq!(names.len(), 16);
+    let mut order: Vec<String> = r["order"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap().to_string())
+        .collect();
+    order.sort();
+    names.sort();
+    assert_eq!(order, names);
+    // Runs: at most the 150 allowed, and R_max = N(N − 1)/2 over the configurations.
+    let n: u64 = 2 + r["poses"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["configurations"].as_u64().unwrap())
+        .sum::<u64>();
+    assert_eq!(r["runs_max"].as_u64(), Some(n * (n - 1) / 2));
+    let runs = r["runs"].as_u64().unwrap();
+    assert!(runs <= 150 && r["first_valid_runs"].as_u64().unwrap() <= runs);
+    // The path file: from the start to the final configuration written in the file, and its
+    // joint-space length is the reported one; the legs add up to it too.
+    let files = r["files"].as_array().unwrap();
+    let csv = files
+        .iter()
+        .map(|f| f.as_str().unwrap())
+        .find(|f| f.ends_with(".csv"))
+        .unwrap();
+    let rows = csv_rows(csv);
+    let home: Vec<f64> = [0.0f64, -100.0, 120.0, 0.0, 60.0, 0.0]
+        .iter()
+        .map(|d| d.to_radians())
+        .collect();
+    assert!(text_.contains("start = [0, -100, 120, 0, 60, 0]"));
+    assert!(text_.contains("final = [0, -100, 120, 0, 60, 0]"));
+    for end in [&rows[0], rows.last().unwrap()] {
+        assert!(
+            end.iter().zip(&home).all(|(a, b)| (a - b).abs() < 1e-12),
+            "{end:?}"
+        );
+    }
+    let length = r["length"].as_f64().unwrap();
+    assert!(
+        (joint_length(&rows) - length).abs() <= 1e-9 * length,
+        "{length}"
+    );
+    let legs: f64 = r["legs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .sum();
+    assert!((legs - length).abs() <= 1e-9 * length);
+    // The JSON file has the same path and each stop's index in it.
+    let json = files
+        .iter()
+        .map(|f| f.as_str().unwrap())
+        .find(|f| f.ends_with(".json"))
+        .unwrap();
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
+    assert_eq!(j["path"].as_array().unwrap().len(), rows.len());
+    let seq = j["sequence"].as_array().unwrap();
+    assert_eq!(seq.len(), 18, "start, 16 welds, final");
+    for s in seq {
+        let k = s["path_index"].as_u64().unwrap() as usize;
+        let q: Vec<f64> = s["configuration"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        // (Equal up to rounding: the stored path's end is the planner's copy of the stop.)
+        assert!(
+            rows[k].iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-12),
+            "{s}"
+        );
     }
     let _ = std::fs::remove_dir_all(&out);
+}
+
+fn json_true() -> serde_json::Value {
+    serde_json::Value::Bool(true)
+}
+
+#[test]
+fn an_unreachable_pose_is_reported_and_the_rest_solves() {
+    let out = scratch("spot-bad");
+    let scene = std::fs::read_to_string(spot_welding()).unwrap();
+    let from = "{ name = \"sill rear 5\", xyz = [-0.12, ";
+    assert!(scene.contains(from));
+    // 3 m beyond the body: out of reach.
+    let edited = scene.replacen(from, "{ name = \"sill rear 5\", xyz = [3.0, ", 1);
+    let path = out.join("unreachable.toml");
+    std::fs::write(&path, &edited).unwrap();
+    let (code, r) = plan_json(&path, &out, &["--first-valid", "--strategy", "p2"]);
+    assert_eq!(code, Some(1), "not every pose is visited: {r}");
+    assert_eq!(
+        (&r["solved"], &r["complete"]),
+        (&json_true(), &serde_json::Value::Bool(false))
+    );
+    assert_eq!(r["strategy"], "P2", "--strategy overrides the file");
+    let bad: Vec<&serde_json::Value> = r["poses"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|p| p["status"] != "in_sequence")
+        .collect();
+    assert_eq!(bad.len(), 1, "{r}");
+    assert_eq!(bad[0]["name"], "sill rear 5");
+    assert_eq!(bad[0]["status"], "unreachable");
+    assert!(
+        bad[0]["reason"]
+            .as_str()
+            .unwrap()
+            .contains("no IK solution")
+    );
+    let order = r["order"].as_array().unwrap();
+    assert_eq!(order.len(), 15);
+    assert!(!order.iter().any(|v| v == "sill rear 5"));
+    // The summary says so too, and `check` reports the pose at its line.
+    let o = mgp(&[
+        "plan",
+        path.to_str().unwrap(),
+        "--quiet",
+        "--first-valid",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let s = text(&o.stdout);
+    assert!(
+        s.contains("pose 'sill rear 5': unreachable (no IK solution within the joint limits)"),
+        "{s}"
+    );
+    let o = mgp(&["check", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let line = line_of(&edited, "name = \"sill rear 5\"");
+    let e = text(&o.stderr);
+    assert!(e.contains(&format!("unreachable.toml:{line}:")), "{e}");
+    assert!(e.contains("pose 'sill rear 5': no IK solution"), "{e}");
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn check_reports_every_pose_of_the_spot_welding_cell() {
+    let o = mgp(&["check", spot_welding().to_str().unwrap(), "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stdout));
+    let v: serde_json::Value = serde_json::from_str(text(&o.stdout).trim()).unwrap();
+    assert_eq!(v["valid"], true);
+    assert_eq!(
+        v["tasks"].as_array().unwrap().len(),
+        0,
+        "no point-to-point tasks"
+    );
+    let m = &v["multi_goal"][0];
+    let poses = m["poses"].as_array().unwrap();
+    assert_eq!(poses.len(), 16);
+    for p in poses {
+        assert!(p["configurations"].as_u64().unwrap() >= 2, "{p}");
+    }
 }

@@ -11,10 +11,21 @@
 //! (the cells are meant to need planning). Two cells' difficulty is checked as a property: TRAP
 //! catches the forward search, DETOUR's paths take the slot. Statistics (expansions, planning time, distance
 //! computations) are printed for `scenes/README.md`; times are informational, never asserted.
+//!
+//! The multi-goal cells (issue 6; the paper's Figure 19: PIN ASSEMBLY, SPOT WELDING, DEBURRING,
+//! GRINDING) have no point-to-point tasks but one `[[multi_goal]]` task each: the pose count is
+//! the paper's; every pose has at least 2 configurations, each within the joint limits, reaching
+//! its pose (forward kinematics, independent of the IK) and collision-free by FCL; the start
+//! and the final configuration are FCL-free; the straight joint-space move between the poses'
+//! configurations collides for a share of the pose pairs (the cells need detours); and the
+//! multi-goal loop (the file's strategy until the first valid sequence) gives a sequence that
+//! visits every pose once at one of its configurations, whose full path passes the dense FCL
+//! re-check.
 
 use mgp_core::math::Real;
-use mgp_core::scene_file::{DiscretizationSpec, Loaded, load_file};
+use mgp_core::scene_file::{DiscretizationSpec, Loaded, MultiGoalSettings, load_file};
 use mgp_core::search::{SearchMode, Status};
+use mgp_core::sequence::planner::{Control, Limits, Target};
 use mgp_tests::recheck::{FclWorld, recheck_path};
 use std::path::PathBuf;
 
@@ -30,6 +41,10 @@ const CELLS: [&str; 8] = [
     "transfer",
     "press",
 ];
+
+/// The multi-goal cells: name, poses (without the final goal), whether there is a final goal,
+/// the least share of pose pairs whose straight joint-space move collides.
+const MTP_CELLS: [(&str, usize, bool, Real); 1] = [("spot_welding", 16, true, 0.5)];
 
 fn scenes_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes")
@@ -139,7 +154,11 @@ fn every_cell_file_is_covered() {
         .filter(|n| n != "default")
         .collect();
     files.sort();
-    let mut cells: Vec<String> = CELLS.iter().map(|s| s.to_string()).collect();
+    let mut cells: Vec<String> = CELLS
+        .iter()
+        .map(|s| s.to_string())
+        .chain(MTP_CELLS.iter().map(|c| c.0.to_string()))
+        .collect();
     cells.sort();
     assert_eq!(
         files, cells,
@@ -235,4 +254,161 @@ fn detour_paths_take_the_slot() {
             t.name
         );
     }
+}
+
+fn check_mtp_cell(name: &str) {
+    let &(_, n_poses, has_final, blocked_share) = MTP_CELLS
+        .iter()
+        .find(|c| c.0 == name)
+        .expect("a multi-goal cell");
+    let l = load(name);
+    let dx = dx_max(&l);
+    assert!(
+        l.tasks.is_empty(),
+        "{name}: multi-goal cells have no [[tasks]]"
+    );
+    assert_eq!(l.multi_goal.len(), 1, "{name}");
+    let m = &l.multi_goal[0];
+    let spec = &l.description.multi_goal[0];
+    assert_eq!(m.poses.len(), n_poses, "{name}: the paper's pose count");
+    assert_eq!(m.final_goal.is_some(), has_final, "{name}");
+    let mut world = FclWorld::new(&l.robot, l.obstacles.objects()).expect("FCL world");
+    let chain = l.robot.chain();
+    let within = |q: &[Real]| {
+        chain
+            .joints()
+            .iter()
+            .enumerate()
+            .all(|(j, joint)| (joint.min..=joint.max).contains(&q[j]))
+    };
+    assert!(
+        within(&m.start) && !world.colliding(&l.robot, &m.start),
+        "{name}: start"
+    );
+    if let Some(f) = &m.final_goal {
+        for q in &f.configs {
+            assert!(within(q) && !world.colliding(&l.robot, q), "{name}: final");
+        }
+    }
+    let mut counts = Vec::new();
+    for (k, p) in m.poses.iter().enumerate() {
+        assert!(
+            p.configs.len() >= 2,
+            "{name} / {}: {} configurations ({:?})",
+            p.name,
+            p.configs.len(),
+            p.issue()
+        );
+        let world_pose = spec.world_pose(k).unwrap();
+        for q in &p.configs {
+            assert!(
+                within(q),
+                "{name} / {}: {:?} outside the limits",
+                p.name,
+                &q[..]
+            );
+            let tcp = chain.fk(q).unwrap();
+            assert!(
+                (tcp.translation.vector - world_pose.translation.vector).norm() < 1e-9
+                    && tcp.rotation.angle_to(&world_pose.rotation) < 1e-9,
+                "{name} / {}: FK misses the pose",
+                p.name
+            );
+            assert!(
+                !world.colliding(&l.robot, q),
+                "{name} / {}: {:?} collides (FCL)",
+                p.name,
+                &q[..]
+            );
+        }
+        counts.push(p.configs.len());
+    }
+    // Detours: over every pair of poses (each at its configuration nearest the start).
+    let mut blocked = 0;
+    let mut pairs = 0;
+    for a in 0..m.poses.len() {
+        for b in a + 1..m.poses.len() {
+            pairs += 1;
+            if straight_move_collides(
+                &mut world,
+                &l,
+                &m.poses[a].configs[0],
+                &m.poses[b].configs[0],
+            ) {
+                blocked += 1;
+            }
+        }
+    }
+    let share = blocked as Real / pairs as Real;
+    println!(
+        "{name}: configurations per pose {counts:?}, N = {}, straight move blocked for {blocked} of {pairs} pose pairs",
+        m.node_count()
+    );
+    assert!(
+        share >= blocked_share,
+        "{name}: only {blocked} of {pairs} pose pairs have a blocked straight move"
+    );
+    // The loop: the first valid sequence, then up to as many runs again.
+    let settings = MultiGoalSettings {
+        limits: Limits {
+            max_runs: None,
+            stop_at_first_valid: true,
+        },
+        ..MultiGoalSettings::default()
+    };
+    let o = l
+        .plan_multi_goal(0, &settings, &mut |_| Control::Continue, None)
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+    let first = o.report.first_valid_runs.expect("a valid sequence");
+    println!(
+        "{name}: first valid sequence after {first} runs of R_max = {}, length {:.3} rad",
+        o.report.runs_max,
+        o.length.unwrap()
+    );
+    let mut seen = vec![false; m.poses.len()];
+    for s in &o.sequence {
+        match s.target {
+            Target::Pose(i) => {
+                let i = i as usize;
+                assert!(!seen[i], "{name}: pose {i} twice");
+                seen[i] = true;
+                assert_eq!(m.poses[i].configs[s.config_index], s.configuration);
+            }
+            Target::Start => assert_eq!(s.configuration, m.start),
+            Target::Final => {
+                assert!(
+                    m.final_goal
+                        .as_ref()
+                        .unwrap()
+                        .configs
+                        .contains(&s.configuration)
+                )
+            }
+        }
+    }
+    assert!(seen.iter().all(|&v| v), "{name}: every pose visited");
+    assert_eq!(o.sequence.first().map(|s| s.target), Some(Target::Start));
+    if has_final {
+        assert_eq!(o.sequence.last().map(|s| s.target), Some(Target::Final));
+    }
+    let path: Vec<&[Real]> = o.path.iter().map(|q| &q[..]).collect();
+    let rc = recheck_path(&mut world, &l.robot, &path, dx).expect("re-check");
+    assert!(
+        rc.is_free(),
+        "{name}: the sequence's path collides under the FCL re-check: {:?}",
+        rc.collision
+    );
+    for s in &o.sequence {
+        let q = &o.path[s.path_index];
+        assert!(
+            q.iter()
+                .zip(s.configuration.iter())
+                .all(|(a, b)| (a - b).abs() < 1e-12)
+        );
+    }
+}
+
+#[test]
+fn spot_welding() {
+    check_mtp_cell("spot_welding");
 }

@@ -703,6 +703,31 @@ impl Loaded {
             .map_err(|e| Invalid::of(ErrorKind::Task, "", format!("scene: {e}")))
     }
 
+    /// Whether the planner can use each configuration as a start or goal: it is collision-free
+    /// and a verified straight move joins it to a free grid node (a search from it to itself).
+    pub fn connectable(&self, qs: &[Joints]) -> Result<Vec<bool>, SceneError> {
+        let mut memory = alloc::vec![0u64; 1 << 12];
+        self.with_scene(|scene, _| {
+            qs.iter()
+                .map(|q| {
+                    match plan(
+                        scene,
+                        &self.discretization,
+                        &[*q],
+                        &[*q],
+                        &self.options,
+                        &mut memory,
+                        None,
+                    ) {
+                        Ok(_) => Ok(true),
+                        Err(PlanError::Scene(e)) => Err(e),
+                        Err(_) => Ok(false),
+                    }
+                })
+                .collect::<Result<Vec<_>, SceneError>>()
+        })?
+    }
+
     /// The clearance (m, a lower bound capped at `cap`, exact below it) of each configuration
     /// and whether the planner accepts it as a start or goal ([`FreeTest::segment_free`]).
     pub fn clearances(&self, qs: &[Joints], cap: Real) -> Result<Vec<(Real, bool)>, SceneError> {

@@ -40,11 +40,13 @@
 //! ```
 
 mod build;
+mod multi;
 mod text;
 
 pub use build::{
     GroupOf, Loaded, LoadedMultiGoal, LoadedPose, LoadedTask, MtpLayout, PoseIssue, TaskOutcome,
 };
+pub use multi::{DEFAULT_STRATEGY, MultiGoalOutcome, MultiGoalSettings, SequenceStop, strategy_of};
 pub use text::{locate_error, parse, parse_file, to_toml};
 
 use crate::kinematics::Joints;
