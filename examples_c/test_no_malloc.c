@@ -191,8 +191,13 @@ int main(void) {
     expect("the path ends at the goal",
            needed >= DOF && memcmp(&path[needed - DOF], goal, sizeof goal) == 0);
     expect("stats", mgp_planner_stats(planner, &st) == MGP_STATUS_OK &&
-                        st.status == MGP_STATUS_OK && st.expanded > 0 &&
-                        st.path_len * DOF == needed);
+                        st.status == MGP_STATUS_OK && st.path_len * DOF == needed);
+    /* Around the far side of the box: the straight move collides, the grid search runs. */
+    s = mgp_plan(planner, start, DOF, far_goal, DOF, path, sizeof path / sizeof path[0], &needed);
+    expect("plan around the box (a grid search)",
+           s == MGP_STATUS_OK && mgp_planner_stats(planner, &st) == MGP_STATUS_OK &&
+               st.expanded > 0 && st.distance_computed > 0 &&
+               memcmp(&path[needed - DOF], far_goal, sizeof far_goal) == 0);
     before = needed;
     expect("path into a too-small buffer reports the size",
            mgp_planner_path(planner, path, DOF, &needed_small) ==

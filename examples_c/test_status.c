@@ -626,6 +626,8 @@ static void test_threads(void) {
 /* The PUMA 260 example of the Rust documentation: around a box in front of the arm. */
 static const double P_START[PDOF] = {-1.0, 0.3, -2.4, 0.0, 0.3, 0.0};
 static const double P_GOAL[PDOF] = {-0.7, 0.3, -2.4, 0.0, 0.5, 0.0};
+/* Around the far side of the box: the straight move collides, so the grid search runs. */
+static const double P_FAR[PDOF] = {1.0, 0.3, -2.4, 0.0, 0.5, 0.0};
 
 static unsigned cancel_calls = 0;
 static int cancel_at_once(void *userdata) {
@@ -805,7 +807,7 @@ static void test_planner_plan(mgp_robot *r, mgp_scene *s) {
                   MGP_STATUS_ERR_NULL_ARGUMENT);
     /* Too small a buffer: the size is reported, the buffer untouched, the path kept. */
     needed = 0;
-    EXPECT_STATUS("plan(buffer of 6)", mgp_plan(p, P_START, 6, P_GOAL, 6, few, 6, &needed),
+    EXPECT_STATUS("plan(buffer of 6)", mgp_plan(p, P_START, 6, P_FAR, 6, few, 6, &needed),
                   MGP_STATUS_ERR_BUFFER_TOO_SMALL);
     EXPECT("plan reports the size needed", needed > 6 && needed % 6 == 0);
     EXPECT("plan buffer untouched", few[0] == 7 && few[5] == 7);
@@ -814,7 +816,7 @@ static void test_planner_plan(mgp_robot *r, mgp_scene *s) {
     EXPECT_STATUS("planner_path(too small)", mgp_planner_path(p, few, 6, &n),
                   MGP_STATUS_ERR_BUFFER_TOO_SMALL);
     EXPECT("path ends are the start and the goal",
-           same_q(path, P_START, 6) && same_q(&path[needed - 6], P_GOAL, 6));
+           same_q(path, P_START, 6) && same_q(&path[needed - 6], P_FAR, 6));
     EXPECT_STATUS("stats after a success", mgp_planner_stats(p, &st), MGP_STATUS_OK);
     EXPECT("stats of a found path",
            st.status == MGP_STATUS_ERR_BUFFER_TOO_SMALL && st.path_len * 6 == needed &&
@@ -867,8 +869,8 @@ static void test_planner_plan(mgp_robot *r, mgp_scene *s) {
             c.mode = modes[i];
             p = NULL;
             if (mgp_planner_new(r, s, &c, &p) != MGP_STATUS_OK ||
-                mgp_plan(p, P_START, 6, P_GOAL, 6, path, 6 * 4096, &needed) != MGP_STATUS_OK ||
-                !same_q(path, P_START, 6) || !same_q(&path[needed - 6], P_GOAL, 6)) {
+                mgp_plan(p, P_START, 6, P_FAR, 6, path, 6 * 4096, &needed) != MGP_STATUS_OK ||
+                !same_q(path, P_START, 6) || !same_q(&path[needed - 6], P_FAR, 6)) {
                 ok = 0;
             }
             mgp_planner_free(p);
@@ -879,13 +881,13 @@ static void test_planner_plan(mgp_robot *r, mgp_scene *s) {
         c.flags = MGP_PLANNER_SHORTCUT;
         p = NULL;
         EXPECT_STATUS("planner_new(shortcut)", mgp_planner_new(r, s, &c, &p), MGP_STATUS_OK);
-        EXPECT_STATUS("plan(shortcut)", mgp_plan(p, P_START, 6, P_GOAL, 6, path, 6 * 4096, &needed),
+        EXPECT_STATUS("plan(shortcut)", mgp_plan(p, P_START, 6, P_FAR, 6, path, 6 * 4096, &needed),
                       MGP_STATUS_OK);
         EXPECT_STATUS("stats", mgp_planner_stats(p, &st), MGP_STATUS_OK);
         grid_len = st.grid_path_len;
         EXPECT("shortcut path is not longer and keeps its ends",
                st.path_len <= grid_len && st.path_len >= 2 && same_q(path, P_START, 6) &&
-                   same_q(&path[needed - 6], P_GOAL, 6));
+                   same_q(&path[needed - 6], P_FAR, 6));
         mgp_planner_free(p);
     }
 }
@@ -966,7 +968,7 @@ static void test_planner_outcomes(mgp_robot *puma, mgp_scene *puma_scene) {
     EXPECT_STATUS("planner(max_expansions 1)", mgp_planner_new(puma, puma_scene, &c, &p),
                   MGP_STATUS_OK);
     EXPECT_STATUS("budget exhausted",
-                  mgp_plan(p, P_START, 6, P_GOAL, 6, path, 4096 * 6, &needed),
+                  mgp_plan(p, P_START, 6, P_FAR, 6, path, 4096 * 6, &needed),
                   MGP_STATUS_BUDGET_EXHAUSTED);
     EXPECT_STATUS("stats", mgp_planner_stats(p, &st), MGP_STATUS_OK);
     EXPECT("budget: one expansion", st.expanded <= 1 && st.status == MGP_STATUS_BUDGET_EXHAUSTED);
@@ -977,7 +979,7 @@ static void test_planner_outcomes(mgp_robot *puma, mgp_scene *puma_scene) {
     p = NULL;
     EXPECT_STATUS("planner(2 KiB block)", mgp_planner_new(puma, puma_scene, &c, &p),
                   MGP_STATUS_OK);
-    EXPECT_STATUS("out of memory", mgp_plan(p, P_START, 6, P_GOAL, 6, path, 4096 * 6, &needed),
+    EXPECT_STATUS("out of memory", mgp_plan(p, P_START, 6, P_FAR, 6, path, 4096 * 6, &needed),
                   MGP_STATUS_OUT_OF_MEMORY);
     EXPECT_STATUS("stats", mgp_planner_stats(p, &st), MGP_STATUS_OK);
     EXPECT("out of memory: the block is full",
@@ -989,7 +991,7 @@ static void test_planner_outcomes(mgp_robot *puma, mgp_scene *puma_scene) {
     EXPECT_STATUS("planner(empty block)", mgp_planner_new(puma, puma_scene, &c, &p),
                   MGP_STATUS_OK);
     EXPECT_STATUS("out of memory (empty block)",
-                  mgp_plan(p, P_START, 6, P_GOAL, 6, path, 4096 * 6, &needed),
+                  mgp_plan(p, P_START, 6, P_FAR, 6, path, 4096 * 6, &needed),
                   MGP_STATUS_OUT_OF_MEMORY);
     mgp_planner_free(p);
 
@@ -1043,8 +1045,8 @@ static void test_planner_memory(mgp_robot *r, mgp_scene *s) {
     EXPECT("the handle is in the caller's memory",
            (char *)p >= (char *)&mem && (char *)p < (char *)&mem + size);
     EXPECT_STATUS("plan in caller memory",
-                  mgp_plan(p, P_START, 6, P_GOAL, 6, path, 6 * 4096, &needed), MGP_STATUS_OK);
-    EXPECT("fixed-memory path ends", same_q(path, P_START, 6) && same_q(&path[needed - 6], P_GOAL, 6));
+                  mgp_plan(p, P_START, 6, P_FAR, 6, path, 6 * 4096, &needed), MGP_STATUS_OK);
+    EXPECT("fixed-memory path ends", same_q(path, P_START, 6) && same_q(&path[needed - 6], P_FAR, 6));
     {
         /* The same search on the heap gives the same path. */
         mgp_planner *h = NULL;
@@ -1052,7 +1054,7 @@ static void test_planner_memory(mgp_robot *r, mgp_scene *s) {
         size_t heap_needed = 0;
         EXPECT_STATUS("heap planner", mgp_planner_new(r, s, &c, &h), MGP_STATUS_OK);
         EXPECT_STATUS("heap plan",
-                      mgp_plan(h, P_START, 6, P_GOAL, 6, heap_path, 6 * 4096, &heap_needed),
+                      mgp_plan(h, P_START, 6, P_FAR, 6, heap_path, 6 * 4096, &heap_needed),
                       MGP_STATUS_OK);
         EXPECT("fixed and heap planners agree",
                heap_needed == needed && memcmp(heap_path, path, needed * sizeof(double)) == 0);
@@ -1081,18 +1083,18 @@ static void test_planner_memory(mgp_robot *r, mgp_scene *s) {
                   MGP_STATUS_ERR_INVALID_HANDLE);
     mgp_planner_deinit(p); /* detected and ignored */
     mgp_planner_deinit(NULL);
-    c.max_path_len = 3;
+    c.max_path_len = 1; /* every path has at least 2 configurations */
     p = NULL;
-    EXPECT_STATUS("mem_size(3 path entries)", mgp_planner_mem_size(&c, &size, &align),
+    EXPECT_STATUS("mem_size(1 path entry)", mgp_planner_mem_size(&c, &size, &align),
                   MGP_STATUS_OK);
-    EXPECT_STATUS("init(3 path entries)", mgp_planner_init(&mem, size, r, s, &c, &p),
+    EXPECT_STATUS("init(1 path entry)", mgp_planner_init(&mem, size, r, s, &c, &p),
                   MGP_STATUS_OK);
     EXPECT_STATUS("plan(path longer than max_path_len)",
-                  mgp_plan(p, P_START, 6, P_GOAL, 6, path, 6 * 4096, &needed),
+                  mgp_plan(p, P_START, 6, P_FAR, 6, path, 6 * 4096, &needed),
                   MGP_STATUS_ERR_CAPACITY);
     EXPECT_STATUS("stats", mgp_planner_stats(p, &st), MGP_STATUS_OK);
     EXPECT("capacity: the search's counters and the size needed",
-           st.status == MGP_STATUS_ERR_CAPACITY && st.expanded > 0 && st.grid_path_len > 3 &&
+           st.status == MGP_STATUS_ERR_CAPACITY && st.expanded > 0 && st.grid_path_len >= 2 &&
                st.path_len == 0);
     mgp_planner_free(p); /* free releases init'ed planners too */
     EXPECT_STATUS("freed init'ed planner", mgp_planner_stats(p, &st),

@@ -1220,3 +1220,41 @@ pub unsafe extern "C" fn mgp_planner_stats(
 pub unsafe extern "C" fn mgp_planner_test_panic(planner: *mut mgp_planner) -> mgp_status {
     with_planner(planner, |_| panic!("mgp_planner_test_panic"))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn layout_regions_are_aligned_disjoint_and_in_order() {
+        for (words, obstacles, path) in [(0, 0, 1), (1, 1, 1), (1000, 7, 33), (1 << 20, 64, 4096)] {
+            let l = layout(words, obstacles, path).expect("fits");
+            let regions = [
+                (0, size_of::<PlannerHandle>(), align_of::<PlannerHandle>()),
+                (
+                    l.objects,
+                    obstacles * size_of::<ObjectSlot>(),
+                    align_of::<ObjectSlot>(),
+                ),
+                (
+                    l.nodes,
+                    nodes_needed(obstacles) * size_of::<Node>(),
+                    align_of::<Node>(),
+                ),
+                (l.parts, size_of::<PartsSlot>(), align_of::<PartsSlot>()),
+                (l.path, path * size_of::<Joints>(), align_of::<Joints>()),
+                (l.block, words * 8, 8),
+            ];
+            for w in regions.windows(2) {
+                assert!(w[0].0 + w[0].1 <= w[1].0, "overlap in {l:?}");
+            }
+            for (at, _, align) in regions {
+                assert_eq!(at % align, 0);
+                assert_eq!(l.align % align, 0);
+            }
+            assert_eq!(l.size, l.block + words * 8);
+        }
+        assert!(layout(usize::MAX / 8, 1, 1).is_none());
+        assert!(layout(1, usize::MAX / 64, 1).is_none());
+    }
+}

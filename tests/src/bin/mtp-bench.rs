@@ -25,8 +25,8 @@ use mgp_core::robot::builtin;
 use mgp_core::scene::{RobotParts, Scene};
 use mgp_core::sequence::graph::Task;
 use mgp_core::sequence::planner::{
-    Capacity, Control, ExpandOptions, Limits, MtpBuilder, MtpError, Options, OwnedMemory, Progress,
-    Strategy, required_sizes,
+    Capacity, Control, ExpandOptions, Limits, MtpBuilder, MtpError, MtpStats, Options, OwnedMemory,
+    Progress, Strategy, required_sizes,
 };
 use mgp_tests::gtsplib;
 use std::path::PathBuf;
@@ -71,6 +71,8 @@ struct CellRow {
     ms_first_valid: Option<f64>,
     /// `(runs, ms, best length)` after every run once valid (Figure 20).
     progress: Vec<(u32, f64, Real)>,
+    /// The planner's counters.
+    stats: MtpStats,
 }
 
 /// How to put a task's goals into the builder.
@@ -133,6 +135,7 @@ fn run_cell(
         ms,
         ms_first_valid: first.map(|f| f.1),
         progress,
+        stats: p.stats(),
     })
 }
 
@@ -363,12 +366,23 @@ fn print_task(rows: &[CellRow], reference: Option<Real>) {
         opt_json(reference, 4)
     );
     println!(
-        "{:<4} {:>6} {:>7} {:>11} {:>12} {:>10} {:>10} {:>9} {:>10}",
-        "str", "runs", "R_max", "first valid", "first length", "length", "gap %", "ms", "ms first"
+        "{:<4} {:>6} {:>7} {:>11} {:>12} {:>10} {:>10} {:>9} {:>10} {:>7} {:>7} {:>10}",
+        "str",
+        "runs",
+        "R_max",
+        "first valid",
+        "first length",
+        "length",
+        "gap %",
+        "ms",
+        "ms first",
+        "failed",
+        "solves",
+        "offspring"
     );
     for r in rows {
         println!(
-            "{:<4} {:>6} {:>7} {:>11} {:>12} {:>10} {:>10} {:>9.0} {:>10}",
+            "{:<4} {:>6} {:>7} {:>11} {:>12} {:>10} {:>10} {:>9.0} {:>10} {:>7} {:>7} {:>10}",
             r.strategy,
             r.runs,
             r.runs_max,
@@ -379,6 +393,9 @@ fn print_task(rows: &[CellRow], reference: Option<Real>) {
             opt_json(gap_pct(r.length, reference), 2),
             r.ms,
             opt_json(r.ms_first_valid, 0),
+            r.stats.failed,
+            r.stats.solves,
+            r.stats.offspring,
         );
     }
     // Figure 20: the best length after k runs (and the CPU time then), per strategy.
