@@ -44,7 +44,12 @@ const CELLS: [&str; 8] = [
 
 /// The multi-goal cells: name, poses (without the final goal), whether there is a final goal,
 /// the least share of pose pairs whose straight joint-space move collides.
-const MTP_CELLS: [(&str, usize, bool, Real); 1] = [("spot_welding", 16, true, 0.5)];
+const MTP_CELLS: [(&str, usize, bool, Real); 4] = [
+    ("pin_assembly", 20, true, 0.5),
+    ("spot_welding", 16, true, 0.5),
+    ("deburring", 11, true, 0.4),
+    ("grinding", 21, false, 0.5),
+];
 
 fn scenes_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes")
@@ -409,6 +414,21 @@ fn check_mtp_cell(name: &str) {
 }
 
 #[test]
+fn pin_assembly() {
+    check_mtp_cell("pin_assembly");
+}
+
+#[test]
 fn spot_welding() {
     check_mtp_cell("spot_welding");
+}
+
+#[test]
+fn deburring() {
+    check_mtp_cell("deburring");
+}
+
+#[test]
+fn grinding() {
+    check_mtp_cell("grinding");
 }
