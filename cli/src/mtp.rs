@@ -4,7 +4,7 @@
 use crate::output::{csv, rows, slug};
 use mgp_core::kinematics::Joints;
 use mgp_core::scene_file::{
-    AngleUnit, DEFAULT_STRATEGY, Loaded, LoadedMultiGoal, LoadedPose, MultiGoalSettings,
+    AngleUnit, DEFAULT_STRATEGY, Loaded, LoadedMultiGoal, LoadedPose, MultiGoalSettings, PoseIssue,
     StrategyName,
 };
 use mgp_core::sequence::planner::{
@@ -252,6 +252,17 @@ impl MtpResult {
     }
 }
 
+/// The status of a pose the loader left without configurations (the planner never sees it, so
+/// the loader knows why): out of reach, or no configuration the planner can use.
+fn loader_status(p: &LoadedPose) -> Option<&'static str> {
+    p.issue().map(|i| match i {
+        PoseIssue::NoIk => status_name(PoseStatus::Unreachable),
+        PoseIssue::AllColliding | PoseIssue::NotConnectable => {
+            status_name(PoseStatus::NoFreeConfiguration)
+        }
+    })
+}
+
 fn reason(p: &LoadedPose, report: Option<&PoseReport>) -> Option<String> {
     if let Some(i) = p.issue() {
         return Some(i.to_string());
@@ -341,7 +352,9 @@ pub fn run(l: &Loaded, i: usize, settings: &RunSettings) -> MtpResult {
                 let r = o.poses.get(k);
                 res.poses.push((
                     lp.name.clone(),
-                    r.map_or("unreachable", |r| status_name(r.status)),
+                    loader_status(lp)
+                        .or(r.map(|r| status_name(r.status)))
+                        .unwrap_or("unreachable"),
                     lp.configs.len(),
                     reason(lp, r),
                 ));
@@ -372,11 +385,7 @@ pub fn run(l: &Loaded, i: usize, settings: &RunSettings) -> MtpResult {
             for p in &m.poses {
                 res.poses.push((
                     p.name.clone(),
-                    if p.configs.is_empty() {
-                        "unreachable"
-                    } else {
-                        "not_connected_yet"
-                    },
+                    loader_status(p).unwrap_or("not_connected_yet"),
                     p.configs.len(),
                     reason(p, None),
                 ));

@@ -583,3 +583,160 @@ fn check_reports_every_pose_of_the_spot_welding_cell() {
         assert!(p["configurations"].as_u64().unwrap() >= 2, "{p}");
     }
 }
+
+/// A scene of `scenes/` by name.
+fn cell(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../scenes/{name}.toml"))
+}
+
+/// The degrees of `key = [..]` at the start of a line of the scene text (a plain text scan).
+fn degrees_of(scene: &str, key: &str) -> Option<Vec<f64>> {
+    let line = scene
+        .lines()
+        .find(|l| l.starts_with(&format!("{key} = [")))?;
+    let inner = line.split_once('[')?.1.split_once(']')?.0;
+    Some(
+        inner
+            .split(',')
+            .map(|v| v.trim().parse().unwrap())
+            .collect(),
+    )
+}
+
+/// `mgp plan CELL --first-valid` on a multi-goal cell: every pose of the file is visited once,
+/// the path file runs from the file's start to its final configuration (or back to the start
+/// for a tour), its length is the reported one.
+fn plan_cell_to_its_first_valid_sequence(name: &str) {
+    let out = scratch(name);
+    let scene = cell(name);
+    let (code, r) = plan_json(&scene, &out, &["--first-valid"]);
+    assert_eq!(code, Some(0), "{r}");
+    assert_eq!(r["kind"], "multi_goal");
+    assert_eq!(
+        (&r["solved"], &r["complete"]),
+        (&json_true(), &json_true()),
+        "{r}"
+    );
+    let text_ = std::fs::read_to_string(&scene).unwrap();
+    let mut names = pose_names(&text_);
+    let mut order: Vec<String> = r["order"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap().to_string())
+        .collect();
+    order.sort();
+    names.sort();
+    assert_eq!(order, names, "{name}: every pose once");
+    for p in r["poses"].as_array().unwrap() {
+        assert_eq!(p["status"], "in_sequence", "{p}");
+        assert!(p["configurations"].as_u64().unwrap() >= 2, "{p}");
+    }
+    let runs = r["runs"].as_u64().unwrap();
+    assert_eq!(r["first_valid_runs"].as_u64(), Some(runs));
+    assert!(runs < r["runs_max"].as_u64().unwrap());
+    let files = r["files"].as_array().unwrap();
+    let csv = files
+        .iter()
+        .map(|f| f.as_str().unwrap())
+        .find(|f| f.ends_with(".csv"))
+        .unwrap();
+    let rows = csv_rows(csv);
+    let rad = |d: Vec<f64>| -> Vec<f64> { d.iter().map(|d| d.to_radians()).collect() };
+    let start = rad(degrees_of(&text_, "start").unwrap());
+    let end = match degrees_of(&text_, "final") {
+        Some(f) => rad(f),
+        None => {
+            assert!(text_.contains("mode = \"tsp\""), "{name}: a tour");
+            start.clone()
+        }
+    };
+    for (row, q) in [(&rows[0], &start), (rows.last().unwrap(), &end)] {
+        assert!(
+            row.iter().zip(q).all(|(a, b)| (a - b).abs() < 1e-12),
+            "{name}: {row:?} != {q:?}"
+        );
+    }
+    let length = r["length"].as_f64().unwrap();
+    assert!(
+        (joint_length(&rows) - length).abs() <= 1e-9 * length,
+        "{length}"
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn plan_solves_the_pin_assembly_cell() {
+    plan_cell_to_its_first_valid_sequence("pin_assembly");
+}
+
+#[test]
+fn plan_solves_the_deburring_cell() {
+    plan_cell_to_its_first_valid_sequence("deburring");
+}
+
+#[test]
+fn plan_solves_the_grinding_cell() {
+    plan_cell_to_its_first_valid_sequence("grinding");
+}
+
+#[test]
+fn a_pose_without_a_free_configuration_is_reported_and_the_rest_solves() {
+    let out = scratch("spot-colliding");
+    let scene = std::fs::read_to_string(spot_welding()).unwrap();
+    let from = "{ name = \"B-pillar 3\", xyz = [-0.12, ";
+    assert!(scene.contains(from));
+    // The TCP 6 cm inside the B-pillar (a box 12 cm deep behind the face x = 0): the gun's
+    // electrode arm is inside it at every IK solution.
+    let edited = scene.replacen(from, "{ name = \"B-pillar 3\", xyz = [0.06, ", 1);
+    let path = out.join("colliding.toml");
+    std::fs::write(&path, &edited).unwrap();
+    let (code, r) = plan_json(&path, &out, &["--first-valid"]);
+    assert_eq!(code, Some(1), "not every pose is visited: {r}");
+    assert_eq!(
+        (&r["solved"], &r["complete"]),
+        (&json_true(), &serde_json::Value::Bool(false))
+    );
+    let bad: Vec<&serde_json::Value> = r["poses"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|p| p["status"] != "in_sequence")
+        .collect();
+    assert_eq!(bad.len(), 1, "{r}");
+    assert_eq!(bad[0]["name"], "B-pillar 3");
+    assert_eq!(bad[0]["status"], "no_free_configuration");
+    assert_eq!(bad[0]["configurations"], 0);
+    let order = r["order"].as_array().unwrap();
+    assert_eq!(order.len(), 15);
+    assert!(!order.iter().any(|v| v == "B-pillar 3"));
+    let o = mgp(&["check", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let line = line_of(&edited, "name = \"B-pillar 3\"");
+    let e = text(&o.stderr);
+    assert!(e.contains(&format!("colliding.toml:{line}:")), "{e}");
+    assert!(e.contains("pose 'B-pillar 3'"), "{e}");
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn an_empty_pose_list_is_bad_input() {
+    let out = scratch("spot-empty");
+    let scene = std::fs::read_to_string(spot_welding()).unwrap();
+    let a = scene.find("poses = [").unwrap();
+    let b = a + scene[a..].find("\n]").unwrap() + 2;
+    let edited = format!("{}poses = []{}", &scene[..a], &scene[b..]);
+    let path = out.join("empty.toml");
+    std::fs::write(&path, &edited).unwrap();
+    for cmd in ["plan", "check"] {
+        let o = mgp(&[cmd, path.to_str().unwrap(), "--quiet"][..if cmd == "plan" { 3 } else { 2 }]);
+        assert_eq!(o.status.code(), Some(2), "{cmd}");
+        let e = text(&o.stderr);
+        assert!(e.contains("at least one pose"), "{cmd}: {e}");
+        assert!(
+            e.contains(&format!("empty.toml:{}:", line_of(&edited, "poses = []"))),
+            "{cmd}: {e}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
