@@ -18,12 +18,14 @@
 //! its pose (forward kinematics, independent of the IK) and collision-free by FCL; the start
 //! and the final configuration are FCL-free; the straight joint-space move between the poses'
 //! configurations collides for a share of the pose pairs (the cells need detours); and the
-//! multi-goal loop (the file's strategy until the first valid sequence) gives a sequence that
-//! visits every pose once at one of its configurations, whose full path passes the dense FCL
-//! re-check.
+//! multi-goal loop (the file's strategy until the first valid sequence, and again for three
+//! times as many runs) gives sequences that visit every pose once at one of its configurations,
+//! whose full paths pass the dense FCL re-check.
 
 use mgp_core::math::Real;
-use mgp_core::scene_file::{DiscretizationSpec, Loaded, MultiGoalSettings, load_file};
+use mgp_core::scene_file::{
+    DiscretizationSpec, Loaded, MultiGoalOutcome, MultiGoalSettings, load_file,
+};
 use mgp_core::search::{SearchMode, Status};
 use mgp_core::sequence::planner::{Control, Limits, Target};
 use mgp_tests::recheck::{FclWorld, recheck_path};
@@ -267,7 +269,6 @@ fn check_mtp_cell(name: &str) {
         .find(|c| c.0 == name)
         .expect("a multi-goal cell");
     let l = load(name);
-    let dx = dx_max(&l);
     assert!(
         l.tasks.is_empty(),
         "{name}: multi-goal cells have no [[tasks]]"
@@ -353,7 +354,8 @@ fn check_mtp_cell(name: &str) {
         share >= blocked_share,
         "{name}: only {blocked} of {pairs} pose pairs have a blocked straight move"
     );
-    // The loop: the first valid sequence, then up to as many runs again.
+    // The loop: the first valid sequence, then three times as many runs (more edges, more
+    // virtual ones through the completed graph); both sequences are checked.
     let settings = MultiGoalSettings {
         limits: Limits {
             max_runs: None,
@@ -370,6 +372,36 @@ fn check_mtp_cell(name: &str) {
         o.report.runs_max,
         o.length.unwrap()
     );
+    check_mtp_outcome(name, &l, &mut world, &o, has_final);
+    let settings = MultiGoalSettings {
+        limits: Limits {
+            max_runs: Some(3 * first),
+            stop_at_first_valid: false,
+        },
+        ..MultiGoalSettings::default()
+    };
+    let o = l
+        .plan_multi_goal(0, &settings, &mut |_| Control::Continue, None)
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+    println!(
+        "{name}: after {} runs, length {:.3} rad",
+        o.report.runs,
+        o.length.unwrap()
+    );
+    check_mtp_outcome(name, &l, &mut world, &o, has_final);
+}
+
+/// A multi-goal outcome of `l`'s task: the sequence visits every pose once at one of its
+/// configurations, from the start (to the final goal), and its full path passes the dense FCL
+/// re-check.
+fn check_mtp_outcome(
+    name: &str,
+    l: &Loaded,
+    world: &mut FclWorld,
+    o: &MultiGoalOutcome,
+    has_final: bool,
+) {
+    let m = &l.multi_goal[0];
     let mut seen = vec![false; m.poses.len()];
     for s in &o.sequence {
         match s.target {
@@ -397,7 +429,7 @@ fn check_mtp_cell(name: &str) {
         assert_eq!(o.sequence.last().map(|s| s.target), Some(Target::Final));
     }
     let path: Vec<&[Real]> = o.path.iter().map(|q| &q[..]).collect();
-    let rc = recheck_path(&mut world, &l.robot, &path, dx).expect("re-check");
+    let rc = recheck_path(world, &l.robot, &path, dx_max(l)).expect("re-check");
     assert!(
         rc.is_free(),
         "{name}: the sequence's path collides under the FCL re-check: {:?}",
