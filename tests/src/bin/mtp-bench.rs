@@ -502,9 +502,37 @@ fn gtsp_part(json: bool, seeds: u64) -> Vec<String> {
         .collect()
 }
 
+/// `--help`.
+const USAGE: &str = "usage: mtp-bench [--json] [--max-runs K] [--builtin] [--scene NAME] \
+[--no-gtsp] [--no-cells] [--seeds K]
+
+  --json         print one JSON object {\"cells\":[...],\"gtsp\":[...]} and nothing else
+  --max-runs K   at most K planning runs per strategy (default: until every pair is planned)
+  --builtin      also the built-in PUMA 260 cell
+  --scene NAME   only scenes/NAME.toml
+  --no-gtsp      skip the GTSPLIB part
+  --no-cells     skip the cells part
+  --seeds K      GTSPLIB over seeds 1..=K (table only; skips the cells)";
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let has = |f: &str| args.iter().any(|a| a == f);
+    if has("--help") || has("-h") {
+        println!("{USAGE}");
+        return;
+    }
+    let mut rest = args.iter().skip(1);
+    while let Some(a) = rest.next() {
+        match a.as_str() {
+            "--json" | "--builtin" | "--no-gtsp" | "--no-cells" => {}
+            "--max-runs" | "--scene" | "--seeds" => {
+                if rest.next().is_none() {
+                    die(format!("{a} needs a value\n{USAGE}"));
+                }
+            }
+            _ => die(format!("unknown argument {a}\n{USAGE}")),
+        }
+    }
     let value = |f: &str| {
         args.iter()
             .position(|a| a == f)
