@@ -2,13 +2,18 @@
  * values, too-small buffers (with the size needed), bad shapes, freed and invalid handles,
  * poisoned handles, URDF errors and the status strings; for the planner also bad configs, no
  * path, start/goal in collision, budget, out of memory (tiny block), cancel, fixed-memory
- * capacities, and the robot or scene freed or poisoned under a planner. Prints one line per check and
+ * capacities, and the robot or scene freed or poisoned under a planner; for multi-goal
+ * problems NULL arguments, wrong DOF, NaN poses and configurations, an empty goal set,
+ * unreachable and colliding goals reported per goal, too-small buffers, run limits and the
+ * progress callback, a changed or freed scene, caller memory, poisoning; scene-file errors.
+ * Prints one line per check and
  * "N passed, N failed"; exits nonzero on any failure.
  * Usage: test_status REPO_ROOT (for the robots/ and examples_c/data/ files). */
 #include <math.h>
 #include <pthread.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "mgp.h"
@@ -34,21 +39,24 @@ static void test_status_strings(void) {
     uint32_t v;
     int all_known = 1;
     EXPECT("status_str(OK) is \"ok\"", strcmp(mgp_status_str(MGP_STATUS_OK), "ok") == 0);
-    for (v = 1; v <= 17; v++) {
+    for (v = 1; v <= 18; v++) {
         if (strcmp(mgp_status_str(v), "unknown status") == 0) all_known = 0;
     }
-    for (v = 32; v <= 38; v++) {
+    for (v = 32; v <= 41; v++) {
         if (strcmp(mgp_status_str(v), "unknown status") == 0) all_known = 0;
     }
     EXPECT("status_str of every defined value is specific", all_known);
-    EXPECT("status_str(18) is unknown", strcmp(mgp_status_str(18), "unknown status") == 0);
+    EXPECT("status_str(19) is unknown", strcmp(mgp_status_str(19), "unknown status") == 0);
+    EXPECT("status_str(42) is unknown", strcmp(mgp_status_str(42), "unknown status") == 0);
     EXPECT("status_str(31) is unknown", strcmp(mgp_status_str(31), "unknown status") == 0);
     EXPECT("status_str(UINT32_MAX) is unknown",
            strcmp(mgp_status_str(UINT32_MAX), "unknown status") == 0);
     EXPECT("status values are stable",
            MGP_STATUS_OK == 0 && MGP_STATUS_ERR_BUFFER_TOO_SMALL == 6 &&
                MGP_STATUS_ERR_PANIC == 10 && MGP_STATUS_NO_PATH == 32 &&
-               MGP_STATUS_OUT_OF_MEMORY == 34 && MGP_STATUS_CANCELLED == 35);
+               MGP_STATUS_OUT_OF_MEMORY == 34 && MGP_STATUS_CANCELLED == 35 &&
+               MGP_STATUS_ERR_SCENE_FILE == 18 && MGP_STATUS_NO_GOALS == 39 &&
+               MGP_STATUS_NO_SEQUENCE == 40 && MGP_STATUS_ERR_SCENE_CHANGED == 41);
     EXPECT("abi version matches", mgp_abi_version() == MGP_ABI_VERSION);
     EXPECT("builtin name out of range is NULL", mgp_builtin_robot_name(99) == NULL);
 }
@@ -1158,6 +1166,455 @@ static void test_planner(void) {
     test_planner_handles();
 }
 
+/* ---------------------------------------------------------------------------------------- */
+/* Multi-goal planning (mgp_mtp_*) and scene files (mgp_scene_file_*). */
+
+static int stop_at_once(const mgp_mtp_progress *p, void *userdata) {
+    unsigned *calls = (unsigned *)userdata;
+    (*calls)++;
+    return p->runs >= 1;
+}
+
+/* A goal of one configuration. */
+static mgp_mtp_goal config_goal(const double *q, size_t len) {
+    mgp_mtp_goal g;
+    memset(&g, 0, sizeof g);
+    g.kind = MGP_GOAL_CONFIGURATIONS;
+    g.pose = IDENTITY;
+    g.configurations = q;
+    g.configurations_len = len;
+    return g;
+}
+
+static mgp_mtp_goal pose_goal(mgp_pose p) {
+    mgp_mtp_goal g;
+    memset(&g, 0, sizeof g);
+    g.kind = MGP_GOAL_POSE;
+    g.pose = p;
+    return g;
+}
+
+static mgp_mtp_problem problem_of(const double *start, size_t start_len, const mgp_mtp_goal *goals,
+                                  size_t n) {
+    mgp_mtp_problem p;
+    p.task = MGP_MTP_SEQUENCE;
+    p.start = start;
+    p.start_len = start_len;
+    p.goals = goals;
+    p.goals_len = n;
+    p.final_goal = NULL;
+    return p;
+}
+
+static void test_mtp_create(mgp_robot *r, mgp_scene *s, const mgp_mtp_config *c) {
+    mgp_mtp *m = (mgp_mtp *)&passed; /* sentinel: untouched on failure */
+    mgp_mtp_goal goals[2];
+    mgp_mtp_problem pr;
+    mgp_mtp_config bad_c;
+    double nan_q[PDOF], out_q[PDOF];
+    mgp_pose nan_pose = IDENTITY, skew = IDENTITY;
+    char msg[256];
+    goals[0] = config_goal(P_GOAL, PDOF);
+    goals[1] = config_goal(P_FAR, PDOF);
+    pr = problem_of(P_START, PDOF, goals, 2);
+
+    EXPECT_STATUS("mtp_new(NULL robot)", mgp_mtp_new(NULL, s, c, &pr, &m),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("mtp_new(NULL scene)", mgp_mtp_new(r, NULL, c, &pr, &m),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("mtp_new(NULL config)", mgp_mtp_new(r, s, NULL, &pr, &m),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("mtp_new(NULL problem)", mgp_mtp_new(r, s, c, NULL, &m),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("mtp_new(NULL out)", mgp_mtp_new(r, s, c, &pr, NULL),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("mtp_new(scene as robot)",
+                  mgp_mtp_new((mgp_robot *)(void *)s, s, c, &pr, &m),
+                  MGP_STATUS_ERR_INVALID_HANDLE);
+    pr.goals = NULL;
+    EXPECT_STATUS("mtp_new(NULL goals, 2)", mgp_mtp_new(r, s, c, &pr, &m),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    pr.goals_len = 0;
+    EXPECT_STATUS("mtp_new(empty goal set)", mgp_mtp_new(r, s, c, &pr, &m), MGP_STATUS_NO_GOALS);
+    pr = problem_of(P_START, 5, goals, 2);
+    EXPECT_STATUS("mtp_new(start of 5 values)", mgp_mtp_new(r, s, c, &pr, &m),
+                  MGP_STATUS_ERR_DOF_MISMATCH);
+    goals[1] = config_goal(P_FAR, 5);
+    pr = problem_of(P_START, PDOF, goals, 2);
+    EXPECT_STATUS("mtp_new(goal of 5 values)", mgp_mtp_new(r, s, c, &pr, &m),
+                  MGP_STATUS_ERR_DOF_MISMATCH);
+    EXPECT_STATUS("goal DOF message", mgp_last_error_message(NULL, msg, sizeof msg, NULL),
+                  MGP_STATUS_OK);
+    EXPECT("goal DOF message names the goal", strstr(msg, "goal") != NULL);
+    memcpy(nan_q, P_FAR, sizeof nan_q);
+    nan_q[2] = NAN;
+    goals[1] = config_goal(nan_q, PDOF);
+    EXPECT_STATUS("mtp_new(NaN configuration)", mgp_mtp_new(r, s, c, &pr, &m),
+                  MGP_STATUS_ERR_NON_FINITE);
+    nan_pose.position.y = NAN;
+    goals[1] = pose_goal(nan_pose);
+    EXPECT_STATUS("mtp_new(NaN pose)", mgp_mtp_new(r, s, c, &pr, &m), MGP_STATUS_ERR_NON_FINITE);
+    skew.orientation.w = 0.5;
+    goals[1] = pose_goal(skew);
+    EXPECT_STATUS("mtp_new(non-unit quaternion)", mgp_mtp_new(r, s, c, &pr, &m),
+                  MGP_STATUS_ERR_INVALID_ARGUMENT);
+    goals[1] = config_goal(P_FAR, PDOF);
+    goals[1].kind = 7;
+    EXPECT_STATUS("mtp_new(unknown goal kind)", mgp_mtp_new(r, s, c, &pr, &m),
+                  MGP_STATUS_ERR_INVALID_ARGUMENT);
+    goals[1] = config_goal(P_FAR, PDOF);
+    pr = problem_of(nan_q, PDOF, goals, 2);
+    EXPECT_STATUS("mtp_new(NaN start)", mgp_mtp_new(r, s, c, &pr, &m), MGP_STATUS_ERR_NON_FINITE);
+    memcpy(out_q, P_START, sizeof out_q);
+    out_q[1] = 10.0;
+    pr = problem_of(out_q, PDOF, goals, 2);
+    EXPECT_STATUS("mtp_new(start outside the limits)", mgp_mtp_new(r, s, c, &pr, &m),
+                  MGP_STATUS_ERR_OUT_OF_LIMITS);
+    pr = problem_of(P_START, PDOF, goals, 2);
+    pr.task = 9;
+    EXPECT_STATUS("mtp_new(unknown task)", mgp_mtp_new(r, s, c, &pr, &m),
+                  MGP_STATUS_ERR_INVALID_ARGUMENT);
+    pr.task = MGP_MTP_TOUR;
+    pr.final_goal = &goals[0];
+    EXPECT_STATUS("mtp_new(tour with a final goal)", mgp_mtp_new(r, s, c, &pr, &m),
+                  MGP_STATUS_ERR_INVALID_ARGUMENT);
+    pr = problem_of(P_START, PDOF, goals, 2);
+    bad_c = *c;
+    bad_c.strategy = 9;
+    EXPECT_STATUS("mtp_new(unknown strategy)", mgp_mtp_new(r, s, &bad_c, &pr, &m),
+                  MGP_STATUS_ERR_INVALID_CONFIG);
+    bad_c = *c;
+    bad_c.max_configurations = 0;
+    EXPECT_STATUS("mtp_new(max_configurations 0)", mgp_mtp_new(r, s, &bad_c, &pr, &m),
+                  MGP_STATUS_ERR_INVALID_CONFIG);
+    bad_c = *c;
+    bad_c.flags = 0x80;
+    EXPECT_STATUS("mtp_new(unknown flags)", mgp_mtp_new(r, s, &bad_c, &pr, &m),
+                  MGP_STATUS_ERR_INVALID_CONFIG);
+    bad_c = *c;
+    bad_c.planner.weight = 2.0;
+    EXPECT_STATUS("mtp_new(planner weight 2)", mgp_mtp_new(r, s, &bad_c, &pr, &m),
+                  MGP_STATUS_ERR_INVALID_CONFIG);
+    EXPECT("mtp out-param untouched on failure", m == (mgp_mtp *)&passed);
+    mgp_mtp_free(NULL);
+    mgp_mtp_deinit(NULL);
+    EXPECT("mtp_free(NULL) is a no-op", 1);
+}
+
+static void test_mtp_run(mgp_robot *r, mgp_scene *s, const mgp_mtp_config *c) {
+    mgp_mtp *m = NULL;
+    mgp_mtp_goal goals[4];
+    mgp_mtp_problem pr;
+    mgp_mtp_pose_report rep[8];
+    mgp_mtp_stop stops[8];
+    mgp_mtp_state st;
+    mgp_mtp_run_options o = {0, 0, 0, NULL, NULL};
+    static double full[6 * 4096];
+    double collide_q[PDOF];
+    const mgp_pose far_away = {{5.0, 0.0, 0.3}, {1, 0, 0, 0}};
+    mgp_distance_result d;
+    size_t needed = 99, i;
+    unsigned calls = 0;
+    int in_seq = 0;
+    char msg[256];
+
+    /* A configuration inside the wall: the first colliding one on the straight move from
+     * P_START to P_FAR (found by the distance query, independently of the planner). */
+    for (i = 0; i <= 100; i++) {
+        size_t j;
+        for (j = 0; j < PDOF; j++) {
+            collide_q[j] = P_START[j] + (P_FAR[j] - P_START[j]) * (double)i / 100.0;
+        }
+        if (mgp_scene_distance(s, r, collide_q, PDOF, &d) == MGP_STATUS_OK && d.colliding) break;
+    }
+    EXPECT("a colliding configuration between P_START and P_FAR", i <= 100 && d.colliding);
+    goals[0] = config_goal(P_GOAL, PDOF);
+    goals[1] = pose_goal(far_away);
+    goals[2] = config_goal(collide_q, PDOF);
+    goals[3] = config_goal(P_FAR, PDOF);
+    pr = problem_of(P_START, PDOF, goals, 4);
+    EXPECT_STATUS("mtp_new (4 goals, 2 unusable)", mgp_mtp_new(r, s, c, &pr, &m), MGP_STATUS_OK);
+    if (m == NULL) return;
+    EXPECT_STATUS("pose_status(1 entry)", mgp_mtp_pose_status(m, rep, 1, &needed),
+                  MGP_STATUS_ERR_BUFFER_TOO_SMALL);
+    EXPECT("pose_status reports the size needed", needed == 4);
+    EXPECT_STATUS("pose_status(NULL, 4)", mgp_mtp_pose_status(m, NULL, 4, &needed),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("pose_status", mgp_mtp_pose_status(m, rep, 8, &needed), MGP_STATUS_OK);
+    EXPECT("far pose reported unreachable", rep[1].status == MGP_POSE_UNREACHABLE &&
+                                                rep[1].solutions == 0 && rep[1].kept == 0 &&
+                                                rep[1].first_node == MGP_NO_INDEX);
+    EXPECT("colliding configuration reported", rep[2].status == MGP_POSE_NO_FREE_CONFIGURATION &&
+                                                   rep[2].colliding == 1);
+    EXPECT("usable goals pending before a run",
+           rep[0].status == MGP_POSE_PENDING && rep[3].status == MGP_POSE_PENDING &&
+               rep[0].kept == 1 && rep[0].first_node == 1 && rep[3].first_node == 2);
+    EXPECT_STATUS("sequence before a run", mgp_mtp_sequence(m, stops, 8, &needed),
+                  MGP_STATUS_NO_SEQUENCE);
+    EXPECT("no sequence: needed 0", needed == 0);
+    EXPECT_STATUS("full path before a run", mgp_mtp_full_path(m, full, 6, &needed),
+                  MGP_STATUS_NO_SEQUENCE);
+    EXPECT_STATUS("report(NULL)", mgp_mtp_report(m, NULL), MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("report", mgp_mtp_report(m, &st), MGP_STATUS_OK);
+    EXPECT("report before a run", st.stop == MGP_MTP_STOP_NONE && st.runs == 0 && !st.valid &&
+                                      st.nodes == 3 && st.runs_max == 3 && st.poses == 4 &&
+                                      st.first_valid_runs == MGP_NO_INDEX && st.dof == PDOF);
+
+    EXPECT_STATUS("run(NULL mtp)", mgp_mtp_run(NULL, &o), MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("run(NULL options)", mgp_mtp_run(m, NULL), MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("run(robot as mtp)", mgp_mtp_run((mgp_mtp *)(void *)r, &o),
+                  MGP_STATUS_ERR_INVALID_HANDLE);
+    o.strategy = 12;
+    EXPECT_STATUS("run(unknown strategy)", mgp_mtp_run(m, &o), MGP_STATUS_ERR_INVALID_CONFIG);
+    o.strategy = 0;
+    o.flags = 0x10;
+    EXPECT_STATUS("run(unknown flags)", mgp_mtp_run(m, &o), MGP_STATUS_ERR_INVALID_CONFIG);
+    o.flags = 0;
+    o.max_runs = 1;
+    {
+        mgp_status rs = mgp_mtp_run(m, &o);
+        if (rs != MGP_STATUS_NO_SEQUENCE) {
+            mgp_last_error_message(m, msg, sizeof msg, NULL);
+            printf("  run(1 run): %s (%s)\n", mgp_status_str(rs), msg);
+        }
+        EXPECT("run(1 run): no sequence yet", rs == MGP_STATUS_NO_SEQUENCE);
+    }
+    EXPECT_STATUS("report after 1 run", mgp_mtp_report(m, &st), MGP_STATUS_OK);
+    EXPECT("stopped by max_runs", st.stop == MGP_MTP_STOP_MAX_RUNS && st.runs == 1 && !st.valid);
+    o.max_runs = 0;
+    o.flags = MGP_MTP_STOP_AT_FIRST_VALID;
+    o.strategy = MGP_STRATEGY_P1;
+    EXPECT_STATUS("run to the first valid sequence (P1)", mgp_mtp_run(m, &o), MGP_STATUS_OK);
+    EXPECT_STATUS("report after the first valid", mgp_mtp_report(m, &st), MGP_STATUS_OK);
+    EXPECT("stopped at the first valid sequence",
+           st.stop == MGP_MTP_STOP_FIRST_VALID && st.valid && st.sequence_len == 3 &&
+               st.first_valid_runs == st.runs && st.best_length > 0);
+    o.flags = 0;
+    o.strategy = 0;
+    o.progress = stop_at_once;
+    o.userdata = &calls;
+    EXPECT_STATUS("run with a stopping callback", mgp_mtp_run(m, &o), MGP_STATUS_OK);
+    EXPECT_STATUS("report after the callback", mgp_mtp_report(m, &st), MGP_STATUS_OK);
+    EXPECT("the callback stopped it after one call (userdata passed)",
+           calls == 1 && st.stop == MGP_MTP_STOP_CALLBACK);
+    o.progress = NULL;
+    o.userdata = NULL;
+    EXPECT_STATUS("run to the end", mgp_mtp_run(m, &o), MGP_STATUS_OK);
+    EXPECT_STATUS("report at the end", mgp_mtp_report(m, &st), MGP_STATUS_OK);
+    EXPECT("every pair planned", st.stop == MGP_MTP_STOP_ALL_PLANNED && st.runs <= st.runs_max);
+    EXPECT_STATUS("pose_status after runs", mgp_mtp_pose_status(m, rep, 8, &needed),
+                  MGP_STATUS_OK);
+    EXPECT("usable goals in the sequence, the others still reported",
+           rep[0].status == MGP_POSE_IN_SEQUENCE && rep[3].status == MGP_POSE_IN_SEQUENCE &&
+               rep[1].status == MGP_POSE_UNREACHABLE &&
+               rep[2].status == MGP_POSE_NO_FREE_CONFIGURATION);
+    EXPECT_STATUS("sequence(NULL, 0)", mgp_mtp_sequence(m, NULL, 0, &needed),
+                  MGP_STATUS_ERR_BUFFER_TOO_SMALL);
+    EXPECT("sequence reports the stops needed", needed == 3);
+    EXPECT_STATUS("sequence", mgp_mtp_sequence(m, stops, 8, &needed), MGP_STATUS_OK);
+    for (i = 0; i < needed; i++) {
+        in_seq += stops[i].target == MGP_TARGET_POSE && (stops[i].pose == 0 || stops[i].pose == 3);
+    }
+    EXPECT("sequence: start, then goals 0 and 3",
+           stops[0].target == MGP_TARGET_START && same_q(stops[0].configuration, P_START, PDOF) &&
+               in_seq == 2 && stops[2].leg_length == 0.0);
+    EXPECT_STATUS("full_path(NULL, 0)", mgp_mtp_full_path(m, NULL, 0, &needed),
+                  MGP_STATUS_ERR_BUFFER_TOO_SMALL);
+    EXPECT("full path reports the values needed", needed >= 3 * PDOF && needed % PDOF == 0);
+    EXPECT_STATUS("full_path(one too few)", mgp_mtp_full_path(m, full, needed - 1, &needed),
+                  MGP_STATUS_ERR_BUFFER_TOO_SMALL);
+    EXPECT_STATUS("full_path", mgp_mtp_full_path(m, full, 6 * 4096, &needed), MGP_STATUS_OK);
+    EXPECT("full path starts at the start and passes the stops",
+           same_q(full, P_START, PDOF) && stops[1].path_index < needed / PDOF &&
+               same_q(full + stops[1].path_index * PDOF, stops[1].configuration, PDOF) &&
+               same_q(full + (needed / PDOF - 1) * PDOF, stops[2].configuration, PDOF));
+
+    /* The robot or the scene changed: the stored paths are stale. */
+    {
+        mgp_scene *s2 = NULL;
+        mgp_mtp *m2 = NULL;
+        uint32_t id = 0;
+        const mgp_shape ball = {MGP_SHAPE_SPHERE, 0.05, 0, {0, 0, 0}, NULL, 0};
+        mgp_pose at = {{0.0, -0.6, 0.1}, {1, 0, 0, 0}};
+        mgp_scene_new(&s2);
+        mgp_scene_add_obstacle(s2, &ball, &at, &id);
+        EXPECT_STATUS("mtp_new on a second scene", mgp_mtp_new(r, s2, c, &pr, &m2), MGP_STATUS_OK);
+        at.position.x = 0.01;
+        mgp_scene_move_obstacle(s2, id, &at);
+        EXPECT_STATUS("run after the scene changed", mgp_mtp_run(m2, &o),
+                      MGP_STATUS_ERR_SCENE_CHANGED);
+        mgp_scene_free(s2);
+        EXPECT_STATUS("run after the scene was freed", mgp_mtp_run(m2, &o),
+                      MGP_STATUS_ERR_INVALID_HANDLE);
+        EXPECT_STATUS("report still works", mgp_mtp_report(m2, &st), MGP_STATUS_OK);
+        mgp_mtp_free(m2);
+    }
+
+    EXPECT_STATUS("mtp_test_panic", mgp_mtp_test_panic(m), MGP_STATUS_ERR_PANIC);
+    EXPECT_STATUS("run on a poisoned problem", mgp_mtp_run(m, &o), MGP_STATUS_ERR_POISONED);
+    EXPECT_STATUS("report on a poisoned problem", mgp_mtp_report(m, &st),
+                  MGP_STATUS_ERR_POISONED);
+    EXPECT_STATUS("sequence on a poisoned problem", mgp_mtp_sequence(m, stops, 8, &needed),
+                  MGP_STATUS_ERR_POISONED);
+    EXPECT_STATUS("message of a poisoned problem",
+                  mgp_last_error_message(m, msg, sizeof msg, NULL), MGP_STATUS_OK);
+    EXPECT("poisoned message names the panic", strstr(msg, "panic") != NULL);
+    mgp_mtp_free(m);
+    EXPECT_STATUS("run after free", mgp_mtp_run(m, &o), MGP_STATUS_ERR_INVALID_HANDLE);
+    mgp_mtp_free(m); /* a second free is detected and ignored */
+
+    /* No usable goal: created (the reports say why), but nothing to run. */
+    goals[0] = pose_goal(far_away);
+    goals[1] = config_goal(collide_q, PDOF);
+    pr = problem_of(P_START, PDOF, goals, 2);
+    EXPECT_STATUS("mtp_new (no usable goal)", mgp_mtp_new(r, s, c, &pr, &m), MGP_STATUS_OK);
+    EXPECT_STATUS("run without usable goals", mgp_mtp_run(m, &o), MGP_STATUS_NO_GOALS);
+    EXPECT_STATUS("sequence without usable goals", mgp_mtp_sequence(m, stops, 8, &needed),
+                  MGP_STATUS_NO_GOALS);
+    EXPECT_STATUS("pose_status without usable goals", mgp_mtp_pose_status(m, rep, 8, &needed),
+                  MGP_STATUS_OK);
+    EXPECT("both reported", needed == 2 && rep[0].status == MGP_POSE_UNREACHABLE &&
+                                rep[1].status == MGP_POSE_NO_FREE_CONFIGURATION);
+    mgp_mtp_free(m);
+}
+
+static void test_mtp_memory(mgp_robot *r, mgp_scene *s, const mgp_mtp_config *c) {
+    mgp_mtp *heap = NULL, *fixed = NULL;
+    mgp_mtp_goal goals[2];
+    mgp_mtp_problem pr;
+    mgp_mtp_state a, b;
+    mgp_mtp_run_options o = {0, 0, 0, NULL, NULL};
+    size_t size = 0, align = 0;
+    unsigned char *raw, *mem;
+    goals[0] = config_goal(P_GOAL, PDOF);
+    goals[1] = config_goal(P_FAR, PDOF);
+    pr = problem_of(P_START, PDOF, goals, 2);
+    EXPECT_STATUS("mtp_mem_size(NULL config)", mgp_mtp_mem_size(NULL, &pr, &size, &align),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("mtp_mem_size(NULL size)", mgp_mtp_mem_size(c, &pr, NULL, &align),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("mtp_mem_size", mgp_mtp_mem_size(c, &pr, &size, &align), MGP_STATUS_OK);
+    EXPECT("mtp_mem_size: a power-of-two alignment", align >= 8 && (align & (align - 1)) == 0);
+    raw = malloc(size + 2 * align);
+    if (raw == NULL) return;
+    mem = raw + (align - (size_t)((uintptr_t)raw % align)) % align;
+    EXPECT_STATUS("mtp_init(len one short)", mgp_mtp_init(mem, size - 1, r, s, c, &pr, &fixed),
+                  MGP_STATUS_ERR_BUFFER_TOO_SMALL);
+    EXPECT_STATUS("mtp_init(misaligned)", mgp_mtp_init(mem + 1, size, r, s, c, &pr, &fixed),
+                  MGP_STATUS_ERR_INVALID_ARGUMENT);
+    EXPECT_STATUS("mtp_init(NULL mem)", mgp_mtp_init(NULL, size, r, s, c, &pr, &fixed),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("mtp_init", mgp_mtp_init(mem, size, r, s, c, &pr, &fixed), MGP_STATUS_OK);
+    EXPECT("the handle is inside mem",
+           (unsigned char *)fixed >= mem && (unsigned char *)fixed < mem + size);
+    EXPECT_STATUS("mtp_new (same problem)", mgp_mtp_new(r, s, c, &pr, &heap), MGP_STATUS_OK);
+    EXPECT_STATUS("run in caller memory", mgp_mtp_run(fixed, &o), MGP_STATUS_OK);
+    EXPECT_STATUS("run on the heap", mgp_mtp_run(heap, &o), MGP_STATUS_OK);
+    mgp_mtp_report(fixed, &a);
+    mgp_mtp_report(heap, &b);
+    EXPECT("caller memory and heap give the same result",
+           a.valid && b.valid && a.runs == b.runs && a.best_length == b.best_length &&
+               a.full_path_len == b.full_path_len);
+    mgp_mtp_deinit(fixed);
+    mgp_mtp_free(heap);
+    free(raw);
+}
+
+static void test_mtp_urdf(const char *root, mgp_scene *s) {
+    char path[1024];
+    mgp_robot *u = NULL;
+    mgp_mtp *m = (mgp_mtp *)&passed;
+    mgp_mtp_goal goals[1];
+    mgp_mtp_problem pr;
+    mgp_mtp_config c = mgp_mtp_config_default();
+    const double home[6] = {0, -1.2, 1.0, 0, 0.5, 0};
+    snprintf(path, sizeof path, "%s/robots/kuka_kr16_2/kr16_2.urdf", root);
+    if (mgp_robot_new_urdf(path, NULL, &u) != MGP_STATUS_OK) {
+        EXPECT("urdf robot for mtp", 0);
+        return;
+    }
+    c.planner.max_step = 0.05;
+    goals[0] = pose_goal(IDENTITY);
+    pr = problem_of(home, 6, goals, 1);
+    EXPECT_STATUS("mtp_new(pose goal, robot without IK)", mgp_mtp_new(u, s, &c, &pr, &m),
+                  MGP_STATUS_ERR_NO_IK_SOLVER);
+    mgp_robot_free(u);
+}
+
+static void test_scene_file(const char *root) {
+    char path[1024], msg[512];
+    mgp_scene_file *f = (mgp_scene_file *)&passed;
+    mgp_scene_file_contents info;
+    mgp_mtp_problem pr;
+    mgp_ptp_task t;
+    const char *bad = "name = \"x\"\n[robot]\nbuiltin = \"r2d2\"\n";
+    EXPECT_STATUS("scene_file_load(NULL path)", mgp_scene_file_load(NULL, &f),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("scene_file_load(NULL out)", mgp_scene_file_load("x.toml", NULL),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("scene_file_load(missing file)", mgp_scene_file_load("/nonexistent.toml", &f),
+                  MGP_STATUS_ERR_IO);
+    EXPECT_STATUS("scene_file_load_str(unknown robot)",
+                  mgp_scene_file_load_str(bad, strlen(bad), "bad.toml", &f),
+                  MGP_STATUS_ERR_SCENE_FILE);
+    mgp_last_error_message(NULL, msg, sizeof msg, NULL);
+    EXPECT("scene file message names file and line", strstr(msg, "bad.toml:3") != NULL);
+    EXPECT_STATUS("scene_file_load_str(not TOML)", mgp_scene_file_load_str("[[[", 3, NULL, &f),
+                  MGP_STATUS_ERR_SCENE_FILE);
+    EXPECT_STATUS("scene_file_load_str(not UTF-8)", mgp_scene_file_load_str("\xff", 1, NULL, &f),
+                  MGP_STATUS_ERR_INVALID_ARGUMENT);
+    EXPECT("scene file out-param untouched on failure", f == (mgp_scene_file *)&passed);
+    snprintf(path, sizeof path, "%s/scenes/simple.toml", root);
+    EXPECT_STATUS("scene_file_load(simple.toml)", mgp_scene_file_load(path, &f), MGP_STATUS_OK);
+    EXPECT_STATUS("scene_file_info", mgp_scene_file_info(f, &info), MGP_STATUS_OK);
+    EXPECT("simple.toml: 6 joints, tasks, no multi-goal task",
+           info.dof == 6 && info.tasks > 0 && info.multi_goal_tasks == 0);
+    EXPECT_STATUS("scene_file_task(past the end)", mgp_scene_file_task(f, info.tasks, &t),
+                  MGP_STATUS_ERR_NOT_FOUND);
+    EXPECT_STATUS("scene_file_task(0)", mgp_scene_file_task(f, 0, &t), MGP_STATUS_OK);
+    EXPECT("task 0 has a start and a goal", t.starts_len == 6 && t.goals_len % 6 == 0 &&
+                                                t.goals_len > 0 && t.name != NULL);
+    EXPECT_STATUS("scene_file_multi_goal(none)", mgp_scene_file_multi_goal(f, 0, &pr, NULL, NULL),
+                  MGP_STATUS_ERR_NOT_FOUND);
+    EXPECT_STATUS("scene_file_multi_goal(NULL problem)",
+                  mgp_scene_file_multi_goal(f, 0, NULL, NULL, NULL), MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("scene_file_robot(NULL out)", mgp_scene_file_robot(f, NULL),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("scene_file_info(robot as file)",
+                  mgp_scene_file_info((mgp_scene_file *)(void *)&passed, &info),
+                  MGP_STATUS_ERR_INVALID_HANDLE);
+    mgp_scene_file_free(f);
+    mgp_scene_file_free(f);
+    mgp_scene_file_free(NULL);
+    EXPECT_STATUS("scene_file_info after free", mgp_scene_file_info(f, &info),
+                  MGP_STATUS_ERR_INVALID_HANDLE);
+}
+
+static void test_mtp(const char *root) {
+    mgp_robot *r = NULL;
+    mgp_scene *s = NULL;
+    const mgp_shape wall = {MGP_SHAPE_BOX, 0, 0, {0.12, 0.04, 0.2}, NULL, 0};
+    const mgp_pose wall_at = {{0.42, 0.0, 0.1}, {1, 0, 0, 0}};
+    mgp_mtp_config c = mgp_mtp_config_default();
+    uint32_t id = 0;
+    EXPECT("mtp config defaults", c.strategy == MGP_STRATEGY_P3 && c.seed == 1 &&
+                                      c.max_configurations == 8 &&
+                                      (c.planner.flags & MGP_PLANNER_SHORTCUT) != 0);
+    c.planner.memory_bytes = 4u << 20;
+    if (mgp_robot_new_builtin("puma260", &r) != MGP_STATUS_OK || mgp_scene_new(&s) != MGP_STATUS_OK ||
+        mgp_scene_add_obstacle(s, &wall, &wall_at, &id) != MGP_STATUS_OK) {
+        EXPECT("mtp setup", 0);
+        return;
+    }
+    test_mtp_create(r, s, &c);
+    test_mtp_run(r, s, &c);
+    test_mtp_memory(r, s, &c);
+    test_mtp_urdf(root, s);
+    mgp_scene_free(s);
+    mgp_robot_free(r);
+    test_scene_file(root);
+}
+
 int main(int argc, char **argv) {
     mgp_robot *r = NULL;
     const char *root = argc > 1 ? argv[1] : ".";
@@ -1175,6 +1632,7 @@ int main(int argc, char **argv) {
     test_desc();
     test_threads();
     test_planner();
+    test_mtp(root);
     printf("%d passed, %d failed\n", passed, failed);
     return failed != 0;
 }

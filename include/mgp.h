@@ -61,6 +61,97 @@
 // to the reference. Without it every 2π variant within the limits is returned.
 #define MGP_IK_NEAREST_TURN 1
 
+// `mgp_mtp_problem.task`: an open sequence from the start (ending at the final goal if one
+// is given), the paper's SSP++.
+#define MGP_MTP_SEQUENCE 1
+
+// `mgp_mtp_problem.task`: a closed tour back to the start, the paper's TSP++.
+#define MGP_MTP_TOUR 2
+
+// `mgp_mtp_goal.kind`: a tool pose (world frame), expanded by the robot's inverse kinematics.
+#define MGP_GOAL_POSE 1
+
+// `mgp_mtp_goal.kind`: a group of configurations given directly (any one of them will do).
+#define MGP_GOAL_CONFIGURATIONS 2
+
+// Strategy P0: a random candidate pair per run (`seed`).
+#define MGP_STRATEGY_P0 1
+
+// Strategy P1: the candidate pair nearest in joint space.
+#define MGP_STRATEGY_P1 2
+
+// Strategy P2: from the current configuration to every configuration not yet visited.
+#define MGP_STRATEGY_P2 3
+
+// Strategy P3 (the default): many starts and goals per run, every pair a missing edge.
+#define MGP_STRATEGY_P3 4
+
+// `mgp_mtp_config.flags`: expand a pose into every 2π turn of each IK branch within the
+// limits (default: per branch the turn nearest the start).
+#define MGP_MTP_ALL_TURNS 1
+
+// `mgp_mtp_run_options.flags`: return as soon as the first valid sequence exists.
+#define MGP_MTP_STOP_AT_FIRST_VALID 1
+
+// Pose status: has configurations in the graph, not (yet) in the best sequence.
+#define MGP_POSE_PENDING 0
+
+// Pose status: visited by the best sequence.
+#define MGP_POSE_IN_SEQUENCE 1
+
+// Pose status: no IK solution within the joint limits (or no given configuration within them).
+#define MGP_POSE_UNREACHABLE 2
+
+// Pose status: configurations exist but every one collides.
+#define MGP_POSE_NO_FREE_CONFIGURATION 3
+
+// Pose status: no configuration can be connected to the start any more (every run to them
+// failed): left out of the sequence.
+#define MGP_POSE_NOT_CONNECTED 4
+
+// `mgp_mtp_stop.target`: the start configuration.
+#define MGP_TARGET_START 0
+
+// `mgp_mtp_stop.target`: goal `pose` of the problem.
+#define MGP_TARGET_POSE 1
+
+// `mgp_mtp_stop.target`: the final goal.
+#define MGP_TARGET_FINAL 2
+
+// `mgp_mtp_progress.last`: the run found a path, stored as the edge `from`–`to`.
+#define MGP_MTP_RUN_EDGE 1
+
+// `mgp_mtp_progress.last`: the run found no path (its pairs are marked failed).
+#define MGP_MTP_RUN_FAILED 2
+
+// `mgp_mtp_progress.last`: the planner rejected configuration `from` as a terminal (it is
+// dropped; not counted as a run).
+#define MGP_MTP_RUN_REJECTED 3
+
+// `mgp_mtp_state.stop`: `mgp_mtp_run` was not called yet.
+#define MGP_MTP_STOP_NONE 0
+
+// `mgp_mtp_state.stop`: every candidate pair is planned; the sequence is final.
+#define MGP_MTP_STOP_ALL_PLANNED 1
+
+// `mgp_mtp_state.stop`: `max_runs` reached.
+#define MGP_MTP_STOP_MAX_RUNS 2
+
+// `mgp_mtp_state.stop`: `MGP_MTP_STOP_AT_FIRST_VALID` and a valid sequence exists.
+#define MGP_MTP_STOP_FIRST_VALID 3
+
+// `mgp_mtp_state.stop`: the progress callback returned nonzero.
+#define MGP_MTP_STOP_CALLBACK 4
+
+// `mgp_mtp_state.stop`: the search's cancel callback (`config.planner.cancel`) stopped a run.
+#define MGP_MTP_STOP_CANCELLED 5
+
+// `mgp_mtp_state.stop`: the path store is full (`path_waypoints`).
+#define MGP_MTP_STOP_PATH_STORE_FULL 6
+
+// `mgp_mtp_state.stop`: a found path was longer than `raw_path`.
+#define MGP_MTP_STOP_RAW_PATH_TOO_LONG 7
+
 // The most joints a robot may have (the length of per-joint arrays in the structs here).
 #define MGP_MAX_DOF 8
 
@@ -132,7 +223,7 @@
 // renumbered (new codes get new values). The detail of a failure is available from
 // `mgp_last_error_message`.
 //
-// Codes 32–63 belong to the planner (`mgp_plan`); 39–63 are not used yet.
+// Codes 32–63 belong to the planners (`mgp_plan`, `mgp_mtp_run`); 42–63 are not used yet.
 enum mgp_status
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
   : uint32_t
@@ -177,6 +268,9 @@ enum mgp_status
   MGP_STATUS_ERR_INVALID_ROBOT = 16,
   // Fixed-capacity storage is full (e.g. obstacle ids exhausted).
   MGP_STATUS_ERR_CAPACITY = 17,
+  // A scene file is malformed or inconsistent (the message names the file, line and
+  // column), or one of its tasks cannot be set up (a start collides, a pose has no IK).
+  MGP_STATUS_ERR_SCENE_FILE = 18,
   // Planner: no collision-free path exists through free grid nodes at this discretization.
   MGP_STATUS_NO_PATH = 32,
   // Planner: the expansion limit (`max_expansions`) was reached before a path was found.
@@ -191,6 +285,15 @@ enum mgp_status
   MGP_STATUS_GOAL_IN_COLLISION = 37,
   // Planner: a config field is out of its domain (weight, mode, flags, steps, sizes).
   MGP_STATUS_ERR_INVALID_CONFIG = 38,
+  // Multi-goal: no goal has a usable configuration (every pose unreachable or colliding;
+  // `mgp_mtp_pose_status` says which).
+  MGP_STATUS_NO_GOALS = 39,
+  // Multi-goal: no valid sequence yet (the run stopped before one; `mgp_mtp_run` again
+  // continues).
+  MGP_STATUS_NO_SEQUENCE = 40,
+  // Multi-goal: the robot or the scene changed (base, tool, obstacles) since the problem was
+  // created; its planned paths may no longer be collision-free. Create a new problem.
+  MGP_STATUS_ERR_SCENE_CHANGED = 41,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -199,6 +302,10 @@ typedef enum mgp_status mgp_status;
 typedef uint32_t mgp_status;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
+
+// An opaque multi-goal problem. Create with `mgp_mtp_new` (free with `mgp_mtp_free`) or in
+// caller memory with `mgp_mtp_init` (release with `mgp_mtp_deinit`).
+typedef struct mgp_mtp mgp_mtp;
 
 // An opaque planner. Create with `mgp_planner_new` (free with `mgp_planner_free`) or in
 // caller memory with `mgp_planner_init` (release with `mgp_planner_deinit`).
@@ -211,6 +318,10 @@ typedef struct mgp_robot mgp_robot;
 
 // An opaque set of obstacles. Create with `mgp_scene_new`, free with `mgp_scene_free`.
 typedef struct mgp_scene mgp_scene;
+
+// An opaque loaded scene file. Create with `mgp_scene_file_load` or
+// `mgp_scene_file_load_str`, free with `mgp_scene_file_free`.
+typedef struct mgp_scene_file mgp_scene_file;
 
 // A 3D vector or point (metres).
 typedef struct mgp_vec3 {
@@ -322,6 +433,189 @@ typedef struct mgp_planner_config {
   // Passed to `cancel`; never dereferenced by the library.
   void *cancel_userdata;
 } mgp_planner_config;
+
+// Multi-goal options. Start from `mgp_mtp_config_default()`; copied at creation.
+typedef struct mgp_mtp_config {
+  // The point-to-point options of every run: discretization, weight, mode, `max_expansions`
+  // (per run: a run that hits it counts as failed), `memory_bytes` (the search block),
+  // `MGP_PLANNER_SHORTCUT` (smooth every found path, `shortcut_checks` segment checks; set
+  // by default), `cancel` (asked inside every run); `max_obstacles` (caller memory only) and
+  // `max_path_len` (the most configurations of the full path, both kinds).
+  struct mgp_planner_config planner;
+  // The default strategy (`MGP_STRATEGY_P0`..`_P3`) of runs whose options name none.
+  // Default P3.
+  uint32_t strategy;
+  // `MGP_MTP_*` flags (`MGP_MTP_ALL_TURNS`). Default 0.
+  uint32_t flags;
+  // The seed of P0's random choices. Default 1.
+  uint64_t seed;
+  // The most configurations kept per goal (the nearest to the start). Default 8.
+  size_t max_configurations;
+  // Segment checks of the shortcut pass of every found path. Default 256.
+  uint32_t shortcut_checks;
+  // The GA's population. Default 20.
+  size_t population;
+  // Waypoints stored over all planned edges; 0 (the default): 24 per possible edge.
+  size_t path_waypoints;
+  // The longest path of one run before smoothing (configurations). Default 16384.
+  size_t raw_path;
+} mgp_mtp_config;
+
+// One goal of a multi-goal problem.
+typedef struct mgp_mtp_goal {
+  // `MGP_GOAL_POSE` or `MGP_GOAL_CONFIGURATIONS`.
+  uint32_t kind;
+  // The tool pose (world frame; `MGP_GOAL_POSE`).
+  struct mgp_pose pose;
+  // The configurations (`MGP_GOAL_CONFIGURATIONS`): `configurations_len / dof` of them (1 to
+  // 64), `dof` values each.
+  const double *configurations;
+  // The number of values in `configurations`.
+  size_t configurations_len;
+  // A name for the caller's reports, or NULL; never read by the library.
+  const char *name;
+} mgp_mtp_goal;
+
+// A multi-goal problem: copied at `mgp_mtp_new` / `mgp_mtp_init`, never retained.
+typedef struct mgp_mtp_problem {
+  // `MGP_MTP_SEQUENCE` or `MGP_MTP_TOUR`.
+  uint32_t task;
+  // The start configuration (`dof` values).
+  const double *start;
+  // The number of values in `start` (the robot's dof).
+  size_t start_len;
+  // The goals (at least 1); poses are numbered by their index here.
+  const struct mgp_mtp_goal *goals;
+  // The number of goals.
+  size_t goals_len;
+  // The final goal of an open sequence, or NULL (the sequence ends anywhere).
+  const struct mgp_mtp_goal *final_goal;
+} mgp_mtp_problem;
+
+// What a progress callback sees after every run.
+typedef struct mgp_mtp_progress {
+  // Planning runs so far (all `mgp_mtp_run` calls).
+  uint32_t runs;
+  // `MGP_MTP_RUN_*`: what this iteration did.
+  uint32_t last;
+  // The edge's start node (`_EDGE`), the rejected node (`_REJECTED`), else `MGP_NO_INDEX`.
+  uint32_t from;
+  // The edge's goal node (`_EDGE`), else `MGP_NO_INDEX`.
+  uint32_t to;
+  // `R_max = N·(N−1)/2`, the paper's worst-case number of runs (N configurations).
+  uint64_t runs_max;
+  // The found edge's joint-space length (`_EDGE`), else 0.
+  double edge_length;
+  // 1 when a valid sequence exists.
+  uint32_t valid;
+  // 1 when this iteration produced the first sequence or shortened the best.
+  uint32_t improved;
+  // Runs when the first valid sequence appeared, or `MGP_NO_INDEX`.
+  uint32_t first_valid_runs;
+  // The best sequence's length (0 unless `valid`).
+  double best_length;
+  // Expansions of this run's search.
+  uint64_t expanded;
+} mgp_mtp_progress;
+
+// Called after every planning run with the progress and its `userdata`; a nonzero return
+// stops `mgp_mtp_run` (the best sequence stays). It must not call mgp functions on the
+// problem, its robot or its scene.
+typedef int (*mgp_mtp_progress_fn)(const struct mgp_mtp_progress *progress, void *userdata);
+
+// Options of one `mgp_mtp_run` call; all-zero (`{0}`) is the default.
+typedef struct mgp_mtp_run_options {
+  // `MGP_STRATEGY_*`, or 0 for the config's.
+  uint32_t strategy;
+  // `MGP_MTP_STOP_AT_FIRST_VALID` bits. Default 0.
+  uint32_t flags;
+  // The most planning runs of this call; 0 = until every candidate pair is planned.
+  uint32_t max_runs;
+  // The progress callback, or NULL.
+  mgp_mtp_progress_fn progress;
+  // Passed to `progress`; never dereferenced by the library.
+  void *userdata;
+} mgp_mtp_run_options;
+
+// The state of a problem (read with `mgp_mtp_report`).
+typedef struct mgp_mtp_state {
+  // `MGP_MTP_STOP_*`: why the last `mgp_mtp_run` returned.
+  uint32_t stop;
+  // 1 when a valid sequence exists.
+  uint32_t valid;
+  // Planning runs so far.
+  uint32_t runs;
+  // Runs when the first valid sequence appeared, or `MGP_NO_INDEX`.
+  uint32_t first_valid_runs;
+  // `R_max = N·(N−1)/2`.
+  uint64_t runs_max;
+  // N: configurations in the graph (start, goals', final's); 0 without usable goals.
+  size_t nodes;
+  // The goals of the problem (the final goal not counted).
+  size_t poses;
+  // Stops of the best sequence (`mgp_mtp_sequence` entries; 0 unless valid).
+  size_t sequence_len;
+  // Configurations of the full path (`mgp_mtp_full_path` needs `dof` values each).
+  size_t full_path_len;
+  // The best sequence's joint-space length (0 unless valid).
+  double best_length;
+  // Runs that found a path.
+  uint32_t found;
+  // Runs that found none.
+  uint32_t failed;
+  // Configurations the planner rejected as terminals.
+  uint32_t rejected;
+  // GA re-solves.
+  uint32_t solves;
+  // Search expansions, all runs.
+  uint64_t expanded;
+  // GA offspring, all re-solves.
+  uint64_t offspring;
+  // Distance computations of the shortcut passes and the goal expansion.
+  uint64_t shortcut_distance_computed;
+  // The robot's joints.
+  size_t dof;
+  // The joint steps of the discretization (the first `dof`).
+  double joint_steps[MGP_MAX_DOF];
+} mgp_mtp_state;
+
+// What became of one goal (`mgp_mtp_pose_status`).
+typedef struct mgp_mtp_pose_report {
+  // `MGP_POSE_*`.
+  uint32_t status;
+  // IK solutions within the limits (or configurations given).
+  uint32_t solutions;
+  // Of those, the colliding ones.
+  uint32_t colliding;
+  // Configurations given outside the joint limits.
+  uint32_t outside_limits;
+  // Configurations kept in the graph.
+  uint32_t kept;
+  // The graph node of the first kept configuration (the rest follow), or `MGP_NO_INDEX`.
+  uint32_t first_node;
+} mgp_mtp_pose_report;
+
+// One stop of the best sequence (`mgp_mtp_sequence`).
+typedef struct mgp_mtp_stop {
+  // `MGP_TARGET_START`, `_POSE` or `_FINAL`.
+  uint32_t target;
+  // The goal's index in `mgp_mtp_problem.goals` (`_POSE`), else `MGP_NO_INDEX`.
+  uint32_t pose;
+  // Which configuration: for `MGP_GOAL_CONFIGURATIONS` its index in the goal's
+  // configurations; for a pose its rank among the kept IK solutions (nearest the start
+  // first); 0 for the start.
+  uint32_t configuration_index;
+  // The configuration's graph node.
+  uint32_t node;
+  // The index of this stop's configuration in the full path, or `MGP_NO_INDEX` when the
+  // full path does not fit `max_path_len`.
+  uint32_t path_index;
+  // Joint-space length of the leg to the next stop (a tour's last leg returns to the start;
+  // an open sequence's last stop has 0).
+  double leg_length;
+  // The configuration (the first `dof` values).
+  double configuration[MGP_MAX_DOF];
+} mgp_mtp_stop;
 
 // What the last `mgp_plan` did (read with `mgp_planner_stats`). Zero counts and
 // `MGP_NO_INDEX` indices when it failed before searching.
@@ -458,6 +752,36 @@ typedef struct mgp_robot_desc {
   uint32_t self_collision_samples;
 } mgp_robot_desc;
 
+// A summary of a loaded scene file (`mgp_scene_file_info`).
+typedef struct mgp_scene_file_contents {
+  // The scene's name (owned by the scene-file handle).
+  const char *name;
+  // The robot's joints.
+  size_t dof;
+  // Obstacles.
+  size_t obstacles;
+  // Point-to-point tasks (`[[tasks]]`).
+  size_t tasks;
+  // Multi-goal tasks (`[[multi_goal]]`).
+  size_t multi_goal_tasks;
+} mgp_scene_file_contents;
+
+// A point-to-point task of a scene file (`mgp_scene_file_task`); the arrays are owned by the
+// scene-file handle and are what `mgp_plan` takes (pose goals already expanded by IK,
+// colliding solutions dropped).
+typedef struct mgp_ptp_task {
+  // The task's name.
+  const char *name;
+  // The start configurations, `dof` values each.
+  const double *starts;
+  // The number of values in `starts`.
+  size_t starts_len;
+  // The goal configurations, `dof` values each.
+  const double *goals;
+  // The number of values in `goals`.
+  size_t goals_len;
+} mgp_ptp_task;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -525,7 +849,8 @@ mgp_status mgp_robot_self_distance(struct mgp_robot *robot,
                                    size_t q_len,
                                    struct mgp_distance_result *out);
 
-// The detail of the most recent failed call on `handle` (a robot, scene or planner handle), or, for
+// The detail of the most recent failed call on `handle` (a robot, scene, planner, multi-goal
+// or scene-file handle), or, for
 // `handle == NULL`, of the most recent failed call on this thread that had no valid handle
 // (constructors, `mgp_distance_shapes`, calls given an invalid handle). Writes the message and
 // its NUL terminator to `buf` (`len` bytes); `*needed` (if `needed` is not NULL) receives the
@@ -595,6 +920,166 @@ mgp_status mgp_robot_ik(struct mgp_robot *robot,
                         double *solutions,
                         size_t solutions_len,
                         size_t *needed);
+
+// The defaults: the planner's defaults with `MGP_PLANNER_SHORTCUT`, strategy P3, seed 1, up
+// to 8 configurations per goal, 256 shortcut checks, a GA of 20, 24 waypoints per edge.
+struct mgp_mtp_config mgp_mtp_config_default(void);
+
+// Creates a multi-goal problem for `robot` among the obstacles of `scene` (the library
+// allocates one block for it; free it with `mgp_mtp_free`): checks the start, expands every
+// goal (a pose through IK: every solution within the limits that is collision-free, nearest the
+// start first, at most `max_configurations`; configurations filtered alike) and builds the MTP
+// graph. A goal without a usable configuration is not an error: `mgp_mtp_pose_status` reports
+// it and the sequence leaves it out (when no goal is usable, `mgp_mtp_run` returns
+// `MGP_STATUS_NO_GOALS`).
+//
+// The problem refers to `robot` and `scene` as a planner does (they must outlive it) and runs
+// only while both are unchanged since this call.
+//
+// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_HANDLE`,
+// `MGP_STATUS_ERR_POISONED`, `MGP_STATUS_NO_GOALS` (`goals_len` 0),
+// `MGP_STATUS_ERR_DOF_MISMATCH` (start or configurations), `MGP_STATUS_ERR_NON_FINITE`,
+// `MGP_STATUS_ERR_OUT_OF_LIMITS` (start), `MGP_STATUS_START_IN_COLLISION`,
+// `MGP_STATUS_ERR_INVALID_ARGUMENT` (unknown task or goal kind, a tour with a final goal, more
+// than 64 configurations in a goal, a non-unit quaternion), `MGP_STATUS_ERR_NO_IK_SOLVER`
+// (pose goals for a robot without analytic IK), `MGP_STATUS_ERR_INVALID_CONFIG` (the planner
+// fields as for `mgp_planner_new`; strategy, flags, `max_configurations` outside 1..64,
+// population, `raw_path`), `MGP_STATUS_ERR_CAPACITY`.
+//
+// # Safety
+// `config` and `problem` NULL or valid, with their arrays valid for their lengths; `out` NULL
+// or valid for writing a pointer.
+mgp_status mgp_mtp_new(struct mgp_robot *robot,
+                       struct mgp_scene *scene,
+                       const struct mgp_mtp_config *config,
+                       const struct mgp_mtp_problem *problem,
+                       struct mgp_mtp **out);
+
+// The size and alignment of the memory `mgp_mtp_init` needs for `config` and `problem` (its
+// goal count and `start_len` as the robot's dof are read; nothing else of it): the handle,
+// `planner.max_obstacles` obstacles, per-goal reports, the full path's `planner.max_path_len`
+// configurations, the MTP graph (`2N²` values), the stored paths, the GA and the
+// `planner.memory_bytes` search block.
+//
+// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_CONFIG`,
+// `MGP_STATUS_ERR_DOF_MISMATCH` (`start_len` 0 or more than `MGP_MAX_DOF`),
+// `MGP_STATUS_NO_GOALS`.
+//
+// # Safety
+// `config` and `problem` NULL or valid; `size` and `align` NULL or valid for writing.
+mgp_status mgp_mtp_mem_size(const struct mgp_mtp_config *config,
+                            const struct mgp_mtp_problem *problem,
+                            size_t *size,
+                            size_t *align);
+
+// Creates a multi-goal problem inside the caller's memory `mem` (`len` bytes, at least
+// `mgp_mtp_mem_size` bytes aligned to its `align`), as `mgp_mtp_new` does; `*out` receives
+// the handle (an address inside `mem`). The scene may have at most `planner.max_obstacles`
+// obstacles. No later call on the handle (`mgp_mtp_run`, the readers, `mgp_mtp_deinit`) calls
+// malloc. Release it with `mgp_mtp_deinit` before reusing or freeing `mem`.
+//
+// Errors: as `mgp_mtp_new`, and `MGP_STATUS_ERR_BUFFER_TOO_SMALL` (`len`),
+// `MGP_STATUS_ERR_INVALID_ARGUMENT` (`mem` misaligned), `MGP_STATUS_ERR_CAPACITY` (obstacles).
+//
+// # Safety
+// `mem` valid for reading and writing `len` bytes, unused by the caller until
+// `mgp_mtp_deinit`; the rest as for `mgp_mtp_new`.
+mgp_status mgp_mtp_init(void *mem,
+                        size_t len,
+                        struct mgp_robot *robot,
+                        struct mgp_scene *scene,
+                        const struct mgp_mtp_config *config,
+                        const struct mgp_mtp_problem *problem,
+                        struct mgp_mtp **out);
+
+// Frees a problem (either kind: one from `mgp_mtp_init` is released as by `mgp_mtp_deinit`).
+// NULL and pointers that are not a live problem are ignored. The robot and scene are not
+// freed.
+//
+// # Safety
+// No other thread may be using `mtp`.
+void mgp_mtp_free(struct mgp_mtp *mtp);
+
+// Releases a problem made by `mgp_mtp_init` (the same as `mgp_mtp_free`). Never calls malloc.
+//
+// # Safety
+// No other thread may be using `mtp`.
+void mgp_mtp_deinit(struct mgp_mtp *mtp);
+
+// Runs planning runs (the strategy picks the configurations, the point-to-point planner
+// connects one pair, the smoothed path becomes an edge; once every goal is reachable Dijkstra
+// completion and the GA give the best sequence, improved by later runs) until every candidate
+// pair is planned, `max_runs`, the first valid sequence (`MGP_MTP_STOP_AT_FIRST_VALID`), the
+// progress callback or the search's cancel callback stops it. Call it again to continue (with
+// the same or another strategy); `mgp_mtp_report` says why it stopped.
+//
+// Returns `MGP_STATUS_OK` when a valid sequence exists (read it with `mgp_mtp_sequence` and
+// `mgp_mtp_full_path`), `MGP_STATUS_NO_SEQUENCE` when it stopped before one,
+// `MGP_STATUS_NO_GOALS` when no goal has a usable configuration.
+//
+// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_HANDLE` (the problem, or its
+// robot or scene was freed), `MGP_STATUS_ERR_POISONED`, `MGP_STATUS_ERR_SCENE_CHANGED`,
+// `MGP_STATUS_ERR_INVALID_CONFIG` (unknown strategy or flags), `MGP_STATUS_ERR_CAPACITY` (the
+// path store or the raw-path scratch is full: the best sequence so far stays readable).
+//
+// # Safety
+// `options` NULL or valid. The callbacks run on this thread.
+mgp_status mgp_mtp_run(struct mgp_mtp *mtp, const struct mgp_mtp_run_options *options);
+
+// The state of the problem: why the last run stopped, runs, `R_max`, validity, the best
+// length, the sizes `mgp_mtp_sequence` and `mgp_mtp_full_path` need, counters.
+//
+// # Safety
+// `report` NULL or valid for writing.
+mgp_status mgp_mtp_report(struct mgp_mtp *mtp, struct mgp_mtp_state *report);
+
+// What became of every goal, in problem order, into `reports` (`len` entries): one per goal,
+// and one more for the final goal if the problem has one; `*needed` (if not NULL) receives
+// that count. Statuses `MGP_POSE_*`: pending, in the best sequence, unreachable, no
+// collision-free configuration, not connected.
+//
+// Errors: `MGP_STATUS_ERR_BUFFER_TOO_SMALL`, `MGP_STATUS_ERR_NULL_ARGUMENT`.
+//
+// # Safety
+// `reports` NULL or valid for `len` entries; `needed` NULL or valid.
+mgp_status mgp_mtp_pose_status(struct mgp_mtp *mtp,
+                               struct mgp_mtp_pose_report *reports,
+                               size_t len,
+                               size_t *needed);
+
+// The best sequence so far into `stops` (`len` entries): the start, the goals in visiting
+// order with the chosen configuration, the final goal; `*needed` (if not NULL) receives the
+// number of stops (0 without a sequence). The total is `mgp_mtp_state.best_length`.
+//
+// Errors: `MGP_STATUS_NO_SEQUENCE` (none yet), `MGP_STATUS_NO_GOALS`,
+// `MGP_STATUS_ERR_BUFFER_TOO_SMALL`, `MGP_STATUS_ERR_NULL_ARGUMENT`.
+//
+// # Safety
+// `stops` NULL or valid for `len` entries; `needed` NULL or valid.
+mgp_status mgp_mtp_sequence(struct mgp_mtp *mtp,
+                            struct mgp_mtp_stop *stops,
+                            size_t len,
+                            size_t *needed);
+
+// The best sequence's full joint path (every planned, verified collision-free path of its
+// legs, through the chosen configurations; a tour ends back at the start) into `path` (`len`
+// values, `dof` per configuration); `*needed` (if not NULL) receives the number of values
+// (0 without a sequence).
+//
+// Errors: `MGP_STATUS_NO_SEQUENCE`, `MGP_STATUS_NO_GOALS`, `MGP_STATUS_ERR_BUFFER_TOO_SMALL`,
+// `MGP_STATUS_ERR_CAPACITY` (more configurations than `planner.max_path_len`),
+// `MGP_STATUS_ERR_NULL_ARGUMENT`.
+//
+// # Safety
+// `path` NULL or valid for `len` values; `needed` NULL or valid.
+mgp_status mgp_mtp_full_path(struct mgp_mtp *mtp, double *path, size_t len, size_t *needed);
+
+// Testing aid for the panic boundary, as `mgp_robot_test_panic`: the call returns
+// `MGP_STATUS_ERR_PANIC` and `mtp` is poisoned. Never call it in production code.
+//
+// # Safety
+// No other thread may be using `mtp`.
+mgp_status mgp_mtp_test_panic(struct mgp_mtp *mtp);
 
 // The defaults: Δx_max = 1 cm, w = 0.99, forward search, no shortcut, no expansion limit,
 // a 16 MiB block, room for 64 obstacles and 4096 path configurations, no cancel callback.
@@ -918,6 +1403,98 @@ mgp_status mgp_scene_obstacle_count(struct mgp_scene *scene, size_t *count);
 // # Safety
 // `pose` NULL or valid for writing.
 mgp_status mgp_scene_obstacle_pose(struct mgp_scene *scene, uint32_t id, struct mgp_pose *pose);
+
+// Loads the scene file at `path` (TOML, `docs/scene-format.md`): the robot (built-in or URDF,
+// relative paths from the file's folder), base, tool, obstacles, discretization, planner
+// settings, tasks and multi-goal tasks (poses expanded by IK, colliding configurations
+// dropped).
+//
+// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_IO` (unreadable),
+// `MGP_STATUS_ERR_SCENE_FILE` (malformed or inconsistent; the message names file, line and
+// column), `MGP_STATUS_ERR_INVALID_ARGUMENT` (not UTF-8).
+//
+// # Safety
+// `path` NULL or a NUL-terminated string; `out` NULL or valid for writing a pointer.
+mgp_status mgp_scene_file_load(const char *path, struct mgp_scene_file **out);
+
+// As `mgp_scene_file_load` for scene text in memory (`text_len` bytes of UTF-8, no NUL
+// needed); `path` (NULL: `"scene.toml"`) names it in messages and its folder resolves
+// relative URDF paths.
+//
+// # Safety
+// `text` NULL or valid for `text_len` bytes; `path` NULL or a NUL-terminated string; `out`
+// NULL or valid for writing a pointer.
+mgp_status mgp_scene_file_load_str(const char *text,
+                                   size_t text_len,
+                                   const char *path,
+                                   struct mgp_scene_file **out);
+
+// Frees a scene-file handle (and everything it handed out except handles). NULL and pointers
+// that are not a live scene-file handle are ignored. Robots and scenes taken from it stay.
+//
+// # Safety
+// No other thread may be using `file`.
+void mgp_scene_file_free(struct mgp_scene_file *file);
+
+// The scene's name, the robot's dof, and how many obstacles, tasks and multi-goal tasks it has.
+//
+// # Safety
+// `info` NULL or valid for writing.
+mgp_status mgp_scene_file_info(struct mgp_scene_file *file, struct mgp_scene_file_contents *info);
+
+// A new robot handle for the file's robot (free it with `mgp_robot_free`): its chain with the
+// file's base and TCP, its geometry with the tool's parts, its self-collision pairs, and for a
+// built-in model its analytic IK.
+//
+// # Safety
+// `out` NULL or valid for writing a pointer.
+mgp_status mgp_scene_file_robot(struct mgp_scene_file *file, struct mgp_robot **out);
+
+// A new scene handle with the file's obstacles in file order (ids 1, 2, ...; free it with
+// `mgp_scene_free`).
+//
+// # Safety
+// `out` NULL or valid for writing a pointer.
+mgp_status mgp_scene_file_scene(struct mgp_scene_file *file, struct mgp_scene **out);
+
+// The file's planner settings as a planner config: the discretization (`max_step` = Δx_max
+// for the optimal one, else `joint_steps` pointing into the scene-file handle), weight, mode,
+// expansion limit, memory block, `MGP_PLANNER_SHORTCUT` if the file smooths paths, room for the
+// file's obstacles; the rest as `mgp_planner_config_default`.
+//
+// # Safety
+// `config` NULL or valid for writing.
+mgp_status mgp_scene_file_planner_config(struct mgp_scene_file *file,
+                                         struct mgp_planner_config *config);
+
+// Point-to-point task `index` (`0 <= index < tasks`): its name, start and goal configurations
+// (pointing into the scene-file handle).
+//
+// Errors: `MGP_STATUS_ERR_NOT_FOUND` (index), `MGP_STATUS_ERR_NULL_ARGUMENT`.
+//
+// # Safety
+// `task` NULL or valid for writing.
+mgp_status mgp_scene_file_task(struct mgp_scene_file *file,
+                               size_t index,
+                               struct mgp_ptp_task *task);
+
+// Multi-goal task `index` (`0 <= index < multi_goal_tasks`) as a problem for `mgp_mtp_new`
+// (its arrays and names point into the scene-file handle; goals in file order, named, given
+// as the configurations the file's poses have, or as the pose when they have none so creation
+// reports why) and, when `config` is not NULL, the settings to plan it with: the file's
+// planner settings (`mgp_scene_file_planner_config`), strategy, seed, and room for the most
+// configurations any of its poses has. `*name` (if `name` is not NULL) receives the task's
+// name.
+//
+// Errors: `MGP_STATUS_ERR_NOT_FOUND` (index), `MGP_STATUS_ERR_NULL_ARGUMENT`.
+//
+// # Safety
+// `problem` NULL or valid for writing; `config` and `name` NULL or valid for writing.
+mgp_status mgp_scene_file_multi_goal(struct mgp_scene_file *file,
+                                     size_t index,
+                                     struct mgp_mtp_problem *problem,
+                                     struct mgp_mtp_config *config,
+                                     const char **name);
 
 // A static, NUL-terminated description of `status` (any value: unknown values give
 // "unknown status"). Never NULL; never free it.

@@ -75,6 +75,8 @@ pub(crate) enum Kind {
     Robot,
     Scene,
     Planner,
+    Mtp,
+    SceneFile,
 }
 
 /// State every handle carries: poisoning and the last error message.
@@ -82,6 +84,9 @@ pub(crate) enum Kind {
 pub(crate) struct Header {
     poisoned: bool,
     last_error: Message,
+    /// Bumped by every change a planner must notice (robot base/tool, scene obstacles): a
+    /// multi-goal problem refuses to run on a robot or scene changed since it was created.
+    pub(crate) generation: u64,
 }
 
 /// A type that lives behind an opaque handle.
@@ -278,7 +283,8 @@ pub(crate) fn with2<A: Handle, B: Handle>(
     status
 }
 
-/// The detail of the most recent failed call on `handle` (a robot, scene or planner handle), or, for
+/// The detail of the most recent failed call on `handle` (a robot, scene, planner, multi-goal
+/// or scene-file handle), or, for
 /// `handle == NULL`, of the most recent failed call on this thread that had no valid handle
 /// (constructors, `mgp_distance_shapes`, calls given an invalid handle). Writes the message and
 /// its NUL terminator to `buf` (`len` bytes); `*needed` (if `needed` is not NULL) receives the
@@ -318,6 +324,17 @@ pub unsafe extern "C" fn mgp_last_error_message(
                     // SAFETY: registered as a planner handle, so a live `PlannerHandle` (boxed
                     // or in the caller's memory).
                     let h = unsafe { &mut *(handle as *mut crate::planner::PlannerHandle) };
+                    h.header().last_error.clone()
+                }
+                Some(Kind::Mtp) => {
+                    // SAFETY: registered as a multi-goal handle, so a live `MtpHandle` (heap
+                    // block or caller memory).
+                    let h = unsafe { &mut *(handle as *mut crate::multi_goal::MtpHandle) };
+                    h.header().last_error.clone()
+                }
+                Some(Kind::SceneFile) => {
+                    // SAFETY: registered as a scene-file handle, so a live `Box<FileHandle>`.
+                    let h = unsafe { &mut *(handle as *mut crate::scene_file::FileHandle) };
                     h.header().last_error.clone()
                 }
                 None => {

@@ -32,9 +32,11 @@
 pub mod distance;
 pub mod guard;
 pub mod kinematics;
+pub mod multi_goal;
 pub mod planner;
 pub mod robot;
 pub mod scene;
+pub mod scene_file;
 pub mod status;
 
 pub use status::mgp_status;

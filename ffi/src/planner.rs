@@ -218,25 +218,25 @@ pub struct mgp_planner {
 
 /// The checked options.
 #[derive(Debug, Clone, Copy)]
-struct Config {
+pub(crate) struct Config {
     /// `Some` steps (the first `dof`), or `None` for the optimal discretization at `max_step`.
-    steps: Option<[Real; MAX_DOF]>,
-    max_step: Real,
-    options: PlanOptions,
-    shortcut: bool,
-    memory_words: usize,
-    max_obstacles: usize,
-    max_path_len: usize,
-    cancel: mgp_cancel_fn,
-    userdata: *mut c_void,
+    pub(crate) steps: Option<[Real; MAX_DOF]>,
+    pub(crate) max_step: Real,
+    pub(crate) options: PlanOptions,
+    pub(crate) shortcut: bool,
+    pub(crate) memory_words: usize,
+    pub(crate) max_obstacles: usize,
+    pub(crate) max_path_len: usize,
+    pub(crate) cancel: mgp_cancel_fn,
+    pub(crate) userdata: *mut c_void,
 }
 
-fn invalid(text: impl core::fmt::Display) -> Error {
+pub(crate) fn invalid(text: impl core::fmt::Display) -> Error {
     Error::new(S::ErrInvalidConfig, text)
 }
 
 /// The memory fields alone (all `mgp_planner_mem_size` needs).
-fn memory_fields(c: &mgp_planner_config) -> Res<(usize, usize, usize)> {
+pub(crate) fn memory_fields(c: &mgp_planner_config) -> Res<(usize, usize, usize)> {
     if c.max_path_len == 0 {
         return Err(invalid("max_path_len must be at least 1"));
     }
@@ -254,7 +254,7 @@ impl Config {
     ///
     /// # Safety
     /// `c.joint_steps` NULL or valid for `c.joint_steps_len` values.
-    unsafe fn new(c: &mgp_planner_config, dof: usize) -> Res<Config> {
+    pub(crate) unsafe fn new(c: &mgp_planner_config, dof: usize) -> Res<Config> {
         let (memory_words, max_obstacles, max_path_len) = memory_fields(c)?;
         if !c.weight.is_finite() {
             return Err(Error::new(S::ErrNonFinite, "weight is not finite"));
@@ -338,9 +338,9 @@ impl Config {
 
 /// An obstacle slot. The lifetime is a placeholder: slots hold objects only during one
 /// `mgp_plan`, borrowing the scene's shapes for that call.
-type ObjectSlot = MaybeUninit<Object<'static>>;
+pub(crate) type ObjectSlot = MaybeUninit<Object<'static>>;
 /// The robot class slot (same placeholder lifetime; filled during one `mgp_plan`).
-type PartsSlot = MaybeUninit<RobotParts<'static>>;
+pub(crate) type PartsSlot = MaybeUninit<RobotParts<'static>>;
 
 /// Raw regions in caller memory (fixed capacities).
 #[derive(Debug, Clone, Copy)]
@@ -782,7 +782,7 @@ fn with_planner(
 // ------------------------------------------------------------------------------------------
 // Planning.
 
-fn discretization(c: &Config, r: &RobotHandle) -> Res<Discretization> {
+pub(crate) fn discretization(c: &Config, r: &RobotHandle) -> Res<Discretization> {
     use mgp_core::discretization::Reach;
     let chain = r.robot.chain();
     let d = match &c.steps {
@@ -803,7 +803,7 @@ fn discretization(c: &Config, r: &RobotHandle) -> Res<Discretization> {
     Ok(d)
 }
 
-fn scene_error(e: SceneError) -> Error {
+pub(crate) fn scene_error(e: SceneError) -> Error {
     match e {
         SceneError::Geometry(g) => geometry_error(g),
         SceneError::TooManyParts => Error::new(S::ErrInvalidRobot, format_args!("{e}")),
@@ -812,7 +812,7 @@ fn scene_error(e: SceneError) -> Error {
     }
 }
 
-fn plan_error(e: PlanError) -> Error {
+pub(crate) fn plan_error(e: PlanError) -> Error {
     let status = match e {
         PlanError::TerminalCount => S::ErrInvalidArgument,
         PlanError::DofMismatch(_) => S::ErrDofMismatch,
@@ -831,7 +831,7 @@ fn plan_error(e: PlanError) -> Error {
 }
 
 /// `shape` read in place (a convex hull borrows the scene's vertices: nothing is copied).
-fn borrowed<'b>(shape: &'b Shape<'static>) -> Res<Shape<'b>> {
+pub(crate) fn borrowed<'b>(shape: &'b Shape<'static>) -> Res<Shape<'b>> {
     Ok(match shape {
         Shape::Convex(c) => Shape::Convex(
             match c.faces() {
@@ -848,13 +848,13 @@ fn borrowed<'b>(shape: &'b Shape<'static>) -> Res<Shape<'b>> {
 }
 
 /// Drops the first `len` objects of a slot array when the call ends (also on early returns).
-struct Placed<'s, 'b> {
-    slots: &'s mut [MaybeUninit<Object<'b>>],
-    len: usize,
+pub(crate) struct Placed<'s, 'b> {
+    pub(crate) slots: &'s mut [MaybeUninit<Object<'b>>],
+    pub(crate) len: usize,
 }
 
 impl<'b> Placed<'_, 'b> {
-    fn objects(&mut self) -> &mut [Object<'b>] {
+    pub(crate) fn objects(&mut self) -> &mut [Object<'b>] {
         // SAFETY: the first `len` slots were written (see `place_obstacles`); `MaybeUninit<T>`
         // has the layout of `T`.
         unsafe { &mut *(core::ptr::from_mut(&mut self.slots[..self.len]) as *mut [Object<'b>]) }
@@ -871,7 +871,7 @@ impl Drop for Placed<'_, '_> {
 }
 
 /// The robot class in its slot, dropped when the call ends.
-struct PartsGuard<'s, 'b>(&'s mut RobotParts<'b>);
+pub(crate) struct PartsGuard<'s, 'b>(pub(crate) &'s mut RobotParts<'b>);
 
 impl Drop for PartsGuard<'_, '_> {
     fn drop(&mut self) {
@@ -884,14 +884,14 @@ impl Drop for PartsGuard<'_, '_> {
 /// Reinterprets a slot of the placeholder lifetime for the lifetime of this call's borrows.
 // The casts change only a lifetime, which the lint does not see.
 #[allow(clippy::unnecessary_cast)]
-fn retime_objects<'s, 'b>(s: &'s mut [ObjectSlot]) -> &'s mut [MaybeUninit<Object<'b>>] {
+pub(crate) fn retime_objects<'s, 'b>(s: &'s mut [ObjectSlot]) -> &'s mut [MaybeUninit<Object<'b>>] {
     // SAFETY: lifetimes do not change layout; the slots are uninitialized storage here and hold
     // only objects of this call, dropped before it ends (`Placed`).
     unsafe { &mut *(core::ptr::from_mut(s) as *mut [MaybeUninit<Object<'b>>]) }
 }
 
 #[allow(clippy::unnecessary_cast)]
-fn retime_parts<'s, 'b>(s: &'s mut PartsSlot) -> &'s mut MaybeUninit<RobotParts<'b>> {
+pub(crate) fn retime_parts<'s, 'b>(s: &'s mut PartsSlot) -> &'s mut MaybeUninit<RobotParts<'b>> {
     // SAFETY: as `retime_objects` (dropped by `PartsGuard`).
     unsafe { &mut *(core::ptr::from_mut(s) as *mut MaybeUninit<RobotParts<'b>>) }
 }

@@ -34,6 +34,16 @@ impl Handle for RobotHandle {
 }
 
 impl RobotHandle {
+    /// A handle for `robot` (analytic IK from `arm`, if any).
+    pub(crate) fn new(name: String, arm: Option<Arm>, robot: Robot<'static>) -> RobotHandle {
+        RobotHandle {
+            header: Header::default(),
+            name,
+            arm,
+            robot,
+        }
+    }
+
     pub fn dof(&self) -> usize {
         self.robot.chain().dof()
     }
@@ -326,6 +336,7 @@ fn rebuild(r: &mut RobotHandle, base: Option<Iso3>, tool: Option<Iso3>) -> Res {
     let robot = Robot::new(chain, r.robot.geometry().clone()).map_err(robot_error)?;
     r.robot = robot;
     r.arm = arm;
+    r.header().generation += 1;
     Ok(())
 }
 

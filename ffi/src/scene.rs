@@ -124,6 +124,16 @@ impl Handle for SceneHandle {
 }
 
 impl SceneHandle {
+    /// A scene of `obstacles` (ids as given; new ids follow the largest).
+    pub(crate) fn with_obstacles(obstacles: Vec<Obstacle>) -> SceneHandle {
+        let next_id = obstacles.iter().map(|o| o.id).max().unwrap_or(0) + 1;
+        SceneHandle {
+            header: Header::default(),
+            obstacles,
+            next_id,
+        }
+    }
+
     fn index(&self, id: u32) -> Res<usize> {
         self.obstacles
             .iter()
@@ -207,6 +217,7 @@ pub unsafe extern "C" fn mgp_scene_add_obstacle(
             pose,
         });
         s.next_id += 1;
+        s.header().generation += 1;
         // SAFETY: caller contract.
         unsafe { guard::write(id, new, "id") }
     })
@@ -229,6 +240,7 @@ pub unsafe extern "C" fn mgp_scene_move_obstacle(
         let pose = unsafe { guard::read(pose, "pose")? }.to_iso("pose")?;
         let i = s.index(id)?;
         s.obstacles[i].pose = pose;
+        s.header().generation += 1;
         Ok(())
     })
 }
@@ -239,6 +251,7 @@ pub unsafe extern "C" fn mgp_scene_remove_obstacle(scene: *mut mgp_scene, id: u3
     with_scene(scene, |s| {
         let i = s.index(id)?;
         s.obstacles.remove(i);
+        s.header().generation += 1;
         Ok(())
     })
 }

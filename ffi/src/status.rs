@@ -6,7 +6,7 @@ use core::ffi::c_char;
 /// renumbered (new codes get new values). The detail of a failure is available from
 /// `mgp_last_error_message`.
 ///
-/// Codes 32–63 belong to the planner (`mgp_plan`); 39–63 are not used yet.
+/// Codes 32–63 belong to the planners (`mgp_plan`, `mgp_mtp_run`); 42–63 are not used yet.
 #[repr(u32)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum mgp_status {
@@ -49,6 +49,9 @@ pub enum mgp_status {
     ErrInvalidRobot = 16,
     /// Fixed-capacity storage is full (e.g. obstacle ids exhausted).
     ErrCapacity = 17,
+    /// A scene file is malformed or inconsistent (the message names the file, line and
+    /// column), or one of its tasks cannot be set up (a start collides, a pose has no IK).
+    ErrSceneFile = 18,
     /// Planner: no collision-free path exists through free grid nodes at this discretization.
     NoPath = 32,
     /// Planner: the expansion limit (`max_expansions`) was reached before a path was found.
@@ -63,11 +66,20 @@ pub enum mgp_status {
     GoalInCollision = 37,
     /// Planner: a config field is out of its domain (weight, mode, flags, steps, sizes).
     ErrInvalidConfig = 38,
+    /// Multi-goal: no goal has a usable configuration (every pose unreachable or colliding;
+    /// `mgp_mtp_pose_status` says which).
+    NoGoals = 39,
+    /// Multi-goal: no valid sequence yet (the run stopped before one; `mgp_mtp_run` again
+    /// continues).
+    NoSequence = 40,
+    /// Multi-goal: the robot or the scene changed (base, tool, obstacles) since the problem was
+    /// created; its planned paths may no longer be collision-free. Create a new problem.
+    ErrSceneChanged = 41,
 }
 
 impl mgp_status {
     /// Every status, for tests and `mgp_status_str`.
-    pub(crate) const ALL: [mgp_status; 25] = [
+    pub(crate) const ALL: [mgp_status; 29] = [
         mgp_status::Ok,
         mgp_status::ErrNullArgument,
         mgp_status::ErrInvalidArgument,
@@ -86,6 +98,7 @@ impl mgp_status {
         mgp_status::ErrUrdf,
         mgp_status::ErrInvalidRobot,
         mgp_status::ErrCapacity,
+        mgp_status::ErrSceneFile,
         mgp_status::NoPath,
         mgp_status::BudgetExhausted,
         mgp_status::OutOfMemory,
@@ -93,6 +106,9 @@ impl mgp_status {
         mgp_status::StartInCollision,
         mgp_status::GoalInCollision,
         mgp_status::ErrInvalidConfig,
+        mgp_status::NoGoals,
+        mgp_status::NoSequence,
+        mgp_status::ErrSceneChanged,
     ];
 
     /// The static, NUL-terminated description.
@@ -120,6 +136,7 @@ impl mgp_status {
             mgp_status::ErrUrdf => c"the URDF is malformed or unsupported",
             mgp_status::ErrInvalidRobot => c"the robot model is inconsistent",
             mgp_status::ErrCapacity => c"fixed-capacity storage is full",
+            mgp_status::ErrSceneFile => c"the scene file is malformed or inconsistent",
             mgp_status::NoPath => c"no collision-free path exists",
             mgp_status::BudgetExhausted => c"the planning budget is exhausted",
             mgp_status::OutOfMemory => c"out of memory",
@@ -127,6 +144,11 @@ impl mgp_status {
             mgp_status::StartInCollision => c"the start configuration collides",
             mgp_status::GoalInCollision => c"the goal configuration collides",
             mgp_status::ErrInvalidConfig => c"a planner option is invalid",
+            mgp_status::NoGoals => c"no goal has a usable configuration",
+            mgp_status::NoSequence => c"no valid sequence yet",
+            mgp_status::ErrSceneChanged => {
+                c"the robot or scene changed since the multi-goal problem was created"
+            }
         }
     }
 }

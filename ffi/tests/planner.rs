@@ -113,9 +113,11 @@ fn garbage_in_statuses_out() {
         if rng.below(6) == 0 {
             c.max_step = rng.value() * 0.05;
         } else {
-            c.max_step = 0.02;
+            // At 0.02 the start cannot be joined to the grid (NO_PATH); at 0.01 it plans.
+            c.max_step = if rng.below(3) == 0 { 0.02 } else { 0.01 };
         }
-        c.mode = 1 + rng.below(if rng.below(8) == 0 { 9 } else { 4 }) as u32;
+        let modes = if rng.below(8) == 0 { 9 } else { 4 };
+        c.mode = 1 + rng.below(modes) as u32;
         c.flags = if rng.below(3) == 0 {
             MGP_PLANNER_SHORTCUT
         } else {
@@ -151,7 +153,7 @@ fn garbage_in_statuses_out() {
         // Near the example's start and goal, with garbage mixed in.
         let base_s = [-1.0, 0.3, -2.4, 0.0, 0.3, 0.0];
         let base_g = [-0.7, 0.3, -2.4, 0.0, 0.5, 0.0];
-        let mut terminals = |base: &[f64; 6], rng: &mut Rng| -> Vec<f64> {
+        let terminals = |base: &[f64; 6], rng: &mut Rng| -> Vec<f64> {
             let k = rng.below(3) as usize;
             let mut v: Vec<f64> = (0..k * 6)
                 .map(|i| {
@@ -197,7 +199,8 @@ fn garbage_in_statuses_out() {
                         .chunks_exact(6)
                         .any(|q| *q == path[needed - 6..needed])
                 );
-                assert!(st.bytes_used <= st.bytes_capacity && st.expanded >= 1);
+                // A direct start–goal connection finds a path without expanding a node.
+                assert!(st.bytes_used <= st.bytes_capacity);
                 let mut again = vec![0.0; needed];
                 assert_eq!(
                     mgp_planner_path(p, again.as_mut_ptr(), needed, &mut needed),
