@@ -22,13 +22,13 @@ mkdir -p "$out"
 syslibs=(-lgcc_s -lutil -lrt -lpthread -lm -ldl)
 cflags=(-std=c99 -Wall -Wextra -Wpedantic -Werror -g -Iinclude)
 cxxflags=(-std=c++17 -Wall -Wextra -Wpedantic -Werror -g -Iinclude)
-c_programs=(builtin_robot urdf_robot plan_builtin static_planner spot_welding test_status test_no_malloc)
+c_programs=(builtin_robot urdf_robot urdf_scene plan_builtin static_planner spot_welding test_status test_no_malloc)
 cxx_programs=(plugin)
 
 args_of() {
   case "$1" in
     urdf_robot) echo "robots/kuka_kr16_2/kr16_2.urdf" ;;
-    test_status | spot_welding) echo "$repo" ;;
+    test_status | spot_welding | urdf_scene) echo "$repo" ;;
     *) echo "" ;;
   esac
 }

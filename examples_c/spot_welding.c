@@ -15,7 +15,7 @@
 #include "mgp.h"
 
 /* Runs tried after the first valid sequence before stopping (the callback's rule). */
-#define MORE_RUNS 40
+#define MORE_RUNS 25
 /* A hard limit on this program's runs, whatever happens. */
 #define MAX_RUNS 200
 /* Joint-space spacing of the samples of the independent collision check (rad). */

@@ -5,8 +5,11 @@
  * (return NULL, which makes Rust abort: a failure either way) and count; the test then plans
  * (found, no path, cancelled, out-of-limit and NaN goals, too-small buffers), moves obstacles,
  * reads paths, statistics and error messages, and deinits, and checks that nothing asked for
- * memory. Before init, the wrappers must see the library's allocations (robot and scene
- * creation), or the test would prove nothing.
+ * memory. A multi-goal problem made by mgp_mtp_init likewise: it runs (progress callback,
+ * run limits, continuing), reports, reads its sequence, poses and full path, refuses to run
+ * after the scene changed and deinits without asking for memory. Before init, the wrappers
+ * must see the library's allocations (robot and scene creation), or the test would prove
+ * nothing.
  * Prints one line per check and "N passed, N failed". */
 #include <math.h>
 #include <stddef.h>
@@ -115,10 +118,30 @@ static union {
     double d;
 } memory;
 
+static union {
+    uint64_t words[(4u << 20) / 8];
+    long double ld;
+} mtp_memory;
+
+static int count_runs(const mgp_mtp_progress *p, void *userdata) {
+    unsigned *runs = (unsigned *)userdata;
+    *runs = p->runs;
+    return 0;
+}
+
 int main(void) {
     mgp_robot *robot = NULL;
     mgp_scene *scene = NULL;
     mgp_planner *planner = NULL, *cancelling = NULL;
+    mgp_mtp *mtp = NULL;
+    mgp_mtp_config mconfig = mgp_mtp_config_default();
+    mgp_mtp_goal goals[2];
+    mgp_mtp_problem problem;
+    mgp_mtp_state mst;
+    mgp_mtp_stop stops[4];
+    mgp_mtp_pose_report reports[2];
+    mgp_mtp_run_options run = {0, 0, 1, NULL, NULL};
+    unsigned mtp_runs = 0;
     mgp_planner_config config = mgp_planner_config_default();
     static union {
         uint64_t words[(1u << 20) / 8];
@@ -174,6 +197,30 @@ int main(void) {
         printf("init (cancelling) failed\n");
         return 1;
     }
+    memset(goals, 0, sizeof goals);
+    goals[0].kind = goals[1].kind = MGP_GOAL_CONFIGURATIONS;
+    goals[0].pose.orientation.w = goals[1].pose.orientation.w = 1;
+    goals[0].configurations = goal;
+    goals[0].configurations_len = DOF;
+    goals[1].configurations = far_goal;
+    goals[1].configurations_len = DOF;
+    problem.task = MGP_MTP_SEQUENCE;
+    problem.start = start;
+    problem.start_len = DOF;
+    problem.goals = goals;
+    problem.goals_len = 2;
+    problem.final_goal = NULL;
+    mconfig.planner.memory_bytes = 1u << 20;
+    mconfig.planner.max_obstacles = 4;
+    mconfig.planner.max_path_len = 1024;
+    mconfig.max_configurations = 2;
+    if (mgp_mtp_mem_size(&mconfig, &problem, &size, &align) != MGP_STATUS_OK ||
+        size > sizeof mtp_memory || align > sizeof(long double) ||
+        mgp_mtp_init(&mtp_memory, sizeof mtp_memory, robot, scene, &mconfig, &problem, &mtp) !=
+            MGP_STATUS_OK) {
+        printf("mtp init failed\n");
+        return 1;
+    }
     /* stdout's buffer is allocated by the first printf: do it now. */
     printf("~ setup made %lu allocations (the wrappers see the library's)\n",
            allocations_before_init);
@@ -183,6 +230,28 @@ int main(void) {
     allocations = 0;
     frees_at_refuse = frees;
     refuse = 1;
+
+    /* Multi-goal in caller memory: one run, then to the end with a progress callback. */
+    expect("mtp: one run, no sequence yet", mgp_mtp_run(mtp, &run) == MGP_STATUS_NO_SEQUENCE);
+    run.max_runs = 0;
+    run.progress = count_runs;
+    run.userdata = &mtp_runs;
+    expect("mtp: run to the end", mgp_mtp_run(mtp, &run) == MGP_STATUS_OK);
+    expect("mtp: report", mgp_mtp_report(mtp, &mst) == MGP_STATUS_OK && mst.valid &&
+                              mst.runs == mtp_runs && mst.sequence_len == 3 &&
+                              mst.stop == MGP_MTP_STOP_ALL_PLANNED);
+    expect("mtp: sequence", mgp_mtp_sequence(mtp, stops, 4, &needed) == MGP_STATUS_OK &&
+                                needed == 3 && stops[0].target == MGP_TARGET_START);
+    expect("mtp: sequence into a too-small buffer",
+           mgp_mtp_sequence(mtp, stops, 1, &needed) == MGP_STATUS_ERR_BUFFER_TOO_SMALL &&
+               needed == 3);
+    expect("mtp: pose status", mgp_mtp_pose_status(mtp, reports, 2, &needed) == MGP_STATUS_OK &&
+                                   reports[0].status == MGP_POSE_IN_SEQUENCE &&
+                                   reports[1].status == MGP_POSE_IN_SEQUENCE);
+    expect("mtp: full path", mgp_mtp_full_path(mtp, path, sizeof path / sizeof path[0], &needed) ==
+                                     MGP_STATUS_OK &&
+                                 needed == mst.full_path_len * DOF &&
+                                 memcmp(path, start, sizeof start) == 0);
 
     s = mgp_plan(planner, start, DOF, goal, DOF, path, sizeof path / sizeof path[0], &needed);
     expect("plan finds a path", s == MGP_STATUS_OK && needed >= 2 * DOF);
@@ -213,6 +282,9 @@ int main(void) {
                                    MGP_STATUS_OK);
     s = mgp_plan(planner, start, DOF, goal, DOF, path, sizeof path / sizeof path[0], &needed);
     expect("plan after the move", s == MGP_STATUS_OK);
+    expect("mtp: refuses to run after the scene changed",
+           mgp_mtp_run(mtp, &run) == MGP_STATUS_ERR_SCENE_CHANGED &&
+               mgp_last_error_message(mtp, msg, sizeof msg, NULL) == MGP_STATUS_OK);
 
     memcpy(bad, goal, sizeof bad);
     bad[1] = NAN;
@@ -251,6 +323,7 @@ int main(void) {
 
     mgp_planner_deinit(cancelling);
     mgp_planner_deinit(planner);
+    mgp_mtp_deinit(mtp);
 
     refuse = 0;
     /* ---- Allocation allowed again. ---- */
