@@ -15,9 +15,13 @@
  * - Every buffer is followed by its size_t length (in elements). (NULL, 0) is an empty buffer.
  * - Inputs are copied, never retained: any buffer may be freed or reused after the call.
  *   The library never hands out memory the caller must free, except handles (mgp_X_free).
- *   The one exception: a planner refers to the robot and scene it was created with (each
- *   mgp_plan uses them as they are then); free the planner before them.
- * - Handles (mgp_robot, mgp_scene, mgp_planner) are opaque, created by mgp_X_new* and
+ *   The exceptions: a planner or multi-goal problem refers to the robot and scene it was
+ *   created with (each mgp_plan uses them as they are then; a problem refuses to run once
+ *   either changed: MGP_STATUS_ERR_SCENE_CHANGED); free it before them. Names, task arrays
+ *   and problems handed out by mgp_scene_file_* point into the scene-file handle (valid until
+ *   mgp_scene_file_free).
+ * - Handles (mgp_robot, mgp_scene, mgp_planner, mgp_mtp, mgp_scene_file) are opaque, created
+ *   by mgp_X_new* (mgp_scene_file_load*) and
  *   released by mgp_X_free; free(NULL) is a no-op and freeing twice is detected and ignored.
  *   Every call validates its handles: NULL, freed or wrongly typed handles return
  *   MGP_STATUS_ERR_NULL_ARGUMENT / MGP_STATUS_ERR_INVALID_HANDLE instead of crashing (a freed
@@ -27,18 +31,36 @@
  *   out-of-limit joint values and bad shapes are statuses too.
  * - Enumerated inputs are plain uint32_t (kinds, flags), so unknown values are statuses.
  *
+ * Multi-goal planning (the paper's section 4): an mgp_mtp_problem (start, goals as tool poses
+ * expanded by IK or as configuration groups, an optional final goal, open sequence or tour)
+ * and an mgp_mtp_config (planner settings, strategy P0-P3, seed, limits) give an mgp_mtp by
+ * mgp_mtp_new (or mgp_mtp_mem_size + mgp_mtp_init in caller memory); mgp_mtp_run(mtp,
+ * &options) plans runs (max_runs, stop at the first valid sequence, a progress callback with
+ * userdata that can stop it) and can be called again to continue (anytime); mgp_mtp_report,
+ * mgp_mtp_pose_status (per goal: in sequence, unreachable, no collision-free configuration,
+ * not connected), mgp_mtp_sequence (order, configuration per goal, leg lengths) and
+ * mgp_mtp_full_path read the results. Statuses 39-41: NO_GOALS, NO_SEQUENCE, SCENE_CHANGED.
+ *
+ * Scene files (docs/scene-format.md): mgp_scene_file_load(path, &file) then
+ * mgp_scene_file_robot / _scene (new handles), _planner_config, _task (point-to-point tasks
+ * for mgp_plan) and _multi_goal (a multi-goal task as an mgp_mtp_problem and config).
+ *
  * Fixed memory: mgp_planner_mem_size(config, &size, &align) then mgp_planner_init(mem, len,
  * robot, scene, config, &planner) puts the planner (handle, obstacle storage, the robot's
  * collision class, path storage, search block) in the caller's memory. From then on
  * mgp_plan, mgp_planner_path, mgp_planner_stats, mgp_planner_deinit, mgp_scene_move_obstacle,
  * mgp_status_str and mgp_last_error_message never call malloc (examples_c/test_no_malloc.c
- * fails every allocation after init and plans). The robot and scene are heap handles created
- * before init; creating them, adding obstacles and the init call itself may allocate.
+ * fails every allocation after init and plans). Likewise mgp_mtp_mem_size(config, problem,
+ * &size, &align) then mgp_mtp_init(mem, len, robot, scene, config, problem, &mtp): mgp_mtp_run,
+ * _report, _pose_status, _sequence, _full_path and _deinit never call malloc. The robot and
+ * scene are heap handles created before init; creating them, adding obstacles and the init
+ * call itself may allocate.
  * An internal panic (a bug) is the exception: unwinding allocates.
  *
  * Thread safety: separate handles are independent and may be used from different threads at
  * the same time; one handle must be used by one thread at a time (calls that take two handles
- * use both; mgp_plan uses the planner, its robot and its scene). mgp_status_str and
+ * use both; mgp_plan and mgp_mtp_run use the planner or problem, its robot and its scene;
+ * callbacks run on the calling thread and must not call mgp on those handles). mgp_status_str and
  * mgp_builtin_robot_name are always safe.
  *
  * Safety contract (the only thing the library cannot check): a non-NULL pointer argument must

@@ -14,12 +14,13 @@
 //!
 //! Modules: [`status`] (codes), [`guard`] (the one guard: handle registry, pointer checks,
 //! panic boundary), [`robot`], [`scene`] (obstacles), [`kinematics`], [`distance`],
-//! [`planner`] (point-to-point planning, on the heap or in caller memory).
+//! [`planner`] (point-to-point planning, on the heap or in caller memory), [`multi_goal`]
+//! (multi-goal planning over `mgp_core::sequence::planner`, likewise), [`scene_file`] (scene
+//! files into robot and scene handles, tasks and multi-goal problems).
 //!
-//! ## Room for multi-goal planning
-//! Multi-goal planning joins the planner handle (same robot, scene, block and path storage) as
-//! further functions on `mgp_planner`; its outcomes take status values from the planner range
-//! (32–63) that are still free. Nothing here needs renumbering for it.
+//! Multi-goal planning has its own handle (`mgp_mtp`: one problem, its MTP graph, stored paths
+//! and search block) rather than functions on `mgp_planner`, since its memory is sized by the
+//! problem; its outcomes take status values 39–41 of the planner range (32–63).
 
 // The per-function `# Safety` sections state only what differs from the crate-level contract.
 #![allow(clippy::missing_safety_doc)]

@@ -15,8 +15,8 @@
 //! in the planner's storage, the discretization follows from the config and the robot, and the
 //! search runs in the block. The path is kept in the planner until the next `mgp_plan`.
 //!
-//! Room for multi-goal planning: a later `mgp_plan_sequence(planner, ...)` runs many
-//! point-to-point searches on the same handle (same robot, scene, block and path storage).
+//! Multi-goal planning (`mgp_mtp_*`, [`crate::multi_goal`]) reuses this module's config, its
+//! obstacle placement and its error mapping, with its own handle and memory.
 
 use crate::guard::{self, Error, Handle, Header, Kind, Res};
 use crate::robot::{RobotHandle, mgp_robot};
