@@ -23,12 +23,12 @@ syslibs=(-lgcc_s -lutil -lrt -lpthread -lm -ldl)
 cflags=(-std=c99 -Wall -Wextra -Wpedantic -Werror -g -Iinclude)
 cxxflags=(-std=c++17 -Wall -Wextra -Wpedantic -Werror -g -Iinclude)
 c_programs=(builtin_robot urdf_robot urdf_scene plan_builtin static_planner spot_welding test_status test_no_malloc)
-cxx_programs=(plugin)
+cxx_programs=(plugin multi_goal)
 
 args_of() {
   case "$1" in
     urdf_robot) echo "robots/kuka_kr16_2/kr16_2.urdf" ;;
-    test_status | spot_welding | urdf_scene) echo "$repo" ;;
+    test_status | spot_welding | urdf_scene | multi_goal) echo "$repo" ;;
     *) echo "" ;;
   esac
 }

@@ -1,8 +1,9 @@
 // mgp.hpp: a small C++17 RAII wrapper over the C API in mgp.h (hand-written, header-only).
 //
-// Handles become move-only owners (mgp::Robot, mgp::Scene, mgp::Planner) that free themselves;
-// statuses other than MGP_STATUS_OK become mgp::Error exceptions carrying the status and the
-// library's detail message (except the planner's outcomes, which mgp::Planner::plan returns);
+// Handles become move-only owners (mgp::Robot, mgp::Scene, mgp::Planner, mgp::MultiGoal,
+// mgp::SceneFile) that free themselves; statuses other than MGP_STATUS_OK become mgp::Error
+// exceptions carrying the status and the library's detail message (except the planners'
+// outcomes, which mgp::Planner::plan and mgp::MultiGoal::run return);
 // buffers become std::vector / std::string (the size is asked first, then filled).
 // The threading rule of mgp.h applies: one object is used by one thread at a time.
 #ifndef MGP_HPP
@@ -180,6 +181,7 @@ public:
     }
 
 private:
+    friend class SceneFile;
     explicit Robot(mgp_robot *p) : p_(p) {}
     mgp_robot *p_;
 };
@@ -261,6 +263,8 @@ public:
     }
 
 private:
+    friend class SceneFile;
+    explicit Scene(mgp_scene *p) : p_(p) {}
     mgp_scene *p_ = nullptr;
 };
 
@@ -392,6 +396,208 @@ private:
     mgp_planner *p_ = nullptr;
     std::unique_ptr<Cancel> cancel_;
     std::size_t dof_;
+};
+
+/// A goal of a multi-goal problem: a tool pose (expanded by IK) or configurations.
+struct Goal {
+    mgp_pose pose = identity();
+    std::vector<std::vector<double>> configurations;  ///< empty: the goal is `pose`
+    std::string name;
+    static Goal at(const mgp_pose &p, std::string name = "") {
+        Goal g;
+        g.pose = p;
+        g.name = std::move(name);
+        return g;
+    }
+    static Goal of(std::vector<std::vector<double>> qs, std::string name = "") {
+        Goal g;
+        g.configurations = std::move(qs);
+        g.name = std::move(name);
+        return g;
+    }
+};
+
+/// One stop of the best sequence, with the configuration as a vector.
+struct Stop {
+    mgp_mtp_stop raw;
+    std::vector<double> configuration;
+};
+
+/// A multi-goal problem (owns an mgp_mtp): the shortest collision-free sequence from `start`
+/// through every goal. It refers to the robot and the scene (they must outlive it and stay
+/// unchanged). `run` plans until a limit and can be called again to continue.
+class MultiGoal {
+public:
+    /// `progress(state)` after every planning run; returning false stops the run.
+    using Progress = std::function<bool(const mgp_mtp_progress &)>;
+
+    /// From C structs (e.g. SceneFile::multi_goal).
+    MultiGoal(Robot &robot, Scene &scene, const mgp_mtp_problem &problem,
+              const mgp_mtp_config &config = mgp_mtp_config_default())
+        : dof_(robot.dof()) {
+        detail::check(mgp_mtp_new(robot.get(), scene.get(), &config, &problem, &p_), nullptr);
+    }
+    /// From goals (copied into the C structs for the call).
+    MultiGoal(Robot &robot, Scene &scene, const std::vector<double> &start,
+              const std::vector<Goal> &goals, std::uint32_t task = MGP_MTP_SEQUENCE,
+              const mgp_mtp_config &config = mgp_mtp_config_default())
+        : dof_(robot.dof()) {
+        std::vector<std::vector<double>> flat(goals.size());
+        std::vector<mgp_mtp_goal> cg(goals.size());
+        for (std::size_t i = 0; i < goals.size(); i++) {
+            for (const auto &q : goals[i].configurations) {
+                flat[i].insert(flat[i].end(), q.begin(), q.end());
+            }
+            cg[i] = mgp_mtp_goal{
+                static_cast<std::uint32_t>(goals[i].configurations.empty()
+                                               ? MGP_GOAL_POSE
+                                               : MGP_GOAL_CONFIGURATIONS),
+                goals[i].pose, flat[i].data(), flat[i].size(), goals[i].name.c_str()};
+        }
+        mgp_mtp_problem problem{task, start.data(), start.size(), cg.data(), cg.size(), nullptr};
+        detail::check(mgp_mtp_new(robot.get(), scene.get(), &config, &problem, &p_), nullptr);
+    }
+
+    MultiGoal(MultiGoal &&o) noexcept : p_(std::exchange(o.p_, nullptr)), dof_(o.dof_) {}
+    MultiGoal &operator=(MultiGoal &&o) noexcept {
+        if (this != &o) {
+            mgp_mtp_free(p_);
+            p_ = std::exchange(o.p_, nullptr);
+            dof_ = o.dof_;
+        }
+        return *this;
+    }
+    MultiGoal(const MultiGoal &) = delete;
+    MultiGoal &operator=(const MultiGoal &) = delete;
+    ~MultiGoal() { mgp_mtp_free(p_); }
+
+    mgp_mtp *get() noexcept { return p_; }
+
+    /// Runs planning runs; returns MGP_STATUS_OK (a valid sequence exists),
+    /// MGP_STATUS_NO_SEQUENCE (not yet) or MGP_STATUS_NO_GOALS; errors throw mgp::Error.
+    mgp_status run(std::uint32_t max_runs = 0, bool stop_at_first_valid = false,
+                   Progress progress = nullptr, std::uint32_t strategy = 0) {
+        mgp_mtp_run_options o{
+            strategy,
+            static_cast<std::uint32_t>(stop_at_first_valid ? MGP_MTP_STOP_AT_FIRST_VALID : 0),
+            max_runs, nullptr, nullptr};
+        if (progress) {
+            o.progress = &MultiGoal::trampoline;
+            o.userdata = &progress;
+        }
+        mgp_status s = mgp_mtp_run(p_, &o);
+        if (s != MGP_STATUS_OK && s != MGP_STATUS_NO_SEQUENCE && s != MGP_STATUS_NO_GOALS) {
+            detail::check(s, p_);
+        }
+        return s;
+    }
+    mgp_mtp_state report() {
+        mgp_mtp_state r;
+        detail::check(mgp_mtp_report(p_, &r), p_);
+        return r;
+    }
+    std::vector<mgp_mtp_pose_report> pose_status() {
+        return detail::fetch<mgp_mtp_pose_report>(
+            [this](mgp_mtp_pose_report *b, std::size_t l, std::size_t *n) {
+                return mgp_mtp_pose_status(p_, b, l, n);
+            },
+            p_);
+    }
+    /// The best sequence (throws MGP_STATUS_NO_SEQUENCE before one exists).
+    std::vector<Stop> sequence() {
+        std::vector<mgp_mtp_stop> raw = detail::fetch<mgp_mtp_stop>(
+            [this](mgp_mtp_stop *b, std::size_t l, std::size_t *n) {
+                return mgp_mtp_sequence(p_, b, l, n);
+            },
+            p_);
+        std::vector<Stop> out;
+        for (const auto &r : raw) {
+            out.push_back(Stop{r, std::vector<double>(r.configuration, r.configuration + dof_)});
+        }
+        return out;
+    }
+    /// The full joint path of the best sequence.
+    std::vector<std::vector<double>> full_path() {
+        std::vector<double> flat = detail::fetch<double>(
+            [this](double *b, std::size_t l, std::size_t *n) {
+                return mgp_mtp_full_path(p_, b, l, n);
+            },
+            p_);
+        std::vector<std::vector<double>> out;
+        for (std::size_t i = 0; i + dof_ <= flat.size(); i += dof_) {
+            out.emplace_back(flat.begin() + static_cast<std::ptrdiff_t>(i),
+                             flat.begin() + static_cast<std::ptrdiff_t>(i + dof_));
+        }
+        return out;
+    }
+
+private:
+    /// Exceptions must not cross into C: one stops the run.
+    static int trampoline(const mgp_mtp_progress *p, void *userdata) {
+        Progress *f = static_cast<Progress *>(userdata);
+        try {
+            return (*f)(*p) ? 0 : 1;
+        } catch (...) {
+            return 1;
+        }
+    }
+    mgp_mtp *p_ = nullptr;
+    std::size_t dof_;
+};
+
+/// A loaded scene file (owns an mgp_scene_file): robot, obstacles, settings and tasks.
+class SceneFile {
+public:
+    explicit SceneFile(const std::string &path) {
+        detail::check(mgp_scene_file_load(path.c_str(), &p_), nullptr);
+    }
+    SceneFile(SceneFile &&o) noexcept : p_(std::exchange(o.p_, nullptr)) {}
+    SceneFile &operator=(SceneFile &&o) noexcept {
+        if (this != &o) {
+            mgp_scene_file_free(p_);
+            p_ = std::exchange(o.p_, nullptr);
+        }
+        return *this;
+    }
+    SceneFile(const SceneFile &) = delete;
+    SceneFile &operator=(const SceneFile &) = delete;
+    ~SceneFile() { mgp_scene_file_free(p_); }
+
+    mgp_scene_file_contents info() {
+        mgp_scene_file_contents i;
+        detail::check(mgp_scene_file_info(p_, &i), p_);
+        return i;
+    }
+    Robot robot() {
+        mgp_robot *r = nullptr;
+        detail::check(mgp_scene_file_robot(p_, &r), p_);
+        return Robot(r);
+    }
+    Scene scene() {
+        mgp_scene *s = nullptr;
+        detail::check(mgp_scene_file_scene(p_, &s), p_);
+        return Scene(s);
+    }
+    mgp_planner_config planner_config() {
+        mgp_planner_config c;
+        detail::check(mgp_scene_file_planner_config(p_, &c), p_);
+        return c;
+    }
+    mgp_ptp_task task(std::size_t index) {
+        mgp_ptp_task t;
+        detail::check(mgp_scene_file_task(p_, index, &t), p_);
+        return t;
+    }
+    /// Multi-goal task `index`: the problem (pointing into this object) and its settings.
+    std::pair<mgp_mtp_problem, mgp_mtp_config> multi_goal(std::size_t index) {
+        mgp_mtp_problem p;
+        mgp_mtp_config c;
+        detail::check(mgp_scene_file_multi_goal(p_, index, &p, &c, nullptr), p_);
+        return {p, c};
+    }
+
+private:
+    mgp_scene_file *p_ = nullptr;
 };
 
 }  // namespace mgp
