@@ -17,6 +17,16 @@ use mgp::scene::{
 };
 use mgp::{mgp_pose, mgp_quat, mgp_status, mgp_vec3};
 
+use mgp::multi_goal::{
+    MGP_GOAL_CONFIGURATIONS, MGP_GOAL_POSE, MGP_TARGET_START, mgp_mtp, mgp_mtp_config_default,
+    mgp_mtp_free, mgp_mtp_full_path, mgp_mtp_goal, mgp_mtp_init, mgp_mtp_mem_size, mgp_mtp_new,
+    mgp_mtp_pose_report, mgp_mtp_pose_status, mgp_mtp_problem, mgp_mtp_report, mgp_mtp_run,
+    mgp_mtp_run_options, mgp_mtp_sequence, mgp_mtp_state, mgp_mtp_stop,
+};
+use mgp::scene_file::{
+    mgp_ptp_task, mgp_scene_file, mgp_scene_file_contents, mgp_scene_file_free,
+    mgp_scene_file_info, mgp_scene_file_load_str, mgp_scene_file_multi_goal, mgp_scene_file_task,
+};
 use mgp_core::scene_file::{load_str, parse, to_toml};
 
 /// Scene-file text: parse, write back and parse again, then load (validate and build).
@@ -36,6 +46,48 @@ pub fn scene_file(data: &[u8]) {
     // Building may read files named in the text (URDF robots); relative paths resolve against
     // the working directory, where such files are absent: errors, not panics.
     let _ = load_str(text, "fuzz.toml");
+    // The same text through the C entry point: a status, and on OK consistent answers.
+    let mut f: *mut mgp_scene_file = core::ptr::null_mut();
+    // SAFETY: `text` valid for its length; out-pointers valid; the handle freed once.
+    unsafe {
+        if mgp_scene_file_load_str(
+            text.as_ptr().cast(),
+            text.len(),
+            c"fuzz.toml".as_ptr(),
+            &mut f,
+        ) != mgp_status::Ok
+        {
+            assert!(f.is_null(), "out written on failure");
+            return;
+        }
+        let mut info = core::mem::MaybeUninit::<mgp_scene_file_contents>::uninit();
+        assert_eq!(mgp_scene_file_info(f, info.as_mut_ptr()), mgp_status::Ok);
+        let info = info.assume_init();
+        let mut t = core::mem::MaybeUninit::<mgp_ptp_task>::uninit();
+        for i in 0..=info.tasks {
+            let s = mgp_scene_file_task(f, i, t.as_mut_ptr());
+            assert_eq!(s == mgp_status::Ok, i < info.tasks);
+            if s == mgp_status::Ok {
+                let t = t.assume_init();
+                assert!(t.starts_len % info.dof == 0 && t.goals_len % info.dof == 0);
+            }
+        }
+        let mut p = core::mem::MaybeUninit::<mgp_mtp_problem>::uninit();
+        for i in 0..=info.multi_goal_tasks {
+            let s = mgp_scene_file_multi_goal(
+                f,
+                i,
+                p.as_mut_ptr(),
+                core::ptr::null_mut(),
+                core::ptr::null_mut(),
+            );
+            assert_eq!(s == mgp_status::Ok, i < info.multi_goal_tasks);
+            if s == mgp_status::Ok {
+                assert_eq!(p.assume_init().start_len, info.dof);
+            }
+        }
+        mgp_scene_file_free(f);
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -191,6 +243,7 @@ pub fn entry_points(data: &[u8]) {
         }
     }
     planner_calls(&mut b, robot, scene);
+    mtp_calls(&mut b, robot, scene);
     // SAFETY: live handles, freed once.
     unsafe {
         mgp_scene_free(scene);
@@ -310,5 +363,167 @@ fn planner_calls(b: &mut Bytes<'_>, robot: *mut mgp_robot, scene: *mut mgp_scene
             assert_eq!(&again[..], &path[..needed]);
         }
         mgp_planner_free(p);
+    }
+}
+
+/// A multi-goal problem from the input: start, up to four goals (poses or configuration
+/// groups of any length), maybe a final goal, task, strategy, flags and sizes, on the heap or
+/// in caller memory; a few runs, then every reader with buffers of any length. An OK run has a
+/// sequence that starts at the start and a full path that begins there.
+fn mtp_calls(b: &mut Bytes<'_>, robot: *mut mgp_robot, scene: *mut mgp_scene) {
+    // Each field is usually valid (7 in 8, and once the input is exhausted), so creation and
+    // the runs are reached too.
+    macro_rules! usually {
+        ($valid:expr, $any:expr) => {
+            if b.u8() % 8 != 7 { $valid } else { $any }
+        };
+    }
+    let mut c = mgp_mtp_config_default();
+    c.planner.max_step = usually!(0.05, b.f64());
+    c.planner.max_expansions = 1 + u64::from(b.u8() % 60);
+    c.planner.memory_bytes = usually!(256 << 10, usize::from(b.u8()) << 10);
+    c.planner.max_obstacles = usize::from(b.u8() % 4);
+    c.planner.max_path_len = usually!(512, usize::from(b.u8()));
+    c.planner.flags = usually!(c.planner.flags, u32::from(b.u8() % 3));
+    c.strategy = usually!(1 + u32::from(b.u8() % 4), u32::from(b.u8() % 6));
+    c.flags = usually!(u32::from(b.u8() % 2), u32::from(b.u8() % 3));
+    c.max_configurations = usually!(1 + usize::from(b.u8() % 8), usize::from(b.u8() % 70));
+    c.population = usually!(1 + usize::from(b.u8() % 8), usize::from(b.u8() % 8));
+    c.path_waypoints = usize::from(b.u8()) * 8;
+    c.raw_path = usually!(4096, usize::from(b.u8()) * 4);
+    let values: Vec<Vec<f64>> = (0..5)
+        .map(|_| {
+            let k = usually!(6 * (1 + usize::from(b.u8() % 3)), usize::from(b.u8() % 20));
+            (0..k)
+                .map(|_| usually!(f64::from(b.u8() as i8) / 64.0, b.f64()))
+                .collect()
+        })
+        .collect();
+    let goals: Vec<mgp_mtp_goal> = values
+        .iter()
+        .map(|v| mgp_mtp_goal {
+            kind: match b.u8() % 9 {
+                0..=3 => MGP_GOAL_POSE,
+                4..=7 => MGP_GOAL_CONFIGURATIONS,
+                k => u32::from(k),
+            },
+            pose: b.pose(),
+            configurations: v.as_ptr(),
+            configurations_len: v.len(),
+            name: core::ptr::null(),
+        })
+        .collect();
+    // Mostly a plausible start (six small values).
+    let start: Vec<f64> = usually!(
+        (0..6)
+            .map(|_| usually!(f64::from(b.u8() as i8) / 256.0, b.f64()))
+            .collect(),
+        (0..b.u8() % 8).map(|_| b.f64()).collect()
+    );
+    let n_goals = usually!(1 + usize::from(b.u8() % 4), usize::from(b.u8() % 5));
+    let problem = mgp_mtp_problem {
+        task: usually!(1 + u32::from(b.u8() % 2), u32::from(b.u8() % 4)),
+        start: start.as_ptr(),
+        start_len: start.len(),
+        goals: goals.as_ptr(),
+        goals_len: n_goals,
+        final_goal: if b.u8() % 3 == 0 {
+            &goals[4]
+        } else {
+            core::ptr::null()
+        },
+    };
+    let fixed = b.u8() & 1 == 1;
+    let mut mem: Vec<u64> = Vec::new();
+    let mut m: *mut mgp_mtp = core::ptr::null_mut();
+    // SAFETY: valid config, problem, out-pointers and memory of the size asked for.
+    let s = unsafe {
+        if fixed {
+            let (mut size, mut align) = (0usize, 0usize);
+            if mgp_mtp_mem_size(&c, &problem, &mut size, &mut align) != mgp_status::Ok {
+                return;
+            }
+            assert!(align <= 8, "alignment {align}");
+            if size > 64 << 20 {
+                return;
+            }
+            mem.resize(size.div_ceil(8), 0);
+            mgp_mtp_init(
+                mem.as_mut_ptr().cast(),
+                size,
+                robot,
+                scene,
+                &c,
+                &problem,
+                &mut m,
+            )
+        } else {
+            mgp_mtp_new(robot, scene, &c, &problem, &mut m)
+        }
+    };
+    assert_ne!(s, mgp_status::ErrPanic);
+    if s != mgp_status::Ok {
+        assert!(m.is_null(), "out written on failure");
+        return;
+    }
+    let o = mgp_mtp_run_options {
+        strategy: usually!(u32::from(b.u8() % 5), u32::from(b.u8() % 7)),
+        flags: usually!(u32::from(b.u8() % 2), u32::from(b.u8() % 3)),
+        max_runs: 1 + u32::from(b.u8() % 6),
+        progress: None,
+        userdata: core::ptr::null_mut(),
+    };
+    let mut stops = vec![
+        mgp_mtp_stop {
+            target: 9,
+            pose: 0,
+            configuration_index: 0,
+            node: 0,
+            path_index: 0,
+            leg_length: 0.0,
+            configuration: [0.0; 8],
+        };
+        usize::from(b.u8() % 8)
+    ];
+    let mut reports = vec![
+        mgp_mtp_pose_report {
+            status: 99,
+            solutions: 0,
+            colliding: 0,
+            outside_limits: 0,
+            kept: 0,
+            first_node: 0,
+        };
+        usize::from(b.u8() % 8)
+    ];
+    let mut path = vec![0.0; usize::from(b.u8()) * 6];
+    let mut st = core::mem::MaybeUninit::<mgp_mtp_state>::uninit();
+    let mut needed = usize::MAX;
+    // SAFETY: live handle; buffers valid for their lengths; `st` written before it is read.
+    unsafe {
+        let s = mgp_mtp_run(m, &o);
+        assert_ne!(s, mgp_status::ErrPanic);
+        assert_eq!(mgp_mtp_report(m, st.as_mut_ptr()), mgp_status::Ok);
+        let st = st.assume_init();
+        assert_eq!(st.valid == 1, s == mgp_status::Ok || st.valid == 1);
+        let r = mgp_mtp_pose_status(m, reports.as_mut_ptr(), reports.len(), &mut needed);
+        assert_eq!(needed, n_goals + usize::from(!problem.final_goal.is_null()));
+        if r == mgp_status::Ok {
+            assert!(reports[..needed].iter().all(|p| p.status <= 4));
+        }
+        let q = mgp_mtp_sequence(m, stops.as_mut_ptr(), stops.len(), &mut needed);
+        if q == mgp_status::Ok {
+            assert_eq!(st.valid, 1);
+            assert_eq!(needed, st.sequence_len);
+            assert_eq!(stops[0].target, MGP_TARGET_START);
+            assert_eq!(&stops[0].configuration[..start.len()], &start[..]);
+        }
+        let f = mgp_mtp_full_path(m, path.as_mut_ptr(), path.len(), &mut needed);
+        if f == mgp_status::Ok {
+            assert_eq!(needed, st.full_path_len * st.dof);
+            assert_eq!(&path[..st.dof], &start[..]);
+            assert!(path[..needed].iter().all(|v| v.is_finite()));
+        }
+        mgp_mtp_free(m);
     }
 }
