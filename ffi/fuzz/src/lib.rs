@@ -69,7 +69,9 @@ pub fn scene_file(data: &[u8]) {
             assert_eq!(s == mgp_status::Ok, i < info.tasks);
             if s == mgp_status::Ok {
                 let t = t.assume_init();
-                assert!(t.starts_len % info.dof == 0 && t.goals_len % info.dof == 0);
+                assert!(
+                    t.starts_len.is_multiple_of(info.dof) && t.goals_len.is_multiple_of(info.dof)
+                );
             }
         }
         let mut p = core::mem::MaybeUninit::<mgp_mtp_problem>::uninit();
@@ -427,7 +429,7 @@ fn mtp_calls(b: &mut Bytes<'_>, robot: *mut mgp_robot, scene: *mut mgp_scene) {
         start_len: start.len(),
         goals: goals.as_ptr(),
         goals_len: n_goals,
-        final_goal: if b.u8() % 3 == 0 {
+        final_goal: if b.u8().is_multiple_of(3) {
             &goals[4]
         } else {
             core::ptr::null()
