@@ -156,3 +156,280 @@ fn spot_welding_through_the_c_abi() {
     assert!(rc.is_free(), "FCL finds a collision: {:?}", rc.collision);
     assert!(rc.samples > qs.len() as u64);
 }
+
+/// SplitMix64: a deterministic stream, so a failure reproduces.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    fn below(&mut self, n: u64) -> u64 {
+        self.next() % n
+    }
+    /// Mostly ordinary values, sometimes NaN, ∞ or huge.
+    fn value(&mut self) -> f64 {
+        match self.below(16) {
+            0 => f64::NAN,
+            1 => f64::INFINITY,
+            2 => 1e300,
+            _ => (self.next() >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0,
+        }
+    }
+}
+
+/// Every status the mtp functions document.
+const DOCUMENTED: [mgp_status; 15] = [
+    mgp_status::Ok,
+    mgp_status::ErrNullArgument,
+    mgp_status::ErrInvalidArgument,
+    mgp_status::ErrNonFinite,
+    mgp_status::ErrDofMismatch,
+    mgp_status::ErrOutOfLimits,
+    mgp_status::ErrBufferTooSmall,
+    mgp_status::ErrNoIkSolver,
+    mgp_status::ErrCapacity,
+    mgp_status::ErrInvalidConfig,
+    mgp_status::StartInCollision,
+    mgp_status::NoPath,
+    mgp_status::NoGoals,
+    mgp_status::NoSequence,
+    mgp_status::ErrInvalidHandle,
+];
+
+/// Random problems in the PUMA 260 cell of the C tests (a box in front of the arm): goals near
+/// the example's configurations with garbage mixed in, poses from FK or anywhere, random
+/// strategies, limits and buffer sizes, on the heap or in caller memory. No call may panic,
+/// every status is documented, and an OK answer is consistent (the sequence starts at the
+/// start, visits each usable goal at most once, the full path begins at the start and has the
+/// reported size).
+#[test]
+fn random_problems_statuses_and_consistency() {
+    use mgp::kinematics::mgp_robot_fk;
+    use mgp::robot::mgp_robot_new_builtin;
+    use mgp::scene::{mgp_scene_add_obstacle, mgp_scene_new, mgp_shape};
+    use mgp::{mgp_pose, mgp_quat, mgp_vec3};
+    let mut robot: *mut mgp_robot = core::ptr::null_mut();
+    let mut scene: *mut mgp_scene = core::ptr::null_mut();
+    let wall = mgp_shape {
+        kind: mgp::scene::MGP_SHAPE_BOX,
+        radius: 0.0,
+        half_length: 0.0,
+        half_extents: mgp_vec3 {
+            x: 0.12,
+            y: 0.04,
+            z: 0.2,
+        },
+        vertices: core::ptr::null(),
+        vertex_count: 0,
+    };
+    let at = mgp_pose {
+        position: mgp_vec3 {
+            x: 0.42,
+            y: 0.0,
+            z: 0.1,
+        },
+        orientation: mgp_quat {
+            w: 1.0,
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+        },
+    };
+    let mut id = 0;
+    // SAFETY: valid pointers.
+    unsafe {
+        assert_eq!(
+            mgp_robot_new_builtin(c"puma260".as_ptr(), &mut robot),
+            mgp_status::Ok
+        );
+        assert_eq!(mgp_scene_new(&mut scene), mgp_status::Ok);
+        assert_eq!(
+            mgp_scene_add_obstacle(scene, &wall, &at, &mut id),
+            mgp_status::Ok
+        );
+    }
+    let start = [-1.0, 0.3, -2.4, 0.0, 0.3, 0.0];
+    let near = [
+        [-0.7, 0.3, -2.4, 0.0, 0.5, 0.0],
+        [1.0, 0.3, -2.4, 0.0, 0.5, 0.0],
+        [-1.2, 0.4, -2.3, 0.0, 0.2, 0.3],
+    ];
+    let mut rng = Rng(7);
+    let (mut ok_runs, mut created) = (0, 0);
+    for _ in 0..60 {
+        let n = 1 + rng.below(3) as usize;
+        let mut values: Vec<Vec<f64>> = Vec::new();
+        let mut goals = Vec::new();
+        for k in 0..n {
+            let base = near[k % 3];
+            let mut v: Vec<f64> = base
+                .iter()
+                .map(|x| {
+                    if rng.below(30) == 0 {
+                        rng.value() * 4.0
+                    } else {
+                        x + 0.03 * rng.value().clamp(-1.0, 1.0)
+                    }
+                })
+                .collect();
+            if rng.below(20) == 0 {
+                v.pop();
+            }
+            let mut pose = at;
+            let by_pose = rng.below(3) == 0;
+            if by_pose {
+                // SAFETY: valid pointers; a failed FK leaves an arbitrary (garbage) pose.
+                unsafe { mgp_robot_fk(robot, base.as_ptr(), 6, &mut pose) };
+                if rng.below(5) == 0 {
+                    pose.position.x += 5.0; // out of reach
+                }
+            }
+            values.push(v);
+            goals.push((by_pose, pose));
+        }
+        let goals: Vec<mgp_mtp_goal> = goals
+            .iter()
+            .zip(&values)
+            .map(|((by_pose, pose), v)| mgp_mtp_goal {
+                kind: if *by_pose {
+                    MGP_GOAL_POSE
+                } else {
+                    MGP_GOAL_CONFIGURATIONS
+                },
+                pose: *pose,
+                configurations: v.as_ptr(),
+                configurations_len: v.len(),
+                name: core::ptr::null(),
+            })
+            .collect();
+        let problem = mgp_mtp_problem {
+            task: 1 + rng.below(2) as u32,
+            start: start.as_ptr(),
+            start_len: 6,
+            goals: goals.as_ptr(),
+            goals_len: goals.len(),
+            final_goal: core::ptr::null(),
+        };
+        let mut c = mgp_mtp_config_default();
+        c.planner.memory_bytes = 2 << 20;
+        c.planner.max_expansions = 1 + rng.below(3000);
+        c.strategy = 1 + rng.below(4) as u32;
+        c.max_configurations = 1 + rng.below(4) as usize;
+        let fixed = rng.below(2) == 0;
+        let mut mem: Vec<u64> = Vec::new();
+        let mut m: *mut mgp_mtp = core::ptr::null_mut();
+        // SAFETY: valid config, problem, out-pointers and memory of the size asked for.
+        let s = unsafe {
+            if fixed {
+                let (mut size, mut align) = (0, 0);
+                assert_eq!(
+                    mgp_mtp_mem_size(&c, &problem, &mut size, &mut align),
+                    mgp_status::Ok
+                );
+                assert!(align <= 8);
+                mem.resize(size.div_ceil(8), 0);
+                mgp_mtp_init(
+                    mem.as_mut_ptr().cast(),
+                    size,
+                    robot,
+                    scene,
+                    &c,
+                    &problem,
+                    &mut m,
+                )
+            } else {
+                mgp_mtp_new(robot, scene, &c, &problem, &mut m)
+            }
+        };
+        assert!(DOCUMENTED.contains(&s), "mtp_new: undocumented {s:?}");
+        if s != mgp_status::Ok {
+            assert!(m.is_null(), "out written on failure");
+            continue;
+        }
+        created += 1;
+        let o = mgp_mtp_run_options {
+            strategy: rng.below(5) as u32,
+            flags: rng.below(2) as u32,
+            max_runs: rng.below(8) as u32,
+            progress: None,
+            userdata: core::ptr::null_mut(),
+        };
+        let mut st = core::mem::MaybeUninit::<mgp_mtp_state>::uninit();
+        // SAFETY: live handle, buffers valid for their lengths.
+        unsafe {
+            let s = mgp_mtp_run(m, &o);
+            assert!(DOCUMENTED.contains(&s), "mtp_run: undocumented {s:?}");
+            assert_eq!(mgp_mtp_report(m, st.as_mut_ptr()), mgp_status::Ok);
+            let st = st.assume_init();
+            let mut reports = vec![
+                mgp_mtp_pose_report {
+                    status: 99,
+                    solutions: 0,
+                    colliding: 0,
+                    outside_limits: 0,
+                    kept: 0,
+                    first_node: 0,
+                };
+                n
+            ];
+            let mut needed = 0;
+            assert_eq!(
+                mgp_mtp_pose_status(m, reports.as_mut_ptr(), n, &mut needed),
+                mgp_status::Ok
+            );
+            assert_eq!(needed, n);
+            if s == mgp_status::Ok {
+                ok_runs += 1;
+                assert_eq!(st.valid, 1);
+                let mut stops = vec![
+                    mgp_mtp_stop {
+                        target: 9,
+                        pose: 0,
+                        configuration_index: 0,
+                        node: 0,
+                        path_index: 0,
+                        leg_length: 0.0,
+                        configuration: [0.0; 8],
+                    };
+                    st.sequence_len
+                ];
+                assert_eq!(
+                    mgp_mtp_sequence(m, stops.as_mut_ptr(), stops.len(), &mut needed),
+                    mgp_status::Ok
+                );
+                assert_eq!(stops[0].target, MGP_TARGET_START);
+                assert_eq!(stops[0].configuration[..6], start);
+                let mut seen = vec![0; n];
+                for s in &stops[1..] {
+                    assert_eq!(s.target, MGP_TARGET_POSE);
+                    seen[s.pose as usize] += 1;
+                    assert_eq!(reports[s.pose as usize].status, MGP_POSE_IN_SEQUENCE);
+                }
+                assert!(seen.iter().all(|&k| k <= 1));
+                let mut full = vec![0.0; st.full_path_len * 6];
+                assert_eq!(
+                    mgp_mtp_full_path(m, full.as_mut_ptr(), full.len(), &mut needed),
+                    mgp_status::Ok
+                );
+                assert_eq!(full[..6], start);
+                let sum: f64 = stops.iter().map(|s| s.leg_length).sum();
+                assert!((sum - st.best_length).abs() <= 1e-9 * (1.0 + sum));
+            }
+            mgp_mtp_free(m);
+        }
+    }
+    assert!(
+        created > 10 && ok_runs > 3,
+        "created {created}, OK runs {ok_runs}"
+    );
+    // SAFETY: live handles, freed once.
+    unsafe {
+        mgp_scene_free(scene);
+        mgp_robot_free(robot);
+    }
+}
