@@ -1586,6 +1586,43 @@ static void test_scene_file(const char *root) {
     mgp_scene_file_free(f);
     mgp_scene_file_free(f);
     mgp_scene_file_free(NULL);
+    {
+        /* A multi-goal task whose pose is out of reach: handed to C as a pose goal, reported
+         * unreachable per pose, nothing to run. */
+        const char *far =
+            "name = \"far\"\nunits = \"deg\"\n[robot]\nbuiltin = \"puma260\"\n"
+            "[[multi_goal]]\nname = \"far away\"\nstart = [-57.3, 17.2, -137.5, 0, 17.2, 0]\n"
+            "poses = [{ name = \"too far\", xyz = [3, 0, 0], rpy = [0, 0, 0] }]\n";
+        mgp_scene_file *g = NULL;
+        mgp_robot *gr = NULL;
+        mgp_scene *gs = NULL;
+        mgp_mtp *gm = NULL;
+        mgp_mtp_config gc;
+        mgp_mtp_pose_report rep[2];
+        mgp_mtp_run_options o = {0, 0, 0, NULL, NULL};
+        const char *name = NULL;
+        size_t needed = 0;
+        EXPECT_STATUS("scene_file_load_str(multi-goal, pose out of reach)",
+                      mgp_scene_file_load_str(far, strlen(far), NULL, &g), MGP_STATUS_OK);
+        EXPECT_STATUS("scene_file_robot", mgp_scene_file_robot(g, &gr), MGP_STATUS_OK);
+        EXPECT_STATUS("scene_file_scene", mgp_scene_file_scene(g, &gs), MGP_STATUS_OK);
+        EXPECT_STATUS("scene_file_multi_goal", mgp_scene_file_multi_goal(g, 0, &pr, &gc, &name),
+                      MGP_STATUS_OK);
+        EXPECT("the task: its name, one pose goal, an open sequence",
+               name != NULL && strcmp(name, "far away") == 0 && pr.goals_len == 1 &&
+                   pr.goals[0].kind == MGP_GOAL_POSE && strcmp(pr.goals[0].name, "too far") == 0 &&
+                   pr.task == MGP_MTP_SEQUENCE && pr.start_len == 6);
+        EXPECT_STATUS("mtp_new from the file", mgp_mtp_new(gr, gs, &gc, &pr, &gm), MGP_STATUS_OK);
+        EXPECT_STATUS("pose status from the file", mgp_mtp_pose_status(gm, rep, 2, &needed),
+                      MGP_STATUS_OK);
+        EXPECT("the file's pose is reported unreachable",
+               needed == 1 && rep[0].status == MGP_POSE_UNREACHABLE);
+        EXPECT_STATUS("run: no usable goal", mgp_mtp_run(gm, &o), MGP_STATUS_NO_GOALS);
+        mgp_mtp_free(gm);
+        mgp_scene_free(gs);
+        mgp_robot_free(gr);
+        mgp_scene_file_free(g);
+    }
     EXPECT_STATUS("scene_file_info after free", mgp_scene_file_info(f, &info),
                   MGP_STATUS_ERR_INVALID_HANDLE);
 }
