@@ -1,10 +1,11 @@
 /* SPOT WELDING (scenes/spot_welding.toml, the paper's Fig. 19b): a KUKA KR 16-2 with a welding
  * gun sets 16 spot welds on a car's side frame and returns home. The scene file is loaded
  * into robot and scene handles and its multi-goal task into a problem; the runs are reported
- * by a progress callback, which stops once a valid sequence exists and MORE_RUNS further runs
- * have been tried to improve it; then the order, the configurations, the legs, the total and
- * the full path are printed, and the full path is checked independently (its start and end,
- * every stop on it, every move sampled every 0.02 rad and found collision-free).
+ * by a progress callback, which stops once a valid sequence exists and further runs have
+ * improved it twice (or 60 runs after it). Then the order, the configurations, the legs, the
+ * total and the full path are printed, and the full path is checked independently (its start
+ * and end, every stop on it, every move sampled every 0.02 rad and found collision-free with
+ * the obstacles and itself); last, the problem continues for 5 more runs (anytime).
  *
  * Usage: spot_welding REPO_DIR | SCENE.toml */
 #include <math.h>
@@ -14,8 +15,10 @@
 
 #include "mgp.h"
 
-/* Runs tried after the first valid sequence before stopping (the callback's rule). */
-#define MORE_RUNS 25
+/* The callback's rule: stop once the first valid sequence has been improved IMPROVEMENTS
+ * times, or MORE_RUNS runs after it. */
+#define IMPROVEMENTS 2
+#define MORE_RUNS 60
 /* A hard limit on this program's runs, whatever happens. */
 #define MAX_RUNS 200
 /* Joint-space spacing of the samples of the independent collision check (rad). */
@@ -50,8 +53,8 @@ typedef struct {
     double first_length;
 } watch;
 
-/* Prints the runs that matter (the first valid sequence, improvements) and stops MORE_RUNS
- * runs after the first valid sequence. */
+/* Prints the runs that matter (the first valid sequence, improvements) and stops after
+ * IMPROVEMENTS improvements of the first valid sequence or MORE_RUNS runs after it. */
 static int on_progress(const mgp_mtp_progress *p, void *userdata) {
     watch *w = (watch *)userdata;
     if (p->valid && w->valid_at == 0) {
@@ -63,7 +66,8 @@ static int on_progress(const mgp_mtp_progress *p, void *userdata) {
         w->improvements++;
         printf("~ run %u: improved to %.6f rad\n", p->runs, p->best_length);
     }
-    return w->valid_at != 0 && p->runs >= w->valid_at + MORE_RUNS;
+    return w->valid_at != 0 &&
+           (w->improvements >= IMPROVEMENTS || p->runs >= w->valid_at + MORE_RUNS);
 }
 
 static const char *pose_status_name(uint32_t s) {
@@ -141,6 +145,7 @@ int main(int argc, char **argv) {
            report.valid ? "found" : "missing");
     printf("~ %u runs (%u found a path, %u failed), first valid after %u, %u improvement(s)\n",
            report.runs, report.found, report.failed, report.first_valid_runs, w.improvements);
+    printf("~ first sequence %.6f rad, best %.6f rad\n", w.first_length, report.best_length);
     printf("no longer than the first sequence: %s\n",
            report.best_length <= w.first_length + 1e-12 ? "yes" : "NO");
 
