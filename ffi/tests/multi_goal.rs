@@ -433,3 +433,161 @@ fn random_problems_statuses_and_consistency() {
         mgp_robot_free(robot);
     }
 }
+
+/// The same problem and seed give bit-identical answers, on the heap and in caller memory, for
+/// every strategy (P0's random choices included); `MGP_MTP_ALL_TURNS` keeps at least the
+/// configurations of the default expansion.
+#[test]
+fn deterministic_across_memory_kinds_and_strategies() {
+    use mgp::kinematics::mgp_robot_fk;
+    use mgp::robot::mgp_robot_new_builtin;
+    use mgp::scene::mgp_scene_new;
+    use mgp::{mgp_pose, mgp_quat, mgp_vec3};
+    let mut robot: *mut mgp_robot = core::ptr::null_mut();
+    let mut scene: *mut mgp_scene = core::ptr::null_mut();
+    // SAFETY: valid pointers.
+    unsafe {
+        assert_eq!(
+            mgp_robot_new_builtin(c"puma260".as_ptr(), &mut robot),
+            mgp_status::Ok
+        );
+        assert_eq!(mgp_scene_new(&mut scene), mgp_status::Ok);
+    }
+    let start = [-1.0, 0.3, -2.4, 0.0, 0.3, 0.0];
+    let qs = [
+        [-0.7, 0.3, -2.4, 0.0, 0.5, 0.0],
+        [0.4, 0.3, -2.2, 0.0, 0.5, 0.0],
+        [-1.3, 0.5, -2.0, 0.2, 0.1, 0.0],
+    ];
+    let mut poses = [mgp_pose {
+        position: mgp_vec3::default(),
+        orientation: mgp_quat::default(),
+    }; 3];
+    for (q, p) in qs.iter().zip(poses.iter_mut()) {
+        // SAFETY: valid pointers.
+        assert_eq!(
+            unsafe { mgp_robot_fk(robot, q.as_ptr(), 6, p) },
+            mgp_status::Ok
+        );
+    }
+    let goals: Vec<mgp_mtp_goal> = poses
+        .iter()
+        .map(|p| mgp_mtp_goal {
+            kind: MGP_GOAL_POSE,
+            pose: *p,
+            configurations: core::ptr::null(),
+            configurations_len: 0,
+            name: core::ptr::null(),
+        })
+        .collect();
+    let problem = mgp_mtp_problem {
+        task: MGP_MTP_TOUR,
+        start: start.as_ptr(),
+        start_len: 6,
+        goals: goals.as_ptr(),
+        goals_len: goals.len(),
+        final_goal: core::ptr::null(),
+    };
+    // (stops, full path, runs) of one planning to the end.
+    let solve = |c: &mgp_mtp_config, fixed: bool| -> (Vec<(u32, u32, u32)>, Vec<f64>, u32, usize) {
+        let mut mem: Vec<u64> = Vec::new();
+        let mut m: *mut mgp_mtp = core::ptr::null_mut();
+        let mut st = core::mem::MaybeUninit::<mgp_mtp_state>::uninit();
+        // SAFETY: valid pointers and memory of the size asked for; the handle freed once.
+        unsafe {
+            let s = if fixed {
+                let (mut size, mut align) = (0, 0);
+                assert_eq!(
+                    mgp_mtp_mem_size(c, &problem, &mut size, &mut align),
+                    mgp_status::Ok
+                );
+                mem.resize(size.div_ceil(8), 0);
+                mgp_mtp_init(
+                    mem.as_mut_ptr().cast(),
+                    size,
+                    robot,
+                    scene,
+                    c,
+                    &problem,
+                    &mut m,
+                )
+            } else {
+                mgp_mtp_new(robot, scene, c, &problem, &mut m)
+            };
+            assert_eq!(s, mgp_status::Ok);
+            let o = mgp_mtp_run_options {
+                strategy: 0,
+                flags: 0,
+                max_runs: 0,
+                progress: None,
+                userdata: core::ptr::null_mut(),
+            };
+            assert_eq!(mgp_mtp_run(m, &o), mgp_status::Ok);
+            assert_eq!(mgp_mtp_report(m, st.as_mut_ptr()), mgp_status::Ok);
+            let st = st.assume_init();
+            assert_eq!(st.stop, MGP_MTP_STOP_ALL_PLANNED);
+            let mut stops = vec![
+                mgp_mtp_stop {
+                    target: 0,
+                    pose: 0,
+                    configuration_index: 0,
+                    node: 0,
+                    path_index: 0,
+                    leg_length: 0.0,
+                    configuration: [0.0; 8],
+                };
+                st.sequence_len
+            ];
+            let mut n = 0;
+            assert_eq!(
+                mgp_mtp_sequence(m, stops.as_mut_ptr(), stops.len(), &mut n),
+                mgp_status::Ok
+            );
+            let mut full = vec![0.0; st.full_path_len * 6];
+            assert_eq!(
+                mgp_mtp_full_path(m, full.as_mut_ptr(), full.len(), &mut n),
+                mgp_status::Ok
+            );
+            // A tour ends where it began.
+            assert_eq!(full[full.len() - 6..], start);
+            mgp_mtp_free(m);
+            let keys = stops
+                .iter()
+                .map(|s| (s.target, s.pose, s.configuration_index))
+                .collect();
+            (keys, full, st.runs, st.nodes)
+        }
+    };
+    for strategy in [
+        MGP_STRATEGY_P0,
+        MGP_STRATEGY_P1,
+        MGP_STRATEGY_P2,
+        MGP_STRATEGY_P3,
+    ] {
+        let mut c = mgp_mtp_config_default();
+        c.planner.memory_bytes = 2 << 20;
+        c.strategy = strategy;
+        c.seed = 5;
+        let a = solve(&c, false);
+        let b = solve(&c, true);
+        let again = solve(&c, false);
+        assert_eq!(a, b, "strategy {strategy}: heap and caller memory differ");
+        assert_eq!(a, again, "strategy {strategy}: not deterministic");
+        assert_eq!(a.0.len(), 4, "start and three poses");
+        if strategy == MGP_STRATEGY_P3 {
+            c.flags = MGP_MTP_ALL_TURNS;
+            let turns = solve(&c, false);
+            assert!(
+                turns.3 >= a.3,
+                "all turns: {} nodes, default {}",
+                turns.3,
+                a.3
+            );
+        }
+    }
+    // SAFETY: live handles, freed once.
+    unsafe {
+        mgp_scene_free(scene);
+        mgp_robot_free(robot);
+    }
+}
