@@ -488,8 +488,10 @@ fn deterministic_across_memory_kinds_and_strategies() {
         goals_len: goals.len(),
         final_goal: core::ptr::null(),
     };
-    // (stops, full path, runs) of one planning to the end.
-    let solve = |c: &mgp_mtp_config, fixed: bool| -> (Vec<(u32, u32, u32)>, Vec<f64>, u32, usize) {
+    // (stops as (target, pose, configuration index), full path, runs, nodes) of one planning
+    // to the end.
+    type Answer = (Vec<(u32, u32, u32)>, Vec<f64>, u32, usize);
+    let solve = |c: &mgp_mtp_config, fixed: bool| -> Answer {
         let mut mem: Vec<u64> = Vec::new();
         let mut m: *mut mgp_mtp = core::ptr::null_mut();
         let mut st = core::mem::MaybeUninit::<mgp_mtp_state>::uninit();
