@@ -53,10 +53,22 @@ int main(int argc, char **argv) {
                     mgp_status_str(s), poses.size(),
                     poses[2].status == MGP_POSE_UNREACHABLE ? "yes" : "no");
         std::vector<std::vector<double>> tour = small.full_path();
+        std::printf("small tour: the weld pose keeps %zu configuration(s) of its IK\n",
+                    small.goal_configurations(0).size());
         std::printf("small tour: %zu stops, the full path returns to the start: %s\n",
                     small.sequence().size(),
                     tour.size() >= 3 && tour.front() == start && tour.back() == start ? "yes"
                                                                                         : "no");
+
+        // An open sequence ending at a final configuration (the start: home).
+        mgp::Goal home = mgp::Goal::of({start}, "home");
+        mgp::MultiGoal open(robot, scene, start, {mgp::Goal::of({q1}, "first stop")},
+                            MGP_MTP_SEQUENCE, task.second, &home);
+        s = open.run();
+        std::vector<mgp::Stop> ends = open.sequence();
+        std::printf("open sequence to home: %s, %zu stops, last is the final goal: %s\n",
+                    mgp_status_str(s), ends.size(),
+                    ends.back().raw.target == MGP_TARGET_FINAL ? "yes" : "no");
 
         // Errors are exceptions.
         try {

@@ -1349,6 +1349,22 @@ static void test_mtp_run(mgp_robot *r, mgp_scene *s, const mgp_mtp_config *c) {
     EXPECT("usable goals pending before a run",
            rep[0].status == MGP_POSE_PENDING && rep[3].status == MGP_POSE_PENDING &&
                rep[0].kept == 1 && rep[0].first_node == 1 && rep[3].first_node == 2);
+    {
+        double kept[2 * PDOF];
+        EXPECT_STATUS("goal_configurations(NULL, 0)",
+                      mgp_mtp_goal_configurations(m, 0, NULL, 0, &needed),
+                      MGP_STATUS_ERR_BUFFER_TOO_SMALL);
+        EXPECT("goal_configurations reports the values needed", needed == PDOF);
+        EXPECT_STATUS("goal_configurations(goal 0)",
+                      mgp_mtp_goal_configurations(m, 0, kept, 2 * PDOF, &needed), MGP_STATUS_OK);
+        EXPECT("goal 0 keeps its configuration", needed == PDOF && same_q(kept, P_GOAL, PDOF));
+        EXPECT_STATUS("goal_configurations(unreachable goal)",
+                      mgp_mtp_goal_configurations(m, 1, kept, 2 * PDOF, &needed), MGP_STATUS_OK);
+        EXPECT("the unreachable goal keeps none", needed == 0);
+        EXPECT_STATUS("goal_configurations(past the goals)",
+                      mgp_mtp_goal_configurations(m, 4, kept, 2 * PDOF, &needed),
+                      MGP_STATUS_ERR_NOT_FOUND);
+    }
     EXPECT_STATUS("sequence before a run", mgp_mtp_sequence(m, stops, 8, &needed),
                   MGP_STATUS_NO_SEQUENCE);
     EXPECT("no sequence: needed 0", needed == 0);

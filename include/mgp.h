@@ -38,7 +38,7 @@
  * &options) plans runs (max_runs, stop at the first valid sequence, a progress callback with
  * userdata that can stop it) and can be called again to continue (anytime); mgp_mtp_report,
  * mgp_mtp_pose_status (per goal: in sequence, unreachable, no collision-free configuration,
- * not connected), mgp_mtp_sequence (order, configuration per goal, leg lengths) and
+ * not connected), mgp_mtp_goal_configurations (what IK kept), mgp_mtp_sequence (order, configuration per goal, leg lengths) and
  * mgp_mtp_full_path read the results. Statuses 39-41: NO_GOALS, NO_SEQUENCE, SCENE_CHANGED.
  *
  * Scene files (docs/scene-format.md): mgp_scene_file_load(path, &file) then
@@ -1068,6 +1068,23 @@ mgp_status mgp_mtp_pose_status(struct mgp_mtp *mtp,
                                struct mgp_mtp_pose_report *reports,
                                size_t len,
                                size_t *needed);
+
+// The configurations goal `index` kept in the graph (its IK solutions or given configurations
+// that are within the limits and collision-free, nearest the start first, at most
+// `max_configurations`; graph nodes `first_node ..` of its `mgp_mtp_pose_report`) into
+// `configurations` (`len` values, `dof` each); `index == goals_len` is the final goal.
+// `*needed` (if not NULL) receives the number of values (0 for a goal left out).
+//
+// Errors: `MGP_STATUS_ERR_NOT_FOUND` (index), `MGP_STATUS_ERR_BUFFER_TOO_SMALL`,
+// `MGP_STATUS_ERR_NULL_ARGUMENT`.
+//
+// # Safety
+// `configurations` NULL or valid for `len` values; `needed` NULL or valid.
+mgp_status mgp_mtp_goal_configurations(struct mgp_mtp *mtp,
+                                       size_t index,
+                                       double *configurations,
+                                       size_t len,
+                                       size_t *needed);
 
 // The best sequence so far into `stops` (`len` entries): the start, the goals in visiting
 // order with the chosen configuration, the final goal; `*needed` (if not NULL) receives the

@@ -437,24 +437,28 @@ public:
         : dof_(robot.dof()) {
         detail::check(mgp_mtp_new(robot.get(), scene.get(), &config, &problem, &p_), nullptr);
     }
-    /// From goals (copied into the C structs for the call).
+    /// From goals (copied into the C structs for the call); `final_goal` ends an open sequence.
     MultiGoal(Robot &robot, Scene &scene, const std::vector<double> &start,
               const std::vector<Goal> &goals, std::uint32_t task = MGP_MTP_SEQUENCE,
-              const mgp_mtp_config &config = mgp_mtp_config_default())
+              const mgp_mtp_config &config = mgp_mtp_config_default(),
+              const Goal *final_goal = nullptr)
         : dof_(robot.dof()) {
-        std::vector<std::vector<double>> flat(goals.size());
-        std::vector<mgp_mtp_goal> cg(goals.size());
-        for (std::size_t i = 0; i < goals.size(); i++) {
-            for (const auto &q : goals[i].configurations) {
+        std::vector<Goal> all(goals);
+        if (final_goal) all.push_back(*final_goal);
+        std::vector<std::vector<double>> flat(all.size());
+        std::vector<mgp_mtp_goal> cg(all.size());
+        for (std::size_t i = 0; i < all.size(); i++) {
+            for (const auto &q : all[i].configurations) {
                 flat[i].insert(flat[i].end(), q.begin(), q.end());
             }
             cg[i] = mgp_mtp_goal{
-                static_cast<std::uint32_t>(goals[i].configurations.empty()
+                static_cast<std::uint32_t>(all[i].configurations.empty()
                                                ? MGP_GOAL_POSE
                                                : MGP_GOAL_CONFIGURATIONS),
-                goals[i].pose, flat[i].data(), flat[i].size(), goals[i].name.c_str()};
+                all[i].pose, flat[i].data(), flat[i].size(), all[i].name.c_str()};
         }
-        mgp_mtp_problem problem{task, start.data(), start.size(), cg.data(), cg.size(), nullptr};
+        mgp_mtp_problem problem{task,      start.data(), start.size(), cg.data(), goals.size(),
+                                final_goal ? &cg.back() : nullptr};
         detail::check(mgp_mtp_new(robot.get(), scene.get(), &config, &problem, &p_), nullptr);
     }
 
@@ -495,6 +499,20 @@ public:
         mgp_mtp_state r;
         detail::check(mgp_mtp_report(p_, &r), p_);
         return r;
+    }
+    /// The configurations goal `index` kept (`goals.size()`: the final goal).
+    std::vector<std::vector<double>> goal_configurations(std::size_t index) {
+        std::vector<double> flat = detail::fetch<double>(
+            [this, index](double *b, std::size_t l, std::size_t *n) {
+                return mgp_mtp_goal_configurations(p_, index, b, l, n);
+            },
+            p_);
+        std::vector<std::vector<double>> out;
+        for (std::size_t i = 0; i + dof_ <= flat.size(); i += dof_) {
+            out.emplace_back(flat.begin() + static_cast<std::ptrdiff_t>(i),
+                             flat.begin() + static_cast<std::ptrdiff_t>(i + dof_));
+        }
+        return out;
     }
     std::vector<mgp_mtp_pose_report> pose_status() {
         return detail::fetch<mgp_mtp_pose_report>(

@@ -1419,6 +1419,60 @@ pub unsafe extern "C" fn mgp_mtp_pose_status(
     })
 }
 
+/// The configurations goal `index` kept in the graph (its IK solutions or given configurations
+/// that are within the limits and collision-free, nearest the start first, at most
+/// `max_configurations`; graph nodes `first_node ..` of its `mgp_mtp_pose_report`) into
+/// `configurations` (`len` values, `dof` each); `index == goals_len` is the final goal.
+/// `*needed` (if not NULL) receives the number of values (0 for a goal left out).
+///
+/// Errors: `MGP_STATUS_ERR_NOT_FOUND` (index), `MGP_STATUS_ERR_BUFFER_TOO_SMALL`,
+/// `MGP_STATUS_ERR_NULL_ARGUMENT`.
+///
+/// # Safety
+/// `configurations` NULL or valid for `len` values; `needed` NULL or valid.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn mgp_mtp_goal_configurations(
+    mtp: *mut mgp_mtp,
+    index: usize,
+    configurations: *mut f64,
+    len: usize,
+    needed: *mut usize,
+) -> mgp_status {
+    with_mtp(mtp, |h| {
+        // SAFETY: caller contract.
+        let out = unsafe { guard::slice_mut(configurations, len, "configurations")? };
+        let n_goals = h.poses + usize::from(h.has_final);
+        if index >= n_goals {
+            return Err(Error::new(
+                S::ErrNotFound,
+                format_args!("no goal {index} (the problem has {n_goals})"),
+            ));
+        }
+        let dof = h.dof;
+        let nodes = match &h.planner {
+            Some(p) if index < h.poses => p.pose_nodes(index),
+            Some(p) => p.final_nodes(),
+            None => 0..0,
+        };
+        let n = nodes.len() * dof;
+        // SAFETY: caller contract.
+        unsafe { guard::write_needed(needed, n)? };
+        if len < n {
+            return Err(Error::new(
+                S::ErrBufferTooSmall,
+                format_args!("configurations: {n} values needed, the buffer has {len}"),
+            ));
+        }
+        if let Some(p) = &h.planner {
+            for (o, v) in out.chunks_exact_mut(dof).zip(nodes) {
+                let q = p.configuration(v).unwrap_or(Joints::zeros(dof));
+                o.copy_from_slice(&q[..dof]);
+            }
+        }
+        Ok(())
+    })
+}
+
 /// The best sequence so far into `stops` (`len` entries): the start, the goals in visiting
 /// order with the chosen configuration, the final goal; `*needed` (if not NULL) receives the
 /// number of stops (0 without a sequence). The total is `mgp_mtp_state.best_length`.
