@@ -6,10 +6,10 @@
  * (found, no path, cancelled, out-of-limit and NaN goals, too-small buffers), moves obstacles,
  * reads paths, statistics and error messages, and deinits, and checks that nothing asked for
  * memory. A multi-goal problem made by mgp_mtp_init likewise: it runs (progress callback,
- * run limits, continuing), reports, reads its sequence, poses and full path, refuses to run
- * after the scene changed and deinits without asking for memory. Before init, the wrappers
- * must see the library's allocations (robot and scene creation), or the test would prove
- * nothing.
+ * run limits, continuing), reports, reads its sequence, poses, goal configurations and full
+ * path, refuses to run after the scene changed and deinits without asking for memory. Before
+ * init, the wrappers must see the library's allocations (robot and scene creation), or the
+ * test would prove nothing.
  * Prints one line per check and "N passed, N failed". */
 #include <math.h>
 #include <stddef.h>
@@ -248,6 +248,9 @@ int main(void) {
     expect("mtp: pose status", mgp_mtp_pose_status(mtp, reports, 2, &needed) == MGP_STATUS_OK &&
                                    reports[0].status == MGP_POSE_IN_SEQUENCE &&
                                    reports[1].status == MGP_POSE_IN_SEQUENCE);
+    expect("mtp: goal configurations",
+           mgp_mtp_goal_configurations(mtp, 1, path, DOF, &needed) == MGP_STATUS_OK &&
+               needed == DOF && memcmp(path, far_goal, sizeof far_goal) == 0);
     expect("mtp: full path", mgp_mtp_full_path(mtp, path, sizeof path / sizeof path[0], &needed) ==
                                      MGP_STATUS_OK &&
                                  needed == mst.full_path_len * DOF &&
