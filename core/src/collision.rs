@@ -36,10 +36,13 @@
 //!
 //! ## Verified straight segments
 //! [`FreeTest::segment_free`] checks an arbitrary straight joint-space segment by conservative
-//! advancement: at `q(t)` every check's distance `L_i` is computed (threshold: the motion left to
-//! the segment's end), and `t` advances by `min_i (L_i − ε)/M_i` (`M_i` the motion bound of the
-//! whole segment), so the motion between samples stays below the clearance; it fails when a
-//! clearance drops below `2ε` ([`SEGMENT_CLEARANCE`]) or after [`SEGMENT_MAX_SAMPLES`] samples.
+//! advancement, one check at a time: check `i`'s distance `L_i` computed at `q(s)` (threshold:
+//! the motion left to the segment's end) certifies it on `[s, s + (L_i − ε)/M_i]` (`M_i` the
+//! motion bound of the whole segment, so the motion within the interval stays below the
+//! clearance); `t` advances to the earliest end of the checks' intervals, where only the checks
+//! ending there are computed again (a check far from everything is computed once). It fails
+//! when a clearance drops below `2ε` ([`SEGMENT_CLEARANCE`]) or after [`SEGMENT_MAX_SAMPLES`]
+//! samples.
 
 use crate::geometry::GeometryError;
 use crate::geometry::hierarchy::{
@@ -149,6 +152,8 @@ pub struct FreeTest {
     dof: usize,
     checks: heapless::Vec<Check, MAX_CHECKS>,
     coeff: heapless::Vec<[Real; MAX_DOF], MAX_CHECKS>,
+    /// `1/(c_{j,i}·Δq_j)` (0 where `c_{j,i} = 0`), for [`FreeTest::certified_all`].
+    inv_step_motion: heapless::Vec<[Real; MAX_DOF], MAX_CHECKS>,
     /// `Δd_i` of the half-cell box.
     free_bound: heapless::Vec<Real, MAX_CHECKS>,
     /// `τ_i`, the query threshold.
@@ -185,6 +190,7 @@ impl FreeTest {
             dof: n,
             checks: heapless::Vec::new(),
             coeff: heapless::Vec::new(),
+            inv_step_motion: heapless::Vec::new(),
             free_bound: heapless::Vec::new(),
             threshold: heapless::Vec::new(),
             order: heapless::Vec::new(),
@@ -202,6 +208,14 @@ impl FreeTest {
             // The capacities match Scene's, so these pushes cannot fail.
             let _ = t.checks.push(*c);
             let _ = t.coeff.push(k);
+            let mut inv = [0.0; MAX_DOF];
+            for j in 0..n {
+                let per_step = k[j] * steps[j];
+                if per_step > 0.0 {
+                    inv[j] = 1.0 / per_step;
+                }
+            }
+            let _ = t.inv_step_motion.push(inv);
             let _ = t.free_bound.push(dd);
             let _ = t.threshold.push(dd + options.buffer_steps * one);
         }
@@ -335,11 +349,48 @@ impl FreeTest {
             }
             if per_step > 0.0 {
                 // Strict: D_i − k·c·Δq > Δd_i.
-                let ki = libm::ceil(margin / per_step) - 1.0;
-                k = k.min(ki);
+                k = k.min(below(margin / per_step));
             }
         }
         if k < 0.0 { 0 } else { k as u32 }
+    }
+
+    /// [`FreeTest::certified_steps`] of every joint at once, for the grid steps the test was
+    /// made for (`Δq_j`): `out[j]` is the largest `k ≤ max` such that the buffered bounds
+    /// `buf` carry over a move of joint `j` by `k·Δq_j` (either sign; an estimate: `carry`
+    /// decides). One pass over the checks with precomputed `1/(c_{j,i}·Δq_j)`, so the
+    /// planner pays `m·n` multiplications per expanded node instead of `2n` divisions per
+    /// check. All 0 when buffering is off.
+    pub fn certified_all(&self, buf: &[f32], max: u32, out: &mut [u32]) {
+        let n = self.dof;
+        let out = &mut out[..n];
+        if !self.options.buffering || buf.len() < self.checks.len() {
+            out.fill(0);
+            return;
+        }
+        let mut k = [max as Real; MAX_DOF];
+        for (i, inv) in self.inv_step_motion.iter().enumerate() {
+            let margin = buf[i] as Real - self.free_bound[i];
+            if margin.is_nan() || margin <= 0.0 {
+                out.fill(0);
+                return;
+            }
+            for j in 0..n {
+                // inv = 0 for a joint that does not move the body: no limit.
+                if inv[j] > 0.0 {
+                    k[j] = k[j].min(margin * inv[j]);
+                }
+            }
+        }
+        for j in 0..n {
+            // Strict: D_i − k·c·Δq > Δd_i, so k < margin/(c·Δq).
+            let x = k[j];
+            out[j] = if x >= max as Real {
+                max
+            } else {
+                below(x) as u32
+            };
+        }
     }
 
     /// Raises the buffered bounds of a free configuration `q` by computing the checks whose
@@ -467,35 +518,77 @@ impl FreeTest {
             return Ok(false);
         }
         let n = self.dof;
+        let m = self.checks.len();
         let delta = self.segment_delta(a, b)?;
+        // Per check `i`: `M_i`, the motion bound of the whole segment; `cov[i]`, the parameter
+        // up to which the check is verified (`[0, cov[i]]`; negative: nothing yet); `rad[i]`,
+        // the radius its last distance certified. A distance `L` computed at `q(t)` certifies
+        // the check on `[t − r, t + r]`, `r = (L − ε)/M_i` (the motion within stays below the
+        // clearance); it extends the verified prefix when `t − r ≤ cov[i]`.
+        let mut full = [0.0; MAX_CHECKS];
+        for (i, f) in full.iter_mut().enumerate().take(m) {
+            *f = self.motion(i, &delta[..n]);
+        }
+        let mut cov = [-1.0 as Real; MAX_CHECKS];
+        let mut rad = [0.0 as Real; MAX_CHECKS];
+        // Samples are placed `look` beyond the least verified prefix (a fraction `frac` of
+        // that check's last radius), so one distance covers ground on both sides; a sample
+        // too far to join its prefix makes the next one a plain forward step (`look` = 0),
+        // which always extends the prefix.
+        let mut look: Real = 0.0;
+        let mut frac: Real = 0.9;
         let mut q = [0.0; MAX_DOF];
-        let mut t: Real = 0.0;
         for _ in 0..SEGMENT_MAX_SAMPLES {
+            let (lo, _) = least(&cov[..m]);
+            if lo >= 1.0 {
+                return Ok(true);
+            }
+            let lo = lo.max(0.0);
+            let t = (lo + look).min(1.0);
             for j in 0..n {
                 q[j] = if t >= 1.0 { b[j] } else { a[j] + t * delta[j] };
             }
             scene.set_configuration(&q[..n])?;
             self.stats.placements += 1;
-            let mut advance = Real::INFINITY;
-            for i in 0..self.checks.len() {
-                let full = self.motion(i, &delta[..n]);
-                let left = full * (1.0 - t).max(0.0);
+            let mut joined = true;
+            for i in 0..m {
+                if cov[i] > t {
+                    continue;
+                }
+                let from = cov[i].max(0.0);
+                let need = full[i] * (1.0 - t).max(t - from).max(0.0);
                 self.stats.computed += 1;
-                let l = match self.query(scene, i, left + 2.0 * SEGMENT_CLEARANCE) {
+                let l = match self.query(scene, i, need + 2.0 * SEGMENT_CLEARANCE) {
                     Verdict::Bound(d) => d,
                     Verdict::Colliding => return Ok(false),
                 };
                 if l <= 2.0 * SEGMENT_CLEARANCE {
                     return Ok(false);
                 }
-                if full > 0.0 {
-                    advance = advance.min((l - SEGMENT_CLEARANCE) / full);
+                let r = if full[i] > 0.0 {
+                    (l - SEGMENT_CLEARANCE) / full[i]
+                } else {
+                    Real::INFINITY
+                };
+                if t - r <= from {
+                    let end = t + r;
+                    if end <= cov[i] {
+                        // No progress representable here (rounding): not verified.
+                        return Ok(false);
+                    }
+                    cov[i] = end;
+                    rad[i] = r;
+                } else {
+                    joined = false;
                 }
             }
-            if t >= 1.0 || t + advance >= 1.0 {
-                return Ok(true);
+            if joined {
+                frac = (frac * 1.25).min(0.9);
+                look = frac * rad[least(&cov[..m]).1];
+            } else {
+                frac *= 0.5;
+                look = 0.0;
             }
-            t += advance;
         }
         Ok(false)
     }
@@ -579,6 +672,24 @@ fn initial_order(checks: &[Check], n: usize, paper: bool) -> heapless::Vec<u8, M
     // Ties by index: pairs keep their scene order, and the order is deterministic.
     order.sort_unstable_by_key(|&i| (rank(&checks[i as usize]), i));
     order
+}
+
+/// The smallest entry of `v` (not empty) and its index (the first on ties).
+fn least(v: &[Real]) -> (Real, usize) {
+    v.iter()
+        .enumerate()
+        .fold((Real::INFINITY, 0), |b, (i, &x)| if x < b.0 { (x, i) } else { b })
+}
+
+/// The largest integer strictly below `x ≥ 0` (−1 for 0), as a real: `⌈x⌉ − 1` without a
+/// libm call (the planner asks this for every joint of every expansion).
+#[inline]
+fn below(x: Real) -> Real {
+    if x.is_nan() || x >= 4.0e9 {
+        return 4.0e9;
+    }
+    let t = x as u64 as Real; // ⌊x⌋ for x ≥ 0
+    if t == x { t - 1.0 } else { t }
 }
 
 /// `d` as an `f32` not above `d` (buffers must stay lower bounds).

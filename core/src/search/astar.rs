@@ -578,6 +578,11 @@ fn search(
         } else {
             Joints::zeros(n)
         };
+        // How far the buffered bounds reach along each joint (either sign).
+        let mut reach = [0u32; MAX_DOF];
+        if long {
+            ft.certified_all(&dists[1][..m], max_step, &mut reach);
+        }
         'succ: for j in 0..n {
             for s in [-1i32, 1] {
                 let room = if s < 0 {
@@ -597,11 +602,7 @@ fn search(
                             cap = cap.min(d as u32);
                         }
                     }
-                    let k = if cap > 1 {
-                        ft.certified_steps(&dists[1][..m], j, grid.step[j], cap)
-                    } else {
-                        0
-                    };
+                    let k = if cap > 1 { reach[j].min(cap) } else { 0 };
                     if k > 1 {
                         let mut ky = kx;
                         ky[j] = (kx[j] as i32 + s * k as i32) as u16;

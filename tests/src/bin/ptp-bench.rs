@@ -6,11 +6,16 @@
 //! ```text
 //! cargo run --release -p mgp-tests --bin ptp-bench [-- --json] [--no-ablations] [--seeds N]
 //!                                                  [--time-limit S] [--cell NAME] [--builtin]
-//!                                                  [--json-out FILE]
+//!                                                  [--json-out FILE] [--repeat N]
+//!                                                  [--task TEXT]
 //! ```
 //!
 //! `--json` prints the results as one JSON object instead of the tables; `--json-out FILE`
-//! writes that object to a file as well.
+//! writes that object to a file as well. `--repeat N` plans every task N times with mgp and
+//! reports the median time (the planner is deterministic, so the runs differ only in noise;
+//! every run's path is the same and the last is re-checked); `--seeds 0` skips OMPL, which
+//! with `--repeat` makes a profile of mgp alone; `--task TEXT` keeps the tasks whose name
+//! contains `TEXT`.
 //!
 //! Times are the thread's CPU time (ms) for both planners — the machine is shared, so wall time
 //! would measure the neighbours. mgp's time covers planning, path extraction and shortcut
@@ -98,6 +103,8 @@ struct Args {
     cell: Option<String>,
     builtin: bool,
     json_out: Option<String>,
+    repeat: u32,
+    task: Option<String>,
 }
 
 fn parse_args() -> Result<Args, String> {
@@ -109,6 +116,8 @@ fn parse_args() -> Result<Args, String> {
         cell: None,
         builtin: false,
         json_out: None,
+        repeat: 1,
+        task: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(s) = it.next() {
@@ -129,9 +138,17 @@ fn parse_args() -> Result<Args, String> {
                     .filter(|t: &f64| *t > 0.0)
                     .ok_or("--time-limit needs a positive number of seconds")?
             }
+            "--repeat" => {
+                a.repeat = it
+                    .next()
+                    .and_then(|v| v.parse().ok())
+                    .filter(|n: &u32| *n > 0)
+                    .ok_or("--repeat needs a positive number")?
+            }
             "--builtin" => a.builtin = true,
             "--json-out" => a.json_out = Some(it.next().ok_or("--json-out needs a file name")?),
             "--cell" => a.cell = Some(it.next().ok_or("--cell needs a name")?),
+            "--task" => a.task = Some(it.next().ok_or("--task needs a name")?),
             other => return Err(format!("unknown argument {other}")),
         }
     }
@@ -238,6 +255,8 @@ struct MgpRun {
     expanded: u64,
     distance_calls: u64,
     skipped: u64,
+    placements: u64,
+    nodes_tested: u64,
     bytes: usize,
     raw_length: f64,
     length: f64,
@@ -255,7 +274,36 @@ struct MgpRun {
     via: bool,
 }
 
-/// Plans with mgp, extracts and smooths the path, re-checks both paths with FCL.
+/// Plans with mgp `repeat` times (the median time counts), extracts and smooths the path,
+/// re-checks both paths of the last run with FCL.
+#[allow(clippy::too_many_arguments)]
+fn run_mgp_repeated(
+    cell: &Cell,
+    class: &Class<'_, '_>,
+    task: &Task,
+    opts: &PlanOptions,
+    smooth: bool,
+    mem: &mut [u64],
+    out_path: &mut [Joints],
+    world: &mut FclWorld,
+    repeat: u32,
+) -> MgpRun {
+    let (mut ms, mut plan_ms) = (Vec::new(), Vec::new());
+    for _ in 1..repeat {
+        let r = run_mgp(cell, class, task, opts, smooth, mem, out_path, world, false);
+        ms.push(r.ms);
+        plan_ms.push(r.plan_ms);
+    }
+    let mut r = run_mgp(cell, class, task, opts, smooth, mem, out_path, world, true);
+    ms.push(r.ms);
+    plan_ms.push(r.plan_ms);
+    r.ms = median(&ms);
+    r.plan_ms = median(&plan_ms);
+    r
+}
+
+/// Plans with mgp, extracts and smooths the path, re-checks both paths with FCL (when
+/// `recheck`).
 #[allow(clippy::too_many_arguments)]
 fn run_mgp(
     cell: &Cell,
@@ -266,6 +314,7 @@ fn run_mgp(
     mem: &mut [u64],
     out_path: &mut [Joints],
     world: &mut FclWorld,
+    recheck: bool,
 ) -> MgpRun {
     let mut parts = Box::new(RobotParts::new(&cell.robot).expect("robot parts"));
     let mut scene = Scene::new(&cell.robot, &mut parts, class).expect("scene");
@@ -300,6 +349,8 @@ fn run_mgp(
         expanded: p.stats.expanded,
         distance_calls: p.stats.collision.computed,
         skipped: p.stats.collision.skipped,
+        placements: p.stats.collision.placements,
+        nodes_tested: p.stats.collision.nodes_tested,
         bytes: p.stats.bytes_used,
         start_index: p.start_index.unwrap_or(0) as usize,
         goal_index: p.goal_index.unwrap_or(0) as usize,
@@ -330,11 +381,15 @@ fn run_mgp(
     }
     run.ms = thread_cpu_ms() - t0;
     run.distance_calls += test.stats.computed;
+    run.placements += test.stats.placements;
     let path = &out_path[..len2];
     run.raw_configs = len;
     run.configs = len2;
     run.raw_length = path_length(&raw);
     run.length = path_length(path);
+    if !recheck {
+        return run;
+    }
     let as_vecs = |p: &[Joints]| -> Vec<Vec<Real>> { p.iter().map(|q| q.to_vec()).collect() };
     let rc = recheck_path(world, &cell.robot, &as_vecs(path), cell.dx_max).expect("re-check");
     run.samples = rc.samples;
@@ -524,7 +579,7 @@ fn task_json(t: &TaskResult) -> String {
             "\"grid_length_rad\":{},\"tcp_length_m\":{},\"ompl_length_rad\":{},",
             "\"ompl_tcp_length_m\":{},\"ompl_solved\":{},\"ompl_runs\":{},",
             "\"ompl_colliding_paths\":{},\"ompl_validity_checks\":{},\"bytes\":{},",
-            "\"recheck_samples\":{},\"long_steps\":{},\"connect_attempts\":{},\"connected\":{},\"via_attempts\":{},\"via\":{}"
+            "\"placements\":{},\"nodes_tested\":{},\"recheck_samples\":{},\"long_steps\":{},\"connect_attempts\":{},\"connected\":{},\"via_attempts\":{},\"via\":{}"
         ),
         json_str(&t.cell),
         json_str(&t.task),
@@ -548,6 +603,8 @@ fn task_json(t: &TaskResult) -> String {
         o.colliding,
         num(o.median_checks),
         m.bytes,
+        m.placements,
+        m.nodes_tested,
         m.samples,
         m.long_steps,
         m.connect_attempts,
@@ -743,6 +800,16 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     }
+    if let Some(name) = &args.task {
+        for c in &mut cells {
+            c.tasks.retain(|t| t.name.contains(name.as_str()));
+        }
+        cells.retain(|c| !c.tasks.is_empty());
+        if cells.is_empty() {
+            eprintln!("ptp-bench: no task named {name}");
+            return ExitCode::from(2);
+        }
+    }
     // One block for every run, as large as the largest cell asks for.
     let words = cells.iter().map(|c| c.memory_words).max().unwrap_or(0);
     let mut mem = vec![0u64; words];
@@ -764,7 +831,7 @@ fn main() -> ExitCode {
             );
         }
         for task in &cell.tasks {
-            let mgp = run_mgp(
+            let mgp = run_mgp_repeated(
                 cell,
                 &class,
                 task,
@@ -773,6 +840,7 @@ fn main() -> ExitCode {
                 &mut mem[..cell.memory_words],
                 &mut out_path,
                 &mut world,
+                args.repeat,
             );
             let s = &task.starts[mgp.start_index.min(task.starts.len() - 1)];
             let g = &task.goals[mgp.goal_index.min(task.goals.len() - 1)];
@@ -788,7 +856,7 @@ fn main() -> ExitCode {
             let mut abl = Vec::new();
             if args.ablations {
                 for (name, o) in ablations(&cell.options) {
-                    let r = run_mgp(
+                    let r = run_mgp_repeated(
                         cell,
                         &class,
                         task,
@@ -797,6 +865,7 @@ fn main() -> ExitCode {
                         &mut mem[..cell.memory_words],
                         &mut out_path,
                         &mut world,
+                        args.repeat,
                     );
                     abl.push((name, r));
                 }
