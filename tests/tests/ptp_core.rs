@@ -538,6 +538,56 @@ fn limits_end_the_search() {
     });
 }
 
+/// The `std` deadline: a passed one stops the search (with and without the direct
+/// connection, forward and bidirectional) with the budget-exhausted outcome and no path; a
+/// distant one changes nothing. No assertion on how fast anything runs.
+#[test]
+fn a_passed_deadline_exhausts_the_budget() {
+    let robot = robot();
+    let d = disc(&robot, DX);
+    let mut mem = vec![0u64; MEM_WORDS];
+    let modes = [
+        SearchMode::Forward,
+        SearchMode::Bidirectional(OpenLists::Two),
+    ];
+    for mode in modes {
+        for direct in [true, false] {
+            with_scene(&robot, |scene| {
+                let opts = PlanOptions {
+                    mode,
+                    direct,
+                    deadline: Some(std::time::Instant::now()),
+                    ..PlanOptions::default()
+                };
+                let p = plan(scene, &d, &[start()], &[goal()], &opts, &mut mem, None).unwrap();
+                assert_eq!(
+                    p.status,
+                    Status::BudgetExhausted,
+                    "{mode:?} direct {direct}"
+                );
+                assert_eq!(p.path_len(), 0);
+                assert_eq!(p.stats.expanded, 0);
+            });
+        }
+    }
+    // A deadline an hour away: the same path as without one.
+    let far = std::time::Instant::now() + std::time::Duration::from_secs(3600);
+    let mut paths = Vec::new();
+    for deadline in [None, Some(far)] {
+        with_scene(&robot, |scene| {
+            let opts = PlanOptions {
+                direct: false,
+                deadline,
+                ..PlanOptions::default()
+            };
+            let p = plan(scene, &d, &[start()], &[goal()], &opts, &mut mem, None).unwrap();
+            assert_eq!(p.status, Status::Found);
+            paths.push(grid_path(&p));
+        });
+    }
+    assert_eq!(paths[0], paths[1]);
+}
+
 #[test]
 fn same_inputs_same_path_bit_for_bit() {
     let robot = robot();

@@ -35,6 +35,20 @@ const REFRESH_LEVEL: Real = 0.5;
 /// expansions, and again after every further such run.
 const VIA_STALL: u64 = 128;
 
+/// True when the options' deadline (`std` builds) has passed.
+#[cfg(feature = "std")]
+fn out_of_time(options: &PlanOptions) -> bool {
+    options
+        .deadline
+        .is_some_and(|d| std::time::Instant::now() >= d)
+}
+
+/// No clock without `std`: only the cancel callback and the expansion limit stop a search.
+#[cfg(not(feature = "std"))]
+fn out_of_time(_: &PlanOptions) -> bool {
+    false
+}
+
 /// A deterministic pseudo-random sequence (xorshift64*) for via points.
 struct Rng(u64);
 
@@ -109,7 +123,8 @@ struct Run {
 /// Plans from any of `starts` to any of `goals` in `scene` on the grid of `disc`, in the memory
 /// block `memory` (see [`crate::search`]). `cancel`, if given, is called before the direct
 /// connection ([`PlanOptions::direct`]) and every 64 iterations of the search; returning `true`
-/// stops the search with [`Status::BudgetExhausted`].
+/// stops the search with [`Status::BudgetExhausted`]. In `std` builds
+/// [`PlanOptions::deadline`] is asked at the same points, before the callback.
 ///
 /// Errors are what the caller must fix ([`PlanError`]); every search outcome, including a full
 /// block, is a [`Plan`] with a [`Status`]. No heap allocation.
@@ -179,7 +194,7 @@ pub fn plan<'m>(
 
     // Direct connection: the straight segment of a start/goal pair, when verified free, is the
     // path (no grid node at all). The cancel callback is asked once before it.
-    let stop = options.direct && cancel.as_mut().is_some_and(|c| c());
+    let stop = options.direct && (out_of_time(options) || cancel.as_mut().is_some_and(|c| c()));
     let pair = if options.direct && !stop {
         direct(scene, &mut ft, starts, goals, &mut stats)?
     } else {
@@ -416,8 +431,7 @@ fn search(
             break;
         }
         if iter.is_multiple_of(CANCEL_INTERVAL)
-            && let Some(c) = cancel.as_mut()
-            && c()
+            && (out_of_time(cx.options) || cancel.as_mut().is_some_and(|c| c()))
         {
             out.status = Some(Status::BudgetExhausted);
             break;

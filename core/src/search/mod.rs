@@ -155,7 +155,8 @@ pub enum Status {
     Found,
     /// No path exists through free grid nodes at this resolution (OPEN exhausted).
     NoPath,
-    /// The expansion limit was reached or the cancel callback asked to stop.
+    /// The expansion limit was reached, the cancel callback asked to stop, or (`std`) the
+    /// deadline passed.
     BudgetExhausted,
     /// The memory block is full (the paper's memory overflow).
     OutOfMemory,
@@ -269,6 +270,12 @@ pub struct PlanOptions {
     /// configurations drawn (deterministically) around the straight move from a node to its
     /// nearest target, each joined to both by verified segments (beyond the paper; 0 = off).
     pub via_points: u16,
+    /// Stop with [`Status::BudgetExhausted`] once this instant has passed (`std` builds only;
+    /// the core itself has no clock and offers the cancel callback of [`plan`] instead). Asked
+    /// where the callback is: before the direct connection and every 64 iterations of the
+    /// search, so a passed deadline returns without a path.
+    #[cfg(feature = "std")]
+    pub deadline: Option<std::time::Instant>,
 }
 
 impl Default for PlanOptions {
@@ -282,6 +289,8 @@ impl Default for PlanOptions {
             connect: true,
             max_step: 64,
             via_points: 4,
+            #[cfg(feature = "std")]
+            deadline: None,
         }
     }
 }
