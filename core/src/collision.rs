@@ -676,9 +676,10 @@ fn initial_order(checks: &[Check], n: usize, paper: bool) -> heapless::Vec<u8, M
 
 /// The smallest entry of `v` (not empty) and its index (the first on ties).
 fn least(v: &[Real]) -> (Real, usize) {
-    v.iter()
-        .enumerate()
-        .fold((Real::INFINITY, 0), |b, (i, &x)| if x < b.0 { (x, i) } else { b })
+    v.iter().enumerate().fold(
+        (Real::INFINITY, 0),
+        |b, (i, &x)| if x < b.0 { (x, i) } else { b },
+    )
 }
 
 /// The largest integer strictly below `x ≥ 0` (−1 for 0), as a real: `⌈x⌉ − 1` without a
