@@ -2,16 +2,18 @@
 //! grid coordinates), all in one caller-provided block of `u64` words.
 //!
 //! ## Layout
-//! `[ nodes: C × W words | heap: ⌈C/2⌉ words (C u32 slots) | table: H/2 words (H u32 slots) ]`
+//! `[ nodes: C × W words | heap: C words (C u64 slots) | table: H/2 words (H u32 slots) ]`
 //!
 //! - A **node** is `W = ⌈n/4⌉ + 2 + ⌈m/4⌉` words: the grid coordinates (16 bits per joint), the
 //!   parent index and `g` (32 bits each), `h`, the state, the search direction and the index of
 //!   the start or goal it descends from, and the `m` buffered check distances (16 bits each in
 //!   units of 2⁻¹³ m ≈ 0.12 mm, rounded down and saturating at 8 m, so every stored value is
 //!   still a lower bound; the unit is a power of two, so decoding is exact).
-//! - **OPEN**: one slot array of `C` node indices holds up to two binary heaps, list 0 growing
+//! - **OPEN**: one slot array of `C` entries holds up to two binary heaps, list 0 growing
 //!   from the front and list 1 from the back; since every node is in at most one heap they never
-//!   collide.
+//!   collide. An entry is the node index and, above it, `f` rounded to `f32`: rounding is
+//!   monotone, so unequal keys order the nodes as `f` does, and only equal keys read the node
+//!   records (exact `f`, then `h`, then the index). Sifting thus touches the heap alone.
 //! - **CLOSED**: `H` (a power of two, load ≤ 3/4) slots of `index + 1` (0 = empty), linear
 //!   probing. Only a prefix of 1024 slots is used (and cleared) at first; it doubles, re-entering
 //!   the nodes from their records, whenever the load would pass 3/4. Every node ever generated is in it, so nothing is generated twice and CLOSED
@@ -137,14 +139,14 @@ pub(crate) struct Saved {
 
 /// The layout for `words` words and `stride`-word nodes: node capacity `C` and table size `H`.
 fn layout(words: usize, stride: usize) -> (usize, usize) {
-    // Maximize C over table sizes H = 2^k: C = min((T − H/2)/(W + 1/2), 3H/4).
+    // Maximize C over table sizes H = 2^k: C = min((T − H/2)/(W + 1), 3H/4).
     let (mut best_c, mut best_h) = (0usize, 2usize);
     for k in 1..32 {
         let h = 1usize << k;
         if h / 2 > words {
             break;
         }
-        let c = ((words - h / 2) * 2 / (2 * stride + 1))
+        let c = ((words - h / 2) / (stride + 1))
             .min(h / 4 * 3)
             .min(NONE as usize - 1);
         if c > best_c {
@@ -190,7 +192,7 @@ impl<'m> Arena<'m> {
         let words = mem.len();
         let (best_c, best_h) = layout(words, stride);
         let (nodes, rest) = mem.split_at_mut(best_c * stride);
-        let (heap, rest) = rest.split_at_mut(best_c.div_ceil(2));
+        let (heap, rest) = rest.split_at_mut(best_c);
         let table_words = if best_c == 0 { 0 } else { best_h / 2 };
         let (table, _) = rest.split_at_mut(table_words);
         // Only a prefix of the table is in use (and cleared) at first; it doubles as nodes
@@ -238,7 +240,7 @@ impl<'m> Arena<'m> {
         while h / 4 * 3 < len {
             h *= 2;
         }
-        8 * (len * self.stride + len.div_ceil(2) + h / 2)
+        8 * (len * self.stride + len + h / 2)
     }
 
     /// Bytes of the block given.
@@ -421,17 +423,27 @@ impl<'m> Arena<'m> {
     }
 
     #[inline]
-    fn hget(&self, list: usize, p: u32) -> u32 {
-        let s = self.hpos(list, p);
-        (self.heap[s as usize / 2] >> (32 * (s % 2))) as u32
+    fn hget(&self, list: usize, p: u32) -> u64 {
+        self.heap[self.hpos(list, p) as usize]
     }
 
     #[inline]
-    fn hset(&mut self, list: usize, p: u32, v: u32) {
-        let s = self.hpos(list, p);
-        let w = &mut self.heap[s as usize / 2];
-        let sh = 32 * (s % 2);
-        *w = (*w & !(0xffff_ffffu64 << sh)) | ((v as u64) << sh);
+    fn hset(&mut self, list: usize, p: u32, v: u64) {
+        let s = self.hpos(list, p) as usize;
+        self.heap[s] = v;
+    }
+
+    /// `f = (1−w)·g + w·h` of node `i`.
+    #[inline]
+    fn f(&self, i: u32, w: f64) -> f64 {
+        let m = self.meta(i);
+        (1.0 - w) * m.g as f64 + w * m.h as f64
+    }
+
+    /// The heap entry of node `i`: `f` as `f32` bits (monotone in `f ≥ 0`) above the index.
+    #[inline]
+    fn entry(&self, i: u32, w: f64) -> u64 {
+        (((self.f(i, w) as f32).to_bits() as u64) << 32) | i as u64
     }
 
     /// True when node `a` is to be expanded before `b`: smaller `f = (1−w)·g + w·h`, then
@@ -450,20 +462,31 @@ impl<'m> Arena<'m> {
         a > b
     }
 
+    /// [`Arena::before`] on heap entries: the rounded keys decide unless they are equal.
+    #[inline]
+    fn entry_before(&self, a: u64, b: u64, w: f64) -> bool {
+        let (ka, kb) = (a >> 32, b >> 32);
+        if ka != kb {
+            return ka < kb;
+        }
+        self.before(a as u32, b as u32, w)
+    }
+
     /// Pushes node `i` on OPEN list `list` (room is guaranteed: each node is pushed once).
     pub fn push(&mut self, list: usize, i: u32, w: f64) {
+        let e = self.entry(i, w);
         let mut p = self.heap_len[list];
         self.heap_len[list] += 1;
         while p > 0 {
             let up = (p - 1) / 2;
             let u = self.hget(list, up);
-            if !self.before(i, u, w) {
+            if !self.entry_before(e, u, w) {
                 break;
             }
             self.hset(list, p, u);
             p = up;
         }
-        self.hset(list, p, i);
+        self.hset(list, p, e);
     }
 
     /// Pops the best node of OPEN list `list`.
@@ -488,12 +511,12 @@ impl<'m> Arena<'m> {
                 let mut cv = self.hget(list, l);
                 if r < len {
                     let rv = self.hget(list, r);
-                    if self.before(rv, cv, w) {
+                    if self.entry_before(rv, cv, w) {
                         c = r;
                         cv = rv;
                     }
                 }
-                if !self.before(cv, last, w) {
+                if !self.entry_before(cv, last, w) {
                     break;
                 }
                 self.hset(list, p, cv);
@@ -501,7 +524,7 @@ impl<'m> Arena<'m> {
             }
             self.hset(list, p, last);
         }
-        Some(top)
+        Some(top as u32)
     }
 }
 
@@ -561,7 +584,7 @@ mod tests {
             for words in 0..=1500 {
                 let mut a = Arena::new(&mut mem[..words], n, m);
                 let cap = a.capacity();
-                assert!(cap as usize * node_words(n, m) + (cap as usize).div_ceil(2) <= words);
+                assert!(cap as usize * node_words(n, m) + cap as usize <= words);
                 for i in 0..cap {
                     let k = [i as u16, 1, 2, 3, 4, 5, 6, 7];
                     assert_eq!(a.insert(&k, meta(i, 0)), Ok(i));

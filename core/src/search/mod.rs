@@ -396,7 +396,7 @@ impl Grid {
 }
 
 /// Bytes one node record takes in the block for `dof` joints and `checks` buffered distances;
-/// add the per-node share of OPEN (4 bytes) and CLOSED (5–11 bytes, by the table's load).
+/// add the per-node share of OPEN (8 bytes) and CLOSED (5–11 bytes, by the table's load).
 pub const fn bytes_per_node(dof: usize, checks: usize) -> usize {
     8 * arena::node_words(dof, checks)
 }
