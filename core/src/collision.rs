@@ -285,7 +285,7 @@ impl FreeTest {
                 }
             }
             if !placed {
-                scene.set_configuration(q)?;
+                scene.stage_configuration(q)?;
                 self.stats.placements += 1;
                 placed = true;
             }
@@ -418,7 +418,7 @@ impl FreeTest {
                 continue;
             }
             if !placed {
-                scene.set_configuration(q)?;
+                scene.stage_configuration(q)?;
                 self.stats.placements += 1;
                 placed = true;
             }
@@ -447,7 +447,7 @@ impl FreeTest {
         q: &[Real],
         threshold: Real,
     ) -> Result<Real, SceneError> {
-        scene.set_configuration(q)?;
+        scene.stage_configuration(q)?;
         self.stats.placements += 1;
         let mut best = Real::INFINITY;
         for i in 0..self.checks.len() {
@@ -548,7 +548,7 @@ impl FreeTest {
             for j in 0..n {
                 q[j] = if t >= 1.0 { b[j] } else { a[j] + t * delta[j] };
             }
-            scene.set_configuration(&q[..n])?;
+            scene.stage_configuration(&q[..n])?;
             self.stats.placements += 1;
             let mut joined = true;
             for i in 0..m {
@@ -596,7 +596,7 @@ impl FreeTest {
     /// `false` when some check touches or collides at `q` (a contact-only query, cheapest
     /// check order first; a failing check moves to the front).
     fn probe(&mut self, scene: &mut Scene<'_, '_, '_>, q: &[Real]) -> Result<bool, SceneError> {
-        scene.set_configuration(q)?;
+        scene.stage_configuration(q)?;
         self.stats.placements += 1;
         for pos in 0..self.checks.len() {
             let i = self.order[pos] as usize;
@@ -614,8 +614,13 @@ impl FreeTest {
         Ok(true)
     }
 
-    /// One check at the scene's current configuration.
-    fn query(&mut self, scene: &Scene<'_, '_, '_>, i: usize, threshold: Real) -> Verdict {
+    /// One check at the scene's current (staged) configuration: its bodies are placed first.
+    fn query(&mut self, scene: &mut Scene<'_, '_, '_>, i: usize, threshold: Real) -> Verdict {
+        if scene.place_for(&self.checks[i]).is_err() {
+            // A body that cannot be placed is not verified free.
+            self.stats.errors += 1;
+            return Verdict::Colliding;
+        }
         let obstacles = scene.obstacles();
         let robot = scene.robot_class();
         let h = &mut self.stats.hierarchy;

@@ -143,6 +143,9 @@ pub struct Scene<'a, 'r, 'o> {
     /// The same bounds without the tool: for link `n` itself (its pairs and obstacle check).
     link_reach: Reach,
     poses: [Iso3; MAX_BODIES],
+    /// Bit `b`: body `b` is placed at the last configuration (all bits after
+    /// [`Scene::set_configuration`], none after [`Scene::stage_configuration`]).
+    placed: u32,
 }
 
 impl<'a, 'r, 'o> Scene<'a, 'r, 'o> {
@@ -183,6 +186,7 @@ impl<'a, 'r, 'o> Scene<'a, 'r, 'o> {
             reach,
             link_reach,
             poses: [Iso3::identity(); MAX_BODIES],
+            placed: 0,
         })
     }
 
@@ -196,7 +200,8 @@ impl<'a, 'r, 'o> Scene<'a, 'r, 'o> {
         self.robot.chain().dof()
     }
 
-    /// The robot's collision class (at the last configuration set).
+    /// The robot's collision class (at the last configuration set; after
+    /// [`Scene::stage_configuration`], only the bodies [`Scene::place_for`] placed are there).
     pub fn robot_class(&self) -> &Class<'a, 'r> {
         &self.class
     }
@@ -262,6 +267,39 @@ impl<'a, 'r, 'o> Scene<'a, 'r, 'o> {
         }
         self.robot.body_poses(q, &mut self.poses)?;
         self.class.set_group_poses(&self.poses[..n + 2])?;
+        self.placed = u32::MAX;
+        Ok(())
+    }
+
+    /// Computes the body frames of configuration `q` without placing any body: each check
+    /// then places the bodies it needs ([`Scene::place_for`]). The free test uses this, as
+    /// buffered distances often leave one or two checks of a node to compute. Errors as
+    /// [`Scene::set_configuration`].
+    pub fn stage_configuration(&mut self, q: &[Real]) -> Result<(), SceneError> {
+        let n = self.dof();
+        if q.len() != n || q.iter().any(|v| !v.is_finite()) {
+            return Err(SceneError::BadConfiguration);
+        }
+        self.robot.body_poses(q, &mut self.poses)?;
+        self.placed = 0;
+        Ok(())
+    }
+
+    /// Places the bodies check `c` queries at the staged (or set) configuration, if they are
+    /// not there yet: the robot class is then right for this check's query (its group
+    /// compositions; boxes above them may mix configurations, and no query here uses those).
+    pub fn place_for(&mut self, c: &Check) -> Result<(), SceneError> {
+        let (a, b) = match *c {
+            Check::Obstacles { body } => (body, body),
+            Check::SelfPair { a, b } => (a, b),
+        };
+        for g in [a, b] {
+            if self.placed >> g & 1 == 0 {
+                self.class
+                    .set_group_pose(u32::from(g), self.poses[g as usize])?;
+                self.placed |= 1 << g;
+            }
+        }
         Ok(())
     }
 }

@@ -487,7 +487,8 @@ impl<'a, 's> Class<'a, 's> {
         }
     }
 
-    /// Places every object of `group` at `pose` (a robot segment's frame) and refits the tree.
+    /// Places every object of `group` at `pose` (a robot segment's frame) and refits the tree
+    /// (only the boxes above the group's leaves: the others do not change).
     ///
     /// Errors: [`GeometryError::InvalidIndex`] when the group has no objects,
     /// [`GeometryError::NonFinite`] for a non-finite pose (the class is unchanged then).
@@ -497,7 +498,18 @@ impl<'a, 's> Class<'a, 's> {
             return Err(GeometryError::NonFinite);
         }
         self.place_run(start, end, &pose);
-        self.refit();
+        // Each path to the root, leaf by leaf: a box's last refit comes after its children's.
+        for leaf in start..end {
+            let mut at = leaf;
+            loop {
+                let p = self.nodes[at].parent;
+                if p == NONE {
+                    break;
+                }
+                at = p as usize;
+                self.refit_inner(at);
+            }
+        }
         Ok(())
     }
 
