@@ -143,6 +143,9 @@ pub struct Scene<'a, 'r, 'o> {
     /// The same bounds without the tool: for link `n` itself (its pairs and obstacle check).
     link_reach: Reach,
     poses: [Iso3; MAX_BODIES],
+    /// The configuration whose link frames `poses` holds (valid when `frames_valid`).
+    staged: [Real; MAX_DOF],
+    frames_valid: bool,
     /// Bit `b`: body `b` is placed at the last configuration (all bits after
     /// [`Scene::set_configuration`], none after [`Scene::stage_configuration`]).
     placed: u32,
@@ -186,6 +189,8 @@ impl<'a, 'r, 'o> Scene<'a, 'r, 'o> {
             reach,
             link_reach,
             poses: [Iso3::identity(); MAX_BODIES],
+            staged: [0.0; MAX_DOF],
+            frames_valid: false,
             placed: 0,
         })
     }
@@ -267,6 +272,8 @@ impl<'a, 'r, 'o> Scene<'a, 'r, 'o> {
         }
         self.robot.body_poses(q, &mut self.poses)?;
         self.class.set_group_poses(&self.poses[..n + 2])?;
+        self.staged[..n].copy_from_slice(q);
+        self.frames_valid = true;
         self.placed = u32::MAX;
         Ok(())
     }
@@ -280,8 +287,28 @@ impl<'a, 'r, 'o> Scene<'a, 'r, 'o> {
         if q.len() != n || q.iter().any(|v| !v.is_finite()) {
             return Err(SceneError::BadConfiguration);
         }
-        self.robot.body_poses(q, &mut self.poses)?;
+        // Frames of the joints before the first one that changed are still right (the
+        // planner's successive nodes often differ in one wrist joint).
+        let from = if self.frames_valid {
+            (0..n)
+                .find(|&j| q[j].to_bits() != self.staged[j].to_bits())
+                .unwrap_or(n)
+        } else {
+            0
+        };
+        if from == n {
+            // The same configuration: frames and placed bodies are still right.
+            return Ok(());
+        }
+        self.frames_valid = false;
         self.placed = 0;
+        self.robot
+            .chain()
+            .fk_links_from(q, &mut self.poses, from)
+            .map_err(|_| SceneError::Robot(RobotError::Kinematics))?;
+        self.poses[n + 1] = self.poses[n];
+        self.staged[..n].copy_from_slice(q);
+        self.frames_valid = true;
         Ok(())
     }
 

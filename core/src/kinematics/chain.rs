@@ -362,6 +362,32 @@ impl Chain {
         Ok(())
     }
 
+    /// [`Chain::fk_links`] for a configuration that shares joints `..from` with the one
+    /// `links` holds: only the frames `from + 1..=n` are recomputed (from `links[from]`, by the
+    /// same products in the same order, so bit for bit as `fk_links`); the flange is not
+    /// computed. `from = 0` recomputes every link frame.
+    pub fn fk_links_from(
+        &self,
+        q: &[Real],
+        links: &mut [Iso3],
+        from: usize,
+    ) -> Result<(), KinematicsError> {
+        self.check(q)?;
+        if links.len() < self.dof() + 1 {
+            return Err(KinematicsError::BufferTooSmall {
+                needed: self.dof + 1,
+            });
+        }
+        let from = from.min(self.dof());
+        let mut t = if from == 0 { self.base } else { links[from] };
+        links[0] = if from == 0 { self.base } else { links[0] };
+        for (i, &v) in q.iter().enumerate().skip(from) {
+            self.apply(&mut t, i, v);
+            links[i + 1] = t;
+        }
+        Ok(())
+    }
+
     /// Pose of the flange in the chain's base-link frame,
     /// `Π_i [origin_i · motion_i · child_i] · flange`. No checks; `q.len() == dof` assumed.
     #[inline]
@@ -431,6 +457,28 @@ mod tests {
     fn close(a: &Iso3, b: &Iso3, tol: Real) -> bool {
         (a.translation.vector - b.translation.vector).norm() < tol
             && a.rotation.angle_to(&b.rotation) < tol
+    }
+
+    /// `fk_links_from` after a change from joint `j` on equals `fk_links`, bit for bit.
+    #[test]
+    fn fk_links_from_matches_fk_links() {
+        let robot = crate::robot::builtin::robot_model(crate::models::Model::Puma260).unwrap();
+        let c = robot.chain();
+        let n = c.dof();
+        let a = [0.3, -0.7, 1.1, 0.2, -0.4, 2.0];
+        let mut links = [Iso3::identity(); 9];
+        c.fk_links_from(&a[..n], &mut links, 0).unwrap();
+        for j in 0..=n {
+            let mut b = a;
+            for v in b.iter_mut().skip(j) {
+                *v += 0.25;
+            }
+            let mut incremental = links;
+            c.fk_links_from(&b[..n], &mut incremental, j).unwrap();
+            let mut fresh = [Iso3::identity(); 9];
+            c.fk_links(&b[..n], &mut fresh).unwrap();
+            assert_eq!(incremental[..=n], fresh[..=n], "from joint {j}");
+        }
     }
 
     #[test]
