@@ -46,7 +46,7 @@
 
 use crate::geometry::GeometryError;
 use crate::geometry::hierarchy::{
-    ClassDistance, HierarchyStats, group_distance, group_pairs_distance,
+    ClassDistance, HierarchyStats, NodeId, group_distance, group_pairs_distance, subtree_distance,
 };
 use crate::kinematics::MAX_DOF;
 use crate::math::Real;
@@ -159,6 +159,9 @@ pub struct FreeTest {
     /// `τ_i`, the query threshold.
     threshold: heapless::Vec<Real, MAX_CHECKS>,
     order: heapless::Vec<u8, MAX_CHECKS>,
+    /// Per check, the two compositions its query starts from (found once: the classes'
+    /// trees do not change while the scene lives); `None` leaves it to the group queries.
+    roots: heapless::Vec<Option<(NodeId, NodeId)>, MAX_CHECKS>,
     options: FreeTestOptions,
     /// The statistics so far.
     pub stats: CollisionStats,
@@ -194,6 +197,7 @@ impl FreeTest {
             free_bound: heapless::Vec::new(),
             threshold: heapless::Vec::new(),
             order: heapless::Vec::new(),
+            roots: heapless::Vec::new(),
             options,
             stats: CollisionStats::default(),
         };
@@ -218,6 +222,16 @@ impl FreeTest {
             let _ = t.inv_step_motion.push(inv);
             let _ = t.free_bound.push(dd);
             let _ = t.threshold.push(dd + options.buffer_steps * one);
+            let robot = scene.robot_class();
+            let roots = match *c {
+                Check::Obstacles { body } => robot
+                    .group_root(u32::from(body))
+                    .zip(scene.obstacles().root()),
+                Check::SelfPair { a, b } => robot
+                    .group_root(u32::from(a))
+                    .zip(robot.group_root(u32::from(b))),
+            };
+            let _ = t.roots.push(roots);
         }
         t.order = initial_order(&t.checks, n, options.paper_order);
         Ok(t)
@@ -624,11 +638,18 @@ impl FreeTest {
         let obstacles = scene.obstacles();
         let robot = scene.robot_class();
         let h = &mut self.stats.hierarchy;
-        let r: Result<ClassDistance, GeometryError> = match self.checks[i] {
-            Check::Obstacles { body } => {
+        let r: Result<ClassDistance, GeometryError> = match (self.checks[i], self.roots[i]) {
+            // The same search as the group queries below, without finding the roots again.
+            (Check::Obstacles { .. }, Some((ra, rb))) => {
+                subtree_distance(robot, ra, obstacles, rb, threshold, h)
+            }
+            (Check::SelfPair { .. }, Some((ra, rb))) => {
+                subtree_distance(robot, ra, robot, rb, threshold, h)
+            }
+            (Check::Obstacles { body }, None) => {
                 group_distance(robot, body as u32, obstacles, threshold, h)
             }
-            Check::SelfPair { a, b } => {
+            (Check::SelfPair { a, b }, None) => {
                 group_pairs_distance(robot, &[(a as u32, b as u32)], threshold, h)
             }
         };
