@@ -60,7 +60,8 @@
 //! ## Memory
 //! Everything lives in the caller's block of `u64` words (layout: nodes, then the OPEN heap
 //! slots, then the CLOSED hash table); [`bytes_per_node`] helps size it. Planning makes no heap
-//! allocation; the planner's own stack use is about 15 KiB.
+//! allocation; the planner's own stack use is about 19 KiB, 9.2 KiB of it the free test (fixed
+//! capacities for the most checks: motion coefficients, their reciprocals, bounds, roots).
 //!
 //! ## Limits
 //! At most 65,535 grid intervals per joint, [`MAX_TERMINALS`] starts and goals, `2³² − 2` nodes;
