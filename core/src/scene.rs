@@ -143,6 +143,12 @@ pub struct Scene<'a, 'r, 'o> {
     /// The same bounds without the tool: for link `n` itself (its pairs and obstacle check).
     link_reach: Reach,
     poses: [Iso3; MAX_BODIES],
+    /// The configuration whose link frames `poses` holds (valid when `frames_valid`).
+    staged: [Real; MAX_DOF],
+    frames_valid: bool,
+    /// Bit `b`: body `b` is placed at the last configuration (all bits after
+    /// [`Scene::set_configuration`], none after [`Scene::stage_configuration`]).
+    placed: u32,
 }
 
 impl<'a, 'r, 'o> Scene<'a, 'r, 'o> {
@@ -183,6 +189,9 @@ impl<'a, 'r, 'o> Scene<'a, 'r, 'o> {
             reach,
             link_reach,
             poses: [Iso3::identity(); MAX_BODIES],
+            staged: [0.0; MAX_DOF],
+            frames_valid: false,
+            placed: 0,
         })
     }
 
@@ -196,7 +205,8 @@ impl<'a, 'r, 'o> Scene<'a, 'r, 'o> {
         self.robot.chain().dof()
     }
 
-    /// The robot's collision class (at the last configuration set).
+    /// The robot's collision class (at the last configuration set; after
+    /// [`Scene::stage_configuration`], only the bodies [`Scene::place_for`] placed are there).
     pub fn robot_class(&self) -> &Class<'a, 'r> {
         &self.class
     }
@@ -262,6 +272,61 @@ impl<'a, 'r, 'o> Scene<'a, 'r, 'o> {
         }
         self.robot.body_poses(q, &mut self.poses)?;
         self.class.set_group_poses(&self.poses[..n + 2])?;
+        self.staged[..n].copy_from_slice(q);
+        self.frames_valid = true;
+        self.placed = u32::MAX;
+        Ok(())
+    }
+
+    /// Computes the body frames of configuration `q` without placing any body: each check
+    /// then places the bodies it needs ([`Scene::place_for`]). The free test uses this, as
+    /// buffered distances often leave one or two checks of a node to compute. Errors as
+    /// [`Scene::set_configuration`].
+    pub fn stage_configuration(&mut self, q: &[Real]) -> Result<(), SceneError> {
+        let n = self.dof();
+        if q.len() != n || q.iter().any(|v| !v.is_finite()) {
+            return Err(SceneError::BadConfiguration);
+        }
+        // Frames of the joints before the first one that changed are still right (the
+        // planner's successive nodes often differ in one wrist joint).
+        let from = if self.frames_valid {
+            (0..n)
+                .find(|&j| q[j].to_bits() != self.staged[j].to_bits())
+                .unwrap_or(n)
+        } else {
+            0
+        };
+        if from == n {
+            // The same configuration: frames and placed bodies are still right.
+            return Ok(());
+        }
+        self.frames_valid = false;
+        self.placed = 0;
+        self.robot
+            .chain()
+            .fk_links_from(q, &mut self.poses, from)
+            .map_err(|_| SceneError::Robot(RobotError::Kinematics))?;
+        self.poses[n + 1] = self.poses[n];
+        self.staged[..n].copy_from_slice(q);
+        self.frames_valid = true;
+        Ok(())
+    }
+
+    /// Places the bodies check `c` queries at the staged (or set) configuration, if they are
+    /// not there yet: the robot class is then right for this check's query (its group
+    /// compositions; boxes above them may mix configurations, and no query here uses those).
+    pub fn place_for(&mut self, c: &Check) -> Result<(), SceneError> {
+        let (a, b) = match *c {
+            Check::Obstacles { body } => (body, body),
+            Check::SelfPair { a, b } => (a, b),
+        };
+        for g in [a, b] {
+            if self.placed >> g & 1 == 0 {
+                self.class
+                    .set_group_pose(u32::from(g), self.poses[g as usize])?;
+                self.placed |= 1 << g;
+            }
+        }
         Ok(())
     }
 }

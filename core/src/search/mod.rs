@@ -60,7 +60,8 @@
 //! ## Memory
 //! Everything lives in the caller's block of `u64` words (layout: nodes, then the OPEN heap
 //! slots, then the CLOSED hash table); [`bytes_per_node`] helps size it. Planning makes no heap
-//! allocation; the planner's own stack use is about 15 KiB.
+//! allocation; the planner's own stack use is about 19 KiB, 9.2 KiB of it the free test (fixed
+//! capacities for the most checks: motion coefficients, their reciprocals, bounds, roots).
 //!
 //! ## Limits
 //! At most 65,535 grid intervals per joint, [`MAX_TERMINALS`] starts and goals, `2³² − 2` nodes;
@@ -155,7 +156,8 @@ pub enum Status {
     Found,
     /// No path exists through free grid nodes at this resolution (OPEN exhausted).
     NoPath,
-    /// The expansion limit was reached or the cancel callback asked to stop.
+    /// The expansion limit was reached, the cancel callback asked to stop, or (`std`) the
+    /// deadline passed.
     BudgetExhausted,
     /// The memory block is full (the paper's memory overflow).
     OutOfMemory,
@@ -269,6 +271,12 @@ pub struct PlanOptions {
     /// configurations drawn (deterministically) around the straight move from a node to its
     /// nearest target, each joined to both by verified segments (beyond the paper; 0 = off).
     pub via_points: u16,
+    /// Stop with [`Status::BudgetExhausted`] once this instant has passed (`std` builds only;
+    /// the core itself has no clock and offers the cancel callback of [`plan`] instead). Asked
+    /// where the callback is: before the direct connection and every 64 iterations of the
+    /// search, so a passed deadline returns without a path.
+    #[cfg(feature = "std")]
+    pub deadline: Option<std::time::Instant>,
 }
 
 impl Default for PlanOptions {
@@ -282,6 +290,8 @@ impl Default for PlanOptions {
             connect: true,
             max_step: 64,
             via_points: 4,
+            #[cfg(feature = "std")]
+            deadline: None,
         }
     }
 }
@@ -387,7 +397,7 @@ impl Grid {
 }
 
 /// Bytes one node record takes in the block for `dof` joints and `checks` buffered distances;
-/// add the per-node share of OPEN (4 bytes) and CLOSED (5–11 bytes, by the table's load).
+/// add the per-node share of OPEN (8 bytes) and CLOSED (5–11 bytes, by the table's load).
 pub const fn bytes_per_node(dof: usize, checks: usize) -> usize {
     8 * arena::node_words(dof, checks)
 }
