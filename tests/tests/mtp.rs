@@ -849,3 +849,139 @@ fn run_does_not_allocate() {
         );
     });
 }
+
+/// Per pair `(i, j)`, `i < j`: whether a one-pair search with `plan` (the planner's options)
+/// finds a path — planned here, independently of the loop.
+fn single_pair_found(
+    scene: &mut Scene<'_, '_, '_>,
+    disc: &Discretization,
+    p: &MtpPlanner<'_>,
+    plan: &mgp_core::search::PlanOptions,
+) -> Vec<Vec<bool>> {
+    let n = p.n_nodes();
+    let cfg: Vec<Joints> = (0..n as u32).map(|v| p.configuration(v).unwrap()).collect();
+    let mut memory = vec![0u64; SEARCH_WORDS];
+    let mut found = vec![vec![false; n]; n];
+    for i in 0..n {
+        for j in i + 1..n {
+            let ok = search::plan(scene, disc, &[cfg[i]], &[cfg[j]], plan, &mut memory, None)
+                .is_ok_and(|r| r.status == Status::Found);
+            found[i][j] = ok;
+            found[j][i] = ok;
+        }
+    }
+    found
+}
+
+#[test]
+fn budget_stops_are_retried_not_failed() {
+    use mgp_core::sequence::graph::EdgeState;
+    // An expansion limit small enough that P3's many-pair runs stop at it, while many of their
+    // pairs are found by a one-pair search within the same limit. Before the fix such a run
+    // marked all its pairs failed for good and their poses could end up not connected.
+    let limit: u64 = 300;
+    with_scene(false, |robot, scene| {
+        let disc = disc(robot);
+        let poses = tool_poses(robot);
+        let mut mem = memory(poses.len());
+        let mut opts = options(End::FinalConfig);
+        opts.plan.max_expansions = Some(limit);
+        let arm = arm(robot);
+        let cap = capacity(poses.len());
+        let mut b = MtpBuilder::new(&cap, &opts, mem.memory(), &start()).unwrap();
+        for p in &poses {
+            b.add_pose(scene, &disc, &arm, p, &ExpandOptions::default())
+                .unwrap();
+        }
+        b.set_final_configuration(scene, &disc, &final_config())
+            .unwrap();
+        let mut p = b.build(scene, &disc).unwrap();
+        // The exhausted many-pair runs, as the callback sees them.
+        let mut big_exhausted = 0;
+        let mut exhausted_pairs = 0;
+        let mut trace = Vec::new();
+        let rep = p
+            .run(
+                scene,
+                &disc,
+                Strategy::P3Adaptive,
+                &Limits::default(),
+                &mut |pr| {
+                    if let RunResult::Failed { status, pairs } = pr.last
+                        && status == Status::BudgetExhausted
+                        && pairs > 1
+                    {
+                        big_exhausted += 1;
+                        exhausted_pairs += pairs;
+                    }
+                    trace.extend(pr.best_length);
+                    Control::Continue
+                },
+                None,
+            )
+            .unwrap();
+        assert_eq!(rep.stop, StopReason::AllPlanned);
+        assert!(trace.windows(2).all(|w| w[1] <= w[0]), "{trace:?}");
+        // The sequence: every usable pose once, the full path re-checked with FCL (the loop
+        // has nothing left to plan, so this only checks).
+        run_and_check(
+            robot,
+            scene,
+            &disc,
+            &mut p,
+            Case {
+                poses: &poses,
+                strategy: Strategy::P3Adaptive,
+                end: End::FinalConfig,
+                cage: false,
+            },
+        );
+        let found = single_pair_found(scene, &disc, &p, &opts.plan);
+        let n = p.n_nodes();
+        let g = p.graph();
+        let mut connectable = 0;
+        for (i, row) in found.iter().enumerate() {
+            for (j, &f) in row.iter().enumerate().skip(i + 1) {
+                let e = g.edge(i as u32, j as u32);
+                // Nothing is left to retry at the end.
+                assert!(
+                    !matches!(e, EdgeState::Exhausted(k) if k > 1),
+                    "{i}-{j}: {e:?}"
+                );
+                if f && g.group_of(i as u32) != g.group_of(j as u32) {
+                    connectable += 1;
+                    assert_ne!(
+                        e,
+                        EdgeState::Failed,
+                        "{i}-{j} is found alone within the limit"
+                    );
+                }
+            }
+        }
+        println!(
+            "limit {limit}: {} runs, {big_exhausted} many-pair runs exhausted ({exhausted_pairs} pairs), {connectable} pairs found alone, stats {:?}",
+            rep.runs,
+            p.stats()
+        );
+        assert!(big_exhausted > 0, "the limit must stop some many-pair runs");
+        // Every pose the one-pair searches connect to the start (breadth-first over the pairs
+        // found alone) is in the sequence, not given up.
+        let mut reach = vec![false; n];
+        reach[0] = true;
+        let mut queue = vec![0usize];
+        while let Some(u) = queue.pop() {
+            for v in 0..n {
+                if !reach[v] && found[u][v] {
+                    reach[v] = true;
+                    queue.push(v);
+                }
+            }
+        }
+        for i in 0..poses.len() {
+            let st = p.pose_status(i).unwrap().status;
+            if p.pose_nodes(i).any(|v| reach[v as usize]) {
+                assert_eq!(st, PoseStatus::InSequence, "pose {i}");
+            }
+        }
+    });
+}

@@ -4,7 +4,8 @@
 //! Node numbering is by group, contiguous: group 0 is the start configuration (one node), then
 //! one group per pose with its IK configurations, then optionally the final pose's group (or
 //! a one-node group for a final configuration). The caller records each planning run's result
-//! with [`MtpGraph::add_edge`] (or [`MtpGraph::mark_failed`]); the graph answers the paper's
+//! with [`MtpGraph::add_edge`] (or [`MtpGraph::mark_failed`] when the planner proved there is
+//! no path, [`MtpGraph::mark_exhausted`] when it stopped at its budget); the graph answers the paper's
 //! **xSP++ connectivity test** ([`MtpGraph::connectivity`]) and is **completed by Dijkstra**
 //! ([`MtpGraph::complete`]): a missing edge `q_i q_j` becomes the shortest path through
 //! intermediate configurations, and [`MtpGraph::expand`] turns it back into the real edges.
@@ -39,8 +40,13 @@ pub const fn required_sizes(n_nodes: usize) -> GraphSizes {
 pub enum EdgeState {
     /// Not planned yet.
     Unplanned,
-    /// Planned, and the planner found no path (or gave up): not selected again.
+    /// Planned, and the planner proved there is no path at its resolution (or the
+    /// configuration was rejected): not selected again.
     Failed,
+    /// Planned in a run of at most this many starts and goals per side that stopped at its
+    /// expansion limit (or memory block) before finding any path: not a proof of no path.
+    /// Selected again in smaller runs ([`MtpGraph::mark_exhausted`]).
+    Exhausted(u32),
     /// Planned: a collision-free path of this length.
     Length(f64),
 }
@@ -64,10 +70,16 @@ pub enum Connectivity {
     Missing(usize),
 }
 
-// Edge encoding in the caller's `f64` storage: +inf unplanned, -inf failed, >= 0 a length.
+// Edge encoding in the caller's `f64` storage: +inf unplanned, -inf failed, >= 0 a length,
+// -k (k >= 1 finite) exhausted in a run of k terminals per side.
 const UNPLANNED: f64 = f64::INFINITY;
 const FAILED: f64 = f64::NEG_INFINITY;
 const NONE: u32 = u32::MAX;
+
+/// The side of an exhausted edge encoding (`None` for the other states).
+fn exhausted_side(e: f64) -> Option<u32> {
+    (e < 0.0 && e.is_finite()).then(|| -e as u32)
+}
 
 /// The MTP graph in caller-provided storage; see the module docs.
 #[derive(Debug)]
@@ -219,14 +231,37 @@ impl<'a> MtpGraph<'a> {
         Ok(())
     }
 
-    /// Records that planning `i – j` found no path; a later [`MtpGraph::add_edge`] overrides it.
+    /// Records that planning `i – j` found no path (a proof at the planner's resolution); it
+    /// overrides an exhausted state, a later [`MtpGraph::add_edge`] overrides it.
     pub fn mark_failed(&mut self, i: u32, j: u32) -> Result<(), SequenceError> {
         self.check_pair(i, j)?;
         let n = self.n;
         let a = i as usize * n + j as usize;
-        if self.edges[a] == UNPLANNED {
+        if self.edges[a] == UNPLANNED || exhausted_side(self.edges[a]).is_some() {
             self.edges[a] = FAILED;
             self.edges[j as usize * n + i as usize] = FAILED;
+        }
+        Ok(())
+    }
+
+    /// Records that a run with at most `side` starts and `side` goals (`side >= 1`) that
+    /// included `i – j` stopped at its budget before finding a path: nothing is known about the
+    /// pair, except that a run that large did not settle it. A pair exhausted several times
+    /// keeps the smallest `side`; a failed or planned pair is left as it is.
+    pub fn mark_exhausted(&mut self, i: u32, j: u32, side: u32) -> Result<(), SequenceError> {
+        self.check_pair(i, j)?;
+        if side == 0 {
+            return Err(SequenceError::InvalidArgument(
+                "exhausted side must be >= 1",
+            ));
+        }
+        let n = self.n;
+        let a = i as usize * n + j as usize;
+        let old = self.edges[a];
+        let smaller = exhausted_side(old).is_some_and(|k| side < k);
+        if old == UNPLANNED || smaller {
+            self.edges[a] = -f64::from(side);
+            self.edges[j as usize * n + i as usize] = -f64::from(side);
         }
         Ok(())
     }
@@ -239,6 +274,7 @@ impl<'a> MtpGraph<'a> {
         match self.edges[i as usize * self.n + j as usize] {
             UNPLANNED => EdgeState::Unplanned,
             FAILED => EdgeState::Failed,
+            d if d < 0.0 => EdgeState::Exhausted(exhausted_side(d).unwrap_or(1)),
             d => EdgeState::Length(d),
         }
     }
@@ -563,6 +599,29 @@ mod tests {
         assert_eq!(g.edge(0, 1), EdgeState::Length(2.0), "keeps the shorter");
         g.mark_failed(0, 1).unwrap();
         assert_eq!(g.edge(0, 1), EdgeState::Length(2.0), "a found path stays");
+        // Exhausted: the smallest run size is kept, a proof or a path overrides it, it never
+        // overrides them, and it is no edge for connectivity or completion.
+        assert!(g.mark_exhausted(0, 4, 0).is_err());
+        g.mark_exhausted(0, 4, 8).unwrap();
+        assert_eq!(g.edge(4, 0), EdgeState::Exhausted(8));
+        g.mark_exhausted(4, 0, 16).unwrap();
+        assert_eq!(g.edge(0, 4), EdgeState::Exhausted(8));
+        g.mark_exhausted(4, 0, 2).unwrap();
+        assert_eq!(g.edge(0, 4), EdgeState::Exhausted(2));
+        g.mark_exhausted(0, 1, 1).unwrap();
+        assert_eq!(g.edge(0, 1), EdgeState::Length(2.0));
+        g.mark_exhausted(1, 4, 1).unwrap();
+        g.mark_exhausted(5, 7, 1).unwrap();
+        g.mark_exhausted(4, 7, 1).unwrap();
+        assert_eq!(g.connectivity(), Connectivity::Missing(2));
+        g.complete();
+        assert_eq!(g.distance(0, 4), Some(f64::INFINITY));
+        g.mark_failed(0, 4).unwrap();
+        assert_eq!(g.edge(0, 4), EdgeState::Failed);
+        g.mark_exhausted(0, 4, 1).unwrap();
+        assert_eq!(g.edge(0, 4), EdgeState::Failed);
+        g.add_edge(1, 4, 1.5).unwrap();
+        assert_eq!(g.edge(4, 1), EdgeState::Length(1.5));
     }
 
     #[test]

@@ -18,7 +18,9 @@
 //!    iteration is one planning run: the strategy picks start and goal configurations, the
 //!    point-to-point planner connects one pair (goal and start switching), the path is
 //!    shortcut-smoothed and stored, and its joint-space length becomes the edge's length; a
-//!    run that finds nothing marks its pairs failed. After each run the xSP++ connectivity test;
+//!    run that finds nothing marks its pairs failed when the search proved there is no path
+//!    ([`Status::NoPath`]), *exhausted* when it stopped at its budget (see below). After each
+//!    run the xSP++ connectivity test;
 //!    once it holds, Dijkstra completion and the GA give the first sequence, and every later
 //!    run that shortens a completed distance re-solves (starting from the previous best, so the
 //!    length never grows). The callback sees every run ([`Progress`]) and can stop the loop;
@@ -38,12 +40,26 @@
 //!   first valid sequence, the starts are configurations of the start's connected component and
 //!   the goals configurations of poses it does not reach yet (the runs the xSP++ test waits
 //!   for); afterwards any missing edges. The sets grow greedily from the nearest missing pair
-//!   ([`Options::p3_terminals`] each).
+//!   ([`Options::p3_terminals`] each, fewer for pairs exhausted in a run of that size).
 //!
 //! A *candidate* pair is an unplanned pair of configurations of different groups
 //! ([`super::strategy::is_candidate`]). A pose none of whose configurations can still be
 //! connected to the start's component (every pair to it failed) is dropped from the sequence and
 //! reported ([`PoseStatus::NotConnected`]); the sequence covers the others.
+//!
+//! ## Runs stopped by their budget
+//! A run that ends [`Status::BudgetExhausted`] (the per-run [`PlanOptions::max_expansions`]) or
+//! [`Status::OutOfMemory`] proves nothing about its pairs: a many-pair run shares one budget
+//! among all its terminals, and the pair that is easy alone may not have been reached. Its pairs
+//! are marked [`EdgeState::Exhausted`] with the run's size (most starts or goals), and stay
+//! candidates for runs of at most half that size per side
+//! ([`super::strategy::max_side`]): P3 retries them in 4 × 4, 2 × 2 and finally one-pair runs,
+//! P0 and P1 (one pair per run) retry the pairs of P2's and P3's runs as single pairs. Only a
+//! one-pair run that stops at the budget ends a pair's chances under these options (the search
+//! is deterministic: the same run would stop again), like a failure, so a pose is reported
+//! [`PoseStatus::NotConnected`] only once each of its pairs was proven unconnectable or
+//! exhausted on its own. Every run either adds an edge or halves the size limit of all its
+//! pairs, so [`MtpPlanner::run`] still ends with [`StopReason::AllPlanned`].
 //!
 //! ## Memory, time, determinism
 //! No heap allocation during [`MtpPlanner::run`] (or anywhere without `alloc`); storage never
@@ -370,7 +386,7 @@ pub struct Options {
     /// pose if one is set).
     pub task: Task,
     /// The point-to-point planner's options for every run (an expansion limit there bounds
-    /// each run: a run that hits it counts as failed).
+    /// each run: a run that hits it marks its pairs exhausted, see the module docs).
     pub plan: PlanOptions,
     /// Segment checks of the shortcut pass of every found path (0: no smoothing).
     pub shortcut_checks: u32,
@@ -439,8 +455,9 @@ pub enum PoseStatus {
     Unreachable,
     /// IK solutions exist but every one collides (or the planner cannot use it).
     NoFreeConfiguration,
-    /// No configuration can be connected to the start's component any more (every run to
-    /// them failed): left out of the sequence.
+    /// No configuration can be connected to the start's component any more (every pair to
+    /// them failed, or stopped at the expansion limit in a one-pair run): left out of the
+    /// sequence.
     NotConnected,
 }
 
@@ -574,11 +591,13 @@ pub enum RunResult {
         /// Joint-space length of the smoothed path.
         length: Real,
     },
-    /// No path: every start–goal pair of the run is marked failed.
+    /// No path. With [`Status::NoPath`] every start–goal pair of the run is marked failed;
+    /// with [`Status::BudgetExhausted`] or [`Status::OutOfMemory`] marked exhausted (retried
+    /// in smaller runs, see the module docs).
     Failed {
         /// The planner's status (no path, expansion budget, memory block full).
         status: Status,
-        /// Pairs marked failed.
+        /// Pairs marked failed (or exhausted).
         pairs: u32,
     },
     /// The planner rejected a configuration as a terminal (it collides, or no free grid node
@@ -651,6 +670,9 @@ pub struct MtpStats {
     pub found: u32,
     /// Runs that found none.
     pub failed: u32,
+    /// Of those, runs that stopped at the expansion budget or memory block (their pairs are
+    /// retried in smaller runs).
+    pub exhausted: u32,
     /// Configurations the planner rejected as terminals.
     pub rejected: u32,
     /// Point-to-point expansions, all runs.
@@ -1612,10 +1634,18 @@ impl<'m> MtpPlanner<'m> {
                     self.stats.failed += 1;
                     self.stats.expanded += expanded;
                     expanded_now = expanded;
+                    // Only an exhausted OPEN list is a proof; a budget stop is retried smaller.
+                    let proof = status == Status::NoPath;
+                    self.stats.exhausted += u32::from(!proof);
+                    let side = sel.ns.max(sel.ng) as u32;
                     let mut pairs = 0;
                     for &s in &sel.starts[..sel.ns] {
                         for &g in &sel.goals[..sel.ng] {
-                            self.graph.mark_failed(s, g)?;
+                            if proof {
+                                self.graph.mark_failed(s, g)?;
+                            } else {
+                                self.graph.mark_exhausted(s, g, side)?;
+                            }
                             pairs += 1;
                         }
                     }
@@ -1629,7 +1659,11 @@ impl<'m> MtpPlanner<'m> {
                     self.stats.rejected += 1;
                     self.node_flags[node as usize] |= NODE_REJECTED;
                     for v in 0..self.graph.n_nodes() as u32 {
-                        if v != node && self.graph.edge(node, v) == EdgeState::Unplanned {
+                        let open = matches!(
+                            self.graph.edge(node, v),
+                            EdgeState::Unplanned | EdgeState::Exhausted(_)
+                        );
+                        if v != node && open {
                             self.graph.mark_failed(node, v)?;
                         }
                     }
@@ -1768,7 +1802,7 @@ impl<'m> MtpPlanner<'m> {
                     }
                     let ok = match self.graph.edge(u, v) {
                         EdgeState::Length(_) => true,
-                        EdgeState::Unplanned => {
+                        EdgeState::Unplanned | EdgeState::Exhausted(_) => {
                             pass == 1 && strategy::is_candidate(&self.graph, u, v)
                         }
                         EdgeState::Failed => false,
@@ -1894,7 +1928,8 @@ impl<'m> MtpPlanner<'m> {
         // Nearest 64 by insertion into a sorted list.
         let mut dist = [Real::INFINITY; MAX_TERMINALS];
         let mut consider = |v: u32, sel: &mut Selection| {
-            if !strategy::is_candidate(g, cur, v) {
+            // Unplanned pairs only: an exhausted one is retried in a smaller run (P1's).
+            if strategy::max_side(g, cur, v) != u32::MAX {
                 return;
             }
             let d = self.cs(cur, v);
@@ -1960,7 +1995,13 @@ impl<'m> MtpPlanner<'m> {
         }
         let (_, i, j) = seed?;
         let mut sel = Selection::pair(i, j);
-        let k = self.options.p3_terminals;
+        // At most `p3_terminals` per side, fewer when the seed was exhausted in a larger run;
+        // every pair of the run must allow that size.
+        let k = self
+            .options
+            .p3_terminals
+            .min(strategy::max_side(g, i, j) as usize);
+        let fits = |s: u32, t: u32| strategy::max_side(g, s, t) as usize >= k;
         let in_sel = |sel: &Selection, v: u32| {
             sel.starts[..sel.ns].contains(&v) || sel.goals[..sel.ng].contains(&v)
         };
@@ -1973,10 +2014,7 @@ impl<'m> MtpPlanner<'m> {
                     if in_sel(&sel, v) || !side_g(v) {
                         continue;
                     }
-                    if sel.starts[..sel.ns]
-                        .iter()
-                        .all(|&s| strategy::is_candidate(g, s, v))
-                    {
+                    if sel.starts[..sel.ns].iter().all(|&s| fits(s, v)) {
                         let d = sel.starts[..sel.ns]
                             .iter()
                             .map(|&s| self.cs(s, v))
@@ -1998,10 +2036,7 @@ impl<'m> MtpPlanner<'m> {
                     if in_sel(&sel, u) || !side_s(u) {
                         continue;
                     }
-                    if sel.goals[..sel.ng]
-                        .iter()
-                        .all(|&t| strategy::is_candidate(g, u, t))
-                    {
+                    if sel.goals[..sel.ng].iter().all(|&t| fits(u, t)) {
                         let d = sel.goals[..sel.ng]
                             .iter()
                             .map(|&t| self.cs(u, t))

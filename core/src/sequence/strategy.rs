@@ -4,7 +4,10 @@
 //!
 //! A **candidate** pair is one worth planning: two configurations of different groups whose
 //! path is not yet planned (nor failed), leaving out the start–final pair when there are poses
-//! between them (such a path is never part of a sequence).
+//! between them (such a path is never part of a sequence). A pair whose run stopped at its
+//! expansion limit is not failed ([`EdgeState::Exhausted`]): it stays a candidate for runs of
+//! at most half that run's size per side ([`max_side`]), so that the paths a many-pair run
+//! could not afford get a run of their own before a pose is given up.
 //!
 //! - **P0** [`p0_random`]: a uniformly random candidate pair.
 //! - **P1** [`p1_nearest`]: the candidate pair nearest in C-space (the caller's metric).
@@ -20,17 +23,33 @@ use super::SequenceError;
 use super::graph::{EdgeState, MtpGraph, Task};
 use super::rng::Rng;
 
-/// Whether `i – j` is worth planning (see the module docs).
+/// Whether `i – j` is worth planning (see the module docs): [`max_side`] is at least 1.
 pub fn is_candidate(g: &MtpGraph<'_>, i: u32, j: u32) -> bool {
+    max_side(g, i, j) >= 1
+}
+
+/// The most starts (and the most goals) of a run that may plan `i – j`: unlimited
+/// (`u32::MAX`) for an unplanned candidate pair; for a pair exhausted in a run of `k` per side
+/// ([`EdgeState::Exhausted`]) `k / 2`, so that a pair that did not get its share of a large
+/// run's budget is retried in smaller runs, down to a run of its own (a one-pair run that stops
+/// at the same budget would stop again: the search is deterministic); 0 for the rest (same
+/// group, planned, failed, the start–final pair when there are poses between them).
+pub fn max_side(g: &MtpGraph<'_>, i: u32, j: u32) -> u32 {
     let (Some(gi), Some(gj)) = (g.group_of(i), g.group_of(j)) else {
-        return false;
+        return 0;
     };
-    if gi == gj || g.edge(i, j) != EdgeState::Unplanned {
-        return false;
-    }
+    let side = match g.edge(i, j) {
+        EdgeState::Unplanned => u32::MAX,
+        EdgeState::Exhausted(k) => k / 2,
+        EdgeState::Failed | EdgeState::Length(_) => 0,
+    };
     let fin = g.final_group();
     let start_final = (gi == 0 && Some(gj) == fin) || (gj == 0 && Some(gi) == fin);
-    !(start_final && g.n_poses() > 0)
+    if gi == gj || (start_final && g.n_poses() > 0) {
+        0
+    } else {
+        side
+    }
 }
 
 /// Calls `f(i, j)` for every candidate pair `i < j`, in index order.
@@ -262,6 +281,30 @@ mod tests {
         g.mark_failed(2, 3).unwrap();
         assert_eq!(candidate_count(&g), 10);
         assert!(!is_candidate(&g, 1, 0) && !is_candidate(&g, 3, 2));
+    }
+
+    #[test]
+    fn exhausted_pairs_are_candidates_for_smaller_runs() {
+        let mut b = bufs();
+        let mut g = MtpGraph::new(&OFF, true, &mut b.f, &mut b.u).unwrap();
+        assert_eq!(max_side(&g, 1, 3), u32::MAX);
+        g.mark_exhausted(1, 3, 8).unwrap();
+        assert_eq!(max_side(&g, 3, 1), 4);
+        g.mark_exhausted(1, 3, 2).unwrap();
+        assert_eq!(max_side(&g, 1, 3), 1);
+        assert!(is_candidate(&g, 1, 3));
+        // A one-pair run stopped by the budget: not again (it would stop again).
+        g.mark_exhausted(1, 3, 1).unwrap();
+        assert_eq!(max_side(&g, 1, 3), 0);
+        assert!(!is_candidate(&g, 1, 3));
+        assert_eq!(candidate_count(&g), 11);
+        // Same group and start-final stay out whatever their state.
+        assert_eq!(max_side(&g, 1, 2), 0);
+        g.mark_exhausted(0, 5, 8).unwrap();
+        assert_eq!(max_side(&g, 0, 5), 0);
+        // P1 picks an exhausted pair as a one-pair run like an unplanned one.
+        g.mark_exhausted(3, 5, 4).unwrap();
+        assert_eq!(p1_nearest(&g, cs), Some((3, 5)));
     }
 
     #[test]

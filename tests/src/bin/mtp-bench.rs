@@ -338,7 +338,7 @@ fn row_json(r: &CellRow, reference: Option<Real>) -> String {
         .map(|(k, ms, l)| format!("[{k},{ms:.1},{l:.6}]"))
         .collect();
     format!(
-        "{{\"cell\":\"{}\",\"strategy\":\"{}\",\"runs\":{},\"runs_max\":{},\"length\":{},\"ms\":{:.1},\"first_valid_runs\":{},\"n_configurations\":{},\"first_valid_length\":{},\"first_valid_ms\":{},\"reference_length\":{},\"gap_pct\":{},\"progress\":[{}]}}",
+        "{{\"cell\":\"{}\",\"strategy\":\"{}\",\"runs\":{},\"runs_max\":{},\"length\":{},\"ms\":{:.1},\"first_valid_runs\":{},\"n_configurations\":{},\"first_valid_length\":{},\"first_valid_ms\":{},\"failed\":{},\"exhausted\":{},\"reference_length\":{},\"gap_pct\":{},\"progress\":[{}]}}",
         r.cell.replace('"', "'"),
         r.strategy,
         r.runs,
@@ -350,6 +350,8 @@ fn row_json(r: &CellRow, reference: Option<Real>) -> String {
         r.n,
         opt_json(r.first_length, 6),
         opt_json(r.ms_first_valid, 1),
+        r.stats.failed,
+        r.stats.exhausted,
         opt_json(reference, 6),
         opt_json(gap_pct(r.length, reference), 3),
         progress.join(",")
@@ -366,7 +368,7 @@ fn print_task(rows: &[CellRow], reference: Option<Real>) {
         opt_json(reference, 4)
     );
     println!(
-        "{:<4} {:>6} {:>7} {:>11} {:>12} {:>10} {:>10} {:>9} {:>10} {:>7} {:>7} {:>10}",
+        "{:<4} {:>6} {:>7} {:>11} {:>12} {:>10} {:>10} {:>9} {:>10} {:>7} {:>9} {:>7} {:>10}",
         "str",
         "runs",
         "R_max",
@@ -377,12 +379,13 @@ fn print_task(rows: &[CellRow], reference: Option<Real>) {
         "ms",
         "ms first",
         "failed",
+        "exhausted",
         "solves",
         "offspring"
     );
     for r in rows {
         println!(
-            "{:<4} {:>6} {:>7} {:>11} {:>12} {:>10} {:>10} {:>9.0} {:>10} {:>7} {:>7} {:>10}",
+            "{:<4} {:>6} {:>7} {:>11} {:>12} {:>10} {:>10} {:>9.0} {:>10} {:>7} {:>9} {:>7} {:>10}",
             r.strategy,
             r.runs,
             r.runs_max,
@@ -394,6 +397,7 @@ fn print_task(rows: &[CellRow], reference: Option<Real>) {
             r.ms,
             opt_json(r.ms_first_valid, 0),
             r.stats.failed,
+            r.stats.exhausted,
             r.stats.solves,
             r.stats.offspring,
         );
