@@ -464,3 +464,95 @@ fn deburring() {
 fn grinding() {
     check_mtp_cell("grinding");
 }
+
+/// The loader's "not connectable" check ([`Loaded::connectable`], which drops configurations
+/// per pose) is the planner's own terminal test: a configuration is usable when one corner of
+/// its grid cell passes the free test and is joined to it by a verified straight move. Checked
+/// here against the corners enumerated independently from the grid's definition (`q_min + k·Δq`,
+/// `k` the cell's lower index or the next, clamped to the last node), on GRINDING
+/// configurations with the grinder close to the obstacles or the arm, and on their 2π
+/// variants of joints 4 and 6 (the same placement of every body, another grid phase): no wrong
+/// snapping target, no joint-6 wrap. A configuration whose tool is within the free test's
+/// bound of a link (3 cm tool–forearm on GRINDING) has no free corner and is rightly dropped;
+/// which of two 2π variants keeps one depends on where its joint angles sit in their cells.
+#[test]
+fn loader_not_connectable_is_the_planners_cell_corner_test() {
+    use mgp_core::kinematics::Joints;
+    use rand::{Rng, SeedableRng};
+    let l = load("grinding");
+    let chain = l.robot.chain();
+    let (lo, hi) = chain.limits();
+    let n = chain.dof();
+    let steps = l.discretization.steps().to_vec();
+    let count = l.discretization.intervals().to_vec();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let mut near: Vec<Joints> = Vec::new();
+    while near.len() < 400 {
+        let qs: Vec<Joints> = (0..1000)
+            .map(|_| {
+                let v: Vec<Real> = (0..n).map(|j| rng.random_range(lo[j]..hi[j])).collect();
+                Joints::from_slice(&v).unwrap()
+            })
+            .collect();
+        let c = l.clearances(&qs, 0.06).unwrap();
+        near.extend(
+            qs.iter()
+                .zip(c)
+                .filter(|(_, (d, ok))| *ok && *d > 1e-3 && *d < 0.05)
+                .map(|(q, _)| *q),
+        );
+    }
+    // Each configuration and its 2π variants within the limits.
+    let mut qs = Vec::new();
+    let mut variant_of = Vec::new();
+    for q in &near {
+        let i = qs.len();
+        qs.push(*q);
+        variant_of.push(None);
+        for (j, d) in [(3, 1.0), (3, -1.0), (5, 1.0), (5, -1.0)] {
+            let mut v = *q;
+            v[j] += d * core::f64::consts::TAU;
+            if v[j] >= lo[j] && v[j] <= hi[j] {
+                qs.push(v);
+                variant_of.push(Some(i));
+            }
+        }
+    }
+    let loader = l.connectable(&qs).unwrap();
+    let own: Vec<bool> = l
+        .with_scene(|scene, test| {
+            let mut buf = vec![0f32; test.check_count()];
+            qs.iter()
+                .map(|q| {
+                    (0..1usize << n).any(|c| {
+                        let mut k = Joints::zeros(n);
+                        for j in 0..n {
+                            let u = ((q[j] - lo[j]) / steps[j]).clamp(0.0, count[j] as Real);
+                            let idx = (u.floor() as u64 + ((c >> j) & 1) as u64).min(count[j]);
+                            k[j] = (lo[j] + idx as Real * steps[j]).min(hi[j]);
+                        }
+                        test.node_free(scene, &k, None, &mut buf).unwrap()
+                            && test.segment_free(scene, q, &k).unwrap()
+                    })
+                })
+                .collect()
+        })
+        .unwrap();
+    let dropped = loader.iter().filter(|&&c| !c).count();
+    let phase = (0..qs.len())
+        .filter(|&i| variant_of[i].is_some_and(|o| loader[o] != loader[i]))
+        .count();
+    println!(
+        "grinding, {} configurations with clearance 1 mm - 5 cm and their 2π variants: {} \
+         dropped as not connectable, {phase} variants disagree with their original (grid phase)",
+        qs.len(),
+        dropped
+    );
+    for (i, (a, b)) in loader.iter().zip(&own).enumerate() {
+        assert_eq!(a, b, "{:?}: loader {a}, corner enumeration {b}", qs[i]);
+    }
+    assert!(
+        dropped > 0 && dropped < qs.len(),
+        "the sample exercises both answers"
+    );
+}

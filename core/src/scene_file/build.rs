@@ -69,8 +69,10 @@ pub enum PoseIssue {
     NoIk,
     /// Every IK solution within the limits collides.
     AllColliding,
-    /// The IK solutions within the limits that do not collide cannot be joined to a free grid
-    /// node by a verified straight move (so the planner cannot use them as terminals).
+    /// The IK solutions within the limits that do not collide cannot be joined to a free
+    /// corner of their grid cell by a verified straight move (so the planner cannot use them
+    /// as terminals): typically the tool closer to the arm or an obstacle than the free test's
+    /// bound.
     NotConnectable,
 }
 
@@ -667,6 +669,21 @@ impl Loaded {
             .collect();
         // A search from a configuration to itself snaps it to the grid and stops at once: it
         // is an error exactly when the planner could not use the configuration as a terminal.
+        //
+        // Why a collision-free IK solution can be dropped here (e.g. one of a pose's two
+        // wrist-flip solutions on GRINDING, depending on its joint-6 angle): the planner joins
+        // a terminal only to a corner of its own grid cell, and a grid node is free only when
+        // every distance exceeds the free test's bound for its half-cell box, 3.0 cm for the
+        // tool against link 4 there (`FreeTest::free_bound`). With the tool closer than about
+        // that to the arm, no corner of the cell passes, so the planner could not use the
+        // configuration: dropping it is correct, not a snapping or joint-wrap error (checked
+        // against an independent enumeration of the corners, with the 2π variants of joints 4
+        // and 6: tests/scenes.rs, `loader_not_connectable_is_the_planners_cell_corner_test`).
+        // The joint-6 angle matters twice: it turns the box-shaped grinder relative to the arm,
+        // and where the angle sits in its cell decides which corners exist, so even the same
+        // placement with q6 ± 2π can differ (5 of 683 sampled variants). A free node one cell
+        // further would often join it; that is the search's snap to widen, and this check must
+        // keep agreeing with it.
         let mut memory = alloc::vec![0u64; 1 << 12];
         let (disc, options) = (&self.discretization, &self.options);
         let r = self.with_scene(|scene, test| {
