@@ -63,6 +63,9 @@ pub struct MtpResult {
     pub strategy: StrategyName,
     /// The loop's summary (none if it failed before the first run).
     pub report: Option<RunReport>,
+    /// Runs that found no path, and of those the ones stopped at the expansion limit (their
+    /// pairs retried in smaller runs); none if the loop did not run.
+    pub failed_runs: Option<(u32, u32)>,
     /// The error that stopped it, if any.
     pub error: Option<String>,
     /// Per pose: name, status, configurations kept, reason if left out.
@@ -149,6 +152,8 @@ impl MtpResult {
             "runs": r.map(|r| r.runs),
             "runs_max": r.map(|r| r.runs_max),
             "first_valid_runs": r.and_then(|r| r.first_valid_runs),
+            "failed_runs": self.failed_runs.map(|f| f.0),
+            "exhausted_runs": self.failed_runs.map(|f| f.1),
             "length": self.length,
             "ms": (self.ms * 1e3).round() / 1e3,
             "order": self.order(),
@@ -187,21 +192,25 @@ impl MtpResult {
         let Some(r) = &self.report else {
             return s;
         };
+        let mut stop = stop_name(r.stop, self.timed_out).replace('_', " ");
+        if let Some((failed, exhausted)) = self.failed_runs.filter(|f| f.0 > 0) {
+            stop.push_str(&format!(
+                "; {failed} without a path, {exhausted} of them at the expansion limit"
+            ));
+        }
         match self.length {
             Some(l) => s.push_str(&format!(
-                "sequence of {:.3} rad, first valid after {} runs; {} runs of R_max = {} ({}) in {:.1} s",
+                "sequence of {:.3} rad, first valid after {} runs; {} runs of R_max = {} ({stop}) in {:.1} s",
                 l,
                 r.first_valid_runs.unwrap_or(0),
                 r.runs,
                 r.runs_max,
-                stop_name(r.stop, self.timed_out).replace('_', " "),
                 self.ms / 1e3
             )),
             None => s.push_str(&format!(
-                "no valid sequence after {} runs of R_max = {} ({}) in {:.1} s",
+                "no valid sequence after {} runs of R_max = {} ({stop}) in {:.1} s",
                 r.runs,
                 r.runs_max,
-                stop_name(r.stop, self.timed_out).replace('_', " "),
                 self.ms / 1e3
             )),
         }
@@ -263,11 +272,16 @@ fn loader_status(p: &LoadedPose) -> Option<&'static str> {
     })
 }
 
-fn reason(p: &LoadedPose, report: Option<&PoseReport>) -> Option<String> {
+fn reason(p: &LoadedPose, report: Option<&PoseReport>, exhausted: bool) -> Option<String> {
     if let Some(i) = p.issue() {
         return Some(i.to_string());
     }
     match report.map(|r| r.status) {
+        Some(PoseStatus::NotConnected) if exhausted => Some(
+            "no path found to any of its configurations within the expansion limit \
+             (planner.max_expansions)"
+                .to_string(),
+        ),
         Some(PoseStatus::NotConnected) => {
             Some("no path found to any of its configurations".to_string())
         }
@@ -289,6 +303,7 @@ pub fn run(l: &Loaded, i: usize, settings: &RunSettings) -> MtpResult {
         mode: m.mode.name(),
         strategy,
         report: None,
+        failed_runs: None,
         error: None,
         poses: Vec::new(),
         final_status: None,
@@ -356,7 +371,7 @@ pub fn run(l: &Loaded, i: usize, settings: &RunSettings) -> MtpResult {
                         .or(r.map(|r| status_name(r.status)))
                         .unwrap_or("unreachable"),
                     lp.configs.len(),
-                    reason(lp, r),
+                    reason(lp, r, o.exhausted.get(k).copied().unwrap_or(false)),
                 ));
             }
             res.final_status = o.final_goal.map(|r| status_name(r.status));
@@ -378,6 +393,7 @@ pub fn run(l: &Loaded, i: usize, settings: &RunSettings) -> MtpResult {
             res.length = o.length;
             res.path = o.path;
             res.report = Some(o.report);
+            res.failed_runs = Some((o.stats.failed, o.stats.exhausted));
         }
         Err(e) => {
             res.error = Some(e.to_string());
@@ -387,7 +403,7 @@ pub fn run(l: &Loaded, i: usize, settings: &RunSettings) -> MtpResult {
                     p.name.clone(),
                     loader_status(p).unwrap_or("not_connected_yet"),
                     p.configs.len(),
-                    reason(p, None),
+                    reason(p, None, false),
                 ));
             }
         }

@@ -442,6 +442,11 @@ fn plan_solves_the_spot_welding_cell() {
     assert_eq!(r["runs_max"].as_u64(), Some(n * (n - 1) / 2));
     let runs = r["runs"].as_u64().unwrap();
     assert!(runs <= 150 && r["first_valid_runs"].as_u64().unwrap() <= runs);
+    // Runs without a path, and of those the ones stopped by an expansion limit (the file sets
+    // none): counted, never more than the runs.
+    let failed = r["failed_runs"].as_u64().unwrap();
+    assert!(failed <= runs);
+    assert_eq!(r["exhausted_runs"].as_u64(), Some(0));
     // The path file: from the start to the final configuration written in the file, and its
     // joint-space length is the reported one; the legs add up to it too.
     let files = r["files"].as_array().unwrap();

@@ -982,6 +982,14 @@ fn budget_stops_are_retried_not_failed() {
             if p.pose_nodes(i).any(|v| reach[v as usize]) {
                 assert_eq!(st, PoseStatus::InSequence, "pose {i}");
             }
+            // A pose with a pair given up at the limit: that pair is not found alone within it
+            // either (the search is deterministic).
+            if p.pose_exhausted(i) {
+                assert!(p.pose_nodes(i).any(|u| (0..n).any(|v| {
+                    matches!(g.edge(u, v as u32), EdgeState::Exhausted(1)) && !found[u as usize][v]
+                })));
+            }
         }
+        assert!(!p.pose_exhausted(poses.len()));
     });
 }

@@ -72,6 +72,9 @@ pub struct MultiGoalOutcome {
     pub path: Vec<Joints>,
     /// The loop's counters.
     pub stats: MtpStats,
+    /// Per pose of the file, whether a pair to it stopped at the expansion limit even alone
+    /// ([`crate::sequence::planner::MtpPlanner::pose_exhausted`]): a pose not connected for want of budget, not proof.
+    pub exhausted: Vec<bool>,
 }
 
 impl MultiGoalOutcome {
@@ -168,6 +171,7 @@ impl Loaded {
                 length: None,
                 path: Vec::new(),
                 stats: p.stats(),
+                exhausted: (0..m.poses.len()).map(|k| p.pose_exhausted(k)).collect(),
             };
             if let Some(seq) = p.best() {
                 let n = p.full_path_len().unwrap_or(0);

@@ -1375,6 +1375,17 @@ impl<'m> MtpPlanner<'m> {
         }
     }
 
+    /// Whether a pair to one of pose `i`'s configurations stopped at the run budget even in a
+    /// one-pair run ([`EdgeState::Exhausted`], not retried with these options): a pose
+    /// reported [`PoseStatus::NotConnected`] with this set was not proven unconnectable, a
+    /// larger [`PlanOptions::max_expansions`] (or search block) may connect it. False past the
+    /// poses and for poses left out before planning.
+    pub fn pose_exhausted(&self, i: usize) -> bool {
+        let n = self.graph.n_nodes() as u32;
+        self.pose_nodes(i)
+            .any(|u| (0..n).any(|v| matches!(self.graph.edge(u, v), EdgeState::Exhausted(_))))
+    }
+
     /// The final pose's report (`None` without a final pose).
     pub fn final_status(&self) -> Option<PoseReport> {
         let r = self.final_report?;
