@@ -86,7 +86,8 @@ pub const MGP_TARGET_FINAL: u32 = 2;
 
 /// `mgp_mtp_progress.last`: the run found a path, stored as the edge `from`–`to`.
 pub const MGP_MTP_RUN_EDGE: u32 = 1;
-/// `mgp_mtp_progress.last`: the run found no path (its pairs are marked failed).
+/// `mgp_mtp_progress.last`: the run found no path: its pairs are marked failed if the search
+/// proved there is none, or retried in smaller runs if it stopped at its expansion or memory limit.
 pub const MGP_MTP_RUN_FAILED: u32 = 2;
 /// `mgp_mtp_progress.last`: the planner rejected configuration `from` as a terminal (it is
 /// dropped; not counted as a run).
@@ -149,7 +150,8 @@ pub struct mgp_mtp_problem {
 #[derive(Debug, Clone, Copy)]
 pub struct mgp_mtp_config {
     /// The point-to-point options of every run: discretization, weight, mode, `max_expansions`
-    /// (per run: a run that hits it counts as failed), `memory_bytes` (the search block),
+    /// (per run: the pairs of a run that hits it are retried in smaller runs, a single pair
+    /// given up), `memory_bytes` (the search block),
     /// `MGP_PLANNER_SHORTCUT` (smooth every found path, `shortcut_checks` segment checks; set
     /// by default), `cancel` (asked inside every run); `max_obstacles` (caller memory only) and
     /// `max_path_len` (the most configurations of the full path, both kinds).
