@@ -214,13 +214,14 @@ fn press() {
     check_cell("press");
 }
 
-/// TRAP's cage is a cul-de-sac for the greedy forward search (w = 0.99): where the backward
-/// search (the cell's mode) needs `E` expansions, the forward search has not found the way
-/// out of the cage after `3·E`.
+/// TRAP's cage is a cul-de-sac for the greedy forward search (w = 0.99) of the paper's
+/// planner: where its backward search needs `E` expansions, the forward search has not found
+/// the way out of the cage after `3·E`. (The cell itself plans with mgp's planner in both
+/// directions, which gets out faster than either.)
 #[test]
 fn trap_catches_the_forward_search() {
     let mut l = load("trap");
-    assert_eq!(l.options.mode, SearchMode::Backward);
+    l.options.mode = SearchMode::Backward;
     // The trap is a property of the paper's grid search (no connections, via points or long
     // steps, which exist to get out of such traps).
     l.options = l.options.paper();
