@@ -879,7 +879,7 @@ fn budget_stops_are_retried_not_failed() {
     // An expansion limit small enough that P3's many-pair runs stop at it, while many of their
     // pairs are found by a one-pair search within the same limit. Before the fix such a run
     // marked all its pairs failed for good and their poses could end up not connected.
-    let limit: u64 = 300;
+    let limit: u64 = 100;
     with_scene(false, |robot, scene| {
         let disc = disc(robot);
         let poses = tool_poses(robot);

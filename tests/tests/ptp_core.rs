@@ -484,19 +484,18 @@ fn enclosed_goal_is_no_path() {
 fn small_block_is_out_of_memory() {
     let robot = robot();
     let d = disc(&robot, DX);
-    for words in [0usize, 3, 500, 5000] {
+    // The default planner needs little memory here (its via points find the path after a
+    // few expansions); the paper's planner needs more than 2000 words.
+    let cases = [
+        (0usize, PlanOptions::default()),
+        (3, PlanOptions::default()),
+        (500, PlanOptions::default()),
+        (2000, PlanOptions::default().paper()),
+    ];
+    for (words, opts) in cases {
         let mut mem = vec![0u64; words];
         with_scene(&robot, |scene| {
-            let p = plan(
-                scene,
-                &d,
-                &[start()],
-                &[goal()],
-                &PlanOptions::default(),
-                &mut mem,
-                None,
-            )
-            .unwrap();
+            let p = plan(scene, &d, &[start()], &[goal()], &opts, &mut mem, None).unwrap();
             assert_eq!(p.status, Status::OutOfMemory, "{words} words");
             assert!(p.stats.bytes_used <= words * 8);
             assert_eq!(p.path_len(), 0);
@@ -510,19 +509,23 @@ fn limits_end_the_search() {
     let d = disc(&robot, DX);
     let mut mem = vec![0u64; MEM_WORDS];
     with_scene(&robot, |scene| {
+        // The paper's planner: the via points of the default options find this path within
+        // a few expansions.
         let opts = PlanOptions {
             max_expansions: Some(10),
-            ..PlanOptions::default()
+            ..PlanOptions::default().paper()
         };
         let p = plan(scene, &d, &[start()], &[goal()], &opts, &mut mem, None).unwrap();
         assert_eq!(p.status, Status::BudgetExhausted);
         assert_eq!(p.stats.expanded, 10);
     });
     with_scene(&robot, |scene| {
+        // Asked before the direct connection (which fails: the wall is in the way), then
+        // before the first expansion, where it stops the search.
         let mut calls = 0;
         let mut cancel = || {
             calls += 1;
-            calls > 2
+            calls > 1
         };
         let p = plan(
             scene,
@@ -535,6 +538,7 @@ fn limits_end_the_search() {
         )
         .unwrap();
         assert_eq!(p.status, Status::BudgetExhausted);
+        assert_eq!((p.stats.connect_attempts, p.stats.expanded), (1, 0));
     });
 }
 

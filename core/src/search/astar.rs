@@ -32,8 +32,14 @@ const CONNECT_GAP: u64 = 256;
 const REFRESH_LEVEL: Real = 0.5;
 
 /// Via points are tried when a direction's best `h` has not improved for this many of its
-/// expansions, and again after every further such run.
-const VIA_STALL: u64 = 128;
+/// expansions, and again after every further such run. Small: a few segment checks cost less than filling a basin of the heuristic
+/// (`ptp-bench`: 128 → 4 cut the median task 3.5×).
+const VIA_STALL: u64 = 4;
+
+/// Via points are tried only while there have been fewer than this many per expansion, so a
+/// long stall (a search that must fill a region, or prove [`Status::NoPath`]) spends a bounded
+/// share of its work on them. (Doubling the gap instead made TRAP's cage 5× slower.)
+const VIA_PER_EXPANSION: u64 = 1;
 
 /// True when the options' deadline (`std` builds) has passed.
 #[cfg(feature = "std")]
@@ -538,7 +544,10 @@ fn search(
         // node, through a point drawn around the straight move to the nearest target.
         since_best[dir] += 1;
         let vias = cx.options.via_points;
-        if vias > 0 && since_best[dir].is_multiple_of(VIA_STALL) {
+        if vias > 0
+            && since_best[dir].is_multiple_of(VIA_STALL)
+            && stats.via_attempts < VIA_PER_EXPANSION * stats.expanded
+        {
             for a in 0..vias {
                 let from = if a % 2 == 0 {
                     best[dir]
