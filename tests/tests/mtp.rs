@@ -351,7 +351,7 @@ fn run_and_check(
 }
 
 /// The reference: every pair of configurations planned one pair per run (same planner options
-/// and shortcut), completed by Floyd–Warshall, the shortest open sequence (start → every pose
+/// and smoothing), completed by Floyd–Warshall, the shortest open sequence (start → every pose
 /// once → final) by Held–Karp dynamic programming over pose sets and configurations.
 fn all_edges_reference(
     scene: &mut Scene<'_, '_, '_>,
@@ -388,8 +388,9 @@ fn all_edges_reference(
             }
             let mut path = vec![Joints::zeros(6); plan.path_len()];
             let k = plan.path(&mut path).unwrap();
-            let k =
-                search::shortcut(scene, &mut test, &mut path[..k], opts.shortcut_checks).unwrap();
+            let c = opts.shortcut_checks;
+            let k = search::shortcut(scene, &mut test, &mut path[..k], c).unwrap();
+            let k = search::tighten(scene, &mut test, &mut path[..k], c).unwrap();
             let l = joint_length(&path[..k]);
             d[i][j] = l;
             d[j][i] = l;

@@ -16,7 +16,7 @@ use mgp_core::robot::{Robot, builtin};
 use mgp_core::scene::{RobotParts, Scene};
 use mgp_core::search::{
     Direction, GridNode, OpenLists, Plan, PlanError, PlanOptions, SearchMode, Status, Terminal,
-    path_length, plan, shortcut,
+    path_length, plan, shortcut, tighten,
 };
 use mgp_tests::alloc_count::{CountingAllocator, allocations};
 use mgp_tests::recheck::{FclWorld, recheck_path};
@@ -367,6 +367,21 @@ fn shortcut_smoothing_stays_collision_free() {
         assert_eq!(c.first().unwrap(), &start());
         assert_eq!(c.last().unwrap(), &goal());
         recheck(&robot, &c);
+        // Pulled taut: never longer, the ends kept, inside the limits, FCL-free densely.
+        let mut t = c.clone();
+        let len = tighten(scene, &mut test, &mut t, 200).unwrap();
+        t.truncate(len);
+        let taut = path_length(&t);
+        println!("tighten: length {after:.3} -> {taut:.3} rad, {len} configurations");
+        assert!(taut <= after + 1e-12);
+        assert_eq!((t.first().unwrap(), t.last().unwrap()), (&start(), &goal()));
+        let (lo, hi) = robot.chain().limits();
+        for q in &t {
+            for j in 0..6 {
+                assert!(q[j] >= lo[j] && q[j] <= hi[j], "{q:?}");
+            }
+        }
+        recheck(&robot, &t);
     });
 }
 

@@ -18,7 +18,7 @@ use crate::robot::{
 use crate::scene::{RobotParts, Scene, SceneError};
 use crate::search::{
     Direction, MAX_TERMINALS, PlanError, PlanOptions, PlanStats, Status, path_length, plan,
-    shortcut,
+    shortcut, tighten,
 };
 use crate::storage::Slice;
 use crate::urdf::{ImportOptions, import_urdf};
@@ -247,8 +247,8 @@ pub struct TaskOutcome {
     /// The planner's path (empty unless found): every straight move between neighbours is
     /// verified collision-free.
     pub path: Vec<Joints>,
-    /// The path after verified shortcuts ([`shortcut`]); the planner's path when shortcutting
-    /// is off. Every move verified collision-free.
+    /// The path after verified shortcuts ([`shortcut`], then [`tighten`]); the planner's path
+    /// when shortcutting is off. Every move verified collision-free.
     pub smoothed: Vec<Joints>,
     /// The joint-space length of [`TaskOutcome::path`] (rad).
     pub length: Real,
@@ -881,6 +881,7 @@ impl Loaded {
             let before = test.stats.computed;
             if smooth {
                 let m = shortcut(scene, test, &mut smoothed, SHORTCUT_CHECKS)?;
+                let m = tighten(scene, test, &mut smoothed[..m], SHORTCUT_CHECKS)?;
                 smoothed.truncate(m);
             }
             Ok::<TaskOutcome, PlanError>(TaskOutcome {

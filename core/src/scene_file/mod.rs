@@ -280,7 +280,8 @@ pub struct PlannerSpec {
     pub max_expansions: Option<u64>,
     /// A wall-clock limit per task (s), applied by the caller (e.g. the `mgp` tool).
     pub timeout_s: Option<Real>,
-    /// Shorten found paths by verified shortcuts ([`crate::search::shortcut`]).
+    /// Shorten found paths by verified shortcuts ([`crate::search::shortcut`], then
+    /// [`crate::search::tighten`]).
     pub shortcut: bool,
 }
 

@@ -115,7 +115,7 @@ mod smooth;
 
 pub use arena::GridNode;
 pub use astar::{MAX_DIRECT, plan};
-pub use smooth::{path_length, shortcut};
+pub use smooth::{path_length, shortcut, tighten};
 
 use crate::collision::{CollisionStats, FreeTestOptions};
 use crate::kinematics::{Joints, MAX_DOF};

@@ -17,10 +17,10 @@
 //! 4. [`MtpPlanner::run`] with a [`Strategy`] (P0–P3), [`Limits`] and a progress callback. Each
 //!    iteration is one planning run: the strategy picks start and goal configurations, the
 //!    point-to-point planner connects one pair (goal and start switching), the path is
-//!    shortcut-smoothed and stored, and its joint-space length becomes the edge's length; a
-//!    run that finds nothing marks its pairs failed when the search proved there is no path
-//!    ([`Status::NoPath`]), *exhausted* when it stopped at its budget (see below). After each
-//!    run the xSP++ connectivity test;
+//!    shortcut-smoothed, pulled taut and stored, and its joint-space length becomes the edge's
+//!    length; a run that finds nothing marks its pairs failed when the search proved there is
+//!    no path ([`Status::NoPath`]), *exhausted* when it stopped at its budget (see below).
+//!    After each run the xSP++ connectivity test;
 //!    once it holds, Dijkstra completion and the GA give the first sequence, and every later
 //!    run that shortens a completed distance re-solves (starting from the previous best, so the
 //!    length never grows). The callback sees every run ([`Progress`]) and can stop the loop;
@@ -82,7 +82,7 @@ use crate::kinematics::{Joints, KinematicsError};
 use crate::math::{Iso3, Real};
 use crate::scene::{Scene, SceneError};
 use crate::search::{
-    self, MAX_TERMINALS, PlanError, PlanOptions, Status, Terminal, path_length, shortcut,
+    self, MAX_TERMINALS, PlanError, PlanOptions, Status, Terminal, path_length, shortcut, tighten,
 };
 use core::fmt;
 
@@ -388,7 +388,9 @@ pub struct Options {
     /// The point-to-point planner's options for every run (an expansion limit there bounds
     /// each run: a run that hits it marks its pairs exhausted, see the module docs).
     pub plan: PlanOptions,
-    /// Segment checks of the shortcut pass of every found path (0: no smoothing).
+    /// Segment checks of each of the two smoothing passes of every found path,
+    /// [`shortcut`] then [`tighten`]
+    /// (0: no smoothing).
     pub shortcut_checks: u32,
     /// GA settings of every re-solve (population at most [`Capacity::population`]).
     pub ga: ga::Params,
@@ -1696,12 +1698,10 @@ impl<'m> MtpPlanner<'m> {
                     expanded_now = expanded;
                     let before = test.stats.computed;
                     let len = if self.options.shortcut_checks > 0 {
-                        shortcut(
-                            scene,
-                            &mut test,
-                            &mut self.raw[..len],
-                            self.options.shortcut_checks,
-                        )?
+                        let c = self.options.shortcut_checks;
+                        let len = shortcut(scene, &mut test, &mut self.raw[..len], c)?;
+                        // Taut edges: the sequence's length is the sum of theirs.
+                        tighten(scene, &mut test, &mut self.raw[..len], c)?
                     } else {
                         len
                     };

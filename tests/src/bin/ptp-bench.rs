@@ -37,7 +37,9 @@ use mgp_core::models::Model;
 use mgp_core::robot::{Robot, builtin};
 use mgp_core::scene::{RobotParts, Scene};
 use mgp_core::scene_file::{DiscretizationSpec, Loaded};
-use mgp_core::search::{OpenLists, PlanOptions, SearchMode, Status, path_length, plan, shortcut};
+use mgp_core::search::{
+    OpenLists, PlanOptions, SearchMode, Status, path_length, plan, shortcut, tighten,
+};
 use mgp_tests::ompl::{OmplOptions, rrt_connect};
 use mgp_tests::recheck::{FclWorld, recheck_path};
 use std::fmt::Write as _;
@@ -272,6 +274,10 @@ struct MgpRun {
     connected: bool,
     via_attempts: u64,
     via: bool,
+    /// The smoothed path pulled taut ([`tighten`], as `mgp plan` and the multi-goal planner
+    /// do): its extra thread CPU ms and its joint-space length.
+    taut_ms: f64,
+    taut_length: f64,
 }
 
 /// Plans with mgp `repeat` times (the median time counts), extracts and smooths the path,
@@ -380,6 +386,14 @@ fn run_mgp(
             .expect("shortcut");
     }
     run.ms = thread_cpu_ms() - t0;
+    let mut taut = out_path[..len2].to_vec();
+    if smooth {
+        let t1 = thread_cpu_ms();
+        let k = tighten(&mut scene, &mut test, &mut taut, SHORTCUT_CHECKS).expect("tighten");
+        run.taut_ms = thread_cpu_ms() - t1;
+        taut.truncate(k);
+    }
+    run.taut_length = path_length(&taut);
     run.distance_calls += test.stats.computed;
     run.placements += test.stats.placements;
     let path = &out_path[..len2];
@@ -402,6 +416,15 @@ fn run_mgp(
         );
     }
     if smooth {
+        let rt = recheck_path(world, &cell.robot, &as_vecs(&taut), cell.dx_max).expect("re-check");
+        run.samples += rt.samples;
+        if let Some(c) = &rt.collision {
+            run.colliding = true;
+            eprintln!(
+                "{}: mgp's tightened path collides (FCL) at move {} t = {:.4}: {:?}",
+                task.name, c.segment, c.t, c.contact
+            );
+        }
         let rr = recheck_path(world, &cell.robot, &as_vecs(&raw), cell.dx_max).expect("re-check");
         run.samples += rr.samples;
         if let Some(c) = &rr.collision {
@@ -579,7 +602,8 @@ fn task_json(t: &TaskResult) -> String {
             "\"grid_length_rad\":{},\"tcp_length_m\":{},\"ompl_length_rad\":{},",
             "\"ompl_tcp_length_m\":{},\"ompl_solved\":{},\"ompl_runs\":{},",
             "\"ompl_colliding_paths\":{},\"ompl_validity_checks\":{},\"bytes\":{},",
-            "\"placements\":{},\"nodes_tested\":{},\"recheck_samples\":{},\"long_steps\":{},\"connect_attempts\":{},\"connected\":{},\"via_attempts\":{},\"via\":{}"
+            "\"placements\":{},\"nodes_tested\":{},\"recheck_samples\":{},\"long_steps\":{},\"connect_attempts\":{},\"connected\":{},\"via_attempts\":{},\"via\":{},",
+            "\"taut_length_rad\":{},\"taut_ms\":{}"
         ),
         json_str(&t.cell),
         json_str(&t.task),
@@ -611,6 +635,8 @@ fn task_json(t: &TaskResult) -> String {
         m.connected,
         m.via_attempts,
         m.via,
+        num(m.taut_length),
+        num(m.taut_ms),
     );
     if !t.ablations.is_empty() {
         s.push_str(",\"ablations\":{");
@@ -1024,6 +1050,22 @@ fn main() -> ExitCode {
         println!(
             "overall      mgp {ms:>8.2} ms  OMPL {oms:>8.2} ms  median ratio {ratio:.3} (ratio of medians {:.3})  length {len:.3} vs {olen:.3} rad",
             ms / oms
+        );
+        let solved_rs: Vec<&TaskResult> = all.iter().copied().filter(|r| r.mgp.solved).collect();
+        let taut_ratio = median(
+            &solved_rs
+                .iter()
+                .map(|r| (r.mgp.ms + r.mgp.taut_ms) / r.ompl.median_ms)
+                .collect::<Vec<_>>(),
+        );
+        let taut_len = median(
+            &solved_rs
+                .iter()
+                .map(|r| r.mgp.taut_length)
+                .collect::<Vec<_>>(),
+        );
+        println!(
+            "pulled taut (tighten, as mgp plan does) median ratio {taut_ratio:.3}  length {taut_len:.3} rad"
         );
         if args.ablations {
             println!(
