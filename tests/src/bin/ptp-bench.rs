@@ -416,23 +416,17 @@ fn run_mgp(
         );
     }
     if smooth {
-        let rt = recheck_path(world, &cell.robot, &as_vecs(&taut), cell.dx_max).expect("re-check");
-        run.samples += rt.samples;
-        if let Some(c) = &rt.collision {
-            run.colliding = true;
-            eprintln!(
-                "{}: mgp's tightened path collides (FCL) at move {} t = {:.4}: {:?}",
-                task.name, c.segment, c.t, c.contact
-            );
-        }
-        let rr = recheck_path(world, &cell.robot, &as_vecs(&raw), cell.dx_max).expect("re-check");
-        run.samples += rr.samples;
-        if let Some(c) = &rr.collision {
-            run.colliding = true;
-            eprintln!(
-                "{}: mgp's grid path collides (FCL) at move {} t = {:.4}: {:?}",
-                task.name, c.segment, c.t, c.contact
-            );
+        // The other two paths the run produced: the tightened one and the planner's own.
+        for (what, p) in [("tightened", &taut), ("grid", &raw)] {
+            let r = recheck_path(world, &cell.robot, &as_vecs(p), cell.dx_max).expect("re-check");
+            run.samples += r.samples;
+            if let Some(c) = &r.collision {
+                run.colliding = true;
+                eprintln!(
+                    "{}: mgp's {what} path collides (FCL) at move {} t = {:.4}: {:?}",
+                    task.name, c.segment, c.t, c.contact
+                );
+            }
         }
     }
     run
