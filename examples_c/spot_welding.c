@@ -143,8 +143,10 @@ int main(int argc, char **argv) {
     printf("stopped by the %s: valid sequence %s\n",
            report.stop == MGP_MTP_STOP_CALLBACK ? "progress callback" : "run limit",
            report.valid ? "found" : "missing");
-    printf("~ %u runs (%u found a path, %u failed), first valid after %u, %u improvement(s)\n",
-           report.runs, report.found, report.failed, report.first_valid_runs, w.improvements);
+    printf("~ %u runs (%u found a path, %u failed, %u of those at the expansion limit), first "
+           "valid after %u, %u improvement(s)\n",
+           report.runs, report.found, report.failed, report.exhausted, report.first_valid_runs,
+           w.improvements);
     printf("~ first sequence %.6f rad, best %.6f rad\n", w.first_length, report.best_length);
     printf("no longer than the first sequence: %s\n",
            report.best_length <= w.first_length + 1e-12 ? "yes" : "NO");

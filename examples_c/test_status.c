@@ -871,6 +871,7 @@ static void test_planner_plan(mgp_robot *r, mgp_scene *s) {
                                    MGP_SEARCH_BIDIRECTIONAL_TWO_LISTS};
         int ok = 1;
         size_t grid_len = 0;
+        double shortcut_length = 0;
         for (i = 0; i < 4; i++) {
             c = mgp_planner_config_default();
             c.memory_bytes = 4u << 20;
@@ -896,7 +897,24 @@ static void test_planner_plan(mgp_robot *r, mgp_scene *s) {
         EXPECT("shortcut path is not longer and keeps its ends",
                st.path_len <= grid_len && st.path_len >= 2 && same_q(path, P_START, 6) &&
                    same_q(&path[needed - 6], P_FAR, 6));
+        shortcut_length = st.path_length;
         mgp_planner_free(p);
+        c.flags = MGP_PLANNER_SHORTCUT | MGP_PLANNER_TIGHTEN;
+        p = NULL;
+        EXPECT_STATUS("planner_new(shortcut, tighten)", mgp_planner_new(r, s, &c, &p),
+                      MGP_STATUS_OK);
+        EXPECT_STATUS("plan(shortcut, tighten)",
+                      mgp_plan(p, P_START, 6, P_FAR, 6, path, 6 * 4096, &needed), MGP_STATUS_OK);
+        EXPECT_STATUS("stats", mgp_planner_stats(p, &st), MGP_STATUS_OK);
+        EXPECT("tightened path is not longer than the shortcut one and keeps its ends",
+               st.path_length <= shortcut_length && same_q(path, P_START, 6) &&
+                   same_q(&path[needed - 6], P_FAR, 6));
+        mgp_planner_free(p);
+        c.flags = MGP_PLANNER_TIGHTEN << 1;
+        p = NULL;
+        EXPECT_STATUS("planner_new(unknown flag)", mgp_planner_new(r, s, &c, &p),
+                      MGP_STATUS_ERR_INVALID_CONFIG);
+        EXPECT("no planner on failure", p == NULL);
     }
 }
 

@@ -77,7 +77,7 @@
 #include <stdbool.h>
 
 // The ABI version of this header; bumped on every incompatible change.
-#define MGP_ABI_VERSION 1
+#define MGP_ABI_VERSION 2
 
 // `mgp_robot_ik` flag: one solution per analytic branch (at most 8), the 2π variant nearest
 // to the reference. Without it every 2π variant within the limits is returned.
@@ -199,6 +199,12 @@
 // `mgp_planner_config.flags`: shorten a found path by verified straight shortcuts (every move
 // of the result is still collision-free); the grid path is returned without it.
 #define MGP_PLANNER_SHORTCUT 1
+
+// `mgp_planner_config.flags`: pull the corners of a found path taut (after the shortcut pass
+// when both are set): inner configurations are dropped or moved towards the chord of their
+// neighbours when the new moves are verified collision-free, so the path never gets longer.
+// The `mgp` tool and the multi-goal planner smooth this way.
+#define MGP_PLANNER_TIGHTEN 2
 
 // `mgp_plan_stats.reached_by`: nothing was found.
 #define MGP_REACHED_NONE 0
@@ -462,8 +468,9 @@ typedef struct mgp_mtp_config {
   // The point-to-point options of every run: discretization, weight, mode, `max_expansions`
   // (per run: the pairs of a run that hits it are retried in smaller runs, a single pair
   // given up), `memory_bytes` (the search block),
-  // `MGP_PLANNER_SHORTCUT` (smooth every found path, `shortcut_checks` segment checks; set
-  // by default), `cancel` (asked inside every run); `max_obstacles` (caller memory only) and
+  // `MGP_PLANNER_SHORTCUT` (smooth every found path: shortcuts, then its corners pulled
+  // taut, `shortcut_checks` segment checks each; set by default; `MGP_PLANNER_TIGHTEN` is
+  // implied), `cancel` (asked inside every run); `max_obstacles` (caller memory only) and
   // `max_path_len` (the most configurations of the full path, both kinds).
   struct mgp_planner_config planner;
   // The default strategy (`MGP_STRATEGY_P0`..`_P3`) of runs whose options name none.
@@ -475,7 +482,7 @@ typedef struct mgp_mtp_config {
   uint64_t seed;
   // The most configurations kept per goal (the nearest to the start). Default 8.
   size_t max_configurations;
-  // Segment checks of the shortcut pass of every found path. Default 256.
+  // Segment checks of each smoothing pass of every found path. Default 256.
   uint32_t shortcut_checks;
   // The GA's population. Default 20.
   size_t population;
@@ -601,6 +608,9 @@ typedef struct mgp_mtp_state {
   size_t dof;
   // The joint steps of the discretization (the first `dof`).
   double joint_steps[MGP_MAX_DOF];
+  // Of the `failed` runs, those that stopped at the expansion limit or the search block
+  // rather than proving there is no path (their pairs are retried in smaller runs).
+  uint32_t exhausted;
 } mgp_mtp_state;
 
 // What became of one goal (`mgp_mtp_pose_status`).
@@ -668,7 +678,8 @@ typedef struct mgp_plan_stats {
   uint64_t distance_skipped;
   // Distance computations that did not converge (treated as colliding).
   uint64_t distance_errors;
-  // Distance computations of the shortcut pass (`MGP_PLANNER_SHORTCUT`).
+  // Distance computations of the smoothing passes (`MGP_PLANNER_SHORTCUT`,
+  // `MGP_PLANNER_TIGHTEN`).
   uint64_t shortcut_distance_computed;
   // Bytes of the smallest block that would have held this search.
   size_t bytes_used;
@@ -678,7 +689,7 @@ typedef struct mgp_plan_stats {
   uint64_t node_capacity;
   // Nodes stored.
   uint64_t nodes_used;
-  // Configurations of the found path before the shortcut pass (0 unless found).
+  // Configurations of the found path before the smoothing passes (0 unless found).
   size_t grid_path_len;
   // Configurations of the path `mgp_planner_path` returns (0 unless found).
   size_t path_len;
@@ -1500,8 +1511,9 @@ mgp_status mgp_scene_file_scene(struct mgp_scene_file *file, struct mgp_scene **
 
 // The file's planner settings as a planner config: the discretization (`max_step` = Δx_max
 // for the optimal one, else `joint_steps` pointing into the scene-file handle), weight, mode,
-// expansion limit, memory block, `MGP_PLANNER_SHORTCUT` if the file smooths paths, room for the
-// file's obstacles; the rest as `mgp_planner_config_default`.
+// expansion limit, memory block, `MGP_PLANNER_SHORTCUT | MGP_PLANNER_TIGHTEN` if the file
+// smooths paths (as the `mgp` tool), room for the file's obstacles; the rest as
+// `mgp_planner_config_default`.
 //
 // # Safety
 // `config` NULL or valid for writing.

@@ -47,7 +47,7 @@ use mgp_core::math::{Iso3, Point3, Real, Rot3, Vec3};
 use status::mgp_status as S;
 
 /// The ABI version of this header; bumped on every incompatible change.
-pub const MGP_ABI_VERSION: u32 = 1;
+pub const MGP_ABI_VERSION: u32 = 2;
 
 /// The ABI version the linked library implements; compare it with `MGP_ABI_VERSION`.
 #[unsafe(no_mangle)]

@@ -152,8 +152,9 @@ pub struct mgp_mtp_config {
     /// The point-to-point options of every run: discretization, weight, mode, `max_expansions`
     /// (per run: the pairs of a run that hits it are retried in smaller runs, a single pair
     /// given up), `memory_bytes` (the search block),
-    /// `MGP_PLANNER_SHORTCUT` (smooth every found path, `shortcut_checks` segment checks; set
-    /// by default), `cancel` (asked inside every run); `max_obstacles` (caller memory only) and
+    /// `MGP_PLANNER_SHORTCUT` (smooth every found path: shortcuts, then its corners pulled
+    /// taut, `shortcut_checks` segment checks each; set by default; `MGP_PLANNER_TIGHTEN` is
+    /// implied), `cancel` (asked inside every run); `max_obstacles` (caller memory only) and
     /// `max_path_len` (the most configurations of the full path, both kinds).
     pub planner: mgp_planner_config,
     /// The default strategy (`MGP_STRATEGY_P0`..`_P3`) of runs whose options name none.
@@ -165,7 +166,7 @@ pub struct mgp_mtp_config {
     pub seed: u64,
     /// The most configurations kept per goal (the nearest to the start). Default 8.
     pub max_configurations: usize,
-    /// Segment checks of the shortcut pass of every found path. Default 256.
+    /// Segment checks of each smoothing pass of every found path. Default 256.
     pub shortcut_checks: u32,
     /// The GA's population. Default 20.
     pub population: usize,
@@ -286,6 +287,9 @@ pub struct mgp_mtp_state {
     pub dof: usize,
     /// The joint steps of the discretization (the first `dof`).
     pub joint_steps: [f64; MGP_MAX_DOF],
+    /// Of the `failed` runs, those that stopped at the expansion limit or the search block
+    /// rather than proving there is no path (their pairs are retried in smaller runs).
+    pub exhausted: u32,
 }
 
 /// What became of one goal (`mgp_mtp_pose_status`).
@@ -1332,6 +1336,7 @@ pub unsafe extern "C" fn mgp_mtp_report(
             shortcut_distance_computed: 0,
             dof: h.dof,
             joint_steps: [0.0; MGP_MAX_DOF],
+            exhausted: 0,
         };
         r.joint_steps[..h.dof].copy_from_slice(&h.disc.steps()[..h.dof]);
         if let Some(p) = &h.planner {
@@ -1342,6 +1347,7 @@ pub unsafe extern "C" fn mgp_mtp_report(
             r.nodes = p.n_nodes();
             r.found = s.found;
             r.failed = s.failed;
+            r.exhausted = s.exhausted;
             r.rejected = s.rejected;
             r.solves = s.solves;
             r.expanded = s.expanded;

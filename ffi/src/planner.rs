@@ -34,7 +34,7 @@ use mgp_core::math::Real;
 use mgp_core::scene::{RobotParts, Scene, SceneError};
 use mgp_core::search::{
     Direction, MAX_TERMINALS, OpenLists, PlanError, PlanOptions, SearchMode, Status, Terminal,
-    path_length, plan, shortcut,
+    path_length, plan, shortcut, tighten,
 };
 
 /// The most joints a robot may have (the length of per-joint arrays in the structs here).
@@ -57,6 +57,11 @@ pub const MGP_SEARCH_BIDIRECTIONAL_TWO_LISTS: u32 = 4;
 /// `mgp_planner_config.flags`: shorten a found path by verified straight shortcuts (every move
 /// of the result is still collision-free); the grid path is returned without it.
 pub const MGP_PLANNER_SHORTCUT: u32 = 1;
+/// `mgp_planner_config.flags`: pull the corners of a found path taut (after the shortcut pass
+/// when both are set): inner configurations are dropped or moved towards the chord of their
+/// neighbours when the new moves are verified collision-free, so the path never gets longer.
+/// The `mgp` tool and the multi-goal planner smooth this way.
+pub const MGP_PLANNER_TIGHTEN: u32 = 2;
 
 /// `mgp_plan_stats.reached_by`: nothing was found.
 pub const MGP_REACHED_NONE: u32 = 0;
@@ -65,7 +70,8 @@ pub const MGP_REACHED_FORWARD: u32 = 1;
 /// `mgp_plan_stats.reached_by`: the backward search (from a goal) reached the other side.
 pub const MGP_REACHED_BACKWARD: u32 = 2;
 
-/// The most shortcut segment checks per path (`MGP_PLANNER_SHORTCUT`), as the `mgp` tool.
+/// The most segment checks per path of each smoothing pass (`MGP_PLANNER_SHORTCUT`,
+/// `MGP_PLANNER_TIGHTEN`), as the `mgp` tool.
 const SHORTCUT_CHECKS: u32 = 2000;
 
 /// A cancel callback: called with its `userdata` about every 64 expansions during `mgp_plan`;
@@ -161,7 +167,8 @@ pub struct mgp_plan_stats {
     pub distance_skipped: u64,
     /// Distance computations that did not converge (treated as colliding).
     pub distance_errors: u64,
-    /// Distance computations of the shortcut pass (`MGP_PLANNER_SHORTCUT`).
+    /// Distance computations of the smoothing passes (`MGP_PLANNER_SHORTCUT`,
+    /// `MGP_PLANNER_TIGHTEN`).
     pub shortcut_distance_computed: u64,
     /// Bytes of the smallest block that would have held this search.
     pub bytes_used: usize,
@@ -171,7 +178,7 @@ pub struct mgp_plan_stats {
     pub node_capacity: u64,
     /// Nodes stored.
     pub nodes_used: u64,
-    /// Configurations of the found path before the shortcut pass (0 unless found).
+    /// Configurations of the found path before the smoothing passes (0 unless found).
     pub grid_path_len: usize,
     /// Configurations of the path `mgp_planner_path` returns (0 unless found).
     pub path_len: usize,
@@ -224,6 +231,7 @@ pub(crate) struct Config {
     pub(crate) max_step: Real,
     pub(crate) options: PlanOptions,
     pub(crate) shortcut: bool,
+    pub(crate) tighten: bool,
     pub(crate) memory_words: usize,
     pub(crate) max_obstacles: usize,
     pub(crate) max_path_len: usize,
@@ -272,7 +280,7 @@ impl Config {
             MGP_SEARCH_BIDIRECTIONAL_TWO_LISTS => SearchMode::Bidirectional(OpenLists::Two),
             m => return Err(invalid(format_args!("unknown search mode {m}"))),
         };
-        if c.flags & !MGP_PLANNER_SHORTCUT != 0 {
+        if c.flags & !(MGP_PLANNER_SHORTCUT | MGP_PLANNER_TIGHTEN) != 0 {
             return Err(invalid(format_args!("unknown flags {:#x}", c.flags)));
         }
         let steps = if c.joint_steps.is_null() && c.joint_steps_len == 0 {
@@ -324,6 +332,7 @@ impl Config {
             max_step: c.max_step,
             options,
             shortcut: c.flags & MGP_PLANNER_SHORTCUT != 0,
+            tighten: c.flags & MGP_PLANNER_TIGHTEN != 0,
             memory_words,
             max_obstacles,
             max_path_len,
@@ -1039,11 +1048,17 @@ fn run(
             }
         };
         let mut len = p.path(path).map_err(plan_error)?;
-        if config.shortcut {
+        if config.shortcut || config.tighten {
             let mut test = FreeTest::new(&scene, disc.steps(), config.options.free_test)
                 .map_err(scene_error)?;
-            len = shortcut(&mut scene, &mut test, &mut path[..len], SHORTCUT_CHECKS)
-                .map_err(scene_error)?;
+            if config.shortcut {
+                len = shortcut(&mut scene, &mut test, &mut path[..len], SHORTCUT_CHECKS)
+                    .map_err(scene_error)?;
+            }
+            if config.tighten {
+                len = tighten(&mut scene, &mut test, &mut path[..len], SHORTCUT_CHECKS)
+                    .map_err(scene_error)?;
+            }
             outcome.stats.shortcut_distance_computed = test.stats.computed;
         }
         outcome.path_len = len;

@@ -13,9 +13,9 @@ use crate::multi_goal::{
     mgp_mtp_goal, mgp_mtp_problem,
 };
 use crate::planner::{
-    MGP_PLANNER_SHORTCUT, MGP_SEARCH_BACKWARD, MGP_SEARCH_BIDIRECTIONAL_ONE_LIST,
-    MGP_SEARCH_BIDIRECTIONAL_TWO_LISTS, MGP_SEARCH_FORWARD, mgp_planner_config,
-    mgp_planner_config_default,
+    MGP_PLANNER_SHORTCUT, MGP_PLANNER_TIGHTEN, MGP_SEARCH_BACKWARD,
+    MGP_SEARCH_BIDIRECTIONAL_ONE_LIST, MGP_SEARCH_BIDIRECTIONAL_TWO_LISTS, MGP_SEARCH_FORWARD,
+    mgp_planner_config, mgp_planner_config_default,
 };
 use crate::robot::{RobotHandle, mgp_robot};
 use crate::scene::{Obstacle, SceneHandle, mgp_scene};
@@ -376,8 +376,9 @@ pub unsafe extern "C" fn mgp_scene_file_scene(
 
 /// The file's planner settings as a planner config: the discretization (`max_step` = Δx_max
 /// for the optimal one, else `joint_steps` pointing into the scene-file handle), weight, mode,
-/// expansion limit, memory block, `MGP_PLANNER_SHORTCUT` if the file smooths paths, room for the
-/// file's obstacles; the rest as `mgp_planner_config_default`.
+/// expansion limit, memory block, `MGP_PLANNER_SHORTCUT | MGP_PLANNER_TIGHTEN` if the file
+/// smooths paths (as the `mgp` tool), room for the file's obstacles; the rest as
+/// `mgp_planner_config_default`.
 ///
 /// # Safety
 /// `config` NULL or valid for writing.
@@ -413,7 +414,8 @@ fn planner_config(h: &FileHandle) -> mgp_planner_config {
     c.max_expansions = d.planner.max_expansions.unwrap_or(0);
     c.memory_bytes = d.planner.memory_words() * 8;
     c.flags = if d.planner.shortcut {
-        MGP_PLANNER_SHORTCUT
+        // As `mgp plan` smooths.
+        MGP_PLANNER_SHORTCUT | MGP_PLANNER_TIGHTEN
     } else {
         0
     };

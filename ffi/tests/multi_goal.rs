@@ -113,6 +113,15 @@ fn spot_welding_through_the_c_abi() {
         .expect("core loop");
     assert_eq!(core.report.runs, state.runs);
     assert_eq!(core.length, Some(state.best_length));
+    assert_eq!(
+        (state.found, state.failed, state.exhausted, state.rejected),
+        (
+            core.stats.found,
+            core.stats.failed,
+            core.stats.exhausted,
+            core.stats.rejected
+        )
+    );
     assert_eq!(core.sequence.len(), stops.len());
     let dof = state.dof;
     for (c, s) in core.sequence.iter().zip(&stops) {
@@ -155,6 +164,71 @@ fn spot_welding_through_the_c_abi() {
     let rc = recheck_path(&mut world, &loaded.robot, &qs, dx_max).expect("re-check");
     assert!(rc.is_free(), "FCL finds a collision: {:?}", rc.collision);
     assert!(rc.samples > qs.len() as u64);
+}
+
+/// A tiny expansion limit stops runs at it: the report counts them as exhausted, not as proofs.
+#[test]
+fn runs_at_the_expansion_limit_are_reported_exhausted() {
+    let path = scene_path();
+    let mut file: *mut mgp_scene_file = core::ptr::null_mut();
+    let mut robot: *mut mgp_robot = core::ptr::null_mut();
+    let mut scene: *mut mgp_scene = core::ptr::null_mut();
+    let mut mtp: *mut mgp_mtp = core::ptr::null_mut();
+    let mut problem = core::mem::MaybeUninit::<mgp_mtp_problem>::uninit();
+    let mut config = core::mem::MaybeUninit::<mgp_mtp_config>::uninit();
+    let mut state = core::mem::MaybeUninit::<mgp_mtp_state>::uninit();
+    // SAFETY: valid pointers throughout; every handle freed once at the end.
+    let state = unsafe {
+        assert_eq!(
+            mgp_scene_file_load(path.as_ptr(), &mut file),
+            mgp_status::Ok
+        );
+        assert_eq!(mgp_scene_file_robot(file, &mut robot), mgp_status::Ok);
+        assert_eq!(mgp_scene_file_scene(file, &mut scene), mgp_status::Ok);
+        assert_eq!(
+            mgp_scene_file_multi_goal(
+                file,
+                0,
+                problem.as_mut_ptr(),
+                config.as_mut_ptr(),
+                core::ptr::null_mut()
+            ),
+            mgp_status::Ok
+        );
+        let (problem, mut config) = (problem.assume_init(), config.assume_init());
+        config.planner.max_expansions = 2;
+        assert_eq!(
+            mgp_mtp_new(robot, scene, &config, &problem, &mut mtp),
+            mgp_status::Ok
+        );
+        let o = mgp_mtp_run_options {
+            strategy: 0,
+            flags: 0,
+            max_runs: 200,
+            progress: None,
+            userdata: core::ptr::null_mut(),
+        };
+        // With so small a limit there may be no valid sequence yet.
+        let s = mgp_mtp_run(mtp, &o);
+        assert!(
+            matches!(s, mgp_status::Ok | mgp_status::NoSequence),
+            "{s:?}"
+        );
+        assert_eq!(mgp_mtp_report(mtp, state.as_mut_ptr()), mgp_status::Ok);
+        mgp_mtp_free(mtp);
+        mgp_scene_free(scene);
+        mgp_robot_free(robot);
+        mgp_scene_file_free(file);
+        state.assume_init()
+    };
+    println!(
+        "{} runs: {} found, {} failed, {} of them exhausted",
+        state.runs, state.found, state.failed, state.exhausted
+    );
+    assert!(
+        state.exhausted > 0 && state.exhausted <= state.failed,
+        "{state:?}"
+    );
 }
 
 /// SplitMix64: a deterministic stream, so a failure reproduces.
@@ -366,6 +440,7 @@ fn random_problems_statuses_and_consistency() {
             assert!(DOCUMENTED.contains(&s), "mtp_run: undocumented {s:?}");
             assert_eq!(mgp_mtp_report(m, st.as_mut_ptr()), mgp_status::Ok);
             let st = st.assume_init();
+            assert!(st.exhausted <= st.failed, "{st:?}");
             let mut reports = vec![
                 mgp_mtp_pose_report {
                     status: 99,
@@ -427,6 +502,7 @@ fn random_problems_statuses_and_consistency() {
         created > 10 && ok_runs > 3,
         "created {created}, OK runs {ok_runs}"
     );
+
     // SAFETY: live handles, freed once.
     unsafe {
         mgp_scene_free(scene);

@@ -836,7 +836,8 @@ impl Loaded {
     /// Plans task `i` in the caller's memory block (see [`crate::search::plan`]); `cancel` is
     /// asked every 64 iterations and stops the search when it returns `true`. With
     /// [`PlannerSpec::shortcut`](super::PlannerSpec::shortcut) the found path is shortened by
-    /// verified shortcuts. An index past the tasks is [`PlanError::TerminalCount`].
+    /// verified shortcuts, then pulled taut. An index past the tasks is
+    /// [`PlanError::TerminalCount`].
     pub fn plan_task(
         &self,
         i: usize,
