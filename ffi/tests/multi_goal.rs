@@ -22,8 +22,16 @@ fn scene_path() -> CString {
     CString::new(p.to_str().expect("UTF-8 path")).expect("no NUL")
 }
 
-#[test]
-fn spot_welding_through_the_c_abi() {
+/// SPOT WELDING's handles through the C ABI: the file, its robot and scene, and its multi-goal
+/// problem created with the file's config as `edit` leaves it. [`close`] frees them.
+fn open(
+    edit: impl FnOnce(&mut mgp_mtp_config),
+) -> (
+    *mut mgp_scene_file,
+    *mut mgp_robot,
+    *mut mgp_scene,
+    *mut mgp_mtp,
+) {
     let path = scene_path();
     let mut file: *mut mgp_scene_file = core::ptr::null_mut();
     let mut robot: *mut mgp_robot = core::ptr::null_mut();
@@ -31,9 +39,8 @@ fn spot_welding_through_the_c_abi() {
     let mut mtp: *mut mgp_mtp = core::ptr::null_mut();
     let mut problem = core::mem::MaybeUninit::<mgp_mtp_problem>::uninit();
     let mut config = core::mem::MaybeUninit::<mgp_mtp_config>::uninit();
-    let mut state = core::mem::MaybeUninit::<mgp_mtp_state>::uninit();
-    let (stops, full, state) = unsafe {
-        // SAFETY: valid pointers throughout; every handle freed once at the end.
+    // SAFETY: valid pointers throughout.
+    unsafe {
         assert_eq!(
             mgp_scene_file_load(path.as_ptr(), &mut file),
             mgp_status::Ok
@@ -50,11 +57,41 @@ fn spot_welding_through_the_c_abi() {
             ),
             mgp_status::Ok
         );
-        let (problem, config) = (problem.assume_init(), config.assume_init());
+        let (problem, mut config) = (problem.assume_init(), config.assume_init());
+        edit(&mut config);
         assert_eq!(
             mgp_mtp_new(robot, scene, &config, &problem, &mut mtp),
             mgp_status::Ok
         );
+    }
+    (file, robot, scene, mtp)
+}
+
+/// Frees what [`open`] made, once.
+fn close(
+    h: (
+        *mut mgp_scene_file,
+        *mut mgp_robot,
+        *mut mgp_scene,
+        *mut mgp_mtp,
+    ),
+) {
+    // SAFETY: live handles from `open`, freed once.
+    unsafe {
+        mgp_mtp_free(h.3);
+        mgp_scene_free(h.2);
+        mgp_robot_free(h.1);
+        mgp_scene_file_free(h.0);
+    }
+}
+
+#[test]
+fn spot_welding_through_the_c_abi() {
+    let handles = open(|_| {});
+    let mtp = handles.3;
+    let mut state = core::mem::MaybeUninit::<mgp_mtp_state>::uninit();
+    // SAFETY: valid pointers throughout.
+    let (stops, full, state) = unsafe {
         let o = mgp_mtp_run_options {
             strategy: 0,
             flags: 0,
@@ -88,12 +125,9 @@ fn spot_welding_through_the_c_abi() {
             mgp_status::Ok
         );
         assert_eq!(n, full.len());
-        mgp_mtp_free(mtp);
-        mgp_scene_free(scene);
-        mgp_robot_free(robot);
-        mgp_scene_file_free(file);
         (stops, full, state)
     };
+    close(handles);
     assert_eq!(state.runs, RUNS);
     assert_eq!(state.valid, 1);
 
@@ -169,38 +203,11 @@ fn spot_welding_through_the_c_abi() {
 /// A tiny expansion limit stops runs at it: the report counts them as exhausted, not as proofs.
 #[test]
 fn runs_at_the_expansion_limit_are_reported_exhausted() {
-    let path = scene_path();
-    let mut file: *mut mgp_scene_file = core::ptr::null_mut();
-    let mut robot: *mut mgp_robot = core::ptr::null_mut();
-    let mut scene: *mut mgp_scene = core::ptr::null_mut();
-    let mut mtp: *mut mgp_mtp = core::ptr::null_mut();
-    let mut problem = core::mem::MaybeUninit::<mgp_mtp_problem>::uninit();
-    let mut config = core::mem::MaybeUninit::<mgp_mtp_config>::uninit();
+    let handles = open(|c| c.planner.max_expansions = 2);
+    let mtp = handles.3;
     let mut state = core::mem::MaybeUninit::<mgp_mtp_state>::uninit();
-    // SAFETY: valid pointers throughout; every handle freed once at the end.
+    // SAFETY: a live handle and valid pointers.
     let state = unsafe {
-        assert_eq!(
-            mgp_scene_file_load(path.as_ptr(), &mut file),
-            mgp_status::Ok
-        );
-        assert_eq!(mgp_scene_file_robot(file, &mut robot), mgp_status::Ok);
-        assert_eq!(mgp_scene_file_scene(file, &mut scene), mgp_status::Ok);
-        assert_eq!(
-            mgp_scene_file_multi_goal(
-                file,
-                0,
-                problem.as_mut_ptr(),
-                config.as_mut_ptr(),
-                core::ptr::null_mut()
-            ),
-            mgp_status::Ok
-        );
-        let (problem, mut config) = (problem.assume_init(), config.assume_init());
-        config.planner.max_expansions = 2;
-        assert_eq!(
-            mgp_mtp_new(robot, scene, &config, &problem, &mut mtp),
-            mgp_status::Ok
-        );
         let o = mgp_mtp_run_options {
             strategy: 0,
             flags: 0,
@@ -215,12 +222,9 @@ fn runs_at_the_expansion_limit_are_reported_exhausted() {
             "{s:?}"
         );
         assert_eq!(mgp_mtp_report(mtp, state.as_mut_ptr()), mgp_status::Ok);
-        mgp_mtp_free(mtp);
-        mgp_scene_free(scene);
-        mgp_robot_free(robot);
-        mgp_scene_file_free(file);
         state.assume_init()
     };
+    close(handles);
     println!(
         "{} runs: {} found, {} failed, {} of them exhausted",
         state.runs, state.found, state.failed, state.exhausted
