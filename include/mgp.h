@@ -547,6 +547,9 @@ typedef struct mgp_mtp_progress {
   double best_length;
   // Expansions of this run's search.
   uint64_t expanded;
+  // 1 when this run (`_FAILED`) stopped at its expansion or memory limit (its pairs are
+  // retried in smaller runs), 0 when it proved there is no path, or did not fail.
+  uint32_t exhausted;
 } mgp_mtp_progress;
 
 // Called after every planning run with the progress and its `userdata`; a nonzero return

@@ -104,14 +104,15 @@ impl TaskResult<'_> {
                 if o.status != Status::Found {
                     return head;
                 }
+                let moves = o.path.len().saturating_sub(1);
                 let mut line = format!(
-                    "{head}\n    joint-space length {:.3} rad over {} grid moves",
+                    "{head}\n    joint-space length {:.3} rad over {moves} move{}",
                     o.length,
-                    o.path.len().saturating_sub(1)
+                    if moves == 1 { "" } else { "s" }
                 );
                 if o.smoothed.len() != o.path.len() || o.smoothed_length != o.length {
                     line.push_str(&format!(
-                        " -> {:.3} rad in {} verified straight moves after shortcuts ({:.1} ms)",
+                        " -> {:.3} rad in {} verified straight moves after shortcuts and pulling taut ({:.1} ms)",
                         o.smoothed_length,
                         o.smoothed.len().saturating_sub(1),
                         o.shortcut_ms

@@ -31,7 +31,7 @@ use mgp_core::discretization::Discretization;
 use mgp_core::geometry::hierarchy::{Class, Node, Object, nodes_needed};
 use mgp_core::kinematics::{IkOptions, Joints, MAX_DOF};
 use mgp_core::scene::{RobotParts, Scene};
-use mgp_core::search::MAX_TERMINALS;
+use mgp_core::search::{MAX_TERMINALS, Status};
 use mgp_core::sequence::graph::Task;
 use mgp_core::sequence::planner::{
     Capacity, Control, ExpandOptions, Limits, Memory, MtpBuilder, MtpError, MtpPlanner, Options,
@@ -221,6 +221,9 @@ pub struct mgp_mtp_progress {
     pub best_length: f64,
     /// Expansions of this run's search.
     pub expanded: u64,
+    /// 1 when this run (`_FAILED`) stopped at its expansion or memory limit (its pairs are
+    /// retried in smaller runs), 0 when it proved there is no path, or did not fail.
+    pub exhausted: u32,
 }
 
 /// Called after every planning run with the progress and its `userdata`; a nonzero return
@@ -1175,6 +1178,9 @@ fn progress_of(p: &Progress) -> mgp_mtp_progress {
         first_valid_runs: p.first_valid_runs.unwrap_or(MGP_NO_INDEX),
         best_length: p.best_length.unwrap_or(0.0),
         expanded: p.expanded,
+        exhausted: u32::from(
+            matches!(p.last, RunResult::Failed { status, .. } if status != Status::NoPath),
+        ),
     }
 }
 

@@ -12,7 +12,7 @@ use mgp::status::mgp_status;
 use mgp_core::scene_file::{DiscretizationSpec, MultiGoalSettings, load_file};
 use mgp_core::sequence::planner::{Control, Limits, Target};
 use mgp_tests::recheck::{FclWorld, recheck_path};
-use std::ffi::CString;
+use std::ffi::{CString, c_int, c_void};
 use std::path::Path;
 
 const RUNS: u32 = 40;
@@ -200,20 +200,36 @@ fn spot_welding_through_the_c_abi() {
     assert!(rc.samples > qs.len() as u64);
 }
 
-/// A tiny expansion limit stops runs at it: the report counts them as exhausted, not as proofs.
+/// Counts the progress callback's failed runs: `[failed, of them exhausted, exhausted but not
+/// failed]`.
+unsafe extern "C" fn count_exhausted(p: *const mgp_mtp_progress, userdata: *mut c_void) -> c_int {
+    // SAFETY: the library passes a valid progress; `userdata` is the test's counter array.
+    let (p, n) = unsafe { (&*p, &mut *userdata.cast::<[u32; 3]>()) };
+    if p.last == MGP_MTP_RUN_FAILED {
+        n[0] += 1;
+        n[1] += p.exhausted;
+    } else {
+        n[2] += p.exhausted;
+    }
+    0
+}
+
+/// A tiny expansion limit stops runs at it: the report and the progress callback count them as
+/// exhausted, not as proofs.
 #[test]
 fn runs_at_the_expansion_limit_are_reported_exhausted() {
     let handles = open(|c| c.planner.max_expansions = 2);
     let mtp = handles.3;
     let mut state = core::mem::MaybeUninit::<mgp_mtp_state>::uninit();
+    let mut seen = [0u32; 3];
     // SAFETY: a live handle and valid pointers.
     let state = unsafe {
         let o = mgp_mtp_run_options {
             strategy: 0,
             flags: 0,
             max_runs: 200,
-            progress: None,
-            userdata: core::ptr::null_mut(),
+            progress: Some(count_exhausted),
+            userdata: (&raw mut seen).cast(),
         };
         // With so small a limit there may be no valid sequence yet.
         let s = mgp_mtp_run(mtp, &o);
@@ -233,6 +249,7 @@ fn runs_at_the_expansion_limit_are_reported_exhausted() {
         state.exhausted > 0 && state.exhausted <= state.failed,
         "{state:?}"
     );
+    assert_eq!(seen, [state.failed, state.exhausted, 0]);
 }
 
 /// SplitMix64: a deterministic stream, so a failure reproduces.
