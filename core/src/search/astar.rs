@@ -32,8 +32,8 @@ const CONNECT_GAP: u64 = 256;
 const REFRESH_LEVEL: Real = 0.5;
 
 /// Via points are tried when a direction's best `h` has not improved for this many of its
-/// expansions, and again after every further such run. Small: a few segment checks cost less than filling a basin of the heuristic
-/// (`ptp-bench`: 128 → 4 cut the median task 3.5×).
+/// expansions, and again after every further such run. Small: a few segment checks cost less
+/// than filling a basin of the heuristic (`ptp-bench`: 128 → 4 cut the median task 3.5×).
 const VIA_STALL: u64 = 4;
 
 /// Via points are tried only while there have been fewer than this many per expansion, so a

@@ -45,12 +45,13 @@
 //!   Long steps skip grid nodes, so an exhausted OPEN proves nothing: the search is repeated
 //!   with unit steps ([`PlanStats::unit_rerun`]) before [`Status::NoPath`] is reported.
 //! - **Via points** ([`PlanOptions::via_points`]): when a direction's best `h` has not improved
-//!   for a few expansions (every 4, while fewer via points than expansions were tried), configurations drawn
-//!   deterministically around the straight move from a node to its nearest target are tried,
-//!   each joined to both ends by verified segments; a free pair ends the search. A greedy search
-//!   that ran into an obstacle leaves the basin of its heuristic this way at the price of a few
-//!   segment checks instead of filling it node by node (the median task of `ptp-bench` got
-//!   3.5× faster when the stall before a try went from 128 expansions to 4).
+//!   for a few expansions (every 4, while fewer via points than expansions were tried),
+//!   configurations drawn deterministically around the straight move from a node to its
+//!   nearest target are tried, each joined to both ends by verified segments; a free pair ends
+//!   the search. A greedy search that ran into an obstacle leaves the basin of its heuristic
+//!   this way at the price of a few segment checks instead of filling it node by node (the
+//!   median task of `ptp-bench` got 3.5× faster when the stall before a try went from 128
+//!   expansions to 4).
 //!
 //! ## Outcomes
 //! [`Status::Found`]; [`Status::NoPath`] when a direction's OPEN list is exhausted: no path

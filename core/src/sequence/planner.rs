@@ -388,9 +388,8 @@ pub struct Options {
     /// The point-to-point planner's options for every run (an expansion limit there bounds
     /// each run: a run that hits it marks its pairs exhausted, see the module docs).
     pub plan: PlanOptions,
-    /// Segment checks of each of the two smoothing passes of every found path,
-    /// [`shortcut`] then [`tighten`]
-    /// (0: no smoothing).
+    /// Segment checks of each of the two smoothing passes of every found path, [`shortcut`]
+    /// then [`tighten`] (0: no smoothing).
     pub shortcut_checks: u32,
     /// GA settings of every re-solve (population at most [`Capacity::population`]).
     pub ga: ga::Params,
