@@ -80,6 +80,32 @@ void* mgp_fcl_convex(const double* xyz, size_t n_vertices, const unsigned* tris,
   }
 }
 
+// A triangle mesh (not necessarily convex or closed) as an OBBRSS bounding-volume hierarchy:
+// the URDF collision meshes themselves, the reference the mesh-faithful geometry is held to.
+void* mgp_fcl_mesh(const double* xyz, size_t n_vertices, const unsigned* tris, size_t n_tris) {
+  try {
+    auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+    std::vector<fcl::Vector3d> verts;
+    verts.reserve(n_vertices);
+    for (size_t i = 0; i < n_vertices; ++i) {
+      verts.emplace_back(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+    }
+    std::vector<fcl::Triangle> faces;
+    faces.reserve(n_tris);
+    for (size_t f = 0; f < n_tris; ++f) {
+      faces.emplace_back(tris[3 * f], tris[3 * f + 1], tris[3 * f + 2]);
+    }
+    if (model->beginModel(static_cast<int>(n_tris), static_cast<int>(n_vertices)) != fcl::BVH_OK ||
+        model->addSubModel(verts, faces) != fcl::BVH_OK || model->endModel() != fcl::BVH_OK) {
+      return nullptr;
+    }
+    model->computeLocalAABB();
+    return wrap(model);
+  } catch (...) {
+    return nullptr;
+  }
+}
+
 // Places the object: rotation r (row-major 3x3), translation t.
 void mgp_fcl_set_pose(void* obj, const double* r, const double* t) {
   if (obj == nullptr) return;

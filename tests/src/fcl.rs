@@ -20,6 +20,12 @@ unsafe extern "C" {
         tris: *const u32,
         n_tris: usize,
     ) -> *mut c_void;
+    fn mgp_fcl_mesh(
+        xyz: *const f64,
+        n_vertices: usize,
+        tris: *const u32,
+        n_tris: usize,
+    ) -> *mut c_void;
     fn mgp_fcl_set_pose(obj: *mut c_void, r: *const f64, t: *const f64);
     fn mgp_fcl_distance(
         a: *const c_void,
@@ -99,6 +105,22 @@ impl FclObject {
         let idx: Vec<u32> = tris.iter().flatten().copied().collect();
         // SAFETY: the buffers hold exactly 3·n and 3·tris.len() elements; FCL copies them.
         wrap(unsafe { mgp_fcl_convex(xyz.as_ptr(), vertices.len(), idx.as_ptr(), tris.len()) })
+    }
+
+    /// A triangle mesh (any shape, open or closed) as FCL's OBBRSS hierarchy: the reference
+    /// geometry of a URDF collision mesh. Distances between two meshes, or a mesh and a
+    /// primitive, are FCL's triangle distances; an overlap gives about 0 (FCL returns a tiny
+    /// positive value, never a negative one), so decide collisions with [`FclObject::collide`].
+    pub fn mesh(vertices: &[Point3], tris: &[[u32; 3]]) -> Self {
+        let n = vertices.len() as u32;
+        assert!(
+            tris.iter().flatten().all(|&i| i < n),
+            "face index out of range"
+        );
+        let xyz: Vec<f64> = vertices.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
+        let idx: Vec<u32> = tris.iter().flatten().copied().collect();
+        // SAFETY: the buffers hold exactly 3·n and 3·tris.len() elements; FCL copies them.
+        wrap(unsafe { mgp_fcl_mesh(xyz.as_ptr(), vertices.len(), idx.as_ptr(), tris.len()) })
     }
 
     /// Places the object in the world.
