@@ -213,9 +213,10 @@ fn garbage_in_statuses_out() {
             mgp_planner_free(p);
         }
     }
-    // The stream reaches both paths (and is deterministic, so this does not flake).
+    // The stream reaches both paths (and is deterministic, so this does not flake). Tight
+    // terminals join most near-collision starts and goals, so fewer runs end in an outcome.
     assert!(
-        found > 5 && outcomes > 5,
+        found > 5 && outcomes > 2,
         "found {found}, outcomes {outcomes}"
     );
     // SAFETY: live handles, freed once.

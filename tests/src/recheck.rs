@@ -221,6 +221,68 @@ impl FclWorld {
         Ok(None)
     }
 
+    /// FCL's smallest distance at `q` between a moving body and an obstacle, and (with
+    /// `self_pairs`) between the bodies of a self-collision pair (0 or about 0 when something
+    /// touches), with what it is between.
+    pub fn clearance(
+        &mut self,
+        robot: &Robot<'_>,
+        q: &[Real],
+        self_pairs: bool,
+    ) -> Result<(Real, Contact), RecheckError> {
+        if q.len() != self.dof {
+            return Err(RecheckError::Kinematics);
+        }
+        robot
+            .body_poses(q, &mut self.poses)
+            .map_err(|_| RecheckError::Kinematics)?;
+        self.configurations += 1;
+        for p in &mut self.parts {
+            p.obj.set_pose(&(self.poses[p.body] * p.offset));
+        }
+        let mut best = (
+            Real::INFINITY,
+            Contact::Obstacle {
+                body: 0,
+                obstacle: 0,
+            },
+        );
+        for p in self.parts.iter().filter(|p| p.body != 0) {
+            for (i, o) in self.obstacles.iter().enumerate() {
+                let d = if p.obj.collide(o) {
+                    0.0
+                } else {
+                    p.obj.distance(o).distance
+                };
+                if d < best.0 {
+                    best = (
+                        d,
+                        Contact::Obstacle {
+                            body: p.body,
+                            obstacle: i,
+                        },
+                    );
+                }
+            }
+        }
+        for &[a, b] in self.pairs.iter().filter(|_| self_pairs) {
+            let (a, b) = (a as usize, b as usize);
+            for pa in self.parts.iter().filter(|p| p.body == a) {
+                for pb in self.parts.iter().filter(|p| p.body == b) {
+                    let d = if pa.obj.collide(&pb.obj) {
+                        0.0
+                    } else {
+                        pa.obj.distance(&pb.obj).distance
+                    };
+                    if d < best.0 {
+                        best = (d, Contact::SelfPair { a, b });
+                    }
+                }
+            }
+        }
+        Ok(best)
+    }
+
     /// True when FCL finds any collision at `q`; a configuration FCL cannot place (wrong length,
     /// NaN) counts as colliding.
     pub fn colliding(&mut self, robot: &Robot<'_>, q: &[Real]) -> bool {

@@ -851,7 +851,9 @@ fn no_path_matches_exhaustive_breadth_first_search() {
 
 /// The cross free region (one-joint half steps only, `Δd_i = max_j c_{j,i}·φ_j`) at twice the
 /// step: with the box region the PUMA's wrist pair 4–6 (≤ 2 cm apart) fails everywhere at
-/// Δx_max = 2 cm; the cross region plans, and its paths pass the same FCL re-check.
+/// Δx_max = 2 cm, so the margin rule alone cannot join the start; the cross region plans, and
+/// so does the box region with tight nodes (every node below the margin, every move a verified
+/// segment). All paths pass the same FCL re-check.
 #[test]
 fn cross_region_at_a_coarser_grid() {
     use mgp_core::collision::{FreeRegion, FreeTestOptions};
@@ -859,31 +861,36 @@ fn cross_region_at_a_coarser_grid() {
     let dx = 0.02;
     let d = disc(&robot, dx);
     let mut mem = vec![0u64; MEM_WORDS];
-    for region in [FreeRegion::Box, FreeRegion::Cross] {
+    for (region, tight) in [
+        (FreeRegion::Box, false),
+        (FreeRegion::Box, true),
+        (FreeRegion::Cross, true),
+    ] {
         with_scene(&robot, |scene| {
             let opts = PlanOptions {
                 free_test: FreeTestOptions {
                     region,
                     ..FreeTestOptions::default()
                 },
+                tight,
                 ..PlanOptions::default()
             };
             let r = plan(scene, &d, &[start()], &[goal()], &opts, &mut mem, None);
-            match region {
-                FreeRegion::Box => {
-                    assert_eq!(
-                        r.unwrap_err(),
-                        PlanError::NotConnectable(Terminal::Start(0))
-                    )
-                }
-                FreeRegion::Cross => {
-                    let p = r.unwrap();
-                    report("cross, 2 cm", &p);
-                    assert_eq!(p.status, Status::Found);
-                    axis_moves(&grid_path(&p), usize::from(p.stats.connected));
-                    recheck_dx(&robot, &config_path(&p), dx);
-                }
+            if !tight {
+                assert_eq!(
+                    r.unwrap_err(),
+                    PlanError::NotConnectable(Terminal::Start(0))
+                );
+                return;
             }
+            let p = r.unwrap();
+            report(&format!("{region:?}, 2 cm"), &p);
+            assert_eq!(p.status, Status::Found);
+            if region == FreeRegion::Box {
+                assert!(p.stats.tight_moves > 0);
+            }
+            axis_moves(&grid_path(&p), usize::from(p.stats.connected));
+            recheck_dx(&robot, &config_path(&p), dx);
         });
     }
 }

@@ -468,14 +468,16 @@ fn grinding() {
 
 /// The loader's "not connectable" check ([`Loaded::connectable`], which drops configurations
 /// per pose) is the planner's own terminal test: a configuration is usable when one corner of
-/// its grid cell passes the free test and is joined to it by a verified straight move. Checked
+/// its grid cell is joined to it by a verified straight move (one that passes the free test
+/// first, else any: a tight corner). Checked
 /// here against the corners enumerated independently from the grid's definition (`q_min + k·Δq`,
 /// `k` the cell's lower index or the next, clamped to the last node), on GRINDING
 /// configurations with the grinder close to the obstacles or the arm, and on their 2π
 /// variants of joints 4 and 6 (the same placement of every body, another grid phase): no wrong
 /// snapping target, no joint-6 wrap. A configuration whose tool is within the free test's
-/// bound of a link (3 cm tool–forearm on GRINDING) has no free corner and is rightly dropped;
-/// which of two 2π variants keeps one depends on where its joint angles sit in their cells.
+/// bound of a link (3 cm tool–forearm on GRINDING) has no corner that passes the margin; it
+/// joins a tight corner (reached by a verified move) instead, so with at least 1 mm clearance
+/// none is dropped.
 #[test]
 fn loader_not_connectable_is_the_planners_cell_corner_test() {
     use mgp_core::kinematics::Joints;
@@ -520,6 +522,7 @@ fn loader_not_connectable_is_the_planners_cell_corner_test() {
         }
     }
     let loader = l.connectable(&qs).unwrap();
+    let tight = l.options.tight;
     let own: Vec<bool> = l
         .with_scene(|scene, test| {
             let mut buf = vec![0f32; test.check_count()];
@@ -532,11 +535,32 @@ fn loader_not_connectable_is_the_planners_cell_corner_test() {
                             let idx = (u.floor() as u64 + ((c >> j) & 1) as u64).min(count[j]);
                             k[j] = (lo[j] + idx as Real * steps[j]).min(hi[j]);
                         }
+                        let margin = test.node_free(scene, &k, None, &mut buf).unwrap();
+                        // Below the margin the corner joins as a tight node.
+                        (margin || tight) && test.segment_free(scene, q, &k).unwrap()
+                    })
+                })
+                .collect()
+        })
+        .unwrap();
+    // The margin rule alone (the paper's) on the same corners.
+    let margin_rule = l
+        .with_scene(|scene, test| {
+            let mut buf = vec![0f32; test.check_count()];
+            qs.iter()
+                .filter(|q| {
+                    !(0..1usize << n).any(|c| {
+                        let mut k = Joints::zeros(n);
+                        for j in 0..n {
+                            let u = ((q[j] - lo[j]) / steps[j]).clamp(0.0, count[j] as Real);
+                            let idx = (u.floor() as u64 + ((c >> j) & 1) as u64).min(count[j]);
+                            k[j] = (lo[j] + idx as Real * steps[j]).min(hi[j]);
+                        }
                         test.node_free(scene, &k, None, &mut buf).unwrap()
                             && test.segment_free(scene, q, &k).unwrap()
                     })
                 })
-                .collect()
+                .count()
         })
         .unwrap();
     let dropped = loader.iter().filter(|&&c| !c).count();
@@ -545,15 +569,17 @@ fn loader_not_connectable_is_the_planners_cell_corner_test() {
         .count();
     println!(
         "grinding, {} configurations with clearance 1 mm - 5 cm and their 2π variants: {} \
-         dropped as not connectable, {phase} variants disagree with their original (grid phase)",
+         dropped as not connectable ({margin_rule} by the margin rule alone), {phase} variants \
+         disagree with their original (grid phase)",
         qs.len(),
         dropped
     );
     for (i, (a, b)) in loader.iter().zip(&own).enumerate() {
         assert_eq!(a, b, "{:?}: loader {a}, corner enumeration {b}", qs[i]);
     }
-    assert!(
-        dropped > 0 && dropped < qs.len(),
-        "the sample exercises both answers"
-    );
+    // The sample is close enough that the margin rule drops some; with tight terminals every
+    // configuration of at least 1 mm clearance joins the search (issue 11).
+    assert!(margin_rule > 0, "the sample exercises the margin");
+    assert!(tight, "the scene files plan with tight nodes");
+    assert_eq!(dropped, 0, "a configuration with 1 mm clearance was dropped");
 }

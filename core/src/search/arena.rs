@@ -70,6 +70,12 @@ pub(crate) struct Meta {
     pub dir: u8,
     /// The start (forward) or goal (backward) the node descends from.
     pub root: u8,
+    /// Free, but only as a configuration: it failed the half-cell margin, so the moves to and
+    /// from it are verified segments, not certified by its box (it buffers no distances).
+    pub tight: bool,
+    /// With [`State::Colliding`]: the configuration is free but the move from its parent is
+    /// not, so another neighbour may generate it again.
+    pub blocked: bool,
 }
 
 /// The arena over one memory block.
@@ -109,6 +115,16 @@ const INITIAL_SLOTS: usize = 1024;
 /// Words per node for `n` joints and `m` buffered distances.
 pub(crate) const fn node_words(n: usize, m: usize) -> usize {
     n.div_ceil(4) + 2 + m.div_ceil(4)
+}
+
+/// The second field word of a node: `h`, state, flags, direction and root.
+fn pack_b(meta: &Meta) -> u64 {
+    meta.h as u64
+        | ((meta.state as u64) << 32)
+        | ((meta.tight as u64) << 34)
+        | ((meta.blocked as u64) << 35)
+        | (((meta.dir & 1) as u64) << 40)
+        | ((meta.root as u64) << 48)
 }
 
 /// Buffered distances are stored in units of `2⁻¹³` m.
@@ -288,7 +304,23 @@ impl<'m> Arena<'m> {
             state: State::from_bits(b >> 32),
             dir: ((b >> 40) & 1) as u8,
             root: (b >> 48) as u8,
+            tight: (b >> 34) & 1 == 1,
+            blocked: (b >> 35) & 1 == 1,
         }
+    }
+
+    /// Replaces node `i`'s fields (its coordinates stay).
+    pub fn set_meta(&mut self, i: u32, meta: Meta) {
+        let cw = self.coord_words;
+        let r = self.rec_mut(i);
+        r[cw] = meta.parent as u64 | ((meta.g as u64) << 32);
+        r[cw + 1] = pack_b(&meta);
+    }
+
+    /// Marks node `i` tight (see [`Meta::tight`]).
+    pub fn set_tight(&mut self, i: u32) {
+        let w = self.coord_words + 1;
+        self.rec_mut(i)[w] |= 1u64 << 34;
     }
 
     /// Sets the state of node `i`.
@@ -383,10 +415,7 @@ impl<'m> Arena<'m> {
         let r = self.rec_mut(i);
         r[..cw].copy_from_slice(&key[..cw]);
         r[cw] = meta.parent as u64 | ((meta.g as u64) << 32);
-        r[cw + 1] = meta.h as u64
-            | ((meta.state as u64) << 32)
-            | (((meta.dir & 1) as u64) << 40)
-            | ((meta.root as u64) << 48);
+        r[cw + 1] = pack_b(&meta);
         self.index(i, &key);
         Ok(i)
     }
@@ -540,6 +569,8 @@ mod tests {
             state: State::Unchecked,
             dir: 0,
             root: 0,
+            tight: false,
+            blocked: false,
         }
     }
 
@@ -607,6 +638,8 @@ mod tests {
             state: State::FreeOpen,
             dir: 1,
             root: 200,
+            tight: true,
+            blocked: false,
         };
         let i = a.insert(&k, m).unwrap();
         assert_eq!(a.meta(i), m);
@@ -614,6 +647,15 @@ mod tests {
         a.set_state(i, State::Colliding);
         assert_eq!(a.meta(i).state, State::Colliding);
         assert_eq!(a.meta(i).root, 200);
+        assert!(a.meta(i).tight && !a.meta(i).blocked);
+        let again = Meta {
+            blocked: true,
+            tight: false,
+            ..a.meta(i)
+        };
+        a.set_meta(i, again);
+        assert_eq!(a.meta(i), again);
+        assert_eq!(a.coords(i), k);
         // Stored values are never above the input and at most one unit (2⁻¹³ m) below it;
         // beyond 8 m they saturate.
         let d = [0.5f32, 1.0, f32::MAX, 0.0, 3.25];

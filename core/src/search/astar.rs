@@ -1,10 +1,20 @@
 //! The weighted A* loop: unidirectional and bidirectional (one or two OPEN lists), with goal and
 //! start switching and lazy collision checks (see the module docs of [`crate::search`]).
+//!
+//! [`plan`] validates and snaps the terminals ([`super::terminal`]), tries the direct
+//! connection, then runs a [`Search`]: a small state machine over two [`Fronts`] whose every
+//! iteration pops a node ([`Search::admit`]: the lazy free test), and expands it
+//! ([`Search::expand`]): connection attempt ([`super::connect`]), via points ([`super::via`]),
+//! successors by long steps ([`super::long_step`]) or unit steps. Nodes below the half-cell
+//! margin are [`super::tight`]'s.
 
 // Joint-indexed loops over several parallel arrays read better with an index.
 #![allow(clippy::needless_range_loop)]
 
 use super::arena::{Arena, Full, GridNode, Meta, NONE, Saved, State};
+use super::front::Fronts;
+use super::terminal::{direct, snap, validate};
+use super::via::Rng;
 use super::{
     Direction, Grid, MAX_TERMINALS, OpenLists, Plan, PlanError, PlanOptions, PlanStats, SearchMode,
     Status, Terminal,
@@ -22,25 +32,6 @@ const CANCEL_INTERVAL: u64 = 64;
 /// pairs first).
 pub const MAX_DIRECT: usize = 16;
 
-/// A connection attempt is made when a direction's best `h` has halved since its last attempt,
-/// or when this many expansions (doubling after each failed attempt) have passed and `h` is at
-/// a new minimum.
-const CONNECT_GAP: u64 = 256;
-
-/// A long step's destination recomputes the checks whose carried bound is below
-/// `Δd_i + REFRESH_LEVEL·(τ_i − Δd_i)`.
-const REFRESH_LEVEL: Real = 0.5;
-
-/// Via points are tried when a direction's best `h` has not improved for this many of its
-/// expansions, and again after every further such run. Small: a few segment checks cost less
-/// than filling a basin of the heuristic (`ptp-bench`: 128 → 4 cut the median task 3.5×).
-const VIA_STALL: u64 = 4;
-
-/// Via points are tried only while there have been fewer than this many per expansion, so a
-/// long stall (a search that must fill a region, or prove [`Status::NoPath`]) spends a bounded
-/// share of its work on them. (Doubling the gap instead made TRAP's cage 5× slower.)
-const VIA_PER_EXPANSION: u64 = 1;
-
 /// True when the options' deadline (`std` builds) has passed.
 #[cfg(feature = "std")]
 fn out_of_time(options: &PlanOptions) -> bool {
@@ -55,61 +46,40 @@ fn out_of_time(_: &PlanOptions) -> bool {
     false
 }
 
-/// A deterministic pseudo-random sequence (xorshift64*) for via points.
-struct Rng(u64);
-
-impl Rng {
-    /// Uniform in `[0, 1)`.
-    fn next(&mut self) -> Real {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let x = self.0.wrapping_mul(0x2545_f491_4f6c_dd1d);
-        (x >> 11) as Real * (1.0 / (1u64 << 53) as Real)
-    }
-}
-
-/// A via point for the move `a → b`: a point of the segment (`t ∈ [0.25, 0.75]`) displaced in
-/// every joint by up to half the move's length (at least 0.2 rad or m), inside the limits.
-fn via_point(rng: &mut Rng, grid: &Grid, a: &Joints, b: &Joints) -> Joints {
-    let n = grid.n;
-    let len = libm::sqrt((0..n).map(|j| (b[j] - a[j]) * (b[j] - a[j])).sum::<Real>());
-    let spread = (0.5 * len).max(0.2);
-    let t = 0.25 + 0.5 * rng.next();
-    let mut q = *a;
-    for j in 0..n {
-        let v = a[j] + t * (b[j] - a[j]) + spread * (2.0 * rng.next() - 1.0);
-        q[j] = v.clamp(grid.min[j], grid.max[j]);
-    }
-    q
-}
-
 /// What a search needs besides the scene, the free test and the memory.
-struct Ctx<'a> {
-    grid: Grid,
-    m: usize,
+pub(super) struct Ctx<'a> {
+    pub grid: Grid,
+    pub m: usize,
     starts: &'a [Joints],
     goals: &'a [Joints],
     snapped: &'a [[GridNode; MAX_TERMINALS]; 2],
-    options: &'a PlanOptions,
+    /// Which snapped terminals are tight ([`super::terminal::snap`]).
+    tight_root: &'a [[bool; MAX_TERMINALS]; 2],
+    pub options: &'a PlanOptions,
 }
 
 impl Ctx<'_> {
     /// Forward nodes head for the goals, backward nodes for the starts.
-    fn targets(&self, dir: usize) -> &[GridNode] {
-        if dir == 0 {
-            &self.snapped[1][..self.goals.len()]
-        } else {
-            &self.snapped[0][..self.starts.len()]
+    pub fn targets(&self, dir: Direction) -> &[GridNode] {
+        match dir {
+            Direction::Forward => &self.snapped[1][..self.goals.len()],
+            Direction::Backward => &self.snapped[0][..self.starts.len()],
         }
     }
 
     /// The continuous terminal behind target `i` of direction `dir`.
-    fn target_q(&self, dir: usize, i: usize) -> &Joints {
-        if dir == 0 {
-            &self.goals[i]
-        } else {
-            &self.starts[i]
+    pub fn target_q(&self, dir: Direction, i: usize) -> &Joints {
+        match dir {
+            Direction::Forward => &self.goals[i],
+            Direction::Backward => &self.starts[i],
+        }
+    }
+
+    /// The roots of direction `dir`: the starts (forward) or the goals (backward).
+    fn roots(&self, dir: Direction) -> &[Joints] {
+        match dir {
+            Direction::Forward => self.starts,
+            Direction::Backward => self.goals,
         }
     }
 }
@@ -170,6 +140,7 @@ pub fn plan<'m>(
 
     // Snap every terminal to a grid node (errors first, before the search's memory is touched).
     let mut snapped: [[GridNode; MAX_TERMINALS]; 2] = [[[0; MAX_DOF]; MAX_TERMINALS]; 2];
+    let mut tight_root = [[false; MAX_TERMINALS]; 2];
     for (d, set) in [starts, goals].iter().enumerate() {
         for (i, q) in set.iter().enumerate() {
             let t = if d == 0 {
@@ -177,7 +148,8 @@ pub fn plan<'m>(
             } else {
                 Terminal::Goal(i as u8)
             };
-            snapped[d][i] = snap(scene, &mut ft, &grid, q, t, &mut buf[..m])?;
+            (snapped[d][i], tight_root[d][i]) =
+                snap(scene, &mut ft, &grid, q, t, options.tight, &mut buf[..m])?;
         }
     }
     let mut stats = PlanStats {
@@ -191,6 +163,8 @@ pub fn plan<'m>(
         via: false,
         long_steps: 0,
         unit_rerun: false,
+        tight_nodes: 0,
+        tight_moves: 0,
         collision: ft.stats,
         bytes_used: 0,
         bytes_capacity: 8 * memory.len(),
@@ -240,31 +214,17 @@ pub fn plan<'m>(
         starts,
         goals,
         snapped: &snapped,
+        tight_root: &tight_root,
         options,
     };
     let max_step = u32::from(options.max_step.max(1));
-    let mut run = search(
-        scene,
-        &mut ft,
-        &cx,
-        &mut *memory,
-        max_step,
-        &mut stats,
-        &mut cancel,
-    )?;
+    let mut run =
+        Search::new(scene, &mut ft, &cx, &mut *memory, max_step, &mut stats).run(&mut cancel)?;
     if run.status == Status::NoPath && max_step > 1 {
         // Long steps skip grid nodes, so their exhaustion proves nothing: search again with
         // the paper's unit steps, whose exhaustion is the proof that no path exists.
         stats.unit_rerun = true;
-        run = search(
-            scene,
-            &mut ft,
-            &cx,
-            &mut *memory,
-            1,
-            &mut stats,
-            &mut cancel,
-        )?;
+        run = Search::new(scene, &mut ft, &cx, &mut *memory, 1, &mut stats).run(&mut cancel)?;
     }
     stats.collision = ft.stats;
     let arena = Arena::restore(memory, n, m, run.saved);
@@ -294,517 +254,456 @@ pub fn plan<'m>(
     })
 }
 
-/// The first start/goal pair, nearest (Euclidean in joint space, ties by index) first, whose
-/// straight segment is verified free; at most [`MAX_DIRECT`] pairs are tried.
-fn direct(
-    scene: &mut Scene<'_, '_, '_>,
-    ft: &mut FreeTest,
-    starts: &[Joints],
-    goals: &[Joints],
-    stats: &mut PlanStats,
-) -> Result<Option<(u8, u8)>, PlanError> {
-    // Tried pairs, one bit per (start, goal).
-    let mut tried = [0u64; MAX_TERMINALS];
-    let dist = |a: &Joints, b: &Joints| -> Real {
-        a.iter().zip(b.iter()).map(|(x, y)| (x - y) * (x - y)).sum()
-    };
-    for _ in 0..MAX_DIRECT.min(starts.len() * goals.len()) {
-        let mut best: Option<(Real, usize, usize)> = None;
-        for (i, a) in starts.iter().enumerate() {
-            for (k, b) in goals.iter().enumerate() {
-                if tried[i] >> k & 1 == 1 {
-                    continue;
-                }
-                let d = dist(a, b);
-                if best.is_none_or(|(bd, _, _)| d < bd) {
-                    best = Some((d, i, k));
-                }
-            }
-        }
-        let Some((_, i, k)) = best else {
-            break;
-        };
-        tried[i] |= 1 << k;
-        stats.connect_attempts += 1;
-        if ft.segment_free(scene, &starts[i], &goals[k])? {
-            return Ok(Some((i as u8, k as u8)));
-        }
-    }
-    Ok(None)
+/// One weighted A* search with steps of up to `max_step` grid steps: the state the loop's
+/// steps share. Counters accumulate in the caller's [`PlanStats`].
+pub(super) struct Search<'s, 'a, 'b, 'c, 'm> {
+    pub scene: &'s mut Scene<'a, 'b, 'c>,
+    pub ft: &'s mut FreeTest,
+    pub cx: &'s Ctx<'s>,
+    pub stats: &'s mut PlanStats,
+    pub arena: Arena<'m>,
+    pub fronts: Fronts,
+    /// The directions searched.
+    dirs: &'static [Direction],
+    two_lists: bool,
+    pub bidirectional: bool,
+    pub max_step: u32,
+    pub out: Outcome,
+    pub rng: Rng,
+    /// `dists[0]`: the bounds of the node being tested; `dists[1]`: the expanded node's.
+    pub dists: [[f32; MAX_CHECKS]; 2],
+    /// The bounds of a successor tested or certified from the expanded node.
+    pub buf: [f32; MAX_CHECKS],
 }
 
-/// One weighted A* search (see the module docs) with steps of up to `max_step` grid steps.
-/// Counters accumulate in `stats`.
-fn search(
-    scene: &mut Scene<'_, '_, '_>,
-    ft: &mut FreeTest,
-    cx: &Ctx<'_>,
-    memory: &mut [u64],
-    max_step: u32,
-    stats: &mut PlanStats,
-    cancel: &mut Option<&mut dyn FnMut() -> bool>,
-) -> Result<Run, PlanError> {
-    let grid = &cx.grid;
-    let (n, m, w) = (grid.n, cx.m, cx.options.weight);
-    let long = max_step > 1;
-    let mut arena = Arena::new(memory, n, m);
-    stats.node_capacity = arena.capacity();
-    stats.bytes_capacity = arena.bytes_capacity();
-    let mut buf = [0.0f32; MAX_CHECKS];
-    let mut dists = [[0.0f32; MAX_CHECKS]; 2];
-    let (dirs, two_lists): (&[usize], bool) = match cx.options.mode {
-        SearchMode::Forward => (&[0], false),
-        SearchMode::Backward => (&[1], false),
-        SearchMode::Bidirectional(OpenLists::One) => (&[0, 1], false),
-        SearchMode::Bidirectional(OpenLists::Two) => (&[0, 1], true),
-    };
-    let list_of = |dir: usize| if two_lists { dir } else { 0 };
-    let bidirectional = dirs.len() == 2;
+impl<'s, 'a, 'b, 'c, 'm> Search<'s, 'a, 'b, 'c, 'm> {
+    fn new(
+        scene: &'s mut Scene<'a, 'b, 'c>,
+        ft: &'s mut FreeTest,
+        cx: &'s Ctx<'s>,
+        memory: &'m mut [u64],
+        max_step: u32,
+        stats: &'s mut PlanStats,
+    ) -> Self {
+        let arena = Arena::new(memory, cx.grid.n, cx.m);
+        stats.node_capacity = arena.capacity();
+        stats.bytes_capacity = arena.bytes_capacity();
+        use Direction::{Backward, Forward};
+        let (dirs, two_lists): (&'static [Direction], bool) = match cx.options.mode {
+            SearchMode::Forward => (&[Forward], false),
+            SearchMode::Backward => (&[Backward], false),
+            SearchMode::Bidirectional(OpenLists::One) => (&[Forward, Backward], false),
+            SearchMode::Bidirectional(OpenLists::Two) => (&[Forward, Backward], true),
+        };
+        Search {
+            scene,
+            ft,
+            cx,
+            stats,
+            arena,
+            fronts: Fronts::new(),
+            dirs,
+            two_lists,
+            bidirectional: dirs.len() == 2,
+            max_step,
+            out: Outcome::default(),
+            rng: Rng(0x9e37_79b9_7f4a_7c15),
+            dists: [[0.0; MAX_CHECKS]; 2],
+            buf: [0.0; MAX_CHECKS],
+        }
+    }
 
-    let mut out = Outcome::default();
-    let mut open = [0u64; 2];
-    // Per direction: the best (smallest h) expanded node, and the connection attempts' pacing.
-    let mut best = [NONE; 2];
-    let mut best_h = [u32::MAX; 2];
-    let mut tried_h = [u32::MAX; 2];
-    let mut gap = [CONNECT_GAP; 2];
-    let mut next_try = [CONNECT_GAP; 2];
-    let mut since_best = [0u64; 2];
-    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
-    // Roots: starts (forward) and goals (backward), all in OPEN at once (start switching).
-    'roots: for &dir in dirs {
-        let set = if dir == 0 { cx.starts } else { cx.goals };
-        for i in 0..set.len() {
-            let k = cx.snapped[dir][i];
-            if let Some(x) = arena.find(&k) {
-                let mx = arena.meta(x);
-                if mx.dir != dir as u8 {
-                    // A start and a goal share a grid node: the path is that node.
-                    out.found(dir, x, None);
-                    break 'roots;
-                }
-                continue;
+    /// The OPEN list of direction `dir`.
+    pub fn list_of(&self, dir: Direction) -> usize {
+        if self.two_lists { dir.index() } else { 0 }
+    }
+
+    /// Enters node `i` of direction `dir` into OPEN.
+    pub fn push(&mut self, dir: Direction, i: u32) {
+        let list = self.list_of(dir);
+        self.arena.push(list, i, self.cx.options.weight);
+        self.fronts[dir].open += 1;
+    }
+
+    /// Inserts a new node at `k` and enters it into OPEN; a full block ends the search.
+    pub fn generate(&mut self, k: &GridNode, meta: Meta) -> Option<u32> {
+        match self.arena.insert(k, meta) {
+            Ok(y) => {
+                self.push(Direction::from_index(meta.dir), y);
+                self.stats.generated += 1;
+                Some(y)
             }
-            // Recompute the root's buffer (snap() tested it, but its buffer was reused); the
-            // test is deterministic, so it passes again.
-            if !ft.node_free(scene, &grid.config(&k), None, &mut dists[0][..m])? {
-                let t = if dir == 0 {
-                    Terminal::Start(i as u8)
-                } else {
-                    Terminal::Goal(i as u8)
-                };
-                return Err(PlanError::NotConnectable(t));
-            }
-            let h = h_min(&k, cx.targets(dir), n).0;
-            if cx.options.direct {
-                // The direct connection tried the roots' terminals already.
-                tried_h[dir] = tried_h[dir].min(h);
-            }
-            let meta = Meta {
-                parent: NONE,
-                g: 0,
-                h,
-                state: State::FreeOpen,
-                dir: dir as u8,
-                root: i as u8,
-            };
-            match arena.insert(&k, meta) {
-                Ok(x) => {
-                    arena.set_distances(x, &dists[0][..m]);
-                    arena.push(list_of(dir), x, w);
-                    open[dir] += 1;
-                    stats.generated += 1;
-                }
-                Err(Full) => {
-                    out.status = Some(Status::OutOfMemory);
-                    break 'roots;
-                }
+            Err(Full) => {
+                self.out.status = Some(Status::OutOfMemory);
+                None
             }
         }
     }
 
-    let mut iter: u64 = 0;
-    let mut turn = 0usize;
-    let mut last_target: Option<(u8, usize)> = None;
-    while out.status.is_none() {
-        // Limits.
-        if cx
-            .options
-            .max_expansions
-            .is_some_and(|l| stats.expanded >= l)
-        {
-            out.status = Some(Status::BudgetExhausted);
-            break;
-        }
-        if iter.is_multiple_of(CANCEL_INTERVAL)
-            && (out_of_time(cx.options) || cancel.as_mut().is_some_and(|c| c()))
-        {
-            out.status = Some(Status::BudgetExhausted);
-            break;
-        }
-        iter += 1;
-        // An exhausted direction proves that no path exists (its reachable free nodes are all
-        // closed and none touched the other side).
-        if dirs.iter().any(|&d| open[d] == 0) {
-            out.status = Some(Status::NoPath);
-            break;
-        }
-        let list = if two_lists {
-            turn ^= 1;
-            turn
-        } else {
-            0
-        };
-        let Some(x) = arena.pop(list, w) else {
-            out.status = Some(Status::NoPath);
-            break;
-        };
-        let mx = arena.meta(x);
-        let dir = mx.dir as usize;
-        open[dir] -= 1;
-        let kx = arena.coords(x);
-        match mx.state {
-            State::Closed | State::Colliding => continue,
-            State::Unchecked => {
-                if !test_from(scene, ft, grid, &arena, mx.parent, &kx, &mut dists, m)? {
-                    arena.set_state(x, State::Colliding);
-                    stats.colliding += 1;
-                    continue;
-                }
-                arena.set_distances(x, &dists[0][..m]);
-            }
-            State::FreeOpen if long && mx.parent != NONE => {
-                // A long step's destination: its bounds decayed along the move; compute the
-                // ones the next long steps need.
-                arena.distances(x, &mut dists[0][..m]);
-                if !ft.refresh(scene, &grid.config(&kx), &mut dists[0][..m], REFRESH_LEVEL)? {
-                    arena.set_state(x, State::Colliding);
-                    stats.colliding += 1;
-                    continue;
-                }
-                arena.set_distances(x, &dists[0][..m]);
-            }
-            State::FreeOpen => {}
-        }
-        arena.set_state(x, State::Closed);
-        let (h, target) = h_min(&kx, cx.targets(dir), n);
-        if last_target.is_some_and(|t| t != (mx.dir, target)) {
-            stats.target_switches += 1;
-        }
-        last_target = Some((mx.dir, target));
-        if !bidirectional && h == 0 {
-            out.found(dir, x, None);
-            out.target = Some(target as u8);
-            break;
-        }
-        stats.expanded += 1;
-        arena.distances(x, &mut dists[1][..m]);
-
-        // Connection attempt (beyond the paper, as RRT-Connect does): at a new best h, now and
-        // then, the straight segment to the other front's best node (bidirectional) or to the
-        // nearest target's terminal, verified free, ends the search.
-        if h < best_h[dir] {
-            since_best[dir] = 0;
-            best_h[dir] = h;
-            best[dir] = x;
-            if cx.options.connect
-                && h > 0
-                && (2 * h <= tried_h[dir] || stats.expanded >= next_try[dir])
+    /// The loop: roots first, then pop, admit and expand until an outcome.
+    fn run(mut self, cancel: &mut Option<&mut dyn FnMut() -> bool>) -> Result<Run, PlanError> {
+        self.roots()?;
+        let w = self.cx.options.weight;
+        let mut iter: u64 = 0;
+        let mut turn = 0usize;
+        let mut last_target: Option<(u8, usize)> = None;
+        while self.out.status.is_none() {
+            // Limits.
+            if self
+                .cx
+                .options
+                .max_expansions
+                .is_some_and(|l| self.stats.expanded >= l)
             {
-                tried_h[dir] = h;
-                stats.connect_attempts += 1;
-                let qx = grid.config(&kx);
-                let other = best[dir ^ 1];
-                let meet = (bidirectional && other != NONE && arena.meta(other).parent != NONE)
-                    .then_some(other);
-                let qt = match meet {
-                    Some(y) => grid.config(&arena.coords(y)),
-                    None => *cx.target_q(dir, target),
-                };
-                let free = if dir == 0 {
-                    ft.segment_free(scene, &qx, &qt)?
-                } else {
-                    ft.segment_free(scene, &qt, &qx)?
-                };
-                if free {
-                    stats.connected = true;
-                    out.found(dir, x, meet);
-                    if meet.is_none() {
-                        out.target = Some(target as u8);
-                    }
-                    break;
-                }
-                gap[dir] = gap[dir].saturating_mul(2);
-                next_try[dir] = stats.expanded.saturating_add(gap[dir]);
-            }
-        }
-
-        // Via points (beyond the paper): a direction stuck in a basin of the heuristic tries to
-        // leave it by two verified segments, from its best node and from a random expanded
-        // node, through a point drawn around the straight move to the nearest target.
-        since_best[dir] += 1;
-        let vias = cx.options.via_points;
-        if vias > 0
-            && since_best[dir].is_multiple_of(VIA_STALL)
-            && stats.via_attempts < VIA_PER_EXPANSION * stats.expanded
-        {
-            for a in 0..vias {
-                let from = if a % 2 == 0 {
-                    best[dir]
-                } else {
-                    // A random node of this direction that was expanded (a few draws).
-                    let mut pick = best[dir];
-                    for _ in 0..8 {
-                        let i = (rng.next() * arena.len() as Real) as u32;
-                        let mi = arena.meta(i.min(arena.len() - 1));
-                        if mi.dir == mx.dir && mi.state == State::Closed {
-                            pick = i.min(arena.len() - 1);
-                            break;
-                        }
-                    }
-                    pick
-                };
-                let kf = arena.coords(from);
-                let qf = grid.config(&kf);
-                let t = h_min(&kf, cx.targets(dir), n).1;
-                let qt = *cx.target_q(dir, t);
-                let v = via_point(&mut rng, grid, &qf, &qt);
-                stats.via_attempts += 1;
-                // Start side first in both segments.
-                let (s1, s2) = if dir == 0 {
-                    ((qf, v), (v, qt))
-                } else {
-                    ((qt, v), (v, qf))
-                };
-                if ft.segment_probe(scene, &s1.0, &s1.1)?
-                    && ft.segment_probe(scene, &s2.0, &s2.1)?
-                    && ft.segment_free(scene, &s1.0, &s1.1)?
-                    && ft.segment_free(scene, &s2.0, &s2.1)?
-                {
-                    stats.via = true;
-                    stats.connected = true;
-                    out.found(dir, from, None);
-                    out.target = Some(t as u8);
-                    out.via = Some(v);
-                    break;
-                }
-            }
-            if out.status.is_some() {
+                self.out.status = Some(Status::BudgetExhausted);
                 break;
             }
+            if iter.is_multiple_of(CANCEL_INTERVAL)
+                && (out_of_time(self.cx.options) || cancel.as_mut().is_some_and(|c| c()))
+            {
+                self.out.status = Some(Status::BudgetExhausted);
+                break;
+            }
+            iter += 1;
+            // An exhausted direction proves that no path exists (its reachable free nodes are
+            // all closed and none touched the other side).
+            if self.dirs.iter().any(|&d| self.fronts[d].open == 0) {
+                self.out.status = Some(Status::NoPath);
+                break;
+            }
+            let list = if self.two_lists {
+                turn ^= 1;
+                turn
+            } else {
+                0
+            };
+            let Some(x) = self.arena.pop(list, w) else {
+                self.out.status = Some(Status::NoPath);
+                break;
+            };
+            let mx = self.arena.meta(x);
+            let dir = Direction::from_index(mx.dir);
+            self.fronts[dir].open -= 1;
+            if !self.admit(x, mx)? {
+                continue;
+            }
+            self.arena.set_state(x, State::Closed);
+            let kx = self.arena.coords(x);
+            let (h, target) = h_min(&kx, self.cx.targets(dir), self.cx.grid.n);
+            if last_target.is_some_and(|t| t != (mx.dir, target)) {
+                self.stats.target_switches += 1;
+            }
+            last_target = Some((mx.dir, target));
+            if !self.bidirectional && h == 0 {
+                self.out.found(dir, x, None);
+                self.out.target = Some(target as u8);
+                break;
+            }
+            self.expand(x, self.arena.meta(x), h, target)?;
         }
+        Ok(self.finish())
+    }
 
-        // Successors along each joint, in a fixed order (determinism): a long step when the
-        // buffered bounds certify it, else one step (checked lazily when expanded).
+    /// Every start (forward) and goal (backward) enters OPEN at once (start switching).
+    fn roots(&mut self) -> Result<(), PlanError> {
+        let m = self.cx.m;
+        for &dir in self.dirs {
+            for i in 0..self.cx.roots(dir).len() {
+                let k = self.cx.snapped[dir.index()][i];
+                let tight = self.cx.tight_root[dir.index()][i];
+                if let Some(x) = self.arena.find(&k) {
+                    if self.arena.meta(x).dir as usize != dir.index() {
+                        // A start and a goal share a grid node: the path is that node.
+                        self.out.found(dir, x, None);
+                        return Ok(());
+                    }
+                    continue;
+                }
+                if tight {
+                    // Joined by a verified segment only: nothing to buffer.
+                    self.dists[0][..m].fill(0.0);
+                } else {
+                    // Recompute the root's buffer (snap() tested it, but its buffer was
+                    // reused); the test is deterministic, so it passes again.
+                    let q = self.cx.grid.config(&k);
+                    if !self
+                        .ft
+                        .node_free(self.scene, &q, None, &mut self.dists[0][..m])?
+                    {
+                        let t = match dir {
+                            Direction::Forward => Terminal::Start(i as u8),
+                            Direction::Backward => Terminal::Goal(i as u8),
+                        };
+                        return Err(PlanError::NotConnectable(t));
+                    }
+                }
+                let h = h_min(&k, self.cx.targets(dir), self.cx.grid.n).0;
+                if self.cx.options.direct {
+                    // The direct connection tried the roots' terminals already.
+                    let f = &mut self.fronts[dir];
+                    f.tried_h = f.tried_h.min(h);
+                }
+                let meta = Meta {
+                    parent: NONE,
+                    g: 0,
+                    h,
+                    state: State::FreeOpen,
+                    dir: dir.index() as u8,
+                    root: i as u8,
+                    tight,
+                    blocked: false,
+                };
+                let Some(x) = self.generate(&k, meta) else {
+                    return Ok(());
+                };
+                self.arena.set_distances(x, &self.dists[0][..m]);
+            }
+        }
+        Ok(())
+    }
+
+    /// The lazy free test of popped node `x`: true when it is free and may be expanded.
+    fn admit(&mut self, x: u32, mx: Meta) -> Result<bool, PlanError> {
+        let m = self.cx.m;
+        match mx.state {
+            State::Closed | State::Colliding => Ok(false),
+            State::Unchecked => self.admit_unchecked(x, mx),
+            State::FreeOpen if self.max_step > 1 && mx.parent != NONE && !mx.tight => {
+                // A long step's destination: its bounds decayed along the move; compute the
+                // ones the next long steps need.
+                let q = self.cx.grid.config(&self.arena.coords(x));
+                self.arena.distances(x, &mut self.dists[0][..m]);
+                if !self
+                    .ft
+                    .refresh(self.scene, &q, &mut self.dists[0][..m], REFRESH_LEVEL)?
+                {
+                    self.arena.set_state(x, State::Colliding);
+                    self.stats.colliding += 1;
+                    return Ok(false);
+                }
+                self.arena.set_distances(x, &self.dists[0][..m]);
+                Ok(true)
+            }
+            State::FreeOpen => Ok(true),
+        }
+    }
+
+    /// Expands free node `x` (at `h` from its nearest target `target`): a connection attempt,
+    /// via points, then its successors.
+    fn expand(&mut self, x: u32, mx: Meta, h: u32, target: usize) -> Result<(), PlanError> {
+        let dir = Direction::from_index(mx.dir);
+        self.stats.expanded += 1;
+        let m = self.cx.m;
+        self.arena.distances(x, &mut self.dists[1][..m]);
+        self.try_connect(dir, x, h, target)?;
+        if self.out.status.is_some() {
+            return Ok(());
+        }
+        self.try_via(dir)?;
+        if self.out.status.is_some() {
+            return Ok(());
+        }
+        self.successors(x, mx)
+    }
+
+    /// Successors along each joint, in a fixed order (determinism): a long step when the
+    /// buffered bounds certify it, else one step (checked lazily when expanded).
+    fn successors(&mut self, x: u32, mx: Meta) -> Result<(), PlanError> {
+        let n = self.cx.grid.n;
+        let kx = self.arena.coords(x);
+        let long = self.max_step > 1;
         let qx = if long {
-            grid.config(&kx)
+            self.cx.grid.config(&kx)
         } else {
             Joints::zeros(n)
         };
         // How far the buffered bounds reach along each joint (either sign).
         let mut reach = [0u32; MAX_DOF];
         if long {
-            ft.certified_all(&dists[1][..m], max_step, &mut reach);
+            self.ft
+                .certified_all(&self.dists[1][..self.cx.m], self.max_step, &mut reach);
         }
-        'succ: for j in 0..n {
+        for j in 0..n {
             for s in [-1i32, 1] {
                 let room = if s < 0 {
                     kx[j] as u32
                 } else {
-                    (grid.count[j] - kx[j]) as u32
+                    (self.cx.grid.count[j] - kx[j]) as u32
                 };
                 if room == 0 {
                     continue;
                 }
-                if long {
-                    // Never past a target's coordinate in this joint, so targets are hit.
-                    let mut cap = room.min(max_step);
-                    for t in cx.targets(dir) {
-                        let d = (t[j] as i32 - kx[j] as i32) * s;
-                        if d > 0 {
-                            cap = cap.min(d as u32);
-                        }
+                if long && self.long_step(x, mx, &kx, &qx, j, s, room, reach[j])? {
+                    if self.out.status.is_some() {
+                        return Ok(());
                     }
-                    let k = if cap > 1 { reach[j].min(cap) } else { 0 };
-                    if k > 1 {
-                        let mut ky = kx;
-                        ky[j] = (kx[j] as i32 + s * k as i32) as u16;
-                        let qy = grid.config(&ky);
-                        let mut delta = [0.0; MAX_DOF];
-                        delta[j] = qy[j] - qx[j];
-                        // Certified: y is free and so is the whole straight move x → y
-                        // (FreeTest::carry).
-                        if ft.carry(&dists[1][..m], &delta[..n], &mut buf[..m]) {
-                            match arena.find(&ky) {
-                                None => {
-                                    let meta = Meta {
-                                        parent: x,
-                                        g: mx.g + k,
-                                        h: h_min(&ky, cx.targets(dir), n).0,
-                                        state: State::FreeOpen,
-                                        dir: mx.dir,
-                                        root: mx.root,
-                                    };
-                                    match arena.insert(&ky, meta) {
-                                        Ok(y) => {
-                                            arena.set_distances(y, &buf[..m]);
-                                            arena.push(list_of(dir), y, w);
-                                            open[dir] += 1;
-                                            stats.generated += 1;
-                                            stats.long_steps += 1;
-                                            continue;
-                                        }
-                                        Err(Full) => {
-                                            out.status = Some(Status::OutOfMemory);
-                                            break 'succ;
-                                        }
-                                    }
-                                }
-                                Some(z) => {
-                                    let mz = arena.meta(z);
-                                    if mz.dir != mx.dir && mz.state != State::Colliding {
-                                        // The certified move reaches the other front.
-                                        if mz.state == State::Unchecked {
-                                            arena.set_distances(z, &buf[..m]);
-                                            arena.set_state(z, State::FreeOpen);
-                                        }
-                                        out.found(dir, x, Some(z));
-                                        break 'succ;
-                                    }
-                                    // Taken: one step instead.
-                                }
-                            }
-                        }
-                    }
+                    continue;
                 }
-                let v = kx[j] as i32 + s;
-                let mut ky = kx;
-                ky[j] = v as u16;
-                if let Some(z) = arena.find(&ky) {
-                    let mz = arena.meta(z);
-                    if mz.dir == mx.dir || mz.state == State::Colliding {
-                        continue;
-                    }
-                    if mz.state == State::Unchecked {
-                        // Test it from x (adjacent, free, buffered): the fronts meet if it is free.
-                        let mut delta = [0.0; MAX_DOF];
-                        delta[j] = -(s as Real) * grid.step[j];
-                        let free = ft.node_free(
-                            scene,
-                            &grid.config(&ky),
-                            Some((&dists[1][..m], &delta[..n])),
-                            &mut buf[..m],
-                        )?;
-                        if !free {
-                            arena.set_state(z, State::Colliding);
-                            stats.colliding += 1;
-                            continue;
-                        }
-                        arena.set_distances(z, &buf[..m]);
-                        arena.set_state(z, State::FreeOpen);
-                    }
-                    out.found(dir, x, Some(z));
-                    break 'succ;
-                }
-                let meta = Meta {
-                    parent: x,
-                    g: mx.g + 1,
-                    h: h_min(&ky, cx.targets(dir), n).0,
-                    state: State::Unchecked,
-                    dir: mx.dir,
-                    root: mx.root,
-                };
-                match arena.insert(&ky, meta) {
-                    Ok(y) => {
-                        arena.push(list_of(dir), y, w);
-                        open[dir] += 1;
-                        stats.generated += 1;
-                    }
-                    Err(Full) => {
-                        out.status = Some(Status::OutOfMemory);
-                        break 'succ;
-                    }
+                self.unit_step(x, mx, &kx, j, s)?;
+                if self.out.status.is_some() {
+                    return Ok(());
                 }
             }
         }
+        Ok(())
     }
 
-    stats.bytes_used = stats.bytes_used.max(arena.bytes_used());
-    let status = out.status.unwrap_or(Status::NoPath);
-    // Resolve which start and goal the path joins.
-    let (mut fwd_end, mut bwd_end) = (None, None);
-    let (mut si, mut gi) = (None, None);
-    if status == Status::Found {
-        let (a, b) = (out.a, out.b);
-        let da = arena.meta(a).dir;
-        match b {
-            Some(b) => {
-                if da == 0 {
-                    (fwd_end, bwd_end) = (Some(a), Some(b));
-                } else {
-                    (fwd_end, bwd_end) = (Some(b), Some(a));
-                }
+    /// The successor one step along joint `j` (sign `s`): a new node enters OPEN unchecked; a
+    /// node of the other direction is tested from `x` and, when the move is free, the fronts
+    /// meet.
+    fn unit_step(
+        &mut self,
+        x: u32,
+        mx: Meta,
+        kx: &GridNode,
+        j: usize,
+        s: i32,
+    ) -> Result<(), PlanError> {
+        let dir = Direction::from_index(mx.dir);
+        let m = self.cx.m;
+        let mut ky = *kx;
+        ky[j] = (kx[j] as i32 + s) as u16;
+        let h = h_min(&ky, self.cx.targets(dir), self.cx.grid.n).0;
+        if let Some(z) = self.arena.find(&ky) {
+            let mz = self.arena.meta(z);
+            if mz.blocked {
+                // Free, but not reached by a verified move: try again from x.
+                self.regenerate(z, x, mx, mx.g + 1, h);
+                return Ok(());
             }
-            None if da == 0 => fwd_end = Some(a),
-            None => bwd_end = Some(a),
-        }
-        let root_of = |x: u32| {
-            let mut x = x;
-            loop {
-                let p = arena.meta(x).parent;
-                if p == NONE {
-                    return arena.meta(x).root;
-                }
-                x = p;
+            if mz.dir == mx.dir || mz.state == State::Colliding {
+                return Ok(());
             }
-        };
-        si = fwd_end.map(root_of);
-        gi = bwd_end.map(root_of);
-        // A unidirectional end (or a shared start/goal node) names the reached terminal.
-        let reached = |dir: usize, x: u32| {
-            let k = arena.coords(x);
-            h_min(&k, cx.targets(dir), n).1 as u8
-        };
-        if si.is_none() {
-            si = Some(out.target.unwrap_or_else(|| reached(1, a)));
+            if mz.state == State::Unchecked {
+                // Test it from x (adjacent, free, buffered): the fronts meet if it is free.
+                let mut delta = [0.0; MAX_DOF];
+                delta[j] = -(s as Real) * self.cx.grid.step[j];
+                let margin = self.ft.node_free(
+                    self.scene,
+                    &self.cx.grid.config(&ky),
+                    Some((&self.dists[1][..m], &delta[..self.cx.grid.n])),
+                    &mut self.buf[..m],
+                )?;
+                if !self.meet_unchecked(x, mx, z, mz, margin)? {
+                    return Ok(());
+                }
+            } else if (mx.tight || mz.tight) && !self.joined(x, z, dir)? {
+                return Ok(());
+            }
+            self.out.found(dir, x, Some(z));
+            return Ok(());
         }
-        if gi.is_none() {
-            gi = Some(out.target.unwrap_or_else(|| reached(0, a)));
+        let meta = Meta {
+            parent: x,
+            g: mx.g + 1,
+            h,
+            state: State::Unchecked,
+            dir: mx.dir,
+            root: mx.root,
+            tight: false,
+            blocked: false,
+        };
+        self.generate(&ky, meta);
+        Ok(())
+    }
+
+    /// The search's result: which start and goal the path joins, and where its parts end.
+    fn finish(self) -> Run {
+        let arena = &self.arena;
+        let cx = self.cx;
+        let out = &self.out;
+        self.stats.bytes_used = self.stats.bytes_used.max(arena.bytes_used());
+        let status = out.status.unwrap_or(Status::NoPath);
+        let n = cx.grid.n;
+        let (mut fwd_end, mut bwd_end) = (None, None);
+        let (mut si, mut gi) = (None, None);
+        if status == Status::Found {
+            let (a, b) = (out.a, out.b);
+            let da = arena.meta(a).dir;
+            match b {
+                Some(b) => {
+                    if da == 0 {
+                        (fwd_end, bwd_end) = (Some(a), Some(b));
+                    } else {
+                        (fwd_end, bwd_end) = (Some(b), Some(a));
+                    }
+                }
+                None if da == 0 => fwd_end = Some(a),
+                None => bwd_end = Some(a),
+            }
+            let root_of = |x: u32| {
+                let mut x = x;
+                loop {
+                    let p = arena.meta(x).parent;
+                    if p == NONE {
+                        return arena.meta(x).root;
+                    }
+                    x = p;
+                }
+            };
+            si = fwd_end.map(root_of);
+            gi = bwd_end.map(root_of);
+            // A unidirectional end (or a shared start/goal node) names the reached terminal.
+            let reached = |dir: Direction, x: u32| {
+                let k = arena.coords(x);
+                h_min(&k, cx.targets(dir), n).1 as u8
+            };
+            if si.is_none() {
+                si = Some(
+                    out.target
+                        .unwrap_or_else(|| reached(Direction::Backward, a)),
+                );
+            }
+            if gi.is_none() {
+                gi = Some(out.target.unwrap_or_else(|| reached(Direction::Forward, a)));
+            }
+        }
+        Run {
+            status,
+            saved: arena.saved(),
+            fwd_end,
+            bwd_end,
+            start_index: si,
+            goal_index: gi,
+            reached_by: (status == Status::Found).then_some(out.dir),
+            via: out.via,
         }
     }
-    let dir_found = if out.dir == 0 {
-        Direction::Forward
-    } else {
-        Direction::Backward
-    };
-    Ok(Run {
-        status,
-        saved: arena.saved(),
-        fwd_end,
-        bwd_end,
-        start_index: si,
-        goal_index: gi,
-        reached_by: (status == Status::Found).then_some(dir_found),
-        via: out.via,
-    })
 }
 
+/// A long step's destination recomputes the checks whose carried bound is below
+/// `Δd_i + REFRESH_LEVEL·(τ_i − Δd_i)`.
+const REFRESH_LEVEL: Real = 0.5;
+
 /// The end of the loop.
-#[derive(Default)]
-struct Outcome {
-    status: Option<Status>,
+pub(super) struct Outcome {
+    pub status: Option<Status>,
     /// The node whose expansion (or pop) ended the search, its direction, and the other front's.
     a: u32,
     b: Option<u32>,
-    dir: usize,
+    dir: Direction,
     /// The target reached by a unidirectional search (or by a connection or via point).
-    target: Option<u8>,
+    pub target: Option<u8>,
     /// The via point between `a` and its target's terminal.
-    via: Option<Joints>,
+    pub via: Option<Joints>,
+}
+
+impl Default for Outcome {
+    fn default() -> Self {
+        Outcome {
+            status: None,
+            a: 0,
+            b: None,
+            dir: Direction::Forward,
+            target: None,
+            via: None,
+        }
+    }
 }
 
 impl Outcome {
-    fn found(&mut self, dir: usize, a: u32, b: Option<u32>) {
+    /// The search found a path: `a` (of `dir`) reached a target, or the other front at `b`.
+    pub fn found(&mut self, dir: Direction, a: u32, b: Option<u32>) {
         self.status = Some(Status::Found);
         self.dir = dir;
         self.a = a;
@@ -812,42 +711,9 @@ impl Outcome {
     }
 }
 
-/// The free test of node `k` with its parent's buffer (when it has one).
-#[allow(clippy::too_many_arguments)]
-fn test_from(
-    scene: &mut Scene<'_, '_, '_>,
-    ft: &mut FreeTest,
-    grid: &Grid,
-    arena: &Arena<'_>,
-    parent: u32,
-    k: &GridNode,
-    dists: &mut [[f32; MAX_CHECKS]; 2],
-    m: usize,
-) -> Result<bool, PlanError> {
-    let n = grid.n;
-    let q = grid.config(k);
-    let (out, pbuf) = dists.split_at_mut(1);
-    if parent == NONE {
-        return Ok(ft.node_free(scene, &q, None, &mut out[0][..m])?);
-    }
-    arena.distances(parent, &mut pbuf[0][..m]);
-    let kp = arena.coords(parent);
-    let qp = grid.config(&kp);
-    let mut delta = [0.0; MAX_DOF];
-    for j in 0..n {
-        delta[j] = q[j] - qp[j];
-    }
-    Ok(ft.node_free(
-        scene,
-        &q,
-        Some((&pbuf[0][..m], &delta[..n])),
-        &mut out[0][..m],
-    )?)
-}
-
 /// The L1 distance in steps from `k` to the nearest of `targets`, and that target's index (the
 /// first on ties).
-fn h_min(k: &GridNode, targets: &[GridNode], n: usize) -> (u32, usize) {
+pub(super) fn h_min(k: &GridNode, targets: &[GridNode], n: usize) -> (u32, usize) {
     let mut best = (u32::MAX, 0);
     for (i, t) in targets.iter().enumerate() {
         let d: u32 = (0..n)
@@ -890,87 +756,4 @@ fn make_grid(scene: &Scene<'_, '_, '_>, disc: &Discretization) -> Result<Grid, P
         };
     }
     Ok(g)
-}
-
-fn validate(grid: &Grid, q: &Joints, t: Terminal) -> Result<(), PlanError> {
-    if q.dof() != grid.n {
-        return Err(PlanError::DofMismatch(t));
-    }
-    for j in 0..grid.n {
-        if !q[j].is_finite() {
-            return Err(PlanError::NonFinite(t));
-        }
-    }
-    for j in 0..grid.n {
-        if q[j] < grid.min[j] || q[j] > grid.max[j] {
-            return Err(PlanError::OutOfLimits {
-                terminal: t,
-                joint: j as u8,
-            });
-        }
-    }
-    Ok(())
-}
-
-/// The grid node a terminal joins: the nearest corner of its grid cell that passes the free test
-/// and is reached by a verified straight segment.
-fn snap(
-    scene: &mut Scene<'_, '_, '_>,
-    ft: &mut FreeTest,
-    grid: &Grid,
-    q: &Joints,
-    t: Terminal,
-    buf: &mut [f32],
-) -> Result<GridNode, PlanError> {
-    let n = grid.n;
-    if !ft.segment_free(scene, q, q)? {
-        return Err(PlanError::InCollision(t));
-    }
-    // Cell corners by distance in steps (ties by corner index: deterministic).
-    let mut lo = [0u16; MAX_DOF];
-    let mut frac = [0.0; MAX_DOF];
-    for j in 0..n {
-        let u = ((q[j] - grid.min[j]) / grid.step[j]).clamp(0.0, grid.count[j] as Real);
-        let f = libm::floor(u);
-        lo[j] = f as u16;
-        frac[j] = u - f;
-    }
-    let corners = 1usize << n;
-    let mut cand: [(Real, u16); 1 << MAX_DOF] = [(0.0, 0); 1 << MAX_DOF];
-    for (c, e) in cand.iter_mut().enumerate().take(corners) {
-        let mut d = 0.0;
-        for j in 0..n {
-            let up = (c >> j) & 1 == 1;
-            let x = if up { 1.0 - frac[j] } else { frac[j] };
-            d += x * x;
-        }
-        *e = (d, c as u16);
-    }
-    cand[..corners].sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-    let mut tried: heapless::Vec<GridNode, 8> = heapless::Vec::new();
-    for &(_, c) in &cand[..corners] {
-        let mut k = [0u16; MAX_DOF];
-        for j in 0..n {
-            let up = (c >> j) & 1 == 1;
-            k[j] = if up && lo[j] < grid.count[j] {
-                lo[j] + 1
-            } else {
-                lo[j]
-            };
-        }
-        // Clamped corners repeat; only the most recent few are remembered (a repeat costs a
-        // test, never correctness).
-        if tried.contains(&k) {
-            continue;
-        }
-        if tried.is_full() {
-            tried.remove(0);
-        }
-        let _ = tried.push(k);
-        let qk = grid.config(&k);
-        if ft.node_free(scene, &qk, None, buf)? && ft.segment_free(scene, q, &qk)? {
-            return Ok(k);
-        }
-    }
-    Err(PlanError::NotConnectable(t))
 }

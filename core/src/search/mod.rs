@@ -24,7 +24,8 @@
 //!   [`Plan::reached_by`] says which direction's expansion did.
 //! - Terminals: continuous start and goal configurations are joined to a grid node by a verified
 //!   straight segment ([`crate::collision::FreeTest::segment_free`]); the nearest corner of the
-//!   surrounding grid cell that passes the free test and the segment check is taken.
+//!   surrounding grid cell that passes the free test and the segment check is taken (with
+//!   [`PlanOptions::tight`], failing that, the nearest corner the segment check reaches).
 //!
 //! ## Beyond the paper (each an option of [`PlanOptions`], on by default; [`PlanOptions::paper`]
 //! switches them off)
@@ -52,6 +53,10 @@
 //!   this way at the price of a few segment checks instead of filling it node by node (the
 //!   median task of `ptp-bench` got 3.5× faster when the stall before a try went from 128
 //!   expansions to 4).
+//! - **Tight nodes** ([`PlanOptions::tight`]): a node that fails the half-cell margin but whose
+//!   configuration is free is still taken, and every move to or from it is verified as a
+//!   segment instead of certified by the boxes. Goals a few millimetres from a part (grasps,
+//!   welds, insertions) join the search, and passages narrower than the margin can be passed.
 //!
 //! ## Outcomes
 //! [`Status::Found`]; [`Status::NoPath`] when a direction's OPEN list is exhausted: no path
@@ -112,7 +117,13 @@
 
 mod arena;
 mod astar;
+mod connect;
+mod front;
+mod long_step;
 mod smooth;
+mod terminal;
+mod tight;
+mod via;
 
 pub use arena::GridNode;
 pub use astar::{MAX_DIRECT, plan};
@@ -155,6 +166,33 @@ pub enum Direction {
     Forward,
     /// From a goal.
     Backward,
+}
+
+impl Direction {
+    /// 0 forward, 1 backward: the index of per-direction arrays and of [`arena`]'s node field.
+    pub(crate) const fn index(self) -> usize {
+        match self {
+            Direction::Forward => 0,
+            Direction::Backward => 1,
+        }
+    }
+
+    /// The direction of index `i` (0 forward, anything else backward).
+    pub(crate) const fn from_index(i: u8) -> Direction {
+        if i == 0 {
+            Direction::Forward
+        } else {
+            Direction::Backward
+        }
+    }
+
+    /// The other direction.
+    pub(crate) const fn other(self) -> Direction {
+        match self {
+            Direction::Forward => Direction::Backward,
+            Direction::Backward => Direction::Forward,
+        }
+    }
 }
 
 /// How a search ended.
@@ -279,6 +317,11 @@ pub struct PlanOptions {
     /// configurations drawn (deterministically) around the straight move from a node to its
     /// nearest target, each joined to both by verified segments (beyond the paper; 0 = off).
     pub via_points: u16,
+    /// Take nodes and terminal corners that fail the half-cell margin but whose configuration
+    /// is free, every move to or from them verified as a segment (beyond the paper; see the
+    /// module docs): goals a few millimetres from a part, and passages narrower than the
+    /// margin.
+    pub tight: bool,
     /// Stop with [`Status::BudgetExhausted`] once this instant has passed (`std` builds only;
     /// the core itself has no clock and offers the cancel callback of [`plan`] instead). Asked
     /// where the callback is: before the direct connection and every 64 iterations of the
@@ -298,6 +341,7 @@ impl Default for PlanOptions {
             connect: true,
             max_step: 64,
             via_points: 4,
+            tight: true,
             #[cfg(feature = "std")]
             deadline: None,
         }
@@ -306,13 +350,14 @@ impl Default for PlanOptions {
 
 impl PlanOptions {
     /// The paper's planner: no direct connection, no connection attempts, unit steps, no via
-    /// points (the other fields as given).
+    /// points, no tight nodes (the other fields as given).
     pub fn paper(self) -> PlanOptions {
         PlanOptions {
             direct: false,
             connect: false,
             max_step: 1,
             via_points: 0,
+            tight: false,
             ..self
         }
     }
@@ -342,6 +387,11 @@ pub struct PlanStats {
     /// The search with long steps exhausted OPEN and was repeated with unit steps (whose
     /// exhaustion proves [`Status::NoPath`]); the counters cover both.
     pub unit_rerun: bool,
+    /// Nodes (and terminal corners reached in the search) taken below the half-cell margin
+    /// ([`PlanOptions::tight`]).
+    pub tight_nodes: u64,
+    /// Moves verified as segments because one end was tight or below the margin.
+    pub tight_moves: u64,
     /// The free test's counters: distance computations done and skipped, per-check hits.
     pub collision: CollisionStats,
     /// Bytes of the smallest block that would have held the nodes stored (records, heap slots

@@ -1,0 +1,157 @@
+//! The continuous starts and goals: their validation, the grid node each joins (snapping), and
+//! the direct connection of a start/goal pair before any search.
+
+// Joint-indexed loops over several parallel arrays read better with an index.
+#![allow(clippy::needless_range_loop)]
+
+use super::arena::GridNode;
+use super::{Grid, MAX_DIRECT, MAX_TERMINALS, PlanError, PlanStats, Terminal};
+use crate::collision::FreeTest;
+use crate::kinematics::{Joints, MAX_DOF};
+use crate::math::Real;
+use crate::scene::Scene;
+
+/// A terminal's joint count, finiteness and limits.
+pub(super) fn validate(grid: &Grid, q: &Joints, t: Terminal) -> Result<(), PlanError> {
+    if q.dof() != grid.n {
+        return Err(PlanError::DofMismatch(t));
+    }
+    for j in 0..grid.n {
+        if !q[j].is_finite() {
+            return Err(PlanError::NonFinite(t));
+        }
+    }
+    for j in 0..grid.n {
+        if q[j] < grid.min[j] || q[j] > grid.max[j] {
+            return Err(PlanError::OutOfLimits {
+                terminal: t,
+                joint: j as u8,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The grid node a terminal joins, and whether it is tight: the nearest corner of the
+/// terminal's grid cell that passes the free test and is reached by a verified straight
+/// segment; with `tight` (no corner passes the half-cell margin, as next to a grasp), the
+/// nearest corner reached by a verified segment at all, which the search then leaves by
+/// verified segments too.
+pub(super) fn snap(
+    scene: &mut Scene<'_, '_, '_>,
+    ft: &mut FreeTest,
+    grid: &Grid,
+    q: &Joints,
+    t: Terminal,
+    tight: bool,
+    buf: &mut [f32],
+) -> Result<(GridNode, bool), PlanError> {
+    let n = grid.n;
+    if !ft.segment_free(scene, q, q)? {
+        return Err(PlanError::InCollision(t));
+    }
+    // Cell corners by distance in steps (ties by corner index: deterministic).
+    let mut lo = [0u16; MAX_DOF];
+    let mut frac = [0.0; MAX_DOF];
+    for j in 0..n {
+        let u = ((q[j] - grid.min[j]) / grid.step[j]).clamp(0.0, grid.count[j] as Real);
+        let f = libm::floor(u);
+        lo[j] = f as u16;
+        frac[j] = u - f;
+    }
+    let corners = 1usize << n;
+    let mut cand: [(Real, u16); 1 << MAX_DOF] = [(0.0, 0); 1 << MAX_DOF];
+    for (c, e) in cand.iter_mut().enumerate().take(corners) {
+        let mut d = 0.0;
+        for j in 0..n {
+            let up = (c >> j) & 1 == 1;
+            let x = if up { 1.0 - frac[j] } else { frac[j] };
+            d += x * x;
+        }
+        *e = (d, c as u16);
+    }
+    cand[..corners].sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let corner = |c: u16| {
+        let mut k = [0u16; MAX_DOF];
+        for j in 0..n {
+            let up = (c >> j) & 1 == 1;
+            k[j] = if up && lo[j] < grid.count[j] {
+                lo[j] + 1
+            } else {
+                lo[j]
+            };
+        }
+        k
+    };
+    // Corners that failed the margin, for the tight pass (in the same order).
+    let mut narrow = [0u16; 1 << MAX_DOF];
+    let mut narrow_len = 0;
+    let mut tried: heapless::Vec<GridNode, 8> = heapless::Vec::new();
+    for &(_, c) in &cand[..corners] {
+        let k = corner(c);
+        // Clamped corners repeat; only the most recent few are remembered (a repeat costs a
+        // test, never correctness).
+        if tried.contains(&k) {
+            continue;
+        }
+        if tried.is_full() {
+            tried.remove(0);
+        }
+        let _ = tried.push(k);
+        let qk = grid.config(&k);
+        if !ft.node_free(scene, &qk, None, buf)? {
+            narrow[narrow_len] = c;
+            narrow_len += 1;
+        } else if ft.segment_free(scene, q, &qk)? {
+            return Ok((k, false));
+        }
+    }
+    if tight {
+        for &c in &narrow[..narrow_len] {
+            let k = corner(c);
+            if ft.segment_free(scene, q, &grid.config(&k))? {
+                return Ok((k, true));
+            }
+        }
+    }
+    Err(PlanError::NotConnectable(t))
+}
+
+/// The first start/goal pair, nearest (Euclidean in joint space, ties by index) first, whose
+/// straight segment is verified free; at most [`MAX_DIRECT`] pairs are tried.
+pub(super) fn direct(
+    scene: &mut Scene<'_, '_, '_>,
+    ft: &mut FreeTest,
+    starts: &[Joints],
+    goals: &[Joints],
+    stats: &mut PlanStats,
+) -> Result<Option<(u8, u8)>, PlanError> {
+    // Tried pairs, one bit per (start, goal).
+    let mut tried = [0u64; MAX_TERMINALS];
+    let dist = |a: &Joints, b: &Joints| -> Real {
+        a.iter().zip(b.iter()).map(|(x, y)| (x - y) * (x - y)).sum()
+    };
+    for _ in 0..MAX_DIRECT.min(starts.len() * goals.len()) {
+        let mut best: Option<(Real, usize, usize)> = None;
+        for (i, a) in starts.iter().enumerate() {
+            for (k, b) in goals.iter().enumerate() {
+                if tried[i] >> k & 1 == 1 {
+                    continue;
+                }
+                let d = dist(a, b);
+                if best.is_none_or(|(bd, _, _)| d < bd) {
+                    best = Some((d, i, k));
+                }
+            }
+        }
+        let Some((_, i, k)) = best else {
+            break;
+        };
+        tried[i] |= 1 << k;
+        stats.connect_attempts += 1;
+        if ft.segment_free(scene, &starts[i], &goals[k])? {
+            return Ok(Some((i as u8, k as u8)));
+        }
+    }
+    Ok(None)
+}
