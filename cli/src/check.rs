@@ -89,11 +89,20 @@ pub fn run(a: &CheckArgs) -> u8 {
             } else {
                 format!("{what} {idx}")
             };
+            let q = if k < ns {
+                &t.starts[k]
+            } else {
+                &t.goals[k - ns]
+            };
+            let what_collides = match loaded.diagnose(q) {
+                Ok(Some(d)) => format!(": {d}"),
+                _ => String::new(),
+            };
             errors.push(input.error(
                 ErrorKind::Task,
                 &format!("tasks[{i}].{key}"),
                 format!(
-                    "task '{}': {which} is in collision (clearance {:.6} m)",
+                    "task '{}': {which} is in collision (clearance {:.6} m){what_collides}",
                     t.name, clearance
                 ),
             ));

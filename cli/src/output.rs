@@ -1,7 +1,7 @@
 //! What `mgp plan` prints and writes: result objects, path files.
 
 use mgp_core::kinematics::Joints;
-use mgp_core::scene_file::TaskOutcome;
+use mgp_core::scene_file::{Diagnosis, TaskOutcome};
 use mgp_core::search::Status;
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
@@ -46,6 +46,8 @@ pub struct TaskResult<'o> {
     pub timed_out: bool,
     /// The path files written.
     pub files: Vec<PathBuf>,
+    /// For a start or goal that collides or cannot be joined: what it is nearest to.
+    pub diagnosis: Option<Diagnosis>,
 }
 
 impl TaskResult<'_> {
@@ -77,12 +79,24 @@ impl TaskResult<'_> {
                 "goal_index": o.goal_index,
                 "files": self.files.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
             }),
-            Err(e) => json!({
-                "task": self.task,
-                "solved": false,
-                "status": "error",
-                "error": e,
-            }),
+            Err(e) => {
+                let mut v = json!({
+                    "task": self.task,
+                    "solved": false,
+                    "status": "error",
+                    "error": e,
+                });
+                if let Some(d) = &self.diagnosis {
+                    v["nearest"] = json!({
+                        "body": d.body,
+                        "other": d.other,
+                        "distance_m": d.distance,
+                        "colliding": d.colliding,
+                        "margin_m": d.margin,
+                    });
+                }
+                v
+            }
         }
     }
 
@@ -123,7 +137,10 @@ impl TaskResult<'_> {
                 }
                 line
             }
-            Err(e) => format!("task '{}': error: {e}", self.task),
+            Err(e) => match &self.diagnosis {
+                Some(d) => format!("task '{}': error: {e}: {d}", self.task),
+                None => format!("task '{}': error: {e}", self.task),
+            },
         }
     }
 }

@@ -4,6 +4,7 @@ use crate::args::PlanArgs;
 use crate::output::{TaskResult, slug, write_path_files};
 use crate::{EXIT_BAD_INPUT, EXIT_OK, EXIT_UNSOLVED};
 use mgp_core::scene_file::Loaded;
+use mgp_core::search::{PlanError, Terminal};
 use std::cell::Cell;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -84,11 +85,20 @@ pub fn run(a: &PlanArgs) -> u8 {
             false
         };
         let outcome = loaded.plan_task(i, &mut memory, Some(&mut cancel));
+        // A terminal that collides or cannot be joined: what it is nearest to.
+        let terminal = match &outcome {
+            Err(PlanError::InCollision(t) | PlanError::NotConnectable(t)) => match *t {
+                Terminal::Start(k) => task.starts.get(k as usize),
+                Terminal::Goal(k) => task.goals.get(k as usize),
+            },
+            _ => None,
+        };
         let mut result = TaskResult {
             task: task.name.clone(),
             outcome: outcome.as_ref().map_err(|e| e.to_string()),
             timed_out: timed_out.get(),
             files: Vec::new(),
+            diagnosis: terminal.and_then(|q| loaded.diagnose(q).ok().flatten()),
         };
         match &outcome {
             Ok(o) if result.solved() => {

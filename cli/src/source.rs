@@ -73,8 +73,9 @@ pub fn load(src: &Source) -> Result<Input, SceneFileError> {
             let d = import_with(scene, request, &robot, spec)
                 .map_err(moveit_error)?
                 .description;
-            let loaded = Loaded::with_robot(d, plain)
+            let mut loaded = Loaded::with_robot(d, plain)
                 .map_err(|e| SceneFileError::new(e.kind, request, e.message))?;
+            loaded.name_bodies(&mgp_core::scene_file::urdf_body_names(&robot.robot));
             Ok(Input {
                 loaded,
                 text: None,

@@ -745,3 +745,56 @@ fn an_empty_pose_list_is_bad_input() {
     }
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// A goal in collision names the two bodies and their distance: `mgp check` (text and JSON),
+/// `mgp plan` (text and JSON). The goal lowers the arm into the wall (the same edit as in
+/// `check_reports_errors_at_their_line`).
+#[test]
+fn colliding_goal_names_what_touches() {
+    let (path, _) = broken(
+        "diagnosis",
+        "goal = [0, 60, -120, 0, 30, 0]",
+        "goal = [0, -30, -90, 0, 0, 0]",
+    );
+    let p = path.to_str().unwrap();
+    let o = mgp(&["check", p]);
+    let err = text(&o.stderr);
+    // (The table's top and the wall both touch this arm; the first check that finds one
+    // names it.)
+    assert!(
+        err.contains("goal is in collision (clearance 0.000000 m): link '"),
+        "{err}"
+    );
+    assert!(err.contains("' touches obstacle 'wall'"), "{err}");
+    let o = mgp(&[
+        "plan",
+        p,
+        "--quiet",
+        "--out",
+        path.parent().unwrap().to_str().unwrap(),
+    ]);
+    let out = text(&o.stdout);
+    assert!(
+        out.contains("goal 0 is in collision: link '") && out.contains("touches obstacle 'wall'"),
+        "{out}"
+    );
+    let o = mgp(&[
+        "plan",
+        p,
+        "--quiet",
+        "--json",
+        "--out",
+        path.parent().unwrap().to_str().unwrap(),
+    ]);
+    let line = text(&o.stdout)
+        .lines()
+        .find(|l| l.contains("\"status\":\"error\""))
+        .unwrap()
+        .to_string();
+    let j: serde_json::Value = serde_json::from_str(&line).unwrap();
+    assert_eq!(j["nearest"]["other"], "obstacle 'wall'");
+    assert_eq!(j["nearest"]["colliding"], true);
+    assert_eq!(j["nearest"]["distance_m"], 0.0);
+    assert!(j["nearest"]["body"].as_str().unwrap().starts_with("link '"));
+    let _ = std::fs::remove_dir_all(path.parent().unwrap());
+}

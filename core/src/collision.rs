@@ -167,6 +167,27 @@ pub struct FreeTest {
     pub stats: CollisionStats,
 }
 
+/// The nearest pair of one configuration ([`FreeTest::nearest`]): for a terminal that collides
+/// or cannot be joined, what it is close to.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Nearest {
+    /// The check: a body against the obstacles, or a pair of bodies.
+    pub check: Check,
+    /// Index of the check in [`FreeTest::checks`].
+    pub index: usize,
+    /// The distance (0 when touching or overlapping; a lower bound `≥ cap` when nothing is
+    /// nearer than the cap).
+    pub distance: Real,
+    /// True when the pair touches or overlaps (or its distance cannot be decided).
+    pub colliding: bool,
+    /// The body of the first object (for [`Check::Obstacles`], the moving body).
+    pub body: usize,
+    /// The other side: the obstacle object's index for [`Check::Obstacles`], else the body.
+    pub other: usize,
+    /// The free test's margin `Δd_i` of this check at this grid: the clearance a node needs.
+    pub margin: Real,
+}
+
 /// What one check at one configuration established.
 enum Verdict {
     /// A lower bound of the distance (exact when below the threshold).
@@ -628,17 +649,87 @@ impl FreeTest {
         Ok(true)
     }
 
+    /// The check nearest to collision at `q` and what it is between (distances exact below
+    /// `cap`); `None` when the scene has no checks. For messages, not for planning: every check
+    /// is computed.
+    pub fn nearest(
+        &mut self,
+        scene: &mut Scene<'_, '_, '_>,
+        q: &[Real],
+        cap: Real,
+    ) -> Result<Option<Nearest>, SceneError> {
+        scene.stage_configuration(q)?;
+        self.stats.placements += 1;
+        let mut best: Option<Nearest> = None;
+        for i in 0..self.checks.len() {
+            let threshold = best.map_or(cap, |b| b.distance.min(cap));
+            let (d, colliding, objects) = match self.query_class(scene, i, threshold) {
+                Ok(ClassDistance::Colliding { object_a, object_b }) => {
+                    (0.0, true, Some((object_a, object_b)))
+                }
+                Ok(ClassDistance::Separated(n)) => {
+                    (n.distance, false, Some((n.object_a, n.object_b)))
+                }
+                Ok(ClassDistance::AtLeast(d)) => (d, false, None),
+                Err(_) => (0.0, true, None),
+            };
+            if best.is_some_and(|b| d >= b.distance) {
+                continue;
+            }
+            let robot = scene.robot_class();
+            let body_of = |o: usize| robot.objects().get(o).map_or(0, |x| x.group() as usize);
+            let (body, other) = match (self.checks[i], objects) {
+                (Check::Obstacles { .. }, Some((a, b))) => (body_of(a), b),
+                (Check::Obstacles { body }, None) => (body as usize, usize::MAX),
+                (Check::SelfPair { .. }, Some((a, b))) => (body_of(a), body_of(b)),
+                (Check::SelfPair { a, b }, None) => (a as usize, b as usize),
+            };
+            best = Some(Nearest {
+                check: self.checks[i],
+                index: i,
+                distance: d,
+                colliding,
+                body,
+                other,
+                margin: self.free_bound[i],
+            });
+            if colliding {
+                break;
+            }
+        }
+        Ok(best)
+    }
+
     /// One check at the scene's current (staged) configuration: its bodies are placed first.
     fn query(&mut self, scene: &mut Scene<'_, '_, '_>, i: usize, threshold: Real) -> Verdict {
-        if scene.place_for(&self.checks[i]).is_err() {
+        match self.query_class(scene, i, threshold) {
+            Ok(ClassDistance::Colliding { .. }) => Verdict::Colliding,
+            Ok(d) => Verdict::Bound(d.distance()),
+            Err(_) => {
+                self.stats.errors += 1;
+                Verdict::Colliding
+            }
+        }
+    }
+
+    /// The hierarchical query of check `i` (see [`FreeTest::query`]).
+    fn query_class(
+        &mut self,
+        scene: &mut Scene<'_, '_, '_>,
+        i: usize,
+        threshold: Real,
+    ) -> Result<ClassDistance, GeometryError> {
+        if let Err(e) = scene.place_for(&self.checks[i]) {
             // A body that cannot be placed is not verified free.
-            self.stats.errors += 1;
-            return Verdict::Colliding;
+            return Err(match e {
+                SceneError::Geometry(g) => g,
+                _ => GeometryError::NonFinite,
+            });
         }
         let obstacles = scene.obstacles();
         let robot = scene.robot_class();
         let h = &mut self.stats.hierarchy;
-        let r: Result<ClassDistance, GeometryError> = match (self.checks[i], self.roots[i]) {
+        match (self.checks[i], self.roots[i]) {
             // The same search as the group queries below, without finding the roots again.
             (Check::Obstacles { .. }, Some((ra, rb))) => {
                 subtree_distance(robot, ra, obstacles, rb, threshold, h)
@@ -651,14 +742,6 @@ impl FreeTest {
             }
             (Check::SelfPair { a, b }, None) => {
                 group_pairs_distance(robot, &[(a as u32, b as u32)], threshold, h)
-            }
-        };
-        match r {
-            Ok(ClassDistance::Colliding { .. }) => Verdict::Colliding,
-            Ok(d) => Verdict::Bound(d.distance()),
-            Err(_) => {
-                self.stats.errors += 1;
-                Verdict::Colliding
             }
         }
     }

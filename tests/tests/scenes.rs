@@ -581,5 +581,8 @@ fn loader_not_connectable_is_the_planners_cell_corner_test() {
     // configuration of at least 1 mm clearance joins the search (issue 11).
     assert!(margin_rule > 0, "the sample exercises the margin");
     assert!(tight, "the scene files plan with tight nodes");
-    assert_eq!(dropped, 0, "a configuration with 1 mm clearance was dropped");
+    assert_eq!(
+        dropped, 0,
+        "a configuration with 1 mm clearance was dropped"
+    );
 }

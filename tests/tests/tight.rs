@@ -221,3 +221,65 @@ fn goals_millimetres_from_a_part_are_reached_and_fcl_free() {
         "only {paper_rejected} failed without"
     );
 }
+
+/// `FreeTest::nearest` (what the messages of a colliding or unjoinable terminal name) against
+/// FCL on random configurations of the cell: the same smallest distance (FCL's libccd is
+/// within 1e-4 m on capsule–box pairs), the same pair for at least 90 % of them (the rest are
+/// ties), and touching exactly where FCL finds a contact.
+#[test]
+fn nearest_pair_agrees_with_fcl() {
+    use mgp_core::collision::FreeTest;
+    use mgp_core::scene::Check;
+    let robot = builtin::robot_model(Model::Puma260).unwrap();
+    let mut objs: Vec<Object<'static>> = BOXES.iter().map(|(c, h)| cuboid(*c, *h)).collect();
+    let mut world = FclWorld::new(&robot, &objs).unwrap();
+    let mut nodes = vec![Node::EMPTY; nodes_needed(objs.len())];
+    let cell = Class::new(&mut objs, &mut nodes).unwrap();
+    let mut parts = RobotParts::new(&robot).unwrap();
+    let mut scene = Scene::new(&robot, &mut parts, &cell).unwrap();
+    let reach =
+        Reach::with_segment_radii(robot.chain(), &robot.segment_radii(), robot.tool_radius())
+            .unwrap();
+    let disc = Discretization::optimal(robot.chain(), &reach, DX).unwrap();
+    let mut ft = FreeTest::new(&scene, disc.steps(), Default::default()).unwrap();
+    let joints = robot.chain().joints();
+    let mut rng = Rng(5);
+    let (mut touching, mut named, mut total) = (0, 0, 0);
+    for _ in 0..400 {
+        let mut q = Joints::zeros(6);
+        for j in 0..6 {
+            q[j] = joints[j].min + rng.next() * (joints[j].max - joints[j].min);
+        }
+        let n = ft.nearest(&mut scene, &q, 10.0).unwrap().unwrap();
+        let (d, contact) = world.clearance(&robot, &q, true).unwrap();
+        if d == 0.0 || n.colliding {
+            assert!(
+                n.colliding && d < 1e-9,
+                "{q:?}: mgp {n:?}, FCL {d} {contact:?}"
+            );
+            touching += 1;
+            continue;
+        }
+        assert!(
+            (n.distance - d).abs() < 1e-4,
+            "{q:?}: mgp {n:?}, FCL {d} {contact:?}"
+        );
+        let same = match (n.check, contact) {
+            (Check::Obstacles { .. }, Contact::Obstacle { body, obstacle }) => {
+                n.body == body && n.other == obstacle
+            }
+            (Check::SelfPair { .. }, Contact::SelfPair { a, b }) => {
+                (n.body, n.other) == (a, b) || (n.body, n.other) == (b, a)
+            }
+            _ => false,
+        };
+        // Another pair at the same distance (within the 1e-4 above) is a tie, not an error.
+        named += usize::from(same);
+        total += 1;
+    }
+    eprintln!("touching {touching}, the same pair as FCL named {named} of {total}");
+    assert!(
+        touching > 10 && named * 10 > total * 9,
+        "touching {touching}, named {named}"
+    );
+}

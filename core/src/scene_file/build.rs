@@ -59,6 +59,54 @@ pub struct Loaded {
     pub tasks: Vec<LoadedTask>,
     /// The multi-goal tasks, resolved (poses through IK, colliding configurations dropped).
     pub multi_goal: Vec<LoadedMultiGoal>,
+    /// A name per robot body for messages (base, links, tool): the model's link names, or the
+    /// URDF links of each body.
+    pub body_names: Vec<String>,
+}
+
+/// What a configuration is nearest to ([`Loaded::diagnose`]): for a start or goal that
+/// collides or cannot be joined to the search.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Diagnosis {
+    /// The robot body nearest to collision (`link 'forearm_link'`, `tool`).
+    pub body: String,
+    /// What it is near: an obstacle (`obstacle 'panel'`) or another body.
+    pub other: String,
+    /// Their distance (m; 0 when touching or overlapping).
+    pub distance: Real,
+    /// True when they touch or overlap.
+    pub colliding: bool,
+    /// The clearance the free test's margin asks of this pair at this grid (m): a grid node
+    /// needs more than this; below it the planner joins by verified moves.
+    pub margin: Real,
+}
+
+impl core::fmt::Display for Diagnosis {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        if self.colliding {
+            write!(f, "{} touches {}", self.body, self.other)
+        } else {
+            write!(
+                f,
+                "{} is {:.4} m from {} (the grid's free-test margin for this pair is {:.4} m)",
+                self.body, self.distance, self.other, self.margin
+            )
+        }
+    }
+}
+
+/// The body names of a URDF robot: the first URDF link of each body (`+N` more when several
+/// links are fixed together), and `tool` for a body without links.
+pub fn urdf_body_names(robot: &crate::urdf::ImportedRobot) -> Vec<String> {
+    robot
+        .body_links
+        .iter()
+        .map(|links| match links.as_slice() {
+            [] => "tool".to_string(),
+            [one] => one.clone(),
+            [first, rest @ ..] => format!("{first} (+{} fixed links)", rest.len()),
+        })
+        .collect()
 }
 
 /// Why a pose of a multi-goal task has no configuration (reported per pose; the rest of the
@@ -365,11 +413,18 @@ fn part_of(p: &PlacedShape, frame: &Iso3) -> Option<Part<'static>> {
     })
 }
 
-/// The robot of `d` as its model or URDF describes it (no base pose, no scene tool).
-fn plain_robot(d: &SceneDescription, base_dir: &Path) -> Result<Robot<'static>, Invalid> {
+/// The robot of `d` as its model or URDF describes it (no base pose, no scene tool) and, for a
+/// URDF, its body names ([`urdf_body_names`]).
+fn plain_robot_named(
+    d: &SceneDescription,
+    base_dir: &Path,
+) -> Result<(Robot<'static>, Option<Vec<String>>), Invalid> {
     let robot_err = |m: String| Invalid::of(ErrorKind::Robot, "robot", m);
     Ok(match &d.robot {
-        RobotSpec::Builtin(m) => builtin::robot_model(*m).map_err(|e| robot_err(e.to_string()))?,
+        RobotSpec::Builtin(m) => (
+            builtin::robot_model(*m).map_err(|e| robot_err(e.to_string()))?,
+            None,
+        ),
         RobotSpec::Urdf(u) => {
             let rel = |p: &Path| {
                 if p.is_absolute() {
@@ -386,7 +441,11 @@ fn plain_robot(d: &SceneDescription, base_dir: &Path) -> Result<Robot<'static>, 
             };
             let imported = import_urdf(rel(&u.urdf), &opts)
                 .map_err(|e| Invalid::of(ErrorKind::Robot, "robot.urdf", e.to_string()))?;
-            imported.robot().map_err(|e| robot_err(e.to_string()))?
+            let names = urdf_body_names(&imported);
+            (
+                imported.robot().map_err(|e| robot_err(e.to_string()))?,
+                Some(names),
+            )
         }
     })
 }
@@ -394,7 +453,7 @@ fn plain_robot(d: &SceneDescription, base_dir: &Path) -> Result<Robot<'static>, 
 /// The robot of `d`: model or URDF, base pose, TCP, tool geometry and the tool's pairs.
 #[cfg(test)]
 fn robot_of(d: &SceneDescription, base_dir: &Path) -> Result<Robot<'static>, Invalid> {
-    dress(d, plain_robot(d, base_dir)?)
+    dress(d, plain_robot_named(d, base_dir)?.0)
 }
 
 /// `plain` with the base pose, the TCP, the tool geometry and the tool's pairs of `d`.
@@ -566,8 +625,23 @@ impl Loaded {
     /// solution within the limits.
     pub fn new(description: SceneDescription, base_dir: &Path) -> Result<Loaded, Invalid> {
         description.validate()?;
-        let plain = plain_robot(&description, base_dir)?;
-        Loaded::with_robot(description, plain)
+        let (plain, names) = plain_robot_named(&description, base_dir)?;
+        let mut loaded = Loaded::with_robot(description, plain)?;
+        if let Some(names) = names {
+            loaded.name_bodies(&names);
+        }
+        Ok(loaded)
+    }
+
+    /// Takes the body names of the robot's source (e.g. [`urdf_body_names`]) where it has
+    /// them; the base and the scene's tool keep theirs.
+    pub fn name_bodies(&mut self, names: &[String]) {
+        let tool = self.robot.geometry().tool_body();
+        for (b, name) in names.iter().enumerate() {
+            if b > 0 && b < tool && b < self.body_names.len() {
+                self.body_names[b] = name.clone();
+            }
+        }
     }
 
     /// As [`Loaded::new`] with the robot already built (e.g. imported once for a MoveIt
@@ -639,6 +713,17 @@ impl Loaded {
         for (i, m) in d.multi_goal.iter().enumerate() {
             multi_goal.push(resolve_multi_goal(d, &robot, m, i)?);
         }
+        let bodies = robot.geometry().body_count();
+        let body_names = (0..bodies)
+            .map(|b| match (&description.robot, b) {
+                (_, 0) => "base".to_string(),
+                (_, b) if b == robot.geometry().tool_body() => "tool".to_string(),
+                (RobotSpec::Builtin(m), b) => builtin::link_names(*m)
+                    .get(b)
+                    .map_or_else(|| format!("link {b}"), |s| s.to_string()),
+                (RobotSpec::Urdf(_), b) => format!("link {b}"),
+            })
+            .collect();
         let mut loaded = Loaded {
             description,
             robot,
@@ -647,6 +732,7 @@ impl Loaded {
             options,
             tasks,
             multi_goal,
+            body_names,
         };
         loaded.drop_colliding_pose_goals()?;
         loaded.drop_colliding_multi_goal_configs()?;
@@ -831,6 +917,36 @@ impl Loaded {
                 })
                 .collect::<Result<Vec<_>, SceneError>>()
         })?
+    }
+
+    /// What configuration `q` is nearest to: the robot body and the obstacle or body nearest to
+    /// collision, their distance, and the free test's margin for that pair (for the messages
+    /// of a start or goal that collides or cannot be joined). `None` without checks.
+    pub fn diagnose(&self, q: &Joints) -> Result<Option<Diagnosis>, SceneError> {
+        let near = self.with_scene(|scene, test| test.nearest(scene, q, 1.0))??;
+        Ok(near.map(|n| {
+            let body = |b: usize| match self.body_names.get(b) {
+                Some(name) if b == self.robot.geometry().tool_body() => name.clone(),
+                Some(name) => format!("link '{name}'"),
+                None => format!("body {b}"),
+            };
+            let other = match n.check {
+                crate::scene::Check::Obstacles { .. } => {
+                    self.description.obstacles.get(n.other).map_or_else(
+                        || "an obstacle".into(),
+                        |o| format!("obstacle '{}'", o.name),
+                    )
+                }
+                crate::scene::Check::SelfPair { .. } => body(n.other),
+            };
+            Diagnosis {
+                body: body(n.body),
+                other,
+                distance: n.distance,
+                colliding: n.colliding,
+                margin: n.margin,
+            }
+        }))
     }
 
     /// Plans task `i` in the caller's memory block (see [`crate::search::plan`]); `cancel` is

@@ -44,7 +44,8 @@ mod multi;
 mod text;
 
 pub use build::{
-    GroupOf, Loaded, LoadedMultiGoal, LoadedPose, LoadedTask, MtpLayout, PoseIssue, TaskOutcome,
+    Diagnosis, GroupOf, Loaded, LoadedMultiGoal, LoadedPose, LoadedTask, MtpLayout, PoseIssue,
+    TaskOutcome, urdf_body_names,
 };
 pub use multi::{DEFAULT_STRATEGY, MultiGoalOutcome, MultiGoalSettings, SequenceStop, strategy_of};
 pub use text::{locate_error, parse, parse_file, to_toml};
