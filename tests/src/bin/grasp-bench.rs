@@ -6,7 +6,7 @@
 //! ```text
 //! cargo run --release -p mgp-tests --bin grasp-bench -- [--json] [--family NAME] [--problems N]
 //!     [--seed S] [--out DIR] [--read DIR] [--generate DIR] [--no-ompl] [--time-limit S]
-//!     [--verbose]
+//!     [--ompl-resolution F] [--verbose]
 //! ```
 //!
 //! The problems are generated (`--seed`, default 1; `--problems` per family, default 100) and
@@ -25,7 +25,7 @@
 //! the request's 10 s as the deadline). Times are thread CPU ms of planning plus smoothing;
 //! medians and 95th percentiles (nearest rank) are over the solved problems. OMPL: one seeded
 //! RRTConnect run per problem, 10 s, MoveIt's default validity resolution (0.01 of the space's
-//! extent), simplified for at most 1 s, FCL on the meshes as the validity checker. The re-check
+//! extent; `--ompl-resolution` sets another fraction), simplified for at most 1 s, FCL on the meshes as the validity checker. The re-check
 //! samples every move so that no robot point moves more than 1 mm between samples (mgp's
 //! motion bound, whose convex parts contain the meshes).
 
@@ -57,6 +57,7 @@ struct Args {
     generate_only: bool,
     ompl: bool,
     time_limit: f64,
+    ompl_resolution: f64,
     verbose: bool,
 }
 
@@ -71,6 +72,7 @@ fn parse_args() -> Result<Args, String> {
         generate_only: false,
         ompl: true,
         time_limit: 10.0,
+        ompl_resolution: OmplOptions::default().resolution,
         verbose: false,
     };
     let mut it = std::env::args().skip(1);
@@ -104,6 +106,13 @@ fn parse_args() -> Result<Args, String> {
                     .ok()
                     .filter(|t: &f64| *t > 0.0)
                     .ok_or("--time-limit needs a positive number")?
+            }
+            "--ompl-resolution" => {
+                a.ompl_resolution = val("a fraction")?
+                    .parse()
+                    .ok()
+                    .filter(|t: &f64| *t > 0.0 && *t <= 1.0)
+                    .ok_or("--ompl-resolution needs a fraction in (0, 1]")?
             }
             "--out" => a.out = PathBuf::from(val("a directory")?),
             "--read" => a.read = Some(PathBuf::from(val("a directory")?)),
@@ -274,6 +283,7 @@ fn plan_one(
             seed: 1 + name.bytes().map(u32::from).sum::<u32>(),
             time_limit: args.time_limit,
             simplify_time: args.time_limit.min(1.0),
+            resolution: args.ompl_resolution,
             ..OmplOptions::default()
         };
         if args.verbose {

@@ -496,10 +496,8 @@ impl Setup {
             };
             // The goal: every IK solution of every grasp, the valid one nearest the start.
             let reference = Joints::from_slice(&start).ok()?;
-            let mut any_ik = false;
-            let mut best: Option<(Real, Vec<Real>, Real, Real)> = None;
             let mut out = [Joints::zeros(6); 8];
-            let target_first = layout.target_range.clone();
+            let mut candidates: Vec<(Real, Vec<Real>)> = Vec::new();
             for g in &layout.grasps {
                 let world_grasp = self.frame_pose * g;
                 let Ok(c) = self
@@ -520,46 +518,49 @@ impl Setup {
                             *v += tau;
                         }
                     }
-                    if !self.within_limits(&q) {
-                        continue;
-                    }
-                    any_ik = true;
-                    if self.world.colliding(&q) {
-                        stats.goal_colliding += 1;
-                        continue;
-                    }
-                    let all = self
-                        .world
-                        .nearest(&q, |_, _| true)
-                        .map_or(Real::INFINITY, |n| n.distance);
-                    if all < MIN_CLEARANCE {
-                        stats.goal_clearance += 1;
-                        continue;
-                    }
-                    let eff = &self.effector_links;
-                    let tr = target_first.clone();
-                    let gap = self
-                        .world
-                        .nearest(&q, |l, o| eff.contains(&l) && tr.contains(&o))
-                        .map_or(Real::INFINITY, |n| n.distance);
-                    // A weld's clearance to every part of the fixture is the gun's gap.
-                    let gap_ok =
-                        gap >= gap_lo && gap <= gap_hi && (family != Family::Weld || all >= gap_lo);
-                    if !gap_ok {
-                        stats.gap_out_of_range += 1;
-                        continue;
-                    }
-                    let d: Real = q.iter().zip(&start).map(|(a, b)| (a - b) * (a - b)).sum();
-                    if best.as_ref().is_none_or(|b| d < b.0) {
-                        best = Some((d, q, all, gap));
+                    if self.within_limits(&q) {
+                        let d: Real = q.iter().zip(&start).map(|(a, b)| (a - b) * (a - b)).sum();
+                        candidates.push((d, q));
                     }
                 }
+            }
+            let any_ik = !candidates.is_empty();
+            // The valid solution nearest the start: checked in that order, the first one wins.
+            candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let mut best: Option<(Vec<Real>, Real, Real)> = None;
+            for (_, q) in candidates {
+                if self.world.colliding(&q) {
+                    stats.goal_colliding += 1;
+                    continue;
+                }
+                let all = self
+                    .world
+                    .nearest(&q, |_, _| true)
+                    .map_or(Real::INFINITY, |n| n.distance);
+                if all < MIN_CLEARANCE {
+                    stats.goal_clearance += 1;
+                    continue;
+                }
+                let (eff, tr) = (&self.effector_links, &layout.target_range);
+                let gap = self
+                    .world
+                    .nearest(&q, |l, o| eff.contains(&l) && tr.contains(&o))
+                    .map_or(Real::INFINITY, |n| n.distance);
+                // A weld's clearance to every part of the fixture is the gun's gap.
+                let gap_ok =
+                    gap >= gap_lo && gap <= gap_hi && (family != Family::Weld || all >= gap_lo);
+                if !gap_ok {
+                    stats.gap_out_of_range += 1;
+                    continue;
+                }
+                best = Some((q, all, gap));
+                break;
             }
             if !any_ik {
                 stats.no_ik += 1;
                 continue;
             }
-            let Some((_, goal, goal_clearance, gap)) = best else {
+            let Some((goal, goal_clearance, gap)) = best else {
                 continue;
             };
             stats.problems += 1;
