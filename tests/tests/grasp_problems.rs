@@ -142,3 +142,112 @@ fn ur5_problems_are_valid_on_the_meshes_and_round_trip() {
 fn weld_problems_are_valid_on_the_meshes_and_round_trip() {
     check_robot(RobotKind::Kr16Weld);
 }
+
+/// The mesh-held obstacles (boxes as 12 triangles, cylinders as their containing prisms, the
+/// inside test of a link in a box or cylinder) decide collisions as FCL's primitives do, at
+/// random configurations among random boxes and cylinders, also with the gripper wholly inside a
+/// box; and their distances agree to the prism's 0.012 mm.
+#[test]
+fn mesh_held_obstacles_agree_with_fcl_primitives() {
+    use mgp_core::math::{Iso3, Vec3};
+    use rand::{Rng, SeedableRng};
+    let mut setup = match Setup::load(RobotKind::Ur5, &out_dir().join("weld")) {
+        Ok(s) => s,
+        Err(e) => panic!("{e}"),
+    };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let (mut agree, mut colliding, mut swallowed) = (0, 0, 0);
+    for _ in 0..120 {
+        let q: Vec<Real> = setup
+            .limits
+            .iter()
+            .map(|(lo, hi)| rng.random_range(*lo..*hi))
+            .collect();
+        let tcp = setup.arm.fk(&q).expect("fk").translation.vector;
+        // Obstacles around the TCP, one of them sometimes large enough to swallow the gripper.
+        let mut obstacles = Vec::new();
+        for k in 0..4 {
+            let c = tcp
+                + Vec3::new(
+                    rng.random_range(-0.25..0.25),
+                    rng.random_range(-0.25..0.25),
+                    rng.random_range(-0.25..0.25),
+                );
+            let pose = Iso3::new(c, Vec3::new(rng.random(), rng.random(), rng.random()));
+            let prim = if k == 0 && rng.random_bool(0.3) {
+                swallowed += 1;
+                let big = Primitive::Box {
+                    size: Vec3::repeat(0.6),
+                };
+                obstacles.push((big, Iso3::translation(tcp.x, tcp.y, tcp.z)));
+                continue;
+            } else if rng.random_bool(0.5) {
+                Primitive::Box {
+                    size: Vec3::new(
+                        rng.random_range(0.01..0.2),
+                        rng.random_range(0.01..0.2),
+                        rng.random_range(0.01..0.2),
+                    ),
+                }
+            } else {
+                Primitive::Cylinder {
+                    height: rng.random_range(0.02..0.3),
+                    radius: rng.random_range(0.01..0.08),
+                }
+            };
+            obstacles.push((prim, pose));
+        }
+        // First with FCL's primitives, then mesh-held.
+        let mut look = |primitives: bool| {
+            if primitives {
+                setup.world.set_primitive_obstacles(&obstacles);
+            } else {
+                setup.world.set_obstacles(&obstacles);
+            }
+            let c = setup.world.contact(&q).is_some();
+            let d = setup.world.nearest(&q, |_, _| true).expect("obstacles");
+            (c, d.distance)
+        };
+        let (exact, exact_d) = look(true);
+        let (held, held_d) = look(false);
+        colliding += usize::from(exact);
+        // Grazing contacts within the prism's excess may differ; nothing else.
+        if exact != held {
+            assert!(
+                exact_d < 1e-4,
+                "collision decisions differ {exact} vs {held} at {exact_d} m: {q:?}"
+            );
+        } else {
+            agree += 1;
+        }
+        if !exact && !held {
+            assert!(
+                // The prism's excess is at most 0.08 m · (1/cos(π/128) − 1) = 2.4e-5 m.
+                held_d <= exact_d + 1e-6 && held_d >= exact_d - 3e-5,
+                "distance {held_d} vs FCL's {exact_d}"
+            );
+        }
+    }
+    // The whole robot inside one box: no triangle crosses a face, only the inside test sees it.
+    let room = [(
+        Primitive::Box {
+            size: Vec3::repeat(6.0),
+        },
+        Iso3::identity(),
+    )];
+    let home = [0.0, -1.57, 0.0, -1.57, 0.0, 0.0];
+    setup.world.set_primitive_obstacles(&room);
+    assert!(
+        setup.world.contact(&home).is_some(),
+        "FCL: the robot inside a box"
+    );
+    setup.world.set_obstacles(&room);
+    assert!(
+        setup.world.contact(&home).is_some(),
+        "mesh-held: the robot inside a box"
+    );
+    assert!(
+        agree >= 118 && colliding > 20 && swallowed > 5,
+        "{agree} agree, {colliding} colliding, {swallowed} swallowed"
+    );
+}
