@@ -130,6 +130,25 @@ impl Cylinder {
     pub fn radius(&self) -> Real {
         self.radius
     }
+
+    /// Corners of a cover of the cylinder: the regular [`Cylinder::COVER_SIDES`]-gon
+    /// circumscribed about each cap (radius `r / cos(π/k)`), so their convex hull contains the
+    /// cylinder and departs from it by under 0.5 % of the radius. Capsules fitted around a
+    /// cylinder part hold these points, and the hierarchy's containment check tests them.
+    pub fn cover_point(&self, i: usize) -> Point3 {
+        let k = Self::COVER_SIDES;
+        let rr = self.radius / libm::cos(core::f64::consts::PI / k as Real);
+        let a = core::f64::consts::TAU * (i / 2) as Real / k as Real;
+        let z = if i % 2 == 0 {
+            -self.half_length
+        } else {
+            self.half_length
+        };
+        Point3::new(rr * libm::cos(a), rr * libm::sin(a), z)
+    }
+
+    /// Sides of the polygon of [`Cylinder::cover_point`]; there are twice as many points.
+    pub const COVER_SIDES: usize = 32;
 }
 
 /// The convex hull of a set of vertices, with optional triangular faces (indices into the

@@ -382,17 +382,12 @@ fn part_of(p: &PlacedShape, frame: &Iso3) -> Option<Part<'static>> {
             half_length,
             radius,
         } => {
-            // The corners of its local box: the hierarchy's containment check of a cylinder
-            // leaf tests those (conservative), so the capsule must hold them.
-            let mut c = Vec::new();
-            for i in 0..8 {
-                let s = |b: usize| if i & b == 0 { -1.0 } else { 1.0 };
-                c.push(Point3::new(
-                    s(1) * radius,
-                    s(2) * radius,
-                    s(4) * half_length,
-                ));
-            }
+            // Its cover: the hierarchy's containment check of a cylinder leaf tests those
+            // points, so the capsule must hold them.
+            let cyl = Cylinder::new(*half_length, *radius).ok()?;
+            let c: Vec<Point3> = (0..2 * Cylinder::COVER_SIDES)
+                .map(|i| cyl.cover_point(i))
+                .collect();
             Part {
                 pose,
                 geometry: PartGeometry::Cylinder {

@@ -676,19 +676,13 @@ fn primitive_cover(shape: &RawShape) -> Vec<Point3> {
             }
             v
         }
-        RawShape::Cylinder(hl, r) => {
-            // A circumscribed 32-gon on each cap contains the cylinder.
-            let k = 32;
-            let rr = r / libm::cos(core::f64::consts::PI / k as Real);
-            let mut v = Vec::new();
-            for i in 0..k {
-                let a = core::f64::consts::TAU * i as Real / k as Real;
-                for z in [-hl, *hl] {
-                    v.push(Point3::new(rr * libm::cos(a), rr * libm::sin(a), z));
-                }
-            }
-            v
-        }
+        RawShape::Cylinder(hl, r) => match crate::geometry::Cylinder::new(*hl, *r) {
+            // The cover the hierarchy's containment check tests.
+            Ok(c) => (0..2 * crate::geometry::Cylinder::COVER_SIDES)
+                .map(|i| c.cover_point(i))
+                .collect(),
+            Err(_) => alloc::vec![Point3::origin()],
+        },
         RawShape::Sphere(_) => alloc::vec![Point3::origin()],
         RawShape::Hull(v) => v.clone(),
     }

@@ -28,6 +28,11 @@ pub(super) fn contains(
     }
     // The leaf in the coarse shape's frame.
     let rel = coarse_pose.inverse() * leaf_pose;
+    if let (Shape::Capsule(c), Shape::Cylinder(y)) = (coarse, leaf) {
+        if let Some(inside) = cylinder_in_capsule(c, y, &rel) {
+            return Some(inside);
+        }
+    }
     let mut inside = true;
     for_each_swept_point(leaf, |p, r| {
         if inside && !point_inside(coarse, &(rel * p), r) {
@@ -35,6 +40,28 @@ pub(super) fn contains(
         }
     });
     Some(inside)
+}
+
+/// Exactly, a cylinder (placed by `rel` in the capsule's frame) inside a capsule whose axis is
+/// parallel to the cylinder's: each cap circle's farthest point from the capsule's segment is
+/// `√((d + ρ)² + e²)`, `d` the circle centre's distance from the axis, `e` how far its height is
+/// beyond the segment. `None` for other orientations (the polygon cover decides those).
+fn cylinder_in_capsule(
+    c: &crate::geometry::Capsule,
+    y: &crate::geometry::Cylinder,
+    rel: &Iso3,
+) -> Option<bool> {
+    let axis = rel * Vec3::z();
+    if axis.x.abs() > 1e-12 || axis.y.abs() > 1e-12 {
+        return None;
+    }
+    let ok = [-y.half_length(), y.half_length()].iter().all(|&z| {
+        let p = rel * Point3::new(0.0, 0.0, z);
+        let d = libm::sqrt(p.x * p.x + p.y * p.y);
+        let e = (p.z.abs() - c.half_length()).max(0.0);
+        libm::sqrt((d + y.radius()) * (d + y.radius()) + e * e) <= c.radius() + CONTAIN_TOL
+    });
+    Some(ok)
 }
 
 /// Calls `f(point, radius)` for the points whose `radius`-balls sweep (a superset of) the leaf.
@@ -47,8 +74,14 @@ fn for_each_swept_point(leaf: &Shape<'_>, mut f: impl FnMut(Point3, Real)) {
             f(b, c.radius());
         }
         Shape::Convex(p) => p.vertices().iter().for_each(|v| f(*v, 0.0)),
-        // Boxes are the hull of their corners; cylinders are inside their local box's corners.
-        Shape::Cuboid(_) | Shape::Cylinder(_) => {
+        // Cylinders are inside the hull of their cover (circumscribed polygons on the caps).
+        Shape::Cylinder(c) => {
+            for i in 0..2 * crate::geometry::Cylinder::COVER_SIDES {
+                f(c.cover_point(i), 0.0);
+            }
+        }
+        // Boxes are the hull of their corners.
+        Shape::Cuboid(_) => {
             let b = leaf.local_aabb();
             for i in 0..8 {
                 f(
@@ -160,6 +193,39 @@ mod tests {
         // A box's corners stick out of its circumscribed-too-small cylinder.
         let cube = Shape::Cuboid(Cuboid::new(Vec3::new(0.2, 0.2, 0.2)).unwrap());
         assert_eq!(contains(&cyl, &id, &cube, &id), Some(false));
+    }
+
+    /// A cylinder in the capsule of its own axis and radius (how the C ABI and tight fits
+    /// bound cylinder parts) is contained exactly; a thinner or shifted capsule is not; a
+    /// capsule fitted around the cylinder's cover holds it at any orientation.
+    #[test]
+    fn cylinders_in_capsules() {
+        let pose = Iso3::from_parts(
+            Vec3::new(0.4, -0.2, 1.0).into(),
+            Rot3::from_euler_angles(0.7, -0.3, 1.1),
+        );
+        let y = Cylinder::new(0.0125, 0.008).unwrap();
+        let leaf = Shape::Cylinder(y);
+        let own = Shape::Capsule(Capsule::new(0.0125, 0.008).unwrap());
+        assert_eq!(contains(&own, &pose, &leaf, &pose), Some(true));
+        let thin = Shape::Capsule(Capsule::new(0.0125, 0.008 - 1e-7).unwrap());
+        assert_eq!(contains(&thin, &pose, &leaf, &pose), Some(false));
+        let off = pose * Iso3::translation(1e-6, 0.0, 0.0);
+        assert_eq!(contains(&own, &off, &leaf, &pose), Some(false));
+        // Shorter but wider: the cap circles are within reach of the end balls.
+        let wide = Shape::Capsule(Capsule::new(0.0, libm::hypot(0.008, 0.0125) + 1e-9).unwrap());
+        assert_eq!(contains(&wide, &pose, &leaf, &pose), Some(true));
+        // Tilted: decided on the cover, which a capsule fitted to it holds.
+        let pts: [Point3; 2 * Cylinder::COVER_SIDES] = core::array::from_fn(|i| y.cover_point(i));
+        let fit = crate::robot::fit_capsule(&pts).unwrap();
+        let (cap, cap_pose) = fit.to_shape().unwrap();
+        let tilt = Iso3::rotation(Vec3::new(0.0, 1e-3, 0.0));
+        let cap_pose = pose * tilt.inverse() * cap_pose;
+        let leaf_pose = pose * tilt.inverse();
+        assert_eq!(
+            contains(&Shape::Capsule(cap), &cap_pose, &leaf, &leaf_pose),
+            Some(true)
+        );
     }
 
     #[test]
