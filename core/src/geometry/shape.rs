@@ -139,7 +139,7 @@ impl Cylinder {
         let k = Self::COVER_SIDES;
         let rr = self.radius / libm::cos(core::f64::consts::PI / k as Real);
         let a = core::f64::consts::TAU * (i / 2) as Real / k as Real;
-        let z = if i % 2 == 0 {
+        let z = if i.is_multiple_of(2) {
             -self.half_length
         } else {
             self.half_length

@@ -28,10 +28,10 @@ pub(super) fn contains(
     }
     // The leaf in the coarse shape's frame.
     let rel = coarse_pose.inverse() * leaf_pose;
-    if let (Shape::Capsule(c), Shape::Cylinder(y)) = (coarse, leaf) {
-        if let Some(inside) = cylinder_in_capsule(c, y, &rel) {
-            return Some(inside);
-        }
+    if let (Shape::Capsule(c), Shape::Cylinder(y)) = (coarse, leaf)
+        && let Some(inside) = cylinder_in_capsule(c, y, &rel)
+    {
+        return Some(inside);
     }
     let mut inside = true;
     for_each_swept_point(leaf, |p, r| {
