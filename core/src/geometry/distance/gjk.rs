@@ -45,6 +45,10 @@ const NOISE_FACTOR: Real = 8.0;
 const ABS_TOL_FACTOR: Real = 1e-13;
 /// The iteration bound.
 pub const MAX_ITERATIONS: usize = 128;
+/// The most consecutive iterations that keep `|v|` and only turn its direction.
+const MAX_LEVEL_STEPS: usize = 4;
+/// "Keeps `|v|`": `|v|²` grows by at most this relative rounding (a few ulps).
+const LEVEL_TOL: Real = 8.0 * Real::EPSILON;
 
 /// Degenerate triangle: `|n|² ≤ DEGEN2·L⁴` (sine of the smallest angle below ~1e-12).
 const DEGEN2: Real = 1e-24;
@@ -526,6 +530,8 @@ pub(crate) fn gjk<A: Core, B: Core>(
     let mut scale = inf_norm(&sa) + inf_norm(&sb);
     let mut best_lb = Real::NEG_INFINITY;
     let mut gap = Real::INFINITY;
+    // Consecutive sub-simplex steps that kept |v| (see the solver match below).
+    let mut level = 0;
 
     for _ in 0..MAX_ITERATIONS {
         let vv = v.norm_squared();
@@ -564,6 +570,21 @@ pub(crate) fn gjk<A: Core, B: Core>(
             Some(sub) if sub.v.norm_squared() < vv => {
                 s.reduce(&sub);
                 v = sub.v;
+                level = 0;
+            }
+            // A sub-simplex as near as v (to rounding) but in another direction: on a face whose
+            // vertices are coplanar only to ~1e-10 m (hulls of meshes), v can have the right
+            // length and a direction a few nrad off, whose dual bound misses the tolerance by
+            // that tilt times the face size. The face's own normal certifies it; a few such
+            // steps at most.
+            Some(sub)
+                if sub.v.norm_squared() <= vv * (1.0 + LEVEL_TOL)
+                    && sub.v != v
+                    && level < MAX_LEVEL_STEPS =>
+            {
+                s.reduce(&sub);
+                v = sub.v;
+                level += 1;
             }
             Some(_) => {
                 // Rounding stalled the sub-solver (a sliver simplex near convergence, typical
