@@ -22,8 +22,12 @@ mkdir -p "$out"
 syslibs=(-lgcc_s -lutil -lrt -lpthread -lm -ldl)
 cflags=(-std=c99 -Wall -Wextra -Wpedantic -Werror -g -Iinclude)
 cxxflags=(-std=c++17 -Wall -Wextra -Wpedantic -Werror -g -Iinclude)
-c_programs=(builtin_robot urdf_robot urdf_scene plan_builtin static_planner spot_welding test_status test_no_malloc)
-cxx_programs=(plugin multi_goal)
+c_programs=(builtin_robot urdf_robot urdf_scene plan_builtin static_planner spot_welding test_status test_no_malloc
+  test_abi test_oom)
+cxx_programs=(plugin multi_goal test_abi_cpp)
+# Programs that replace malloc for the whole process: built and run without ASan and valgrind
+# (they bring their own allocator); run in the plain variant only.
+plain_programs=(test_heapless_thread)
 
 args_of() {
   case "$1" in
@@ -56,7 +60,8 @@ build() { # build VARIANT EXTRA_FLAGS...
 failures=0
 run_all() { # run_all BUILD LABEL [WRAPPER...]
   local dir="$out/$1" variant="$2"; shift 2
-  for p in "${c_programs[@]}" "${cxx_programs[@]}"; do
+  local list="${programs:-${c_programs[*]} ${cxx_programs[*]}}"
+  for p in $list; do
     local args
     args="$(args_of "$p")"
     # shellcheck disable=SC2086
@@ -81,6 +86,10 @@ run_all() { # run_all BUILD LABEL [WRAPPER...]
 
 build plain
 run_all plain plain
+for p in "${plain_programs[@]}"; do
+  gcc "${cflags[@]}" "examples_c/$p.c" "$lib" "${syslibs[@]}" -o "$out/plain/$p"
+done
+programs="${plain_programs[*]}" run_all plain plain
 
 # The header declares exactly the functions the shared library exports.
 nm -D --defined-only "$target/release/libmgp.so" | awk '{print $3}' | grep '^mgp_' | sort > "$out/exported"
@@ -93,7 +102,7 @@ fi
 
 if [ "${MGP_NO_SANITIZE:-0}" != 1 ]; then
   build sanitize -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
-  ASAN_OPTIONS=detect_leaks=1:halt_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:allocator_may_return_null=1 UBSAN_OPTIONS=print_stacktrace=1 \
     run_all sanitize sanitize
 fi
 

@@ -86,11 +86,16 @@ int main(void) {
         MGP_STATUS_OK) {
         return fail("init", s, NULL);
     }
-    printf("the handle lies in the buffer: %s\n",
-           (const char *)planner >= (const char *)&memory &&
-                   (const char *)planner < (const char *)&memory + sizeof memory
-               ? "yes"
-               : "no");
+    {
+        /* The planner lives in the buffer (the handle is a token): a second init is refused. */
+        mgp_planner *again = NULL;
+        printf("the buffer is in use: a second init is refused: %s\n",
+               mgp_planner_init(&memory, sizeof memory, robot, scene, &config, &again) ==
+                           MGP_STATUS_ERR_INVALID_ARGUMENT &&
+                       again == NULL
+                   ? "yes"
+                   : "no");
+    }
 
     s = mgp_plan(planner, start, DOF, goal, DOF, path, MAX_PATH * DOF, &needed);
     if (s != MGP_STATUS_OK) return fail("plan", s, planner);

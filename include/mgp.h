@@ -7,8 +7,9 @@
  * - Every symbol is prefixed mgp_ / MGP_. Units: metres, radians.
  * - Every fallible function returns an mgp_status; MGP_STATUS_OK is 0 and the values are
  *   explicit and never renumbered. mgp_status_str(value) gives a static description of any
- *   value; mgp_last_error_message(handle, buf, len, &needed) the detail of the last failure on
- *   a handle (or, with handle NULL, on this thread for calls without a valid handle).
+ *   value; mgp_last_error_message(handle, buf, len, &needed) the detail of the last call on a
+ *   handle if it failed (or, with handle NULL, of the last call on this thread without a valid
+ *   handle); a successful call clears it. Config pointers may be NULL for the defaults.
  * - Out-parameters come last and are written only on success. The one exception is
  *   `size_t *needed` (may be NULL): it always receives the number of elements an output buffer
  *   needs, so a too-small buffer returns MGP_STATUS_ERR_BUFFER_TOO_SMALL and reports the size.
@@ -20,12 +21,15 @@
  *   either changed: MGP_STATUS_ERR_SCENE_CHANGED); free it before them. Names, task arrays
  *   and problems handed out by mgp_scene_file_* point into the scene-file handle (valid until
  *   mgp_scene_file_free).
- * - Handles (mgp_robot, mgp_scene, mgp_planner, mgp_mtp, mgp_scene_file) are opaque, created
- *   by mgp_X_new* (mgp_scene_file_load*) and
- *   released by mgp_X_free; free(NULL) is a no-op and freeing twice is detected and ignored.
- *   Every call validates its handles: NULL, freed or wrongly typed handles return
- *   MGP_STATUS_ERR_NULL_ARGUMENT / MGP_STATUS_ERR_INVALID_HANDLE instead of crashing (a freed
- *   handle's address may be reused by a new handle of the same type, so do not keep using it).
+ * - Handles (mgp_robot, mgp_scene, mgp_shape_handle, mgp_planner, mgp_mtp, mgp_scene_file) are
+ *   opaque tokens, not addresses: created by mgp_X_new* (mgp_scene_file_load*, mgp_X_init) and
+ *   released by mgp_X_free; free(NULL) is a no-op. Every call validates its handles: NULL,
+ *   freed or wrongly typed handles return MGP_STATUS_ERR_NULL_ARGUMENT /
+ *   MGP_STATUS_ERR_INVALID_HANDLE instead of crashing. Guarantee: a handle value is never
+ *   issued twice in a process (a slot index and a generation that every free bumps; a slot
+ *   whose generation is exhausted is retired), so a freed handle stays INVALID_HANDLE for ever
+ *   and freeing it again is ignored, whatever was created since, on any thread. (Only a
+ *   handle value forged to equal a live one is taken for it.)
  * - No panic crosses the boundary: an internal panic returns MGP_STATUS_ERR_PANIC and poisons
  *   the handle (later calls: MGP_STATUS_ERR_POISONED; free it). NaN, wrong lengths, wrong DOF,
  *   out-of-limit joint values and bad shapes are statuses too.
@@ -58,10 +62,15 @@
  * An internal panic (a bug) is the exception: unwinding allocates.
  *
  * Thread safety: separate handles are independent and may be used from different threads at
- * the same time; one handle must be used by one thread at a time (calls that take two handles
- * use both; mgp_plan and mgp_mtp_run use the planner or problem, its robot and its scene;
- * callbacks run on the calling thread and must not call mgp on those handles). mgp_status_str and
- * mgp_builtin_robot_name are always safe.
+ * the same time. A handle passed as `const` (robots, scenes and shapes to every call that only
+ * reads them: FK, IK, distances, getters, mgp_planner_new/init, mgp_mtp_new/init, and through
+ * their planners mgp_plan and mgp_mtp_run) may be used by any number of threads at once: so N
+ * planners on N threads can share one robot and one scene. A call that changes a handle (it
+ * takes it non-const: mgp_robot_set_base/_tcp, mgp_scene_add/move/remove_obstacle, every
+ * planner and problem call, mgp_X_free) needs it to itself: no other thread may use it, nor
+ * plan with a planner or problem bound to it, meanwhile. Callbacks run on the calling thread
+ * and must not call mgp on the handles of their call. mgp_status_str,
+ * mgp_builtin_robot_name and mgp_last_error_message (on any handle) are always safe.
  *
  * Safety contract (the only thing the library cannot check): a non-NULL pointer argument must
  * be valid for the documented number of elements of its type.
@@ -179,10 +188,13 @@
 #define MGP_MAX_DOF 8
 
 // The most start (and the most goal) configurations of one `mgp_plan` call.
-#define MGP_MAX_TERMINALS MAX_TERMINALS
+#define MGP_MAX_TERMINALS 64
 
 // `mgp_plan_stats` index fields: no such index (nothing was found).
 #define MGP_NO_INDEX 4294967295
+
+// `mgp_plan_stats.status` of a planner that has not planned yet (no status value has it).
+#define MGP_NOT_PLANNED 4294967295
 
 // `mgp_planner_config.mode`: search from the starts to the goals.
 #define MGP_SEARCH_FORWARD 1
@@ -298,7 +310,9 @@ enum mgp_status
   // Fixed-capacity storage is full (e.g. obstacle ids exhausted).
   MGP_STATUS_ERR_CAPACITY = 17,
   // A scene file is malformed or inconsistent (the message names the file, line and
-  // column), or one of its tasks cannot be set up (a start collides, a pose has no IK).
+  // column): syntax, unknown keys, wrong lengths, joint values outside their limits. A task
+  // whose start or goal collides still loads; planning it reports that
+  // (`MGP_STATUS_START_IN_COLLISION`, `MGP_STATUS_GOAL_IN_COLLISION`).
   MGP_STATUS_ERR_SCENE_FILE = 18,
   // Planner: no collision-free path exists through free grid nodes at this discretization.
   MGP_STATUS_NO_PATH = 32,
@@ -351,6 +365,12 @@ typedef struct mgp_scene mgp_scene;
 // An opaque loaded scene file. Create with `mgp_scene_file_load` or
 // `mgp_scene_file_load_str`, free with `mgp_scene_file_free`.
 typedef struct mgp_scene_file mgp_scene_file;
+
+// An opaque shape registered once with `mgp_shape_new` (its description, convex vertices
+// included, is copied then and never again) and queried by handle with `mgp_shape_distance`;
+// free it with `mgp_shape_free`. A shape is never changed after creation, so one shape may be
+// used by any number of threads at the same time.
+typedef struct mgp_shape_handle mgp_shape_handle;
 
 // A 3D vector or point (metres).
 typedef struct mgp_vec3 {
@@ -449,13 +469,16 @@ typedef struct mgp_planner_config {
   // default).
   uint64_t max_expansions;
   // Bytes of the search block (nodes, OPEN, CLOSED; about 40–60 bytes per node for 6
-  // joints). A full block ends the search with `MGP_STATUS_OUT_OF_MEMORY`. Default 16 MiB.
+  // joints). A full block ends the search with `MGP_STATUS_OUT_OF_MEMORY`; a block the
+  // library cannot allocate (`mgp_planner_new`) is `MGP_STATUS_OUT_OF_MEMORY` at creation.
+  // Default 16 MiB.
   size_t memory_bytes;
-  // Fixed-memory planners only: the most obstacles the scene may have at `mgp_plan`
-  // (planners from `mgp_planner_new` grow). Default 64.
+  // Fixed-memory planners only: the most obstacles the scene may have at `mgp_plan`.
+  // Planners from `mgp_planner_new` grow and ignore it (any value). Default 64.
   size_t max_obstacles;
-  // Fixed-memory planners only: the most configurations a found path may have (planners
-  // from `mgp_planner_new` grow). Default 4096.
+  // Fixed-memory planners only: the most configurations a found path may have (at least
+  // 1). Planners from `mgp_planner_new` grow and ignore it (any value, 0 included).
+  // Default 4096.
   size_t max_path_len;
   // The cancel callback, or NULL (the default).
   mgp_cancel_fn cancel;
@@ -655,9 +678,10 @@ typedef struct mgp_mtp_stop {
 } mgp_mtp_stop;
 
 // What the last `mgp_plan` did (read with `mgp_planner_stats`). Zero counts and
-// `MGP_NO_INDEX` indices when it failed before searching.
+// `MGP_NO_INDEX` indices when it failed before searching; before the first `mgp_plan`
+// likewise, with `status` = `MGP_NOT_PLANNED`.
 typedef struct mgp_plan_stats {
-  // The status that `mgp_plan` returned.
+  // The status that `mgp_plan` returned (`MGP_NOT_PLANNED` before the first).
   uint32_t status;
   // `MGP_REACHED_*`: which direction's expansion reached the other side.
   uint32_t reached_by;
@@ -842,6 +866,24 @@ mgp_status mgp_distance_shapes(const struct mgp_shape *a,
                                const struct mgp_pose *pose_b,
                                struct mgp_distance_result *out);
 
+// The exact distance between the registered shapes `a` placed by `pose_a` and `b` placed by
+// `pose_b`, as `mgp_distance_shapes` but without reading or copying the shapes' descriptions
+// (register them once with `mgp_shape_new`). `a` and `b` may be the same handle. Only reads
+// the shapes: any number of threads may query the same shapes at once.
+//
+// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_HANDLE`,
+// `MGP_STATUS_ERR_POISONED`, `MGP_STATUS_ERR_NON_FINITE`, `MGP_STATUS_ERR_INVALID_ARGUMENT`
+// (non-unit quaternion, misaligned pointer), `MGP_STATUS_ERR_NO_CONVERGENCE`. Details go to
+// `a` (to the thread when `a` is not a live shape).
+//
+// # Safety
+// `pose_a`, `pose_b` NULL or valid for reading; `out` NULL or valid for writing.
+mgp_status mgp_shape_distance(const struct mgp_shape_handle *a,
+                              const struct mgp_pose *pose_a,
+                              const struct mgp_shape_handle *b,
+                              const struct mgp_pose *pose_b,
+                              struct mgp_distance_result *out);
+
 // The minimum distance between the moving bodies of `robot` at `q` (links `1..=dof` and the
 // tool; the base never moves and is left out, as in the planner) and the obstacles of
 // `scene`, with the body, the obstacle id and the closest points.
@@ -850,8 +892,8 @@ mgp_status mgp_distance_shapes(const struct mgp_shape *a,
 //
 // # Safety
 // `q` NULL or valid for `q_len` values; `out` NULL or valid for writing.
-mgp_status mgp_scene_distance(struct mgp_scene *scene,
-                              struct mgp_robot *robot,
+mgp_status mgp_scene_distance(const struct mgp_scene *scene,
+                              const struct mgp_robot *robot,
                               const double *q,
                               size_t q_len,
                               struct mgp_distance_result *out);
@@ -866,8 +908,8 @@ mgp_status mgp_scene_distance(struct mgp_scene *scene,
 // # Safety
 // `q` NULL or valid for `q_len` values; `out` NULL or valid for `len` entries; `needed` NULL
 // or valid.
-mgp_status mgp_scene_body_distances(struct mgp_scene *scene,
-                                    struct mgp_robot *robot,
+mgp_status mgp_scene_body_distances(const struct mgp_scene *scene,
+                                    const struct mgp_robot *robot,
                                     const double *q,
                                     size_t q_len,
                                     struct mgp_distance_result *out,
@@ -882,24 +924,24 @@ mgp_status mgp_scene_body_distances(struct mgp_scene *scene,
 //
 // # Safety
 // `q` NULL or valid for `q_len` values; `out` NULL or valid for writing.
-mgp_status mgp_robot_self_distance(struct mgp_robot *robot,
+mgp_status mgp_robot_self_distance(const struct mgp_robot *robot,
                                    const double *q,
                                    size_t q_len,
                                    struct mgp_distance_result *out);
 
-// The detail of the most recent failed call on `handle` (a robot, scene, planner, multi-goal
-// or scene-file handle), or, for
-// `handle == NULL`, of the most recent failed call on this thread that had no valid handle
-// (constructors, `mgp_distance_shapes`, calls given an invalid handle). Writes the message and
-// its NUL terminator to `buf` (`len` bytes); `*needed` (if `needed` is not NULL) receives the
-// bytes needed, including the NUL. An empty string when there was no failure. Works on
-// poisoned handles.
+// The detail of the most recent call on `handle` (a robot, scene, shape, planner,
+// multi-goal or scene-file handle) if it failed, or, for `handle == NULL`, of the most recent
+// call on this thread that had no valid handle (constructors, `mgp_distance_shapes`, calls
+// given an invalid handle) if it failed. Writes the message and its NUL terminator to `buf`
+// (`len` bytes); `*needed` (if `needed` is not NULL) receives the bytes needed, including the
+// NUL. An empty string when that call succeeded (a success clears the message) or there was
+// none. Works on poisoned handles. Never allocates; safe on a shared handle.
 //
 // Errors: `MGP_STATUS_ERR_BUFFER_TOO_SMALL` (nothing written to `buf`),
 // `MGP_STATUS_ERR_NULL_ARGUMENT` (`buf` NULL with `len > 0`), `MGP_STATUS_ERR_INVALID_HANDLE`.
 //
 // # Safety
-// `buf` must be valid for `len` bytes; `handle` NULL or any pointer (it is looked up, not
+// `buf` must be valid for `len` bytes; `handle` NULL or any value (it is looked up, not
 // dereferenced unless it is a live handle).
 mgp_status mgp_last_error_message(const void *handle, char *buf, size_t len, size_t *needed);
 
@@ -910,7 +952,7 @@ mgp_status mgp_last_error_message(const void *handle, char *buf, size_t len, siz
 //
 // # Safety
 // `q` NULL or valid for `q_len` values; `tcp` NULL or valid for writing.
-mgp_status mgp_robot_fk(struct mgp_robot *robot,
+mgp_status mgp_robot_fk(const struct mgp_robot *robot,
                         const double *q,
                         size_t q_len,
                         struct mgp_pose *tcp);
@@ -924,7 +966,7 @@ mgp_status mgp_robot_fk(struct mgp_robot *robot,
 // # Safety
 // `q` NULL or valid for `q_len` values; `poses` NULL or valid for `len` entries; `needed` NULL
 // or valid.
-mgp_status mgp_robot_body_poses(struct mgp_robot *robot,
+mgp_status mgp_robot_body_poses(const struct mgp_robot *robot,
                                 const double *q,
                                 size_t q_len,
                                 struct mgp_pose *poses,
@@ -950,7 +992,7 @@ mgp_status mgp_robot_body_poses(struct mgp_robot *robot,
 // # Safety
 // `target` NULL or valid; `reference` NULL or valid for `reference_len` values; `solutions`
 // NULL or valid for `solutions_len` values; `needed` NULL or valid.
-mgp_status mgp_robot_ik(struct mgp_robot *robot,
+mgp_status mgp_robot_ik(const struct mgp_robot *robot,
                         const struct mgp_pose *target,
                         const double *reference,
                         size_t reference_len,
@@ -987,8 +1029,8 @@ struct mgp_mtp_config mgp_mtp_config_default(void);
 // # Safety
 // `config` and `problem` NULL or valid, with their arrays valid for their lengths; `out` NULL
 // or valid for writing a pointer.
-mgp_status mgp_mtp_new(struct mgp_robot *robot,
-                       struct mgp_scene *scene,
+mgp_status mgp_mtp_new(const struct mgp_robot *robot,
+                       const struct mgp_scene *scene,
                        const struct mgp_mtp_config *config,
                        const struct mgp_mtp_problem *problem,
                        struct mgp_mtp **out);
@@ -1012,20 +1054,21 @@ mgp_status mgp_mtp_mem_size(const struct mgp_mtp_config *config,
 
 // Creates a multi-goal problem inside the caller's memory `mem` (`len` bytes, at least
 // `mgp_mtp_mem_size` bytes aligned to its `align`), as `mgp_mtp_new` does; `*out` receives
-// the handle (an address inside `mem`). The scene may have at most `planner.max_obstacles`
-// obstacles. No later call on the handle (`mgp_mtp_run`, the readers, `mgp_mtp_deinit`) calls
+// the handle (a token like every handle, not an address inside `mem`). The scene may have at
+// most `planner.max_obstacles` obstacles. No later call on the handle (`mgp_mtp_run`, the readers, `mgp_mtp_deinit`) calls
 // malloc. Release it with `mgp_mtp_deinit` before reusing or freeing `mem`.
 //
 // Errors: as `mgp_mtp_new`, and `MGP_STATUS_ERR_BUFFER_TOO_SMALL` (`len`),
-// `MGP_STATUS_ERR_INVALID_ARGUMENT` (`mem` misaligned), `MGP_STATUS_ERR_CAPACITY` (obstacles).
+// `MGP_STATUS_ERR_INVALID_ARGUMENT` (`mem` misaligned, or `mem` already holds a live planner
+// or problem), `MGP_STATUS_ERR_CAPACITY` (obstacles).
 //
 // # Safety
 // `mem` valid for reading and writing `len` bytes, unused by the caller until
 // `mgp_mtp_deinit`; the rest as for `mgp_mtp_new`.
 mgp_status mgp_mtp_init(void *mem,
                         size_t len,
-                        struct mgp_robot *robot,
-                        struct mgp_scene *scene,
+                        const struct mgp_robot *robot,
+                        const struct mgp_scene *scene,
                         const struct mgp_mtp_config *config,
                         const struct mgp_mtp_problem *problem,
                         struct mgp_mtp **out);
@@ -1141,33 +1184,42 @@ mgp_status mgp_mtp_test_panic(struct mgp_mtp *mtp);
 struct mgp_planner_config mgp_planner_config_default(void);
 
 // Creates a planner for `robot` among the obstacles of `scene` (the library allocates it;
-// free it with `mgp_planner_free`).
+// free it with `mgp_planner_free`). `config` NULL means `mgp_planner_config_default()`.
 //
 // The planner refers to `robot` and `scene` (the one exception to "inputs are copied"): every
 // `mgp_plan` uses them as they are then, so obstacles may be moved, added and removed between
 // plans. Both must outlive the planner; a freed one makes `mgp_plan` return
 // `MGP_STATUS_ERR_INVALID_HANDLE`, never a crash. `mgp_plan` uses all three handles, so none
-// of them may be in use by another thread during it.
+// of them may be changed by another thread during it (planners on several threads may share
+// one robot and one scene: `mgp_plan` only reads them).
 //
-// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_HANDLE`,
+// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT` (`robot`, `scene`, `out`), `MGP_STATUS_ERR_INVALID_HANDLE`,
 // `MGP_STATUS_ERR_POISONED`, `MGP_STATUS_ERR_INVALID_CONFIG` (weight outside [0, 1], unknown
 // mode or flags, `max_step` or a joint step not positive, a grid of more than 65,535 steps
-// per joint), `MGP_STATUS_ERR_NON_FINITE`, `MGP_STATUS_ERR_DOF_MISMATCH` (`joint_steps_len`).
+// per joint), `MGP_STATUS_ERR_NON_FINITE`, `MGP_STATUS_ERR_DOF_MISMATCH` (`joint_steps_len`),
+// `MGP_STATUS_ERR_INVALID_ARGUMENT` (`joint_steps` misaligned),
+// `MGP_STATUS_OUT_OF_MEMORY` (the `memory_bytes` block cannot be allocated).
 //
 // # Safety
 // `config` NULL or valid (its `joint_steps` valid for `joint_steps_len` values); `out` NULL or
 // valid for writing a pointer.
-mgp_status mgp_planner_new(struct mgp_robot *robot,
-                           struct mgp_scene *scene,
+mgp_status mgp_planner_new(const struct mgp_robot *robot,
+                           const struct mgp_scene *scene,
                            const struct mgp_planner_config *config,
                            struct mgp_planner **out);
 
-// The size and alignment of the memory `mgp_planner_init` needs for `config`: the handle,
-// room for `max_obstacles` obstacles and their tree, the robot's collision class (about
-// 40 KB), `max_path_len` path configurations and the `memory_bytes` search block.
+// The size and alignment of the memory `mgp_planner_init` needs for `config` (NULL: the
+// defaults): the planner object (824 bytes), room for `max_obstacles` obstacles and their
+// tree (608 bytes each, less 64 in all), the robot's collision class (38,856 bytes),
+// `max_path_len` path configurations (72 bytes each) and the `memory_bytes` search block
+// (rounded down to 8 bytes). That is `39,680 + 608·max_obstacles − (max_obstacles > 0 ? 64 :
+// 0) + 72·max_path_len + memory_bytes` bytes, aligned to 8: 373,440 bytes besides the block
+// at the defaults (64 obstacles, 4096 configurations; 294,912 of them for the path). These
+// figures are for 64-bit targets and checked by a test of the layout.
 //
-// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_CONFIG` (`max_path_len` 0,
-// sizes that overflow).
+// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT` (`size`, `align`), `MGP_STATUS_ERR_INVALID_CONFIG`
+// (`max_path_len` 0, `max_obstacles` above 2^30 − 1, sizes that overflow),
+// `MGP_STATUS_ERR_INVALID_ARGUMENT` (a misaligned pointer).
 //
 // # Safety
 // `config` NULL or valid; `size` and `align` NULL or valid for writing.
@@ -1176,26 +1228,30 @@ mgp_status mgp_planner_mem_size(const struct mgp_planner_config *config,
                                 size_t *align);
 
 // Creates a planner inside the caller's memory `mem` (`len` bytes, at least
-// `mgp_planner_mem_size` bytes aligned to its `align`): the handle, its obstacle storage, the
-// robot's collision class, the path storage and the search block all live there, and no
-// `mgp_plan`, `mgp_planner_path`, `mgp_planner_stats` or `mgp_planner_deinit` on it calls
-// malloc. `*out` receives the handle (an address inside `mem`). Release it with
-// `mgp_planner_deinit` before reusing or freeing `mem`.
+// `mgp_planner_mem_size` bytes aligned to its `align`): the planner object, its obstacle
+// storage, the robot's collision class, the path storage and the search block all live there,
+// and no `mgp_plan`, `mgp_planner_path`, `mgp_planner_stats` or `mgp_planner_deinit` on it
+// calls malloc. `*out` receives the handle (a token like every handle, not an address inside
+// `mem`). Release it with `mgp_planner_deinit` before reusing or freeing `mem`. `config` NULL
+// means `mgp_planner_config_default()`.
 //
 // The robot and the scene are heap handles created before (their creation and adding
 // obstacles allocate; moving obstacles does not); the planner refers to them as
 // `mgp_planner_new` does. This call itself may allocate a registry entry for the handle.
 //
-// Errors: as `mgp_planner_new`, and `MGP_STATUS_ERR_BUFFER_TOO_SMALL` (`len` too small),
-// `MGP_STATUS_ERR_INVALID_ARGUMENT` (`mem` misaligned).
+// Errors: as `mgp_planner_new` (without the allocation failure of the block), and
+// `MGP_STATUS_ERR_NULL_ARGUMENT` (`mem`), `MGP_STATUS_ERR_BUFFER_TOO_SMALL` (`len` too
+// small), `MGP_STATUS_ERR_INVALID_ARGUMENT` (`mem` misaligned, or `mem` already holds a live
+// planner or multi-goal problem), `MGP_STATUS_ERR_INVALID_CONFIG` also for `max_path_len` 0
+// and sizes that overflow, `MGP_STATUS_OUT_OF_MEMORY` (no memory for the registry entry).
 //
 // # Safety
 // `mem` valid for reading and writing `len` bytes and not used by the caller until
 // `mgp_planner_deinit`; `config` and `out` as for `mgp_planner_new`.
 mgp_status mgp_planner_init(void *mem,
                             size_t len,
-                            struct mgp_robot *robot,
-                            struct mgp_scene *scene,
+                            const struct mgp_robot *robot,
+                            const struct mgp_scene *scene,
                             const struct mgp_planner_config *config,
                             struct mgp_planner **out);
 
@@ -1323,28 +1379,28 @@ void mgp_robot_free(struct mgp_robot *robot);
 //
 // # Safety
 // `dof` NULL or valid for writing a `size_t`.
-mgp_status mgp_robot_dof(struct mgp_robot *robot, size_t *dof);
+mgp_status mgp_robot_dof(const struct mgp_robot *robot, size_t *dof);
 
 // The number of bodies of `robot`: the base (body 0), one per joint (bodies `1..=dof`) and the
 // tool (body `dof + 1`). Distance results name bodies by these indices.
 //
 // # Safety
 // `count` NULL or valid for writing a `size_t`.
-mgp_status mgp_robot_body_count(struct mgp_robot *robot, size_t *count);
+mgp_status mgp_robot_body_count(const struct mgp_robot *robot, size_t *count);
 
 // The robot's name (built-in key or URDF `<robot name>`) as a NUL-terminated string in
 // `buf` (`len` bytes); `*needed` (if not NULL) receives the bytes needed including the NUL.
 //
 // # Safety
 // `buf` NULL or valid for `len` bytes; `needed` NULL or valid for a `size_t`.
-mgp_status mgp_robot_name(struct mgp_robot *robot, char *buf, size_t len, size_t *needed);
+mgp_status mgp_robot_name(const struct mgp_robot *robot, char *buf, size_t len, size_t *needed);
 
 // The joint limits (`dof` entries, user values in rad or m) into `limits` (`len` entries);
 // `*needed` (if not NULL) receives `dof`.
 //
 // # Safety
 // `limits` NULL or valid for `len` entries; `needed` NULL or valid for a `size_t`.
-mgp_status mgp_robot_joint_limits(struct mgp_robot *robot,
+mgp_status mgp_robot_joint_limits(const struct mgp_robot *robot,
                                   struct mgp_joint_limits *limits,
                                   size_t len,
                                   size_t *needed);
@@ -1442,7 +1498,7 @@ mgp_status mgp_scene_remove_obstacle(struct mgp_scene *scene, uint32_t id);
 //
 // # Safety
 // `ids` NULL or valid for `len` entries; `needed` NULL or valid.
-mgp_status mgp_scene_obstacle_ids(struct mgp_scene *scene,
+mgp_status mgp_scene_obstacle_ids(const struct mgp_scene *scene,
                                   uint32_t *ids,
                                   size_t len,
                                   size_t *needed);
@@ -1451,22 +1507,44 @@ mgp_status mgp_scene_obstacle_ids(struct mgp_scene *scene,
 //
 // # Safety
 // `count` NULL or valid for writing.
-mgp_status mgp_scene_obstacle_count(struct mgp_scene *scene, size_t *count);
+mgp_status mgp_scene_obstacle_count(const struct mgp_scene *scene, size_t *count);
 
 // The pose of obstacle `id`. Errors: `MGP_STATUS_ERR_NOT_FOUND`.
 //
 // # Safety
 // `pose` NULL or valid for writing.
-mgp_status mgp_scene_obstacle_pose(struct mgp_scene *scene, uint32_t id, struct mgp_pose *pose);
+mgp_status mgp_scene_obstacle_pose(const struct mgp_scene *scene,
+                                   uint32_t id,
+                                   struct mgp_pose *pose);
+
+// Registers the shape `shape` (copied, convex vertices included); `*out` receives the handle.
+//
+// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT` (`shape`, `out`, NULL vertices of a convex shape),
+// `MGP_STATUS_ERR_INVALID_SHAPE` (unknown kind, negative dimension, no vertices),
+// `MGP_STATUS_ERR_NON_FINITE`, `MGP_STATUS_ERR_INVALID_ARGUMENT` (misaligned pointers),
+// `MGP_STATUS_OUT_OF_MEMORY` (no room for another handle).
+//
+// # Safety
+// `shape` NULL or valid for reading, a convex shape's `vertices` valid for `vertex_count`
+// values; `out` NULL or valid for writing a pointer.
+mgp_status mgp_shape_new(const struct mgp_shape *shape, struct mgp_shape_handle **out);
+
+// Frees a shape. NULL is a no-op; a value that is not a live shape handle is ignored.
+//
+// # Safety
+// No other thread may be using `shape`.
+void mgp_shape_free(struct mgp_shape_handle *shape);
 
 // Loads the scene file at `path` (TOML, `docs/scene-format.md`): the robot (built-in or URDF,
 // relative paths from the file's folder), base, tool, obstacles, discretization, planner
 // settings, tasks and multi-goal tasks (poses expanded by IK, colliding configurations
-// dropped).
+// dropped). Collisions are not load errors: a task whose start or goal collides loads, and
+// `mgp_plan` on it returns `MGP_STATUS_START_IN_COLLISION` / `MGP_STATUS_GOAL_IN_COLLISION`.
 //
 // Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_IO` (unreadable),
 // `MGP_STATUS_ERR_SCENE_FILE` (malformed or inconsistent; the message names file, line and
-// column), `MGP_STATUS_ERR_INVALID_ARGUMENT` (not UTF-8).
+// column), `MGP_STATUS_ERR_INVALID_ARGUMENT` (not UTF-8), `MGP_STATUS_OUT_OF_MEMORY` (no
+// room for another handle).
 //
 // # Safety
 // `path` NULL or a NUL-terminated string; `out` NULL or valid for writing a pointer.

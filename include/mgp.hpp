@@ -350,6 +350,28 @@ public:
         detail::check(mgp_planner_stats(p_, &r.stats), p_);
         return r;
     }
+    /// Plans without allocating (for a planner from `in_memory`, the whole call then stays
+    /// off the heap): flat `starts` and `goals` (`dof` values per configuration) and the path
+    /// into the caller's `path` buffer (`path_len` values; `needed` receives the values the path
+    /// has). Returns MGP_STATUS_OK, a search outcome or MGP_STATUS_ERR_BUFFER_TOO_SMALL (the
+    /// path stays readable with mgp_planner_path); other errors throw mgp::Error (which
+    /// allocates, as every exception). The `std::vector` overloads allocate their vectors.
+    mgp_status plan(const double *starts, std::size_t starts_len, const double *goals,
+                    std::size_t goals_len, double *path, std::size_t path_len,
+                    std::size_t &needed) {
+        const mgp_status s =
+            mgp_plan(p_, starts, starts_len, goals, goals_len, path, path_len, &needed);
+        if (s != MGP_STATUS_OK && s != MGP_STATUS_ERR_BUFFER_TOO_SMALL && !is_outcome(s)) {
+            detail::check(s, p_);
+        }
+        return s;
+    }
+    /// The statistics of the last plan (no allocation).
+    mgp_plan_stats stats() {
+        mgp_plan_stats st;
+        detail::check(mgp_planner_stats(p_, &st), p_);
+        return st;
+    }
     /// One start, one goal.
     PlanResult plan(const std::vector<double> &start, const std::vector<double> &goal) {
         return plan(std::vector<std::vector<double>>{start},

@@ -8,7 +8,10 @@
 
 use crate::guard::{self, Res};
 use crate::robot::{RobotHandle, mgp_robot, robot_error};
-use crate::scene::{MGP_NO_ID, Obstacle, SceneHandle, geometry_error, mgp_scene, mgp_shape};
+use crate::scene::{
+    MGP_NO_ID, Obstacle, SceneHandle, ShapeHandle, geometry_error, mgp_scene, mgp_shape,
+    mgp_shape_handle,
+};
 use crate::status::mgp_status;
 use crate::{mgp_pose, mgp_vec3};
 use mgp_core::geometry::{Separation, Shape, distance};
@@ -155,6 +158,45 @@ pub unsafe extern "C" fn mgp_distance_shapes(
     })
 }
 
+/// The exact distance between the registered shapes `a` placed by `pose_a` and `b` placed by
+/// `pose_b`, as `mgp_distance_shapes` but without reading or copying the shapes' descriptions
+/// (register them once with `mgp_shape_new`). `a` and `b` may be the same handle. Only reads
+/// the shapes: any number of threads may query the same shapes at once.
+///
+/// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_HANDLE`,
+/// `MGP_STATUS_ERR_POISONED`, `MGP_STATUS_ERR_NON_FINITE`, `MGP_STATUS_ERR_INVALID_ARGUMENT`
+/// (non-unit quaternion, misaligned pointer), `MGP_STATUS_ERR_NO_CONVERGENCE`. Details go to
+/// `a` (to the thread when `a` is not a live shape).
+///
+/// # Safety
+/// `pose_a`, `pose_b` NULL or valid for reading; `out` NULL or valid for writing.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn mgp_shape_distance(
+    a: *const mgp_shape_handle,
+    pose_a: *const mgp_pose,
+    b: *const mgp_shape_handle,
+    pose_b: *const mgp_pose,
+    out: *mut mgp_distance_result,
+) -> mgp_status {
+    guard::with2(
+        a.cast::<ShapeHandle>(),
+        "a",
+        b.cast::<ShapeHandle>(),
+        "b",
+        |sa, sb| {
+            guard::check_out(out, "out")?;
+            // SAFETY: caller contract.
+            let pa = unsafe { guard::read(pose_a, "pose_a")? }.to_iso("pose_a")?;
+            // SAFETY: caller contract.
+            let pb = unsafe { guard::read(pose_b, "pose_b")? }.to_iso("pose_b")?;
+            let s = distance(&sa.shape, &pa, &sb.shape, &pb).map_err(geometry_error)?;
+            let r = mgp_distance_result::from_separation(&s, 0, 0);
+            // SAFETY: caller contract.
+            unsafe { guard::write(out, r, "out") }
+        },
+    )
+}
+
 /// The minimum distance between the moving bodies of `robot` at `q` (links `1..=dof` and the
 /// tool; the base never moves and is left out, as in the planner) and the obstacles of
 /// `scene`, with the body, the obstacle id and the closest points.
@@ -165,8 +207,8 @@ pub unsafe extern "C" fn mgp_distance_shapes(
 /// `q` NULL or valid for `q_len` values; `out` NULL or valid for writing.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn mgp_scene_distance(
-    scene: *mut mgp_scene,
-    robot: *mut mgp_robot,
+    scene: *const mgp_scene,
+    robot: *const mgp_robot,
     q: *const f64,
     q_len: usize,
     out: *mut mgp_distance_result,
@@ -209,8 +251,8 @@ pub unsafe extern "C" fn mgp_scene_distance(
 /// or valid.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn mgp_scene_body_distances(
-    scene: *mut mgp_scene,
-    robot: *mut mgp_robot,
+    scene: *const mgp_scene,
+    robot: *const mgp_robot,
     q: *const f64,
     q_len: usize,
     out: *mut mgp_distance_result,
@@ -253,12 +295,12 @@ pub unsafe extern "C" fn mgp_scene_body_distances(
 /// `q` NULL or valid for `q_len` values; `out` NULL or valid for writing.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn mgp_robot_self_distance(
-    robot: *mut mgp_robot,
+    robot: *const mgp_robot,
     q: *const f64,
     q_len: usize,
     out: *mut mgp_distance_result,
 ) -> mgp_status {
-    crate::robot::with_robot(robot, |r| {
+    crate::robot::with_robot_ref(robot, |r| {
         guard::check_out(out, "out")?;
         // SAFETY: caller contract.
         let q = unsafe { guard::slice(q, q_len, "q")? };

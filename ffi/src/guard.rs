@@ -1,23 +1,31 @@
 //! The one guard every export goes through: handle validation (a registry of live handles),
 //! NULL and length checks on raw pointers, and the panic boundary.
 //!
-//! - **Handles** are boxes whose addresses are kept in a registry with their type, so a NULL,
-//!   freed, foreign or wrongly typed pointer is a status ([`mgp_status::ErrInvalidHandle`]),
-//!   never a dereference. (An address reused by a new handle of the same type is that handle.)
+//! - **Handles** are tokens, not addresses: a slot index and the slot's generation, looked up
+//!   in a registry that holds the object's address and type. Freeing a handle bumps its slot's
+//!   generation, so a freed handle stays [`mgp_status::ErrInvalidHandle`] for ever, even when a
+//!   new object lands at the same address (a slot whose generation would wrap is retired).
+//!   NULL, foreign and wrongly typed tokens are statuses too, never a dereference.
+//! - **Shared reading**: calls that only read a robot or a scene resolve it to `&T`
+//!   ([`resolve_ref`], [`with_ref`]): several threads may do that at the same time, so one
+//!   robot and one scene can serve planners on many threads. Calls that change a handle
+//!   resolve it to `&mut T` and need it to themselves (the documented threading rule).
 //! - **Panics** are caught by `catch_unwind`; the call returns [`mgp_status::ErrPanic`] and the
 //!   handles involved are poisoned: later calls on them return [`mgp_status::ErrPoisoned`],
 //!   since their state may be half-updated.
 //! - **Error details** go to the handle's last-error message when the call had a valid handle,
-//!   else to the calling thread's (read with `mgp_last_error_message(NULL, ...)`).
+//!   else to the calling thread's (read with `mgp_last_error_message(NULL, ...)`); a successful
+//!   call clears the message it would have written. The thread's message is a plain byte array
+//!   (no destructor), so storing it never makes libc allocate a TLS destructor record.
 //! - **Raw memory** is touched only by the helpers at the end of this file, each checking NULL,
 //!   alignment and length before it builds a reference.
 
 use crate::status::mgp_status;
 // Renamed: cbindgen takes any `String` for std's (and fails on the generic one).
 use core::ffi::{CStr, c_char, c_void};
+use core::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use heapless::String as FixedString;
-use std::cell::RefCell;
-use std::collections::BTreeMap;
+use std::cell::Cell;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Mutex;
 
@@ -25,7 +33,7 @@ use std::sync::Mutex;
 pub(crate) const MESSAGE_CAPACITY: usize = 256;
 
 /// An error detail in fixed storage: reporting an error never allocates (the fixed-memory
-/// planner will rely on that).
+/// planner relies on that).
 pub(crate) type Message = FixedString<MESSAGE_CAPACITY>;
 
 /// Writes into a [`Message`], dropping what does not fit.
@@ -77,62 +85,231 @@ pub(crate) enum Kind {
     Planner,
     Mtp,
     SceneFile,
+    Shape,
 }
 
-/// State every handle carries: poisoning and the last error message.
+/// State every handle carries: poisoning, the last error message and the change counter. All
+/// of it can be updated through a shared reference, so calls that only read a handle may run
+/// on several threads at once.
 #[derive(Debug, Default)]
 pub(crate) struct Header {
-    poisoned: bool,
-    last_error: Message,
+    poisoned: AtomicBool,
+    /// A mutex without allocation (futex based): held only to copy a message in or out.
+    last_error: Mutex<Message>,
     /// Bumped by every change a planner must notice (robot base/tool, scene obstacles): a
     /// multi-goal problem refuses to run on a robot or scene changed since it was created.
-    pub(crate) generation: u64,
+    generation: AtomicU64,
+}
+
+impl Header {
+    /// The change counter.
+    pub(crate) fn generation(&self) -> u64 {
+        self.generation.load(Ordering::Acquire)
+    }
+    /// Records a change (called with the handle held exclusively).
+    pub(crate) fn changed(&self) {
+        self.generation.fetch_add(1, Ordering::AcqRel);
+    }
+    fn set_error(&self, m: Option<&Message>) {
+        // A panic while the lock is held cannot leave a message half-written in a way that
+        // matters (it is plain text), so a poisoned lock is used as is.
+        let mut e = self.last_error.lock().unwrap_or_else(|e| e.into_inner());
+        match m {
+            Some(m) => e.clone_from(m),
+            None => e.clear(),
+        }
+    }
+    fn error(&self) -> Message {
+        self.last_error
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone()
+    }
 }
 
 /// A type that lives behind an opaque handle.
 pub(crate) trait Handle {
     const KIND: Kind;
-    fn header(&mut self) -> &mut Header;
+    fn header(&self) -> &Header;
 }
 
-/// Live handles: address → type. A `Mutex` (not a lock-free set) because the critical sections
-/// are a map lookup; separate handles stay independent apart from this lookup.
-static REGISTRY: Mutex<BTreeMap<usize, Kind>> = Mutex::new(BTreeMap::new());
+// ------------------------------------------------------------------------------------------
+// The registry: slots of (generation, type, address); handles are (index, generation) tokens.
 
-thread_local! {
-    static THREAD_ERROR: RefCell<Message> = const { RefCell::new(Message::new()) };
+/// Bits of a token for the slot index (`index + 1`), the rest for the generation.
+const INDEX_BITS: u32 = usize::BITS / 2;
+/// The largest generation a slot may reach; a slot freed at it is retired, never reused, so
+/// no token is ever issued twice.
+const MAX_GENERATION: usize = (1usize << (usize::BITS - INDEX_BITS)) - 1;
+/// The most slots (tokens hold `index + 1` in `INDEX_BITS` bits).
+const MAX_SLOTS: usize = (1usize << INDEX_BITS) - 1;
+/// No free slot.
+const NONE: usize = usize::MAX;
+
+#[derive(Debug, Clone, Copy)]
+struct Slot {
+    /// Starts at 1 (so no token is 0 or a small integer), bumped by every release.
+    generation: usize,
+    /// The live object's type; `None` when free.
+    kind: Option<Kind>,
+    /// The live object's address.
+    addr: usize,
+    /// The next free slot while this one is free (an intrusive list: releasing never
+    /// allocates).
+    next_free: usize,
 }
 
-fn registry() -> std::sync::MutexGuard<'static, BTreeMap<usize, Kind>> {
-    // A panic while the lock is held cannot leave the map inconsistent (single insert/remove).
+struct Registry {
+    slots: Vec<Slot>,
+    free: usize,
+}
+
+/// Live handles. A `Mutex` because the critical sections are an index and a compare;
+/// separate handles stay independent apart from this lookup.
+static REGISTRY: Mutex<Registry> = Mutex::new(Registry {
+    slots: Vec::new(),
+    free: NONE,
+});
+
+fn registry() -> std::sync::MutexGuard<'static, Registry> {
+    // A panic while the lock is held cannot leave the table inconsistent (each update is a
+    // single slot write after any allocation).
     REGISTRY.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-fn is_live(addr: usize, kind: Kind) -> bool {
-    registry().get(&addr) == Some(&kind)
+fn token(index: usize, generation: usize) -> usize {
+    (generation << INDEX_BITS) | (index + 1)
 }
 
-fn set_thread_error(m: &Message) {
-    THREAD_ERROR.with(|e| e.borrow_mut().clone_from(m));
+impl Registry {
+    /// The slot of a live `token` of type `kind`.
+    fn find(&self, token: usize, kind: Option<Kind>) -> Option<usize> {
+        let index = (token & MAX_SLOTS).checked_sub(1)?;
+        let s = self.slots.get(index)?;
+        let live = s.kind.is_some() && (kind.is_none() || s.kind == kind);
+        (live && token >> INDEX_BITS == s.generation).then_some(index)
+    }
+
+    /// A new token for the object at `addr`; `None` when no slot can be had.
+    fn insert(&mut self, addr: usize, kind: Kind) -> Option<usize> {
+        let index = if self.free != NONE {
+            let i = self.free;
+            self.free = self.slots[i].next_free;
+            i
+        } else {
+            if self.slots.len() >= MAX_SLOTS || self.slots.try_reserve(1).is_err() {
+                return None;
+            }
+            self.slots.push(Slot {
+                generation: 1,
+                kind: None,
+                addr: 0,
+                next_free: NONE,
+            });
+            self.slots.len() - 1
+        };
+        let s = &mut self.slots[index];
+        s.kind = Some(kind);
+        s.addr = addr;
+        Some(token(index, s.generation))
+    }
+
+    /// Frees slot `index`, returning the object's address.
+    fn remove(&mut self, index: usize) -> usize {
+        let s = &mut self.slots[index];
+        let addr = s.addr;
+        s.kind = None;
+        s.addr = 0;
+        if s.generation < MAX_GENERATION {
+            s.generation += 1;
+            s.next_free = self.free;
+            self.free = index;
+        }
+        addr
+    }
 }
 
-/// Moves `value` to the heap and registers it; the pointer is the C handle.
-pub(crate) fn register<T: Handle>(value: T) -> *mut T {
+thread_local! {
+    // A `Copy` type: no destructor, so the first use on a thread registers nothing with libc.
+    static THREAD_ERROR: Cell<RawMessage> = const { Cell::new(RawMessage::EMPTY) };
+}
+
+/// A message as plain bytes (the thread's last error).
+#[derive(Clone, Copy)]
+struct RawMessage {
+    len: usize,
+    bytes: [u8; MESSAGE_CAPACITY],
+}
+
+impl RawMessage {
+    const EMPTY: RawMessage = RawMessage {
+        len: 0,
+        bytes: [0; MESSAGE_CAPACITY],
+    };
+}
+
+fn set_thread_error(m: Option<&Message>) {
+    let mut raw = RawMessage::EMPTY;
+    if let Some(m) = m {
+        raw.len = m.len();
+        raw.bytes[..m.len()].copy_from_slice(m.as_bytes());
+    }
+    THREAD_ERROR.with(|e| e.set(raw));
+}
+
+fn thread_error() -> Message {
+    let raw = THREAD_ERROR.with(Cell::get);
+    // Written from a `Message` (UTF-8, at most the capacity), so this never fails.
+    core::str::from_utf8(&raw.bytes[..raw.len])
+        .ok()
+        .and_then(|s| Message::try_from(s).ok())
+        .unwrap_or_default()
+}
+
+fn no_slot() -> Error {
+    Error::new(
+        mgp_status::OutOfMemory,
+        "no memory for another handle in the handle registry",
+    )
+}
+
+/// Moves `value` to the heap and registers it; returns the C handle (a token).
+pub(crate) fn register<T: Handle>(value: T) -> Res<*mut T> {
     let p = Box::into_raw(Box::new(value));
-    registry().insert(p as usize, T::KIND);
-    p
+    match registry().insert(p as usize, T::KIND) {
+        Some(t) => Ok(t as *mut T),
+        None => {
+            // SAFETY: `p` came from `Box::into_raw` just now and was never handed out.
+            drop(unsafe { Box::from_raw(p) });
+            Err(no_slot())
+        }
+    }
 }
 
-/// Registers a handle the caller has already placed at `p` (caller-provided memory). The
-/// registry's map may allocate here, never on later lookups.
+/// Registers a handle the caller has already placed at `p` (caller-provided memory) and
+/// returns its token. The registry may allocate a slot here, never on later lookups or on
+/// release.
 ///
 /// # Safety
 /// `p` must point to a live, initialized `T` that stays valid until [`release_with`] removes it.
-pub(crate) unsafe fn register_in_place<T: Handle>(p: *mut T) {
-    registry().insert(p as usize, T::KIND);
+pub(crate) unsafe fn register_in_place<T: Handle>(p: *mut T) -> Res<*mut T> {
+    registry()
+        .insert(p as usize, T::KIND)
+        .map(|t| t as *mut T)
+        .ok_or_else(no_slot)
 }
 
-/// Unregisters and drops the handle `p`; NULL, unknown and already freed pointers are ignored.
+/// Whether a live handle's object starts inside `[start, start + len)` (caller memory that
+/// already holds a planner or problem must not be initialized again).
+pub(crate) fn live_within(start: *const c_void, len: usize) -> bool {
+    let (a, b) = (start as usize, (start as usize).saturating_add(len));
+    registry()
+        .slots
+        .iter()
+        .any(|s| s.kind.is_some() && (a..b).contains(&s.addr))
+}
+
+/// Unregisters and drops the handle `p`; NULL, unknown and already freed handles are ignored.
 pub(crate) fn release<T: Handle>(p: *mut T) {
     release_with(p, |p| {
         // SAFETY: `p` was in the registry with type `T`, registered by `register::<T>` (every
@@ -142,50 +319,73 @@ pub(crate) fn release<T: Handle>(p: *mut T) {
     })
 }
 
-/// Unregisters the handle `p` and passes it to `destroy` (which frees it); NULL, unknown and
-/// already freed pointers are ignored.
+/// Unregisters the handle `p` and passes the object's address to `destroy` (which frees it);
+/// NULL, unknown and already freed handles are ignored.
 pub(crate) fn release_with<T: Handle>(p: *mut T, destroy: impl FnOnce(*mut T)) {
     if p.is_null() {
         return;
     }
-    let removed = {
+    let addr = {
         let mut r = registry();
-        match r.get(&(p as usize)) {
-            Some(k) if *k == T::KIND => r.remove(&(p as usize)).is_some(),
-            _ => false,
+        match r.find(p as usize, Some(T::KIND)) {
+            Some(i) => r.remove(i),
+            None => return,
         }
     };
-    if removed {
-        // A panicking destructor must not unwind into C.
-        let _ = catch_unwind(AssertUnwindSafe(move || destroy(p)));
-    }
+    // A panicking destructor must not unwind into C.
+    let _ = catch_unwind(AssertUnwindSafe(move || destroy(addr as *mut T)));
 }
 
-/// Resolves `p` to a live, unpoisoned handle of type `T` (errors name `what`).
-pub(crate) fn resolve<'a, T: Handle>(p: *mut T, what: &str) -> Res<&'a mut T> {
+/// The object behind the live handle `p` of type `T`, unless NULL, unknown or poisoned.
+fn lookup<T: Handle>(p: *const T, what: &str) -> Res<*mut T> {
     if p.is_null() {
         return Err(Error::new(
             mgp_status::ErrNullArgument,
             format_args!("{what} is NULL"),
         ));
     }
-    if !is_live(p as usize, T::KIND) {
-        return Err(Error::new(
-            mgp_status::ErrInvalidHandle,
-            format_args!("{what} is not a live handle of this type (freed or never created)"),
-        ));
-    }
-    // SAFETY: the registry holds `p` with type `T`: it points to a live `Box<T>` allocation.
-    // The documented threading rule (one handle used by one thread at a time) makes this the
-    // only reference for the duration of the call.
-    let h = unsafe { &mut *p };
-    if h.header().poisoned {
+    let addr = {
+        let r = registry();
+        match r.find(p as usize, Some(T::KIND)) {
+            Some(i) => r.slots[i].addr,
+            None => {
+                return Err(Error::new(
+                    mgp_status::ErrInvalidHandle,
+                    format_args!(
+                        "{what} is not a live handle of this type (freed or never created)"
+                    ),
+                ));
+            }
+        }
+    };
+    let h = addr as *mut T;
+    // SAFETY: the registry holds the object with type `T` at `addr`: a live `Box<T>` or an
+    // object in caller memory, valid until released (not during this call, by the contract).
+    if unsafe { (*h).header() }.poisoned.load(Ordering::Acquire) {
         return Err(Error::new(
             mgp_status::ErrPoisoned,
             format_args!("{what} is poisoned by an earlier internal panic; free it"),
         ));
     }
     Ok(h)
+}
+
+/// Resolves `p` to a live, unpoisoned handle of type `T` held exclusively (errors name `what`).
+pub(crate) fn resolve<'a, T: Handle>(p: *mut T, what: &str) -> Res<&'a mut T> {
+    let h = lookup(p, what)?;
+    // SAFETY: a live object (see `lookup`). The documented threading rule (a handle that is
+    // changed is used by one thread at a time, and not read by another meanwhile) makes this
+    // the only reference for the duration of the call.
+    Ok(unsafe { &mut *h })
+}
+
+/// Resolves `p` to a live, unpoisoned handle of type `T` for reading; several threads may
+/// hold such references to one handle at the same time.
+pub(crate) fn resolve_ref<'a, T: Handle>(p: *const T, what: &str) -> Res<&'a T> {
+    let h = lookup(p, what)?;
+    // SAFETY: a live object (see `lookup`); by the threading rule nobody changes it while it
+    // is read (changing calls need the handle to themselves).
+    Ok(unsafe { &*h })
 }
 
 fn panic_error(payload: &(dyn std::any::Any + Send)) -> Error {
@@ -200,102 +400,145 @@ fn panic_error(payload: &(dyn std::any::Any + Send)) -> Error {
     )
 }
 
-fn status_of(r: Res) -> (mgp_status, Option<Message>) {
+/// Panics without running the panic hook (nothing is printed to the host's stderr): the test
+/// aids of the panic boundary.
+pub(crate) fn test_panic(what: &'static str) -> ! {
+    std::panic::resume_unwind(Box::new(what))
+}
+
+fn status_of(r: &Res) -> mgp_status {
     match r {
-        Ok(()) => (mgp_status::Ok, None),
-        Err(e) => (e.status, Some(e.message)),
+        Ok(()) => mgp_status::Ok,
+        Err(e) => e.status,
     }
 }
 
 /// Runs `f` behind the panic boundary for a call without a handle (constructors, free
-/// functions); details go to the thread's last error.
+/// functions); details go to the thread's last error (cleared on success).
 pub(crate) fn call(f: impl FnOnce() -> Res) -> mgp_status {
     let r = match catch_unwind(AssertUnwindSafe(f)) {
         Ok(r) => r,
         Err(p) => Err(panic_error(&*p)),
     };
-    let (status, msg) = status_of(r);
-    if let Some(m) = msg {
-        set_thread_error(&m);
-    }
-    status
+    set_thread_error(r.as_ref().err().map(|e| &e.message));
+    status_of(&r)
 }
 
-/// Runs `f` on the handle `p` behind the panic boundary; a panic poisons the handle.
+/// Records the outcome `r` of a call on `h` (its message, or none) and returns its status.
+fn finish(h: &Header, r: Res) -> mgp_status {
+    h.set_error(r.as_ref().err().map(|e| &e.message));
+    status_of(&r)
+}
+
+/// Runs `f` on the handle `p` (held exclusively) behind the panic boundary; a panic poisons
+/// the handle.
 pub(crate) fn with<T: Handle>(p: *mut T, what: &str, f: impl FnOnce(&mut T) -> Res) -> mgp_status {
     let h = match resolve(p, what) {
         Ok(h) => h,
         Err(e) => {
-            set_thread_error(&e.message);
+            set_thread_error(Some(&e.message));
             return e.status;
         }
     };
     let r = match catch_unwind(AssertUnwindSafe(|| f(&mut *h))) {
         Ok(r) => r,
         Err(payload) => {
-            h.header().poisoned = true;
+            h.header().poisoned.store(true, Ordering::Release);
             Err(panic_error(&*payload))
         }
     };
-    let (status, msg) = status_of(r);
-    if let Some(m) = msg {
-        h.header().last_error = m;
-    }
-    status
+    finish(h.header(), r)
 }
 
-/// Runs `f` on two handles of different types; errors go to the first, a panic poisons both.
-pub(crate) fn with2<A: Handle, B: Handle>(
-    a: *mut A,
-    what_a: &str,
-    b: *mut B,
-    what_b: &str,
-    f: impl FnOnce(&mut A, &mut B) -> Res,
+/// Runs `f` on the handle `p` for reading behind the panic boundary (see [`resolve_ref`]); a
+/// panic poisons the handle.
+pub(crate) fn with_ref<T: Handle>(
+    p: *const T,
+    what: &str,
+    f: impl FnOnce(&T) -> Res,
 ) -> mgp_status {
-    // Distinct types are distinct allocations, so the two references never alias.
-    debug_assert!(A::KIND != B::KIND);
-    let ha = match resolve(a, what_a) {
+    let h = match resolve_ref(p, what) {
         Ok(h) => h,
         Err(e) => {
-            set_thread_error(&e.message);
+            set_thread_error(Some(&e.message));
             return e.status;
         }
     };
-    let hb = match resolve(b, what_b) {
-        Ok(h) => h,
-        Err(e) => {
-            ha.header().last_error = e.message;
-            return e.status;
-        }
-    };
-    let r = match catch_unwind(AssertUnwindSafe(|| f(&mut *ha, &mut *hb))) {
+    let r = match catch_unwind(AssertUnwindSafe(|| f(h))) {
         Ok(r) => r,
         Err(payload) => {
-            ha.header().poisoned = true;
-            hb.header().poisoned = true;
+            h.header().poisoned.store(true, Ordering::Release);
             Err(panic_error(&*payload))
         }
     };
-    let (status, msg) = status_of(r);
-    if let Some(m) = msg {
-        ha.header().last_error = m;
-    }
-    status
+    finish(h.header(), r)
 }
 
-/// The detail of the most recent failed call on `handle` (a robot, scene, planner, multi-goal
-/// or scene-file handle), or, for
-/// `handle == NULL`, of the most recent failed call on this thread that had no valid handle
-/// (constructors, `mgp_distance_shapes`, calls given an invalid handle). Writes the message and
-/// its NUL terminator to `buf` (`len` bytes); `*needed` (if `needed` is not NULL) receives the
-/// bytes needed, including the NUL. An empty string when there was no failure. Works on
-/// poisoned handles.
+/// Runs `f` reading two handles of different types; errors go to the first, a panic poisons
+/// both.
+pub(crate) fn with2<A: Handle, B: Handle>(
+    a: *const A,
+    what_a: &str,
+    b: *const B,
+    what_b: &str,
+    f: impl FnOnce(&A, &B) -> Res,
+) -> mgp_status {
+    let ha = match resolve_ref(a, what_a) {
+        Ok(h) => h,
+        Err(e) => {
+            set_thread_error(Some(&e.message));
+            return e.status;
+        }
+    };
+    let hb = match resolve_ref(b, what_b) {
+        Ok(h) => h,
+        Err(e) => return finish(ha.header(), Err(e)),
+    };
+    let r = match catch_unwind(AssertUnwindSafe(|| f(ha, hb))) {
+        Ok(r) => r,
+        Err(payload) => {
+            ha.header().poisoned.store(true, Ordering::Release);
+            hb.header().poisoned.store(true, Ordering::Release);
+            Err(panic_error(&*payload))
+        }
+    };
+    finish(ha.header(), r)
+}
+
+/// The header of the live handle `handle` of any type, for `mgp_last_error_message`.
+fn any_header<'a>(handle: *const c_void) -> Option<&'a Header> {
+    let (kind, addr) = {
+        let r = registry();
+        let i = r.find(handle as usize, None)?;
+        (r.slots[i].kind?, r.slots[i].addr)
+    };
+    // SAFETY: the registry holds an object of type `kind` at `addr` (boxed or in caller
+    // memory), live until released; only its header is read, through a shared reference.
+    unsafe {
+        Some(match kind {
+            Kind::Robot => (*(addr as *const crate::robot::RobotHandle)).header(),
+            Kind::Scene => (*(addr as *const crate::scene::SceneHandle)).header(),
+            Kind::Planner => (*(addr as *const crate::planner::PlannerHandle)).header(),
+            Kind::Mtp => (*(addr as *const crate::multi_goal::MtpHandle)).header(),
+            Kind::SceneFile => (*(addr as *const crate::scene_file::FileHandle)).header(),
+            Kind::Shape => (*(addr as *const crate::scene::ShapeHandle)).header(),
+        })
+    }
+}
+
+/// The detail of the most recent call on `handle` (a robot, scene, shape, planner,
+/// multi-goal or scene-file handle) if it failed, or, for `handle == NULL`, of the most recent
+/// call on this thread that had no valid handle (constructors, `mgp_distance_shapes`, calls
+/// given an invalid handle) if it failed. Writes the message and its NUL terminator to `buf`
+/// (`len` bytes); `*needed` (if `needed` is not NULL) receives the bytes needed, including the
+/// NUL. An empty string when that call succeeded (a success clears the message) or there was
+/// none. Works on poisoned handles. Never allocates; safe on a shared handle.
 ///
 /// Errors: `MGP_STATUS_ERR_BUFFER_TOO_SMALL` (nothing written to `buf`),
 /// `MGP_STATUS_ERR_NULL_ARGUMENT` (`buf` NULL with `len > 0`), `MGP_STATUS_ERR_INVALID_HANDLE`.
 ///
 /// # Safety
-/// `buf` must be valid for `len` bytes; `handle` NULL or any pointer (it is looked up, not
+/// `buf` must be valid for `len` bytes; `handle` NULL or any value (it is looked up, not
 /// dereferenced unless it is a live handle).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn mgp_last_error_message(
@@ -306,37 +549,10 @@ pub unsafe extern "C" fn mgp_last_error_message(
 ) -> mgp_status {
     let r = catch_unwind(AssertUnwindSafe(|| -> Res {
         let message = if handle.is_null() {
-            THREAD_ERROR.with(|e| e.borrow().clone())
+            thread_error()
         } else {
-            let kind = registry().get(&(handle as usize)).copied();
-            match kind {
-                Some(Kind::Robot) => {
-                    // SAFETY: registered as a robot handle, so a live `Box<RobotHandle>`.
-                    let h = unsafe { &mut *(handle as *mut crate::robot::RobotHandle) };
-                    h.header().last_error.clone()
-                }
-                Some(Kind::Scene) => {
-                    // SAFETY: registered as a scene handle, so a live `Box<SceneHandle>`.
-                    let h = unsafe { &mut *(handle as *mut crate::scene::SceneHandle) };
-                    h.header().last_error.clone()
-                }
-                Some(Kind::Planner) => {
-                    // SAFETY: registered as a planner handle, so a live `PlannerHandle` (boxed
-                    // or in the caller's memory).
-                    let h = unsafe { &mut *(handle as *mut crate::planner::PlannerHandle) };
-                    h.header().last_error.clone()
-                }
-                Some(Kind::Mtp) => {
-                    // SAFETY: registered as a multi-goal handle, so a live `MtpHandle` (heap
-                    // block or caller memory).
-                    let h = unsafe { &mut *(handle as *mut crate::multi_goal::MtpHandle) };
-                    h.header().last_error.clone()
-                }
-                Some(Kind::SceneFile) => {
-                    // SAFETY: registered as a scene-file handle, so a live `Box<FileHandle>`.
-                    let h = unsafe { &mut *(handle as *mut crate::scene_file::FileHandle) };
-                    h.header().last_error.clone()
-                }
+            match any_header(handle) {
+                Some(h) => h.error(),
                 None => {
                     return Err(Error::new(
                         mgp_status::ErrInvalidHandle,
@@ -538,24 +754,54 @@ mod tests {
     }
     impl Handle for Dummy {
         const KIND: Kind = Kind::Robot;
-        fn header(&mut self) -> &mut Header {
-            &mut self.header
+        fn header(&self) -> &Header {
+            &self.header
         }
     }
 
     #[test]
     fn panic_poisons_and_free_is_idempotent() {
-        let p = register(Dummy::default());
+        let p = register(Dummy::default()).unwrap();
         assert_eq!(with(p, "h", |_| Ok(())), mgp_status::Ok);
         assert_eq!(with(p, "h", |_| panic!("boom")), mgp_status::ErrPanic);
         assert_eq!(with(p, "h", |_| Ok(())), mgp_status::ErrPoisoned);
         release(p);
         assert_eq!(with(p, "h", |_| Ok(())), mgp_status::ErrInvalidHandle);
         release(p); // a second free is detected and ignored
+        // A new handle in the freed one's slot has another token; the old one stays invalid.
+        let q = register(Dummy::default()).unwrap();
+        assert_ne!(p, q);
+        assert_eq!(with(p, "h", |_| Ok(())), mgp_status::ErrInvalidHandle);
+        release(p);
+        assert_eq!(with(q, "h", |_| Ok(())), mgp_status::Ok);
+        release(q);
         assert_eq!(
             with(core::ptr::null_mut::<Dummy>(), "h", |_| Ok(())),
             mgp_status::ErrNullArgument
         );
+    }
+
+    #[test]
+    fn the_thread_error_needs_no_destructor() {
+        // What makes `thread_local!` skip registering a TLS destructor with libc.
+        assert!(!core::mem::needs_drop::<Cell<RawMessage>>());
+    }
+
+    #[test]
+    fn retired_slots_are_never_reused() {
+        let mut r = Registry {
+            slots: Vec::new(),
+            free: NONE,
+        };
+        let t = r.insert(8, Kind::Scene).unwrap();
+        r.slots[0].generation = MAX_GENERATION;
+        let t = t & MAX_SLOTS | MAX_GENERATION << INDEX_BITS;
+        let i = r.find(t, Some(Kind::Scene)).unwrap();
+        r.remove(i);
+        assert_eq!(r.free, NONE);
+        let u = r.insert(16, Kind::Scene).unwrap();
+        assert_eq!(u & MAX_SLOTS, 2);
+        assert!(r.find(t, None).is_none());
     }
 
     #[test]

@@ -2,7 +2,7 @@
 
 use crate::guard::{self, Error};
 use crate::mgp_pose;
-use crate::robot::{kinematics_error, mgp_robot, robot_error, with_robot};
+use crate::robot::{kinematics_error, mgp_robot, robot_error, with_robot_ref};
 use crate::status::mgp_status;
 use mgp_core::kinematics::{IkOptions, Joints};
 use mgp_core::math::Iso3;
@@ -20,12 +20,12 @@ pub const MGP_IK_NEAREST_TURN: u32 = 1;
 /// `q` NULL or valid for `q_len` values; `tcp` NULL or valid for writing.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn mgp_robot_fk(
-    robot: *mut mgp_robot,
+    robot: *const mgp_robot,
     q: *const f64,
     q_len: usize,
     tcp: *mut mgp_pose,
 ) -> mgp_status {
-    with_robot(robot, |r| {
+    with_robot_ref(robot, |r| {
         guard::check_out(tcp, "tcp")?;
         // SAFETY: caller contract.
         let q = unsafe { guard::slice(q, q_len, "q")? };
@@ -47,14 +47,14 @@ pub unsafe extern "C" fn mgp_robot_fk(
 /// or valid.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn mgp_robot_body_poses(
-    robot: *mut mgp_robot,
+    robot: *const mgp_robot,
     q: *const f64,
     q_len: usize,
     poses: *mut mgp_pose,
     len: usize,
     needed: *mut usize,
 ) -> mgp_status {
-    with_robot(robot, |r| {
+    with_robot_ref(robot, |r| {
         // SAFETY: caller contract.
         let q = unsafe { guard::slice(q, q_len, "q")? };
         r.check_q(q)?;
@@ -88,7 +88,7 @@ pub unsafe extern "C" fn mgp_robot_body_poses(
 #[unsafe(no_mangle)]
 #[allow(clippy::too_many_arguments)]
 pub unsafe extern "C" fn mgp_robot_ik(
-    robot: *mut mgp_robot,
+    robot: *const mgp_robot,
     target: *const mgp_pose,
     reference: *const f64,
     reference_len: usize,
@@ -97,7 +97,7 @@ pub unsafe extern "C" fn mgp_robot_ik(
     solutions_len: usize,
     needed: *mut usize,
 ) -> mgp_status {
-    with_robot(robot, |r| {
+    with_robot_ref(robot, |r| {
         if flags & !MGP_IK_NEAREST_TURN != 0 {
             return Err(Error::new(
                 mgp_status::ErrInvalidArgument,

@@ -4,13 +4,15 @@
 //! symbol is prefixed `mgp_` / `MGP_`; every fallible function returns an `mgp_status`; out
 //! parameters come last and are written only on success (the exception: `*needed`, which also
 //! reports the size a too-small buffer needed); every buffer is followed by its length; inputs
-//! are copied, never retained; handles are opaque and validated on every call.
+//! are copied, never retained; handles are opaque tokens (never reissued) validated on every
+//! call.
 //!
 //! # Safety
 //! Every export is `unsafe` for one shared reason, stated once here and in the header: pointer
-//! arguments must be NULL or valid for the documented number of elements, and a handle must
-//! not be used by two threads at the same time. Everything else (NULL, freed handles, NaN,
-//! wrong lengths, misalignment) is checked and reported as a status.
+//! arguments must be NULL or valid for the documented number of elements, and a handle that a
+//! call changes (passed non-`const`) must not be used by another thread during that call
+//! (`const` handles may be read by many threads at once). Everything else (NULL, freed
+//! handles, NaN, wrong lengths, misalignment) is checked and reported as a status.
 //!
 //! Modules: [`status`] (codes), [`guard`] (the one guard: handle registry, pointer checks,
 //! panic boundary), [`robot`], [`scene`] (obstacles), [`kinematics`], [`distance`],

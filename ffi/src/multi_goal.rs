@@ -425,7 +425,7 @@ fn layout(d: &Dims) -> Option<Layout> {
 /// The sizes for `config` and a problem of `poses` goals for a robot of `dof` joints with room
 /// for `objects` obstacles.
 fn dims(c: &mgp_mtp_config, poses: usize, dof: usize, objects: usize) -> Res<Dims> {
-    let (words, _, path_len) = crate::planner::memory_fields(&c.planner)?;
+    let (words, _, path_len) = crate::planner::memory_fields(&c.planner, true)?;
     if c.max_configurations == 0 || c.max_configurations > MAX_TERMINALS {
         return Err(invalid(format_args!(
             "max_configurations {} is outside 1..={MAX_TERMINALS}",
@@ -483,8 +483,8 @@ struct Raw {
 /// What an `mgp_mtp *` points to (the first bytes of its block).
 pub(crate) struct MtpHandle {
     header: Header,
-    robot: *mut RobotHandle,
-    scene: *mut SceneHandle,
+    robot: *const RobotHandle,
+    scene: *const SceneHandle,
     /// The robot's and the scene's change counters at creation.
     generations: (u64, u64),
     config: Config,
@@ -503,8 +503,8 @@ pub(crate) struct MtpHandle {
 
 impl Handle for MtpHandle {
     const KIND: Kind = Kind::Mtp;
-    fn header(&mut self) -> &mut Header {
-        &mut self.header
+    fn header(&self) -> &Header {
+        &self.header
     }
 }
 
@@ -708,13 +708,13 @@ unsafe fn create(
     zeroed: bool,
     config: Config,
     mc: &mgp_mtp_config,
-    robot: *mut RobotHandle,
-    scene: *mut SceneHandle,
+    robot: *const RobotHandle,
+    scene: *const SceneHandle,
     problem: &Problem<'_>,
     owned: Option<std::alloc::Layout>,
 ) -> Res<*mut MtpHandle> {
-    let rh = guard::resolve(robot, "robot")?;
-    let sh = guard::resolve(scene, "scene")?;
+    let rh = guard::resolve_ref(robot, "robot")?;
+    let sh = guard::resolve_ref(scene, "scene")?;
     let dof = rh.dof();
     let disc = discretization(&config, rh)?;
     let strategy = strategy_of(mc.strategy)?;
@@ -878,7 +878,7 @@ unsafe fn create(
             }
         }
     }
-    let generations = (rh.header().generation, sh.header().generation);
+    let generations = (rh.header().generation(), sh.header().generation());
     let h = MtpHandle {
         header: Header::default(),
         robot,
@@ -899,9 +899,8 @@ unsafe fn create(
     // SAFETY: offset 0 of the block is the handle's region (aligned, sized by `layout`).
     unsafe {
         p.write(h);
-        guard::register_in_place(p);
+        guard::register_in_place(p).inspect_err(|_| core::ptr::drop_in_place(p))
     }
-    Ok(p)
 }
 
 /// Reads and checks what creation needs; returns the config, the problem and the sizes.
@@ -909,20 +908,20 @@ unsafe fn create(
 /// # Safety
 /// Pointers NULL or valid (their documented lengths).
 unsafe fn prepare<'a>(
-    robot: *mut mgp_robot,
-    scene: *mut mgp_scene,
+    robot: *const mgp_robot,
+    scene: *const mgp_scene,
     config: *const mgp_mtp_config,
     problem: *const mgp_mtp_problem,
     fixed: bool,
 ) -> Res<(Config, mgp_mtp_config, Problem<'a>, Dims)> {
     let r = robot.cast::<RobotHandle>();
     let s = scene.cast::<SceneHandle>();
-    let rh = guard::resolve(r, "robot")?;
-    let sh = guard::resolve(s, "scene")?;
+    let rh = guard::resolve_ref(r, "robot")?;
+    let sh = guard::resolve_ref(s, "scene")?;
     // SAFETY: caller contract.
     let mc = unsafe { guard::read(config, "config")? };
     // SAFETY: caller contract.
-    let c = unsafe { Config::new(&mc.planner, rh.dof())? };
+    let c = unsafe { Config::new(&mc.planner, rh.dof(), true)? };
     strategy_of(mc.strategy)?;
     if mc.flags & !MGP_MTP_ALL_TURNS != 0 {
         return Err(invalid(format_args!("unknown flags {:#x}", mc.flags)));
@@ -966,8 +965,8 @@ unsafe fn prepare<'a>(
 /// or valid for writing a pointer.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn mgp_mtp_new(
-    robot: *mut mgp_robot,
-    scene: *mut mgp_scene,
+    robot: *const mgp_robot,
+    scene: *const mgp_scene,
     config: *const mgp_mtp_config,
     problem: *const mgp_mtp_problem,
     out: *mut *mut mgp_mtp,
@@ -1061,12 +1060,13 @@ pub unsafe extern "C" fn mgp_mtp_mem_size(
 
 /// Creates a multi-goal problem inside the caller's memory `mem` (`len` bytes, at least
 /// `mgp_mtp_mem_size` bytes aligned to its `align`), as `mgp_mtp_new` does; `*out` receives
-/// the handle (an address inside `mem`). The scene may have at most `planner.max_obstacles`
-/// obstacles. No later call on the handle (`mgp_mtp_run`, the readers, `mgp_mtp_deinit`) calls
+/// the handle (a token like every handle, not an address inside `mem`). The scene may have at
+/// most `planner.max_obstacles` obstacles. No later call on the handle (`mgp_mtp_run`, the readers, `mgp_mtp_deinit`) calls
 /// malloc. Release it with `mgp_mtp_deinit` before reusing or freeing `mem`.
 ///
 /// Errors: as `mgp_mtp_new`, and `MGP_STATUS_ERR_BUFFER_TOO_SMALL` (`len`),
-/// `MGP_STATUS_ERR_INVALID_ARGUMENT` (`mem` misaligned), `MGP_STATUS_ERR_CAPACITY` (obstacles).
+/// `MGP_STATUS_ERR_INVALID_ARGUMENT` (`mem` misaligned, or `mem` already holds a live planner
+/// or problem), `MGP_STATUS_ERR_CAPACITY` (obstacles).
 ///
 /// # Safety
 /// `mem` valid for reading and writing `len` bytes, unused by the caller until
@@ -1075,8 +1075,8 @@ pub unsafe extern "C" fn mgp_mtp_mem_size(
 pub unsafe extern "C" fn mgp_mtp_init(
     mem: *mut c_void,
     len: usize,
-    robot: *mut mgp_robot,
-    scene: *mut mgp_scene,
+    robot: *const mgp_robot,
+    scene: *const mgp_scene,
     config: *const mgp_mtp_config,
     problem: *const mgp_mtp_problem,
     out: *mut *mut mgp_mtp,
@@ -1089,6 +1089,12 @@ pub unsafe extern "C" fn mgp_mtp_init(
         // SAFETY: caller contract.
         let (c, mc, prob, d) = unsafe { prepare(robot, scene, config, problem, true)? };
         let l = layout(&d).ok_or_else(|| invalid("the problem's memory size overflows"))?;
+        if guard::live_within(mem, len) {
+            return Err(Error::new(
+                S::ErrInvalidArgument,
+                "mem already holds a live planner or problem; release it first",
+            ));
+        }
         if !(mem as usize).is_multiple_of(l.align) {
             return Err(Error::new(
                 S::ErrInvalidArgument,
@@ -1217,9 +1223,9 @@ pub unsafe extern "C" fn mgp_mtp_run(
         if o.flags & !MGP_MTP_STOP_AT_FIRST_VALID != 0 {
             return Err(invalid(format_args!("unknown run flags {:#x}", o.flags)));
         }
-        let rh = guard::resolve(h.robot, "the problem's robot")?;
-        let sh = guard::resolve(h.scene, "the problem's scene")?;
-        if (rh.header().generation, sh.header().generation) != h.generations {
+        let rh = guard::resolve_ref(h.robot, "the problem's robot")?;
+        let sh = guard::resolve_ref(h.scene, "the problem's scene")?;
+        if (rh.header().generation(), sh.header().generation()) != h.generations {
             return Err(Error::new(
                 S::ErrSceneChanged,
                 "the robot or the scene changed since the problem was created; create a new one",
@@ -1621,7 +1627,7 @@ pub unsafe extern "C" fn mgp_mtp_full_path(
 /// No other thread may be using `mtp`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn mgp_mtp_test_panic(mtp: *mut mgp_mtp) -> mgp_status {
-    with_mtp(mtp, |_| panic!("mgp_mtp_test_panic"))
+    with_mtp(mtp, |_| guard::test_panic("mgp_mtp_test_panic"))
 }
 
 #[cfg(test)]

@@ -41,9 +41,13 @@ use mgp_core::search::{
 pub const MGP_MAX_DOF: usize = 8;
 const _: () = assert!(MGP_MAX_DOF == MAX_DOF);
 /// The most start (and the most goal) configurations of one `mgp_plan` call.
-pub const MGP_MAX_TERMINALS: usize = MAX_TERMINALS;
+// A literal, so cbindgen writes a number into the header (not the core's constant's name).
+pub const MGP_MAX_TERMINALS: usize = 64;
+const _: () = assert!(MGP_MAX_TERMINALS == MAX_TERMINALS);
 /// `mgp_plan_stats` index fields: no such index (nothing was found).
 pub const MGP_NO_INDEX: u32 = 0xFFFF_FFFF;
+/// `mgp_plan_stats.status` of a planner that has not planned yet (no status value has it).
+pub const MGP_NOT_PLANNED: u32 = 0xFFFF_FFFF;
 
 /// `mgp_planner_config.mode`: search from the starts to the goals.
 pub const MGP_SEARCH_FORWARD: u32 = 1;
@@ -104,13 +108,16 @@ pub struct mgp_planner_config {
     /// default).
     pub max_expansions: u64,
     /// Bytes of the search block (nodes, OPEN, CLOSED; about 40–60 bytes per node for 6
-    /// joints). A full block ends the search with `MGP_STATUS_OUT_OF_MEMORY`. Default 16 MiB.
+    /// joints). A full block ends the search with `MGP_STATUS_OUT_OF_MEMORY`; a block the
+    /// library cannot allocate (`mgp_planner_new`) is `MGP_STATUS_OUT_OF_MEMORY` at creation.
+    /// Default 16 MiB.
     pub memory_bytes: usize,
-    /// Fixed-memory planners only: the most obstacles the scene may have at `mgp_plan`
-    /// (planners from `mgp_planner_new` grow). Default 64.
+    /// Fixed-memory planners only: the most obstacles the scene may have at `mgp_plan`.
+    /// Planners from `mgp_planner_new` grow and ignore it (any value). Default 64.
     pub max_obstacles: usize,
-    /// Fixed-memory planners only: the most configurations a found path may have (planners
-    /// from `mgp_planner_new` grow). Default 4096.
+    /// Fixed-memory planners only: the most configurations a found path may have (at least
+    /// 1). Planners from `mgp_planner_new` grow and ignore it (any value, 0 included).
+    /// Default 4096.
     pub max_path_len: usize,
     /// The cancel callback, or NULL (the default).
     pub cancel: mgp_cancel_fn,
@@ -139,11 +146,12 @@ pub extern "C" fn mgp_planner_config_default() -> mgp_planner_config {
 }
 
 /// What the last `mgp_plan` did (read with `mgp_planner_stats`). Zero counts and
-/// `MGP_NO_INDEX` indices when it failed before searching.
+/// `MGP_NO_INDEX` indices when it failed before searching; before the first `mgp_plan`
+/// likewise, with `status` = `MGP_NOT_PLANNED`.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct mgp_plan_stats {
-    /// The status that `mgp_plan` returned.
+    /// The status that `mgp_plan` returned (`MGP_NOT_PLANNED` before the first).
     pub status: u32,
     /// `MGP_REACHED_*`: which direction's expansion reached the other side.
     pub reached_by: u32,
@@ -192,7 +200,7 @@ pub struct mgp_plan_stats {
 
 impl mgp_plan_stats {
     const EMPTY: mgp_plan_stats = mgp_plan_stats {
-        status: S::ErrInvalidArgument as u32,
+        status: MGP_NOT_PLANNED,
         reached_by: MGP_REACHED_NONE,
         start_index: MGP_NO_INDEX,
         goal_index: MGP_NO_INDEX,
@@ -243,8 +251,12 @@ pub(crate) fn invalid(text: impl core::fmt::Display) -> Error {
     Error::new(S::ErrInvalidConfig, text)
 }
 
-/// The memory fields alone (all `mgp_planner_mem_size` needs).
-pub(crate) fn memory_fields(c: &mgp_planner_config) -> Res<(usize, usize, usize)> {
+/// The memory fields alone (all `mgp_planner_mem_size` needs); the capacities are checked
+/// only for fixed memory (`fixed`), since heap planners grow.
+pub(crate) fn memory_fields(c: &mgp_planner_config, fixed: bool) -> Res<(usize, usize, usize)> {
+    if !fixed {
+        return Ok((c.memory_bytes / 8, 0, 0));
+    }
     if c.max_path_len == 0 {
         return Err(invalid("max_path_len must be at least 1"));
     }
@@ -262,8 +274,8 @@ impl Config {
     ///
     /// # Safety
     /// `c.joint_steps` NULL or valid for `c.joint_steps_len` values.
-    pub(crate) unsafe fn new(c: &mgp_planner_config, dof: usize) -> Res<Config> {
-        let (memory_words, max_obstacles, max_path_len) = memory_fields(c)?;
+    pub(crate) unsafe fn new(c: &mgp_planner_config, dof: usize, fixed: bool) -> Res<Config> {
+        let (memory_words, max_obstacles, max_path_len) = memory_fields(c, fixed)?;
         if !c.weight.is_finite() {
             return Err(Error::new(S::ErrNonFinite, "weight is not finite"));
         }
@@ -534,8 +546,9 @@ fn layout(words: usize, obstacles: usize, path: usize) -> Option<Layout> {
 /// What an `mgp_planner *` points to.
 pub(crate) struct PlannerHandle {
     header: Header,
-    robot: *mut RobotHandle,
-    scene: *mut SceneHandle,
+    /// Handles (tokens), resolved at every `mgp_plan`: a freed robot or scene is a status.
+    robot: *const RobotHandle,
+    scene: *const SceneHandle,
     config: Config,
     storage: Storage,
     /// Configurations of the stored path (0: none).
@@ -545,28 +558,41 @@ pub(crate) struct PlannerHandle {
 
 impl Handle for PlannerHandle {
     const KIND: Kind = Kind::Planner;
-    fn header(&mut self) -> &mut Header {
-        &mut self.header
+    fn header(&self) -> &Header {
+        &self.header
     }
 }
 
-/// Checks the robot, the scene and the config; returns the config.
+/// `*config`, or the defaults for NULL.
+///
+/// # Safety
+/// `config` NULL or valid for reading.
+pub(crate) unsafe fn read_config(config: *const mgp_planner_config) -> Res<mgp_planner_config> {
+    if config.is_null() {
+        return Ok(mgp_planner_config_default());
+    }
+    // SAFETY: caller contract.
+    unsafe { guard::read(config, "config") }
+}
+
+/// Checks the robot, the scene and the config (NULL: the defaults); returns the config.
 ///
 /// # Safety
 /// `config` NULL or valid, its `joint_steps` valid for `joint_steps_len` values.
 unsafe fn bind(
-    robot: *mut mgp_robot,
-    scene: *mut mgp_scene,
+    robot: *const mgp_robot,
+    scene: *const mgp_scene,
     config: *const mgp_planner_config,
-) -> Res<(Config, *mut RobotHandle, *mut SceneHandle)> {
+    fixed: bool,
+) -> Res<(Config, *const RobotHandle, *const SceneHandle)> {
     let r = robot.cast::<RobotHandle>();
     let s = scene.cast::<SceneHandle>();
-    let rh = guard::resolve(r, "robot")?;
-    guard::resolve(s, "scene")?;
+    let rh = guard::resolve_ref(r, "robot")?;
+    guard::resolve_ref(s, "scene")?;
     // SAFETY: caller contract.
-    let c = unsafe { guard::read(config, "config")? };
+    let c = unsafe { read_config(config)? };
     // SAFETY: caller contract.
-    let config = unsafe { Config::new(&c, rh.dof())? };
+    let config = unsafe { Config::new(&c, rh.dof(), fixed)? };
     // A discretization too fine for the grid is reported now rather than at the first plan.
     discretization(&config, rh)?;
     Ok((config, r, s))
@@ -574,8 +600,8 @@ unsafe fn bind(
 
 fn new_handle(
     config: Config,
-    robot: *mut RobotHandle,
-    scene: *mut SceneHandle,
+    robot: *const RobotHandle,
+    scene: *const SceneHandle,
     storage: Storage,
 ) -> PlannerHandle {
     PlannerHandle {
@@ -589,55 +615,86 @@ fn new_handle(
     }
 }
 
+/// A zeroed block of `words` words, or `OutOfMemory` when the system has none: zeroed pages
+/// come from the system untouched, so a large block costs nothing until the search reaches
+/// it, and a block it cannot give is a status, never an abort.
+fn zeroed_block(words: usize) -> Res<Vec<u64>> {
+    let oom = || {
+        Error::new(
+            S::OutOfMemory,
+            format_args!("cannot allocate a search block of {words} words (memory_bytes)"),
+        )
+    };
+    let layout = std::alloc::Layout::array::<u64>(words).map_err(|_| oom())?;
+    if layout.size() == 0 {
+        return Ok(Vec::new());
+    }
+    // SAFETY: a non-zero size; the result is checked for NULL.
+    let p = unsafe { std::alloc::alloc_zeroed(layout) }.cast::<u64>();
+    if p.is_null() {
+        return Err(oom());
+    }
+    // SAFETY: `p` was allocated by the global allocator with the layout of `words` u64s and
+    // is zeroed (valid u64s); the Vec takes ownership with that capacity.
+    Ok(unsafe { Vec::from_raw_parts(p, words, words) })
+}
+
 /// Creates a planner for `robot` among the obstacles of `scene` (the library allocates it;
-/// free it with `mgp_planner_free`).
+/// free it with `mgp_planner_free`). `config` NULL means `mgp_planner_config_default()`.
 ///
 /// The planner refers to `robot` and `scene` (the one exception to "inputs are copied"): every
 /// `mgp_plan` uses them as they are then, so obstacles may be moved, added and removed between
 /// plans. Both must outlive the planner; a freed one makes `mgp_plan` return
 /// `MGP_STATUS_ERR_INVALID_HANDLE`, never a crash. `mgp_plan` uses all three handles, so none
-/// of them may be in use by another thread during it.
+/// of them may be changed by another thread during it (planners on several threads may share
+/// one robot and one scene: `mgp_plan` only reads them).
 ///
-/// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_HANDLE`,
+/// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT` (`robot`, `scene`, `out`), `MGP_STATUS_ERR_INVALID_HANDLE`,
 /// `MGP_STATUS_ERR_POISONED`, `MGP_STATUS_ERR_INVALID_CONFIG` (weight outside [0, 1], unknown
 /// mode or flags, `max_step` or a joint step not positive, a grid of more than 65,535 steps
-/// per joint), `MGP_STATUS_ERR_NON_FINITE`, `MGP_STATUS_ERR_DOF_MISMATCH` (`joint_steps_len`).
+/// per joint), `MGP_STATUS_ERR_NON_FINITE`, `MGP_STATUS_ERR_DOF_MISMATCH` (`joint_steps_len`),
+/// `MGP_STATUS_ERR_INVALID_ARGUMENT` (`joint_steps` misaligned),
+/// `MGP_STATUS_OUT_OF_MEMORY` (the `memory_bytes` block cannot be allocated).
 ///
 /// # Safety
 /// `config` NULL or valid (its `joint_steps` valid for `joint_steps_len` values); `out` NULL or
 /// valid for writing a pointer.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn mgp_planner_new(
-    robot: *mut mgp_robot,
-    scene: *mut mgp_scene,
+    robot: *const mgp_robot,
+    scene: *const mgp_scene,
     config: *const mgp_planner_config,
     out: *mut *mut mgp_planner,
 ) -> mgp_status {
     guard::call(|| {
         guard::check_out(out, "out")?;
         // SAFETY: caller contract.
-        let (config, r, s) = unsafe { bind(robot, scene, config)? };
+        let (config, r, s) = unsafe { bind(robot, scene, config, false)? };
         let storage = Storage::Heap(Heap {
             objects: Vec::new(),
             nodes: Vec::new(),
             parts: Box::new(MaybeUninit::uninit()),
             path: Vec::new(),
-            // Zeroed pages come from the system untouched, so a large block costs nothing
-            // until the search reaches it.
-            block: vec![0u64; config.memory_words],
+            block: zeroed_block(config.memory_words)?,
         });
-        let h = guard::register(new_handle(config, r, s, storage));
+        let h = guard::register(new_handle(config, r, s, storage))?;
         // SAFETY: checked above; caller contract.
         unsafe { guard::write(out, h.cast::<mgp_planner>(), "out") }
     })
 }
 
-/// The size and alignment of the memory `mgp_planner_init` needs for `config`: the handle,
-/// room for `max_obstacles` obstacles and their tree, the robot's collision class (about
-/// 40 KB), `max_path_len` path configurations and the `memory_bytes` search block.
+/// The size and alignment of the memory `mgp_planner_init` needs for `config` (NULL: the
+/// defaults): the planner object (824 bytes), room for `max_obstacles` obstacles and their
+/// tree (608 bytes each, less 64 in all), the robot's collision class (38,856 bytes),
+/// `max_path_len` path configurations (72 bytes each) and the `memory_bytes` search block
+/// (rounded down to 8 bytes). That is `39,680 + 608·max_obstacles − (max_obstacles > 0 ? 64 :
+/// 0) + 72·max_path_len + memory_bytes` bytes, aligned to 8: 373,440 bytes besides the block
+/// at the defaults (64 obstacles, 4096 configurations; 294,912 of them for the path). These
+/// figures are for 64-bit targets and checked by a test of the layout.
 ///
-/// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_CONFIG` (`max_path_len` 0,
-/// sizes that overflow).
+/// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT` (`size`, `align`), `MGP_STATUS_ERR_INVALID_CONFIG`
+/// (`max_path_len` 0, `max_obstacles` above 2^30 − 1, sizes that overflow),
+/// `MGP_STATUS_ERR_INVALID_ARGUMENT` (a misaligned pointer).
 ///
 /// # Safety
 /// `config` NULL or valid; `size` and `align` NULL or valid for writing.
@@ -651,8 +708,8 @@ pub unsafe extern "C" fn mgp_planner_mem_size(
         guard::check_out(size, "size")?;
         guard::check_out(align, "align")?;
         // SAFETY: caller contract.
-        let c = unsafe { guard::read(config, "config")? };
-        let (w, o, p) = memory_fields(&c)?;
+        let c = unsafe { read_config(config)? };
+        let (w, o, p) = memory_fields(&c, true)?;
         let l = layout(w, o, p).ok_or_else(|| invalid("the planner's memory size overflows"))?;
         // SAFETY: caller contract.
         unsafe {
@@ -663,18 +720,22 @@ pub unsafe extern "C" fn mgp_planner_mem_size(
 }
 
 /// Creates a planner inside the caller's memory `mem` (`len` bytes, at least
-/// `mgp_planner_mem_size` bytes aligned to its `align`): the handle, its obstacle storage, the
-/// robot's collision class, the path storage and the search block all live there, and no
-/// `mgp_plan`, `mgp_planner_path`, `mgp_planner_stats` or `mgp_planner_deinit` on it calls
-/// malloc. `*out` receives the handle (an address inside `mem`). Release it with
-/// `mgp_planner_deinit` before reusing or freeing `mem`.
+/// `mgp_planner_mem_size` bytes aligned to its `align`): the planner object, its obstacle
+/// storage, the robot's collision class, the path storage and the search block all live there,
+/// and no `mgp_plan`, `mgp_planner_path`, `mgp_planner_stats` or `mgp_planner_deinit` on it
+/// calls malloc. `*out` receives the handle (a token like every handle, not an address inside
+/// `mem`). Release it with `mgp_planner_deinit` before reusing or freeing `mem`. `config` NULL
+/// means `mgp_planner_config_default()`.
 ///
 /// The robot and the scene are heap handles created before (their creation and adding
 /// obstacles allocate; moving obstacles does not); the planner refers to them as
 /// `mgp_planner_new` does. This call itself may allocate a registry entry for the handle.
 ///
-/// Errors: as `mgp_planner_new`, and `MGP_STATUS_ERR_BUFFER_TOO_SMALL` (`len` too small),
-/// `MGP_STATUS_ERR_INVALID_ARGUMENT` (`mem` misaligned).
+/// Errors: as `mgp_planner_new` (without the allocation failure of the block), and
+/// `MGP_STATUS_ERR_NULL_ARGUMENT` (`mem`), `MGP_STATUS_ERR_BUFFER_TOO_SMALL` (`len` too
+/// small), `MGP_STATUS_ERR_INVALID_ARGUMENT` (`mem` misaligned, or `mem` already holds a live
+/// planner or multi-goal problem), `MGP_STATUS_ERR_INVALID_CONFIG` also for `max_path_len` 0
+/// and sizes that overflow, `MGP_STATUS_OUT_OF_MEMORY` (no memory for the registry entry).
 ///
 /// # Safety
 /// `mem` valid for reading and writing `len` bytes and not used by the caller until
@@ -683,8 +744,8 @@ pub unsafe extern "C" fn mgp_planner_mem_size(
 pub unsafe extern "C" fn mgp_planner_init(
     mem: *mut c_void,
     len: usize,
-    robot: *mut mgp_robot,
-    scene: *mut mgp_scene,
+    robot: *const mgp_robot,
+    scene: *const mgp_scene,
     config: *const mgp_planner_config,
     out: *mut *mut mgp_planner,
 ) -> mgp_status {
@@ -694,13 +755,19 @@ pub unsafe extern "C" fn mgp_planner_init(
             return Err(Error::new(S::ErrNullArgument, "mem is NULL"));
         }
         // SAFETY: caller contract.
-        let (config, r, s) = unsafe { bind(robot, scene, config)? };
+        let (config, r, s) = unsafe { bind(robot, scene, config, true)? };
         let l = layout(
             config.memory_words,
             config.max_obstacles,
             config.max_path_len,
         )
         .ok_or_else(|| invalid("the planner's memory size overflows"))?;
+        if guard::live_within(mem, len) {
+            return Err(Error::new(
+                S::ErrInvalidArgument,
+                "mem already holds a live planner or problem; release it first",
+            ));
+        }
         if !(mem as usize).is_multiple_of(l.align) {
             return Err(Error::new(
                 S::ErrInvalidArgument,
@@ -742,8 +809,8 @@ pub unsafe extern "C" fn mgp_planner_init(
             core::ptr::write_bytes(f.block, 0, f.block_words);
             let h = base.cast::<PlannerHandle>();
             h.write(new_handle(config, r, s, Storage::Fixed(f)));
-            guard::register_in_place(h);
-            guard::write(out, h.cast::<mgp_planner>(), "out")
+            let t = guard::register_in_place(h).inspect_err(|_| core::ptr::drop_in_place(h))?;
+            guard::write(out, t.cast::<mgp_planner>(), "out")
         }
     })
 }
@@ -1154,8 +1221,8 @@ fn plan_call(
     goals: *const f64,
     goals_len: usize,
 ) -> Res<Outcome> {
-    let robot = guard::resolve(h.robot, "the planner's robot")?;
-    let scene = guard::resolve(h.scene, "the planner's scene")?;
+    let robot = guard::resolve_ref(h.robot, "the planner's robot")?;
+    let scene = guard::resolve_ref(h.scene, "the planner's scene")?;
     // SAFETY: caller contract of `mgp_plan`.
     let starts = unsafe { guard::slice(starts, starts_len, "starts")? };
     // SAFETY: caller contract of `mgp_plan`.
@@ -1233,7 +1300,7 @@ pub unsafe extern "C" fn mgp_planner_stats(
 /// No other thread may be using `planner`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn mgp_planner_test_panic(planner: *mut mgp_planner) -> mgp_status {
-    with_planner(planner, |_| panic!("mgp_planner_test_panic"))
+    with_planner(planner, |_| guard::test_panic("mgp_planner_test_panic"))
 }
 
 #[cfg(test)]
@@ -1270,6 +1337,34 @@ mod tests {
             assert_eq!(l.size, l.block + words * 8);
         }
         assert!(layout(usize::MAX / 8, 1, 1).is_none());
+    }
+
+    /// The figures `mgp_planner_mem_size`'s documentation states.
+    #[cfg(target_pointer_width = "64")]
+    #[test]
+    fn documented_memory_figures() {
+        assert_eq!(size_of::<PlannerHandle>(), 824);
+        assert_eq!(size_of::<PartsSlot>(), 38_856);
+        assert_eq!(size_of::<Joints>(), 72);
+        assert_eq!(size_of::<ObjectSlot>() + 2 * size_of::<Node>(), 608);
+        let formula = |obstacles: usize, path: usize, bytes: usize| {
+            39_680 + 608 * obstacles - if obstacles > 0 { 64 } else { 0 }
+                + 72 * path
+                + bytes / 8 * 8
+        };
+        for (o, p, b) in [(0, 1, 0), (1, 1, 7), (64, 4096, 16 << 20), (3, 10, 1001)] {
+            let l = layout(b / 8, o, p).expect("fits");
+            assert_eq!(
+                l.size,
+                formula(o, p, b),
+                "{o} obstacles, {p} path, {b} bytes"
+            );
+            assert_eq!(l.align, 8);
+        }
+        let d = mgp_planner_config_default();
+        let l = layout(d.memory_bytes / 8, d.max_obstacles, d.max_path_len).expect("fits");
+        assert_eq!(l.size - d.memory_bytes, 373_440);
+        assert_eq!(72 * d.max_path_len, 294_912);
         assert!(layout(1, usize::MAX / 64, 1).is_none());
     }
 }

@@ -28,8 +28,8 @@ pub(crate) struct RobotHandle {
 
 impl Handle for RobotHandle {
     const KIND: Kind = Kind::Robot;
-    fn header(&mut self) -> &mut Header {
-        &mut self.header
+    fn header(&self) -> &Header {
+        &self.header
     }
 }
 
@@ -164,7 +164,7 @@ pub unsafe extern "C" fn mgp_robot_new_builtin(
             name: name.to_owned(),
             arm: Some(arm),
             robot,
-        });
+        })?;
         // SAFETY: checked above; caller contract.
         unsafe { guard::write(out, h.cast::<mgp_robot>(), "out") }
     })
@@ -219,7 +219,7 @@ pub unsafe extern "C" fn mgp_robot_new_urdf(
             name: imported.name.clone(),
             arm: None,
             robot,
-        });
+        })?;
         // SAFETY: checked above; caller contract.
         unsafe { guard::write(out, h.cast::<mgp_robot>(), "out") }
     })
@@ -235,6 +235,13 @@ pub unsafe extern "C" fn mgp_robot_free(robot: *mut mgp_robot) {
     guard::release(robot.cast::<RobotHandle>())
 }
 
+pub(crate) fn with_robot_ref(
+    robot: *const mgp_robot,
+    f: impl FnOnce(&RobotHandle) -> Res,
+) -> mgp_status {
+    guard::with_ref(robot.cast::<RobotHandle>(), "robot", f)
+}
+
 pub(crate) fn with_robot(
     robot: *mut mgp_robot,
     f: impl FnOnce(&mut RobotHandle) -> Res,
@@ -247,8 +254,8 @@ pub(crate) fn with_robot(
 /// # Safety
 /// `dof` NULL or valid for writing a `size_t`.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn mgp_robot_dof(robot: *mut mgp_robot, dof: *mut usize) -> mgp_status {
-    with_robot(robot, |r| {
+pub unsafe extern "C" fn mgp_robot_dof(robot: *const mgp_robot, dof: *mut usize) -> mgp_status {
+    with_robot_ref(robot, |r| {
         // SAFETY: caller contract.
         unsafe { guard::write(dof, r.dof(), "dof") }
     })
@@ -261,10 +268,10 @@ pub unsafe extern "C" fn mgp_robot_dof(robot: *mut mgp_robot, dof: *mut usize) -
 /// `count` NULL or valid for writing a `size_t`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn mgp_robot_body_count(
-    robot: *mut mgp_robot,
+    robot: *const mgp_robot,
     count: *mut usize,
 ) -> mgp_status {
-    with_robot(robot, |r| {
+    with_robot_ref(robot, |r| {
         // SAFETY: caller contract.
         unsafe { guard::write(count, r.robot.geometry().body_count(), "count") }
     })
@@ -277,12 +284,12 @@ pub unsafe extern "C" fn mgp_robot_body_count(
 /// `buf` NULL or valid for `len` bytes; `needed` NULL or valid for a `size_t`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn mgp_robot_name(
-    robot: *mut mgp_robot,
+    robot: *const mgp_robot,
     buf: *mut c_char,
     len: usize,
     needed: *mut usize,
 ) -> mgp_status {
-    with_robot(robot, |r| {
+    with_robot_ref(robot, |r| {
         // SAFETY: caller contract.
         unsafe { guard::write_str(&r.name, buf, len, needed) }
     })
@@ -295,12 +302,12 @@ pub unsafe extern "C" fn mgp_robot_name(
 /// `limits` NULL or valid for `len` entries; `needed` NULL or valid for a `size_t`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn mgp_robot_joint_limits(
-    robot: *mut mgp_robot,
+    robot: *const mgp_robot,
     limits: *mut mgp_joint_limits,
     len: usize,
     needed: *mut usize,
 ) -> mgp_status {
-    with_robot(robot, |r| {
+    with_robot_ref(robot, |r| {
         let l: Vec<mgp_joint_limits> = r
             .robot
             .chain()
@@ -336,7 +343,7 @@ fn rebuild(r: &mut RobotHandle, base: Option<Iso3>, tool: Option<Iso3>) -> Res {
     let robot = Robot::new(chain, r.robot.geometry().clone()).map_err(robot_error)?;
     r.robot = robot;
     r.arm = arm;
-    r.header().generation += 1;
+    r.header().changed();
     Ok(())
 }
 
@@ -386,7 +393,7 @@ pub unsafe extern "C" fn mgp_robot_set_tcp(
 /// No other thread may be using `robot`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn mgp_robot_test_panic(robot: *mut mgp_robot) -> mgp_status {
-    with_robot(robot, |_| panic!("mgp_robot_test_panic"))
+    with_robot(robot, |_| guard::test_panic("mgp_robot_test_panic"))
 }
 
 // ------------------------------------------------------------------------------------------
@@ -718,7 +725,7 @@ pub unsafe extern "C" fn mgp_robot_new_desc(
             name,
             arm,
             robot,
-        });
+        })?;
         // SAFETY: checked above; caller contract.
         unsafe { guard::write(out, h.cast::<mgp_robot>(), "out") }
     })

@@ -118,8 +118,8 @@ pub(crate) struct SceneHandle {
 
 impl Handle for SceneHandle {
     const KIND: Kind = Kind::Scene;
-    fn header(&mut self) -> &mut Header {
-        &mut self.header
+    fn header(&self) -> &Header {
+        &self.header
     }
 }
 
@@ -159,7 +159,7 @@ pub unsafe extern "C" fn mgp_scene_new(out: *mut *mut mgp_scene) -> mgp_status {
             header: Header::default(),
             obstacles: Vec::new(),
             next_id: 1,
-        });
+        })?;
         // SAFETY: caller contract.
         unsafe { guard::write(out, h.cast::<mgp_scene>(), "out") }
     })
@@ -172,6 +172,13 @@ pub unsafe extern "C" fn mgp_scene_new(out: *mut *mut mgp_scene) -> mgp_status {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn mgp_scene_free(scene: *mut mgp_scene) {
     guard::release(scene.cast::<SceneHandle>())
+}
+
+pub(crate) fn with_scene_ref(
+    scene: *const mgp_scene,
+    f: impl FnOnce(&SceneHandle) -> Res,
+) -> mgp_status {
+    guard::with_ref(scene.cast::<SceneHandle>(), "scene", f)
 }
 
 pub(crate) fn with_scene(
@@ -217,7 +224,7 @@ pub unsafe extern "C" fn mgp_scene_add_obstacle(
             pose,
         });
         s.next_id += 1;
-        s.header().generation += 1;
+        s.header().changed();
         // SAFETY: caller contract.
         unsafe { guard::write(id, new, "id") }
     })
@@ -240,7 +247,7 @@ pub unsafe extern "C" fn mgp_scene_move_obstacle(
         let pose = unsafe { guard::read(pose, "pose")? }.to_iso("pose")?;
         let i = s.index(id)?;
         s.obstacles[i].pose = pose;
-        s.header().generation += 1;
+        s.header().changed();
         Ok(())
     })
 }
@@ -251,7 +258,7 @@ pub unsafe extern "C" fn mgp_scene_remove_obstacle(scene: *mut mgp_scene, id: u3
     with_scene(scene, |s| {
         let i = s.index(id)?;
         s.obstacles.remove(i);
-        s.header().generation += 1;
+        s.header().changed();
         Ok(())
     })
 }
@@ -264,12 +271,12 @@ pub unsafe extern "C" fn mgp_scene_remove_obstacle(scene: *mut mgp_scene, id: u3
 /// `ids` NULL or valid for `len` entries; `needed` NULL or valid.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn mgp_scene_obstacle_ids(
-    scene: *mut mgp_scene,
+    scene: *const mgp_scene,
     ids: *mut u32,
     len: usize,
     needed: *mut usize,
 ) -> mgp_status {
-    with_scene(scene, |s| {
+    with_scene_ref(scene, |s| {
         let v: Vec<u32> = s.obstacles.iter().map(|o| o.id).collect();
         // SAFETY: caller contract.
         unsafe { guard::write_items(&v, ids, len, needed, "ids") }
@@ -282,10 +289,10 @@ pub unsafe extern "C" fn mgp_scene_obstacle_ids(
 /// `count` NULL or valid for writing.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn mgp_scene_obstacle_count(
-    scene: *mut mgp_scene,
+    scene: *const mgp_scene,
     count: *mut usize,
 ) -> mgp_status {
-    with_scene(scene, |s| {
+    with_scene_ref(scene, |s| {
         // SAFETY: caller contract.
         unsafe { guard::write(count, s.obstacles.len(), "count") }
     })
@@ -297,15 +304,76 @@ pub unsafe extern "C" fn mgp_scene_obstacle_count(
 /// `pose` NULL or valid for writing.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn mgp_scene_obstacle_pose(
-    scene: *mut mgp_scene,
+    scene: *const mgp_scene,
     id: u32,
     pose: *mut mgp_pose,
 ) -> mgp_status {
-    with_scene(scene, |s| {
+    with_scene_ref(scene, |s| {
         guard::check_out(pose, "pose")?;
         let i = s.index(id)?;
         let p = mgp_pose::from_iso(&s.obstacles[i].pose);
         // SAFETY: caller contract.
         unsafe { guard::write(pose, p, "pose") }
     })
+}
+
+// ------------------------------------------------------------------------------------------
+// Shapes registered once, for distance queries by handle.
+
+/// An opaque shape registered once with `mgp_shape_new` (its description, convex vertices
+/// included, is copied then and never again) and queried by handle with `mgp_shape_distance`;
+/// free it with `mgp_shape_free`. A shape is never changed after creation, so one shape may be
+/// used by any number of threads at the same time.
+pub struct mgp_shape_handle {
+    _private: [u8; 0],
+}
+
+/// What an `mgp_shape_handle *` points to.
+pub(crate) struct ShapeHandle {
+    header: Header,
+    pub shape: Shape<'static>,
+}
+
+impl Handle for ShapeHandle {
+    const KIND: Kind = Kind::Shape;
+    fn header(&self) -> &Header {
+        &self.header
+    }
+}
+
+/// Registers the shape `shape` (copied, convex vertices included); `*out` receives the handle.
+///
+/// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT` (`shape`, `out`, NULL vertices of a convex shape),
+/// `MGP_STATUS_ERR_INVALID_SHAPE` (unknown kind, negative dimension, no vertices),
+/// `MGP_STATUS_ERR_NON_FINITE`, `MGP_STATUS_ERR_INVALID_ARGUMENT` (misaligned pointers),
+/// `MGP_STATUS_OUT_OF_MEMORY` (no room for another handle).
+///
+/// # Safety
+/// `shape` NULL or valid for reading, a convex shape's `vertices` valid for `vertex_count`
+/// values; `out` NULL or valid for writing a pointer.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn mgp_shape_new(
+    shape: *const mgp_shape,
+    out: *mut *mut mgp_shape_handle,
+) -> mgp_status {
+    guard::call(|| {
+        guard::check_out(out, "out")?;
+        // SAFETY: caller contract.
+        let shape = unsafe { guard::read(shape, "shape")?.to_shape()? };
+        let h = guard::register(ShapeHandle {
+            header: Header::default(),
+            shape,
+        })?;
+        // SAFETY: checked above; caller contract.
+        unsafe { guard::write(out, h.cast::<mgp_shape_handle>(), "out") }
+    })
+}
+
+/// Frees a shape. NULL is a no-op; a value that is not a live shape handle is ignored.
+///
+/// # Safety
+/// No other thread may be using `shape`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn mgp_shape_free(shape: *mut mgp_shape_handle) {
+    guard::release(shape.cast::<ShapeHandle>())
 }

@@ -103,8 +103,8 @@ pub(crate) struct FileHandle {
 
 impl Handle for FileHandle {
     const KIND: Kind = Kind::SceneFile;
-    fn header(&mut self) -> &mut Header {
-        &mut self.header
+    fn header(&self) -> &Header {
+        &self.header
     }
 }
 
@@ -219,11 +219,13 @@ fn handle_of(loaded: Loaded) -> FileHandle {
 /// Loads the scene file at `path` (TOML, `docs/scene-format.md`): the robot (built-in or URDF,
 /// relative paths from the file's folder), base, tool, obstacles, discretization, planner
 /// settings, tasks and multi-goal tasks (poses expanded by IK, colliding configurations
-/// dropped).
+/// dropped). Collisions are not load errors: a task whose start or goal collides loads, and
+/// `mgp_plan` on it returns `MGP_STATUS_START_IN_COLLISION` / `MGP_STATUS_GOAL_IN_COLLISION`.
 ///
 /// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_IO` (unreadable),
 /// `MGP_STATUS_ERR_SCENE_FILE` (malformed or inconsistent; the message names file, line and
-/// column), `MGP_STATUS_ERR_INVALID_ARGUMENT` (not UTF-8).
+/// column), `MGP_STATUS_ERR_INVALID_ARGUMENT` (not UTF-8), `MGP_STATUS_OUT_OF_MEMORY` (no
+/// room for another handle).
 ///
 /// # Safety
 /// `path` NULL or a NUL-terminated string; `out` NULL or valid for writing a pointer.
@@ -237,7 +239,7 @@ pub unsafe extern "C" fn mgp_scene_file_load(
         // SAFETY: caller contract.
         let path = unsafe { guard::str(path, "path")? };
         let loaded = mgp_core::scene_file::load_file(path).map_err(file_error)?;
-        let h = guard::register(handle_of(loaded));
+        let h = guard::register(handle_of(loaded))?;
         // SAFETY: checked above; caller contract.
         unsafe { guard::write(out, h.cast::<mgp_scene_file>(), "out") }
     })
@@ -270,7 +272,7 @@ pub unsafe extern "C" fn mgp_scene_file_load_str(
             unsafe { guard::str(path, "path")? }
         };
         let loaded = mgp_core::scene_file::load_str(text, path).map_err(file_error)?;
-        let h = guard::register(handle_of(loaded));
+        let h = guard::register(handle_of(loaded))?;
         // SAFETY: checked above; caller contract.
         unsafe { guard::write(out, h.cast::<mgp_scene_file>(), "out") }
     })
@@ -338,7 +340,7 @@ pub unsafe extern "C" fn mgp_scene_file_robot(
             }
             RobotSpec::Urdf(_) => (l.description.name.clone(), None),
         };
-        let r = guard::register(RobotHandle::new(name, arm, l.robot.clone()));
+        let r = guard::register(RobotHandle::new(name, arm, l.robot.clone()))?;
         // SAFETY: checked above; caller contract.
         unsafe { guard::write(out, r.cast::<mgp_robot>(), "out") }
     })
@@ -368,7 +370,7 @@ pub unsafe extern "C" fn mgp_scene_file_scene(
                 pose: *o.pose(),
             })
             .collect();
-        let s = guard::register(SceneHandle::with_obstacles(obstacles));
+        let s = guard::register(SceneHandle::with_obstacles(obstacles))?;
         // SAFETY: checked above; caller contract.
         unsafe { guard::write(out, s.cast::<mgp_scene>(), "out") }
     })

@@ -50,7 +50,9 @@ pub enum mgp_status {
     /// Fixed-capacity storage is full (e.g. obstacle ids exhausted).
     ErrCapacity = 17,
     /// A scene file is malformed or inconsistent (the message names the file, line and
-    /// column), or one of its tasks cannot be set up (a start collides, a pose has no IK).
+    /// column): syntax, unknown keys, wrong lengths, joint values outside their limits. A task
+    /// whose start or goal collides still loads; planning it reports that
+    /// (`MGP_STATUS_START_IN_COLLISION`, `MGP_STATUS_GOAL_IN_COLLISION`).
     ErrSceneFile = 18,
     /// Planner: no collision-free path exists through free grid nodes at this discretization.
     NoPath = 32,
