@@ -23,7 +23,7 @@ syslibs=(-lgcc_s -lutil -lrt -lpthread -lm -ldl)
 cflags=(-std=c99 -Wall -Wextra -Wpedantic -Werror -g -Iinclude)
 cxxflags=(-std=c++17 -Wall -Wextra -Wpedantic -Werror -g -Iinclude)
 c_programs=(builtin_robot urdf_robot urdf_scene plan_builtin static_planner spot_welding test_status test_no_malloc
-  test_abi test_oom)
+  test_abi test_oom test_shared)
 cxx_programs=(plugin multi_goal test_abi_cpp)
 # Programs that replace malloc for the whole process: built and run without ASan and valgrind
 # (they bring their own allocator); run in the plain variant only.
@@ -32,7 +32,7 @@ plain_programs=(test_heapless_thread)
 args_of() {
   case "$1" in
     urdf_robot) echo "robots/kuka_kr16_2/kr16_2.urdf" ;;
-    test_status | spot_welding | urdf_scene | multi_goal) echo "$repo" ;;
+    test_status | spot_welding | urdf_scene | multi_goal | test_shared) echo "$repo" ;;
     *) echo "" ;;
   esac
 }
@@ -104,6 +104,16 @@ if [ "${MGP_NO_SANITIZE:-0}" != 1 ]; then
   build sanitize -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
   ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:allocator_may_return_null=1 UBSAN_OPTIONS=print_stacktrace=1 \
     run_all sanitize sanitize
+fi
+
+# Four planner threads on one robot and one scene under ThreadSanitizer (the C side is
+# instrumented; examples_c/tsan.supp names the lock-protected copies inside libmgp.a that TSan
+# cannot see the lock of).
+if [ "${MGP_NO_SANITIZE:-0}" != 1 ]; then
+  mkdir -p "$out/tsan"
+  gcc "${cflags[@]}" -fsanitize=thread examples_c/test_shared.c "$lib" "${syslibs[@]}" -o "$out/tsan/test_shared"
+  TSAN_OPTIONS="halt_on_error=1 suppressions=$repo/examples_c/tsan.supp" \
+    programs=test_shared run_all tsan tsan
 fi
 
 if [ "${MGP_NO_VALGRIND:-0}" != 1 ]; then

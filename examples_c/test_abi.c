@@ -4,7 +4,8 @@
  * to START_IN_COLLISION, a heap planner takes max_path_len 0, a zero-size obstacle on the
  * vertical through the TCP has a distance at every offset, the statistics before any plan,
  * a second init on a block in use, error messages cleared by later successes, NULL configs as
- * the defaults, and the panic test aids writing nothing to stderr.
+ * the defaults, the panic test aids writing nothing to stderr, and shapes registered once and
+ * queried by handle.
  * Prints one line per check and "N passed, N failed"; exits nonzero on any failure.
  * Usage: test_abi */
 #define _POSIX_C_SOURCE 200809L
@@ -332,6 +333,73 @@ static void test_small_points(void) {
     mgp_robot_free(r);
 }
 
+/* Field by field (the struct's tail padding is not part of the answer). */
+static int same_result(const mgp_distance_result *a, const mgp_distance_result *b) {
+    return memcmp(&a->distance, &b->distance, sizeof a->distance) == 0 &&
+           memcmp(&a->point_a, &b->point_a, sizeof a->point_a) == 0 &&
+           memcmp(&a->point_b, &b->point_b, sizeof a->point_b) == 0 && a->colliding == b->colliding &&
+           a->body == b->body && a->other == b->other;
+}
+
+/* Shapes registered once: the same answers as mgp_distance_shapes, statuses, stale handles. */
+static void test_shape_handles(void) {
+    static const mgp_vec3 wedge[6] = {{0, 0, 0}, {0.2, 0, 0}, {0, 0.2, 0},
+                                      {0, 0, 0.1}, {0.2, 0, 0.1}, {0, 0.2, 0.1}};
+    const mgp_shape shapes[5] = {{MGP_SHAPE_SPHERE, 0.1, 0, {0, 0, 0}, NULL, 0},
+                                 {MGP_SHAPE_BOX, 0, 0, {0.1, 0.2, 0.05}, NULL, 0},
+                                 {MGP_SHAPE_CAPSULE, 0.05, 0.2, {0, 0, 0}, NULL, 0},
+                                 {MGP_SHAPE_CYLINDER, 0.08, 0.1, {0, 0, 0}, NULL, 0},
+                                 {MGP_SHAPE_CONVEX, 0, 0, {0, 0, 0}, wedge, 6}};
+    const mgp_shape bad = {MGP_SHAPE_BOX, 0, 0, {-1, 0, 0}, NULL, 0};
+    const mgp_shape no_vertices = {MGP_SHAPE_CONVEX, 0, 0, {0, 0, 0}, NULL, 3};
+    mgp_shape_handle *h[5] = {NULL, NULL, NULL, NULL, NULL}, *x = NULL;
+    const mgp_pose nan_pose = {{NAN, 0, 0}, {1, 0, 0, 0}};
+    mgp_distance_result by_copy, by_handle;
+    int i, j, k, same = 1, created = 1;
+    char msg[256];
+    for (i = 0; i < 5; i++) created &= mgp_shape_new(&shapes[i], &h[i]) == MGP_STATUS_OK;
+    EXPECT("shape_new for every kind", created);
+    for (i = 0; i < 5; i++) {
+        for (j = 0; j < 5; j++) {
+            for (k = 0; k < 4; k++) {
+                const mgp_pose pa = {{0.01 * k, 0, 0}, {1, 0, 0, 0}};
+                const mgp_pose pb = {{0.3 - 0.1 * k, 0.05 * k, 0.02}, {0.8, 0.6, 0, 0}};
+                same &= mgp_distance_shapes(&shapes[i], &pa, &shapes[j], &pb, &by_copy) ==
+                            MGP_STATUS_OK &&
+                        mgp_shape_distance(h[i], &pa, h[j], &pb, &by_handle) == MGP_STATUS_OK &&
+                        same_result(&by_copy, &by_handle);
+            }
+        }
+    }
+    EXPECT("shape_distance = distance_shapes on 100 pairs, bit for bit", same);
+    EXPECT_STATUS("shape_new(NULL shape)", mgp_shape_new(NULL, &x), MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("shape_new(NULL out)", mgp_shape_new(&shapes[0], NULL), MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("shape_new(negative size)", mgp_shape_new(&bad, &x), MGP_STATUS_ERR_INVALID_SHAPE);
+    EXPECT_STATUS("shape_new(NULL vertices)", mgp_shape_new(&no_vertices, &x),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT("out untouched", x == NULL);
+    EXPECT_STATUS("shape_distance(NULL a)", mgp_shape_distance(NULL, &IDENTITY, h[0], &IDENTITY, &by_handle),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("shape_distance(NULL out)", mgp_shape_distance(h[0], &IDENTITY, h[1], &IDENTITY, NULL),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("shape_distance(NaN pose)", mgp_shape_distance(h[0], &nan_pose, h[1], &IDENTITY, &by_handle),
+                  MGP_STATUS_ERR_NON_FINITE);
+    mgp_last_error_message(h[0], msg, sizeof msg, NULL);
+    EXPECT("the message goes to the first shape", strstr(msg, "pose_a") != NULL);
+    EXPECT_STATUS("shape_distance(a shape with itself)",
+                  mgp_shape_distance(h[4], &IDENTITY, h[4], &IDENTITY, &by_handle), MGP_STATUS_OK);
+    EXPECT("... collides", by_handle.colliding == 1);
+    EXPECT_STATUS("shape_distance(a robot as a shape)",
+                  mgp_shape_distance((const mgp_shape_handle *)h[0], &IDENTITY,
+                                     (const mgp_shape_handle *)(void *)&passed, &IDENTITY, &by_handle),
+                  MGP_STATUS_ERR_INVALID_HANDLE);
+    for (i = 0; i < 5; i++) mgp_shape_free(h[i]);
+    mgp_shape_free(h[0]); /* a second free is ignored */
+    mgp_shape_free(NULL);
+    EXPECT_STATUS("freed shape", mgp_shape_distance(h[0], &IDENTITY, h[1], &IDENTITY, &by_handle),
+                  MGP_STATUS_ERR_INVALID_HANDLE);
+}
+
 int main(void) {
     test_max_terminals();
     test_stale_handles();
@@ -339,6 +407,7 @@ int main(void) {
     test_heap_capacities();
     test_zero_size_obstacle();
     test_small_points();
+    test_shape_handles();
     printf("%d passed, %d failed\n", passed, failed);
     return failed == 0 ? 0 : 1;
 }

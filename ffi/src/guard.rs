@@ -96,6 +96,9 @@ pub(crate) struct Header {
     poisoned: AtomicBool,
     /// A mutex without allocation (futex based): held only to copy a message in or out.
     last_error: Mutex<Message>,
+    /// Whether `last_error` is not empty: a success on a clean handle (the common case) then
+    /// clears nothing and takes no lock.
+    has_error: AtomicBool,
     /// Bumped by every change a planner must notice (robot base/tool, scene obstacles): a
     /// multi-goal problem refuses to run on a robot or scene changed since it was created.
     generation: AtomicU64,
@@ -111,6 +114,9 @@ impl Header {
         self.generation.fetch_add(1, Ordering::AcqRel);
     }
     fn set_error(&self, m: Option<&Message>) {
+        if m.is_none() && !self.has_error.load(Ordering::Acquire) {
+            return;
+        }
         // A panic while the lock is held cannot leave a message half-written in a way that
         // matters (it is plain text), so a poisoned lock is used as is.
         let mut e = self.last_error.lock().unwrap_or_else(|e| e.into_inner());
@@ -118,6 +124,7 @@ impl Header {
             Some(m) => e.clone_from(m),
             None => e.clear(),
         }
+        self.has_error.store(m.is_some(), Ordering::Release);
     }
     fn error(&self) -> Message {
         self.last_error
@@ -338,24 +345,24 @@ pub(crate) fn release_with<T: Handle>(p: *mut T, destroy: impl FnOnce(*mut T)) {
 
 /// The object behind the live handle `p` of type `T`, unless NULL, unknown or poisoned.
 fn lookup<T: Handle>(p: *const T, what: &str) -> Res<*mut T> {
+    lookup_in(&registry(), p, what)
+}
+
+/// [`lookup`] in the locked registry `r`.
+fn lookup_in<T: Handle>(r: &Registry, p: *const T, what: &str) -> Res<*mut T> {
     if p.is_null() {
         return Err(Error::new(
             mgp_status::ErrNullArgument,
             format_args!("{what} is NULL"),
         ));
     }
-    let addr = {
-        let r = registry();
-        match r.find(p as usize, Some(T::KIND)) {
-            Some(i) => r.slots[i].addr,
-            None => {
-                return Err(Error::new(
-                    mgp_status::ErrInvalidHandle,
-                    format_args!(
-                        "{what} is not a live handle of this type (freed or never created)"
-                    ),
-                ));
-            }
+    let addr = match r.find(p as usize, Some(T::KIND)) {
+        Some(i) => r.slots[i].addr,
+        None => {
+            return Err(Error::new(
+                mgp_status::ErrInvalidHandle,
+                format_args!("{what} is not a live handle of this type (freed or never created)"),
+            ));
         }
     };
     let h = addr as *mut T;
@@ -483,15 +490,21 @@ pub(crate) fn with2<A: Handle, B: Handle>(
     what_b: &str,
     f: impl FnOnce(&A, &B) -> Res,
 ) -> mgp_status {
-    let ha = match resolve_ref(a, what_a) {
-        Ok(h) => h,
+    // Both looked up under one lock (distance queries are short: the lock is their overhead).
+    let (ra, rb) = {
+        let r = registry();
+        (lookup_in(&r, a, what_a), lookup_in(&r, b, what_b))
+    };
+    // SAFETY (both): live objects (see `lookup`), only read, as in `resolve_ref`.
+    let ha: &A = match ra {
+        Ok(h) => unsafe { &*h },
         Err(e) => {
             set_thread_error(Some(&e.message));
             return e.status;
         }
     };
-    let hb = match resolve_ref(b, what_b) {
-        Ok(h) => h,
+    let hb: &B = match rb {
+        Ok(h) => unsafe { &*h },
         Err(e) => return finish(ha.header(), Err(e)),
     };
     let r = match catch_unwind(AssertUnwindSafe(|| f(ha, hb))) {

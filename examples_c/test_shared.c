@@ -1,0 +1,131 @@
+/* One robot imported once, one scene, four planner threads (issue 12): the KUKA KR 16-2 of
+ * examples_c/data/urdf_cell.toml (a URDF import: its hulls and self-collision pairs are built
+ * once) and the cell's obstacles are shared by four threads, each with its own planner, that
+ * plan the file's task while also reading the shared handles (FK, distances, limits, names,
+ * a failing FK whose message lands in the shared robot). Every thread's path must equal the
+ * one a single thread plans beforehand, value for value. Also built with
+ * -fsanitize=thread by run.sh (the C side is instrumented; see README).
+ * Prints one line per check and "N passed, N failed"; exits nonzero on any failure.
+ * Usage: test_shared REPO_ROOT */
+#include <math.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "mgp.h"
+
+#define THREADS 4
+#define MAX_VALUES (6 * 4096)
+
+static int passed = 0, failed = 0;
+
+#define EXPECT(name, cond)                                                        \
+    do {                                                                          \
+        if (cond) {                                                               \
+            passed++;                                                             \
+            printf("ok   %s\n", name);                                            \
+        } else {                                                                  \
+            failed++;                                                             \
+            printf("FAIL %s (%s:%d: %s)\n", name, __FILE__, __LINE__, #cond);     \
+        }                                                                         \
+    } while (0)
+
+static const mgp_robot *robot = NULL;
+static const mgp_scene *scene = NULL;
+static mgp_planner_config config;
+static mgp_ptp_task task;
+
+typedef struct {
+    double path[MAX_VALUES];
+    size_t len;
+    mgp_status status;
+    int reads_ok;
+} job;
+
+static job reference, jobs[THREADS];
+
+/* Plans the task with a planner of this thread's own over the shared robot and scene. */
+static void plan(job *j) {
+    mgp_planner *p = NULL;
+    j->status = mgp_planner_new(robot, scene, &config, &p);
+    if (j->status != MGP_STATUS_OK) return;
+    j->status = mgp_plan(p, task.starts, task.starts_len, task.goals, task.goals_len, j->path,
+                         MAX_VALUES, &j->len);
+    mgp_planner_free(p);
+}
+
+/* Reads of the shared handles while the other threads plan. */
+static int reads(void) {
+    const double nan_q[6] = {NAN, 0, 0, 0, 0, 0};
+    mgp_pose tcp;
+    mgp_distance_result d;
+    mgp_joint_limits limits[6];
+    size_t dof = 0, n = 0;
+    char name[64], msg[256];
+    int ok = 1, k;
+    for (k = 0; k < 20; k++) {
+        ok &= mgp_robot_dof(robot, &dof) == MGP_STATUS_OK && dof == 6;
+        ok &= mgp_robot_fk(robot, task.starts, 6, &tcp) == MGP_STATUS_OK;
+        ok &= mgp_scene_distance(scene, robot, task.starts, 6, &d) == MGP_STATUS_OK;
+        ok &= mgp_robot_joint_limits(robot, limits, 6, &n) == MGP_STATUS_OK && n == 6;
+        ok &= mgp_robot_name(robot, name, sizeof name, NULL) == MGP_STATUS_OK;
+        ok &= mgp_scene_obstacle_count(scene, &n) == MGP_STATUS_OK;
+        ok &= mgp_robot_fk(robot, nan_q, 6, &tcp) == MGP_STATUS_ERR_NON_FINITE;
+        ok &= mgp_last_error_message(robot, msg, sizeof msg, NULL) == MGP_STATUS_OK;
+    }
+    return ok;
+}
+
+static void *run(void *arg) {
+    job *j = (job *)arg;
+    j->reads_ok = reads();
+    plan(j);
+    j->reads_ok &= reads();
+    return NULL;
+}
+
+int main(int argc, char **argv) {
+    char path[4096];
+    mgp_scene_file *file = NULL;
+    mgp_robot *r = NULL;
+    mgp_scene *s = NULL;
+    pthread_t threads[THREADS];
+    int i, started = 1, same = 1, reads_ok = 1;
+    if (argc < 2) {
+        fprintf(stderr, "usage: test_shared REPO_ROOT\n");
+        return 2;
+    }
+    snprintf(path, sizeof path, "%s/examples_c/data/urdf_cell.toml", argv[1]);
+    if (mgp_scene_file_load(path, &file) != MGP_STATUS_OK ||
+        mgp_scene_file_robot(file, &r) != MGP_STATUS_OK ||
+        mgp_scene_file_scene(file, &s) != MGP_STATUS_OK ||
+        mgp_scene_file_planner_config(file, &config) != MGP_STATUS_OK ||
+        mgp_scene_file_task(file, 0, &task) != MGP_STATUS_OK) {
+        EXPECT("load the URDF cell", 0);
+        return 1;
+    }
+    robot = r;
+    scene = s;
+    plan(&reference);
+    EXPECT("one thread plans the task", reference.status == MGP_STATUS_OK && reference.len >= 12);
+    for (i = 0; i < THREADS; i++) {
+        if (pthread_create(&threads[i], NULL, run, &jobs[i]) != 0) started = 0;
+    }
+    for (i = 0; i < THREADS; i++) {
+        if (started) pthread_join(threads[i], NULL);
+    }
+    EXPECT("four threads started", started);
+    for (i = 0; i < THREADS; i++) {
+        same &= jobs[i].status == MGP_STATUS_OK && jobs[i].len == reference.len &&
+                memcmp(jobs[i].path, reference.path, reference.len * sizeof(double)) == 0;
+        reads_ok &= jobs[i].reads_ok;
+    }
+    EXPECT("four planners on one robot and one scene find the single-thread path", same);
+    EXPECT("concurrent reads of the shared handles answer as alone", reads_ok);
+    mgp_scene_free(s);
+    mgp_robot_free(r);
+    mgp_scene_file_free(file);
+    printf("%d passed, %d failed\n", passed, failed);
+    return failed == 0 ? 0 : 1;
+}
