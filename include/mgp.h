@@ -468,8 +468,10 @@ typedef struct mgp_planner_config {
   // Stop with `MGP_STATUS_BUDGET_EXHAUSTED` after this many expansions; 0 = no limit (the
   // default).
   uint64_t max_expansions;
-  // Bytes of the search block (nodes, OPEN, CLOSED; about 40–60 bytes per node for 6
-  // joints). A full block ends the search with `MGP_STATUS_OUT_OF_MEMORY`; a block the
+  // Bytes of the search block (nodes, OPEN, CLOSED): 82–94 bytes per node for the built-in
+  // robots (the 16 MiB default holds 196,608 nodes for the PUMAs and the UR5, 203,889 for
+  // the KR 16-2 and the IRB 2400, 178,734 for the KR 120; `mgp_plan_stats.node_capacity`
+  // gives it for any robot). A full block ends the search with `MGP_STATUS_OUT_OF_MEMORY`; a block the
   // library cannot allocate (`mgp_planner_new`) is `MGP_STATUS_OUT_OF_MEMORY` at creation.
   // Default 16 MiB.
   size_t memory_bytes;
@@ -1481,7 +1483,8 @@ mgp_status mgp_scene_add_obstacle(struct mgp_scene *scene,
 
 // Moves obstacle `id` to `pose`.
 //
-// Errors: `MGP_STATUS_ERR_NOT_FOUND`, and as for the pose of `mgp_scene_add_obstacle`.
+// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_NOT_FOUND`,
+// `MGP_STATUS_ERR_NON_FINITE`, `MGP_STATUS_ERR_INVALID_ARGUMENT` (not a unit quaternion).
 //
 // # Safety
 // `pose` NULL or valid for reading.
@@ -1553,6 +1556,11 @@ mgp_status mgp_scene_file_load(const char *path, struct mgp_scene_file **out);
 // As `mgp_scene_file_load` for scene text in memory (`text_len` bytes of UTF-8, no NUL
 // needed); `path` (NULL: `"scene.toml"`) names it in messages and its folder resolves
 // relative URDF paths.
+//
+// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_SCENE_FILE` (as for
+// `mgp_scene_file_load`, and for a file the text refers to that cannot be read),
+// `MGP_STATUS_ERR_INVALID_ARGUMENT` (not UTF-8), `MGP_STATUS_OUT_OF_MEMORY` (no room for
+// another handle).
 //
 // # Safety
 // `text` NULL or valid for `text_len` bytes; `path` NULL or a NUL-terminated string; `out`

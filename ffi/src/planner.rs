@@ -107,8 +107,10 @@ pub struct mgp_planner_config {
     /// Stop with `MGP_STATUS_BUDGET_EXHAUSTED` after this many expansions; 0 = no limit (the
     /// default).
     pub max_expansions: u64,
-    /// Bytes of the search block (nodes, OPEN, CLOSED; about 40–60 bytes per node for 6
-    /// joints). A full block ends the search with `MGP_STATUS_OUT_OF_MEMORY`; a block the
+    /// Bytes of the search block (nodes, OPEN, CLOSED): 82–94 bytes per node for the built-in
+    /// robots (the 16 MiB default holds 196,608 nodes for the PUMAs and the UR5, 203,889 for
+    /// the KR 16-2 and the IRB 2400, 178,734 for the KR 120; `mgp_plan_stats.node_capacity`
+    /// gives it for any robot). A full block ends the search with `MGP_STATUS_OUT_OF_MEMORY`; a block the
     /// library cannot allocate (`mgp_planner_new`) is `MGP_STATUS_OUT_OF_MEMORY` at creation.
     /// Default 16 MiB.
     pub memory_bytes: usize,

@@ -232,7 +232,8 @@ pub unsafe extern "C" fn mgp_scene_add_obstacle(
 
 /// Moves obstacle `id` to `pose`.
 ///
-/// Errors: `MGP_STATUS_ERR_NOT_FOUND`, and as for the pose of `mgp_scene_add_obstacle`.
+/// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_NOT_FOUND`,
+/// `MGP_STATUS_ERR_NON_FINITE`, `MGP_STATUS_ERR_INVALID_ARGUMENT` (not a unit quaternion).
 ///
 /// # Safety
 /// `pose` NULL or valid for reading.

@@ -249,6 +249,11 @@ pub unsafe extern "C" fn mgp_scene_file_load(
 /// needed); `path` (NULL: `"scene.toml"`) names it in messages and its folder resolves
 /// relative URDF paths.
 ///
+/// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_SCENE_FILE` (as for
+/// `mgp_scene_file_load`, and for a file the text refers to that cannot be read),
+/// `MGP_STATUS_ERR_INVALID_ARGUMENT` (not UTF-8), `MGP_STATUS_OUT_OF_MEMORY` (no room for
+/// another handle).
+///
 /// # Safety
 /// `text` NULL or valid for `text_len` bytes; `path` NULL or a NUL-terminated string; `out`
 /// NULL or valid for writing a pointer.

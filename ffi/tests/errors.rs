@@ -1,0 +1,1077 @@
+//! The header's "Errors" lists against the behaviour (issue 12): every covered function is
+//! driven into every status it can return, and the statuses it returned are compared with
+//! what `include/mgp.h` documents for it. Documented for a function = its own "Errors:" list,
+//! the lists of the functions it refers to ("Errors: as `mgp_x`"), and the preamble's
+//! conventions by signature: a handle parameter can give NULL_ARGUMENT, INVALID_HANDLE,
+//! POISONED (and PANIC, a bug); any pointer parameter NULL_ARGUMENT and INVALID_ARGUMENT
+//! (misaligned); a `size_t *needed` BUFFER_TOO_SMALL. Two checks:
+//! - every status a call returned is documented for its function;
+//! - every status a function's own list names was returned by some call (the list is not
+//!   padding), except the few in `NOT_DRIVEN` (why is given there).
+//!
+//! Covered: robots, kinematics, scenes, shapes, distances, planners, error messages and the
+//! scene-file loaders. Not yet: mgp_mtp_* and mgp_robot_new_desc.
+
+use mgp::distance::*;
+use mgp::guard::mgp_last_error_message;
+use mgp::kinematics::*;
+use mgp::planner::*;
+use mgp::robot::*;
+use mgp::scene::*;
+use mgp::scene_file::*;
+use mgp::{mgp_joint_limits, mgp_pose, mgp_quat, mgp_status, mgp_vec3};
+use std::collections::{BTreeMap, BTreeSet};
+use std::ffi::c_void;
+use std::ptr::{null, null_mut};
+
+/// Function → (doc text after "Errors", the declaration's parameters).
+fn header() -> BTreeMap<String, (String, String)> {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../include/mgp.h"))
+        .expect("include/mgp.h");
+    let mut out = BTreeMap::new();
+    let mut doc = String::new();
+    let mut lines = text.lines();
+    while let Some(line) = lines.next() {
+        if let Some(c) = line.strip_prefix("//") {
+            doc.push_str(c);
+            doc.push('\n');
+            continue;
+        }
+        // A declaration: the identifier before the first '(' is the function's name.
+        let paren = line
+            .find('(')
+            .filter(|_| !line.starts_with('#') && !line.starts_with(' '));
+        if let Some(at) = paren {
+            let name: String = line[..at]
+                .chars()
+                .rev()
+                .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                .collect::<Vec<_>>()
+                .into_iter()
+                .rev()
+                .collect();
+            if !name.starts_with("mgp_") {
+                doc.clear();
+                continue;
+            }
+            let mut decl = line.to_string();
+            while !decl.contains(';') {
+                match lines.next() {
+                    Some(l) => decl.push_str(l),
+                    None => break,
+                }
+            }
+            // The "Outcomes" (planners) and "Errors" paragraphs, whichever comes first.
+            let at = [doc.find("Outcomes"), doc.find("Errors")]
+                .into_iter()
+                .flatten()
+                .min();
+            let errors = at.map_or(String::new(), |i| doc[i..].to_string());
+            out.insert(name, (errors, decl));
+        }
+        doc.clear();
+    }
+    out
+}
+
+fn statuses_in(text: &str) -> BTreeSet<String> {
+    text.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+        .filter_map(|w| w.strip_prefix("MGP_STATUS_"))
+        .map(str::to_string)
+        .collect()
+}
+
+/// The statuses `name`'s own list and its "as `mgp_x`" references name.
+fn documented(
+    h: &BTreeMap<String, (String, String)>,
+    name: &str,
+    depth: usize,
+) -> BTreeSet<String> {
+    let Some((errors, _)) = h.get(name) else {
+        return BTreeSet::new();
+    };
+    let mut s = statuses_in(errors);
+    for part in errors.split("as `").skip(1) {
+        let r: String = part.chars().take_while(|c| *c != '`').collect();
+        if depth < 4 && r.starts_with("mgp_") && r != name {
+            s.extend(documented(h, &r, depth + 1));
+        }
+    }
+    s
+}
+
+/// The preamble's conventions for `decl`.
+fn universal(decl: &str) -> BTreeSet<String> {
+    let mut s = BTreeSet::new();
+    let params = &decl[decl.find('(').unwrap_or(0)..];
+    if params.contains('*') {
+        s.insert("ERR_NULL_ARGUMENT".to_string());
+        s.insert("ERR_INVALID_ARGUMENT".to_string());
+    }
+    let handles = [
+        "mgp_robot *",
+        "mgp_scene *",
+        "mgp_planner *",
+        "mgp_mtp *",
+        "mgp_scene_file *",
+        "mgp_shape_handle *",
+        "void *handle",
+    ];
+    if handles.iter().any(|h| params.contains(h)) {
+        for x in ["ERR_NULL_ARGUMENT", "ERR_INVALID_HANDLE", "ERR_POISONED"] {
+            s.insert(x.to_string());
+        }
+    }
+    if params.contains("*needed") || params.contains("*path_needed") {
+        s.insert("ERR_BUFFER_TOO_SMALL".to_string());
+    }
+    s.insert("ERR_PANIC".to_string());
+    s
+}
+
+/// The documented statuses that no call here can produce, with the reason.
+const NOT_DRIVEN: &[(&str, &str, &str)] = &[
+    (
+        "mgp_shape_new",
+        "OUT_OF_MEMORY",
+        "needs the handle registry's allocation to fail",
+    ),
+    (
+        "mgp_scene_file_load",
+        "OUT_OF_MEMORY",
+        "needs the handle registry's allocation to fail",
+    ),
+    (
+        "mgp_scene_file_load_str",
+        "OUT_OF_MEMORY",
+        "needs the handle registry's allocation to fail",
+    ),
+    (
+        "mgp_planner_init",
+        "OUT_OF_MEMORY",
+        "needs the handle registry's allocation to fail",
+    ),
+    (
+        "mgp_scene_add_obstacle",
+        "ERR_CAPACITY",
+        "needs 2^32 - 1 obstacle ids",
+    ),
+    (
+        "mgp_distance_shapes",
+        "ERR_NO_CONVERGENCE",
+        "no known pair fails to converge (issue 12 item 7 fixed)",
+    ),
+    (
+        "mgp_shape_distance",
+        "ERR_NO_CONVERGENCE",
+        "as mgp_distance_shapes",
+    ),
+    (
+        "mgp_scene_distance",
+        "ERR_NO_CONVERGENCE",
+        "as mgp_distance_shapes",
+    ),
+    (
+        "mgp_robot_self_distance",
+        "ERR_NO_CONVERGENCE",
+        "as mgp_distance_shapes",
+    ),
+    (
+        "mgp_shape_distance",
+        "ERR_POISONED",
+        "shapes have no panic test aid",
+    ),
+];
+
+fn status_name(s: mgp_status) -> String {
+    let n = format!("{s:?}");
+    // ErrNullArgument -> ERR_NULL_ARGUMENT
+    let mut out = String::new();
+    for (i, c) in n.chars().enumerate() {
+        if c.is_ascii_uppercase() && i > 0 {
+            out.push('_');
+        }
+        out.push(c.to_ascii_uppercase());
+    }
+    out
+}
+
+const IDENTITY: mgp_pose = mgp_pose {
+    position: mgp_vec3 {
+        x: 0.0,
+        y: 0.0,
+        z: 0.0,
+    },
+    orientation: mgp_quat {
+        w: 1.0,
+        x: 0.0,
+        y: 0.0,
+        z: 0.0,
+    },
+};
+
+fn shape(kind: u32, radius: f64, half: mgp_vec3, vertices: *const mgp_vec3, n: usize) -> mgp_shape {
+    mgp_shape {
+        kind,
+        radius,
+        half_length: 0.1,
+        half_extents: half,
+        vertices,
+        vertex_count: n,
+    }
+}
+
+#[test]
+fn every_errors_list_matches_the_behaviour() {
+    let h = header();
+    let mut seen: BTreeMap<&'static str, BTreeSet<String>> = BTreeMap::new();
+    let mut saw = |f: &'static str, s: mgp_status| {
+        seen.entry(f).or_default().insert(status_name(s));
+    };
+    let nan = f64::NAN;
+    let v0 = mgp_vec3::default();
+    let q0 = [0.0f64; 6];
+    let q_nan = [nan, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let q_far = [100.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let bad_pose = mgp_pose {
+        position: mgp_vec3 {
+            x: nan,
+            y: 0.0,
+            z: 0.0,
+        },
+        ..IDENTITY
+    };
+    let skew_pose = mgp_pose {
+        orientation: mgp_quat {
+            w: 2.0,
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+        },
+        ..IDENTITY
+    };
+    let misaligned = (&q0 as *const f64 as usize + 1) as *const f64;
+    let mut buf = [0.0f64; 4096];
+    let mut needed = 0usize;
+    // SAFETY (the whole test): every pointer is NULL, valid for its length, or deliberately
+    // misaligned (the library checks alignment before any access).
+    unsafe {
+        // Robots.
+        let mut r: *mut mgp_robot = null_mut();
+        let mut junk: *mut mgp_robot = null_mut();
+        saw(
+            "mgp_robot_new_builtin",
+            mgp_robot_new_builtin(c"puma560".as_ptr(), &mut r),
+        );
+        saw(
+            "mgp_robot_new_builtin",
+            mgp_robot_new_builtin(null(), &mut junk),
+        );
+        saw(
+            "mgp_robot_new_builtin",
+            mgp_robot_new_builtin(c"r2d2".as_ptr(), &mut junk),
+        );
+        saw(
+            "mgp_robot_new_builtin",
+            mgp_robot_new_builtin(c"\xff".as_ptr(), &mut junk),
+        );
+        saw(
+            "mgp_robot_new_urdf",
+            mgp_robot_new_urdf(null(), null(), &mut junk),
+        );
+        saw(
+            "mgp_robot_new_urdf",
+            mgp_robot_new_urdf(c"/nonexistent.urdf".as_ptr(), null(), &mut junk),
+        );
+        saw(
+            "mgp_robot_new_urdf",
+            mgp_robot_new_urdf(c"\xff".as_ptr(), null(), &mut junk),
+        );
+        let bad_urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples_c/data/bad.urdf\0");
+        saw(
+            "mgp_robot_new_urdf",
+            mgp_robot_new_urdf(bad_urdf.as_ptr().cast(), null(), &mut junk),
+        );
+        let mut n = 0usize;
+        saw("mgp_robot_dof", mgp_robot_dof(r, &mut n));
+        saw("mgp_robot_dof", mgp_robot_dof(null(), &mut n));
+        saw("mgp_robot_body_count", mgp_robot_body_count(r, null_mut()));
+        saw("mgp_robot_body_count", mgp_robot_body_count(r, &mut n));
+        let mut name = [0 as core::ffi::c_char; 4];
+        saw(
+            "mgp_robot_name",
+            mgp_robot_name(r, name.as_mut_ptr(), 4, &mut n),
+        );
+        saw("mgp_robot_name", mgp_robot_name(r, null_mut(), 4, &mut n));
+        let mut lim = [mgp_joint_limits::default(); 6];
+        saw(
+            "mgp_robot_joint_limits",
+            mgp_robot_joint_limits(r, lim.as_mut_ptr(), 2, &mut n),
+        );
+        saw(
+            "mgp_robot_joint_limits",
+            mgp_robot_joint_limits(r, lim.as_mut_ptr(), 6, &mut n),
+        );
+        saw("mgp_robot_set_base", mgp_robot_set_base(r, &IDENTITY));
+        saw("mgp_robot_set_base", mgp_robot_set_base(r, null()));
+        saw("mgp_robot_set_base", mgp_robot_set_base(r, &bad_pose));
+        saw("mgp_robot_set_base", mgp_robot_set_base(r, &skew_pose));
+        saw("mgp_robot_set_tcp", mgp_robot_set_tcp(r, &skew_pose));
+        saw("mgp_robot_set_tcp", mgp_robot_set_tcp(r, &IDENTITY));
+        // Kinematics.
+        let mut tcp = IDENTITY;
+        saw("mgp_robot_fk", mgp_robot_fk(r, q0.as_ptr(), 6, &mut tcp));
+        saw("mgp_robot_fk", mgp_robot_fk(r, q0.as_ptr(), 5, &mut tcp));
+        saw("mgp_robot_fk", mgp_robot_fk(r, q_nan.as_ptr(), 6, &mut tcp));
+        saw("mgp_robot_fk", mgp_robot_fk(r, q_far.as_ptr(), 6, &mut tcp));
+        saw("mgp_robot_fk", mgp_robot_fk(r, null(), 6, &mut tcp));
+        saw("mgp_robot_fk", mgp_robot_fk(r, misaligned, 6, &mut tcp));
+        let mut poses = [IDENTITY; 16];
+        saw(
+            "mgp_robot_body_poses",
+            mgp_robot_body_poses(r, q0.as_ptr(), 6, poses.as_mut_ptr(), 1, &mut n),
+        );
+        saw(
+            "mgp_robot_body_poses",
+            mgp_robot_body_poses(r, q0.as_ptr(), 6, poses.as_mut_ptr(), 16, &mut n),
+        );
+        saw(
+            "mgp_robot_ik",
+            mgp_robot_ik(r, &tcp, null(), 0, 0, buf.as_mut_ptr(), 4096, &mut n),
+        );
+        saw(
+            "mgp_robot_ik",
+            mgp_robot_ik(r, &tcp, null(), 0, 0, buf.as_mut_ptr(), 1, &mut n),
+        );
+        saw(
+            "mgp_robot_ik",
+            mgp_robot_ik(r, null(), null(), 0, 0, buf.as_mut_ptr(), 4096, &mut n),
+        );
+        saw(
+            "mgp_robot_ik",
+            mgp_robot_ik(r, &bad_pose, null(), 0, 0, buf.as_mut_ptr(), 4096, &mut n),
+        );
+        saw(
+            "mgp_robot_ik",
+            mgp_robot_ik(r, &tcp, q0.as_ptr(), 5, 0, buf.as_mut_ptr(), 4096, &mut n),
+        );
+        saw(
+            "mgp_robot_ik",
+            mgp_robot_ik(r, &tcp, null(), 0, 99, buf.as_mut_ptr(), 4096, &mut n),
+        );
+        let urdf = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../robots/kuka_kr16_2/kr16_2.urdf\0"
+        );
+        let mut u: *mut mgp_robot = null_mut();
+        saw(
+            "mgp_robot_new_urdf",
+            mgp_robot_new_urdf(urdf.as_ptr().cast(), null(), &mut u),
+        );
+        saw(
+            "mgp_robot_ik",
+            mgp_robot_ik(u, &tcp, null(), 0, 0, buf.as_mut_ptr(), 4096, &mut n),
+        );
+
+        // Scenes.
+        let mut s: *mut mgp_scene = null_mut();
+        saw("mgp_scene_new", mgp_scene_new(&mut s));
+        saw("mgp_scene_new", mgp_scene_new(null_mut()));
+        let ball = shape(MGP_SHAPE_SPHERE, 0.05, v0, null(), 0);
+        let mut id = 0u32;
+        let far = mgp_pose {
+            position: mgp_vec3 {
+                x: 3.0,
+                y: 0.0,
+                z: 0.0,
+            },
+            ..IDENTITY
+        };
+        saw(
+            "mgp_scene_add_obstacle",
+            mgp_scene_add_obstacle(s, &ball, &far, &mut id),
+        );
+        saw(
+            "mgp_scene_add_obstacle",
+            mgp_scene_add_obstacle(s, null(), &far, &mut id),
+        );
+        saw(
+            "mgp_scene_add_obstacle",
+            mgp_scene_add_obstacle(s, &shape(99, 0.0, v0, null(), 0), &far, &mut id),
+        );
+        saw(
+            "mgp_scene_add_obstacle",
+            mgp_scene_add_obstacle(s, &ball, &bad_pose, &mut id),
+        );
+        saw(
+            "mgp_scene_add_obstacle",
+            mgp_scene_add_obstacle(s, &ball, &skew_pose, &mut id),
+        );
+        saw(
+            "mgp_scene_move_obstacle",
+            mgp_scene_move_obstacle(s, id, &far),
+        );
+        saw(
+            "mgp_scene_move_obstacle",
+            mgp_scene_move_obstacle(s, 999, &far),
+        );
+        saw(
+            "mgp_scene_move_obstacle",
+            mgp_scene_move_obstacle(s, id, &bad_pose),
+        );
+        saw(
+            "mgp_scene_move_obstacle",
+            mgp_scene_move_obstacle(s, id, &skew_pose),
+        );
+        saw(
+            "mgp_scene_move_obstacle",
+            mgp_scene_move_obstacle(s, id, null()),
+        );
+        let mut ids = [0u32; 4];
+        saw(
+            "mgp_scene_obstacle_ids",
+            mgp_scene_obstacle_ids(s, ids.as_mut_ptr(), 4, &mut n),
+        );
+        saw(
+            "mgp_scene_obstacle_ids",
+            mgp_scene_obstacle_ids(s, null_mut(), 0, &mut n),
+        );
+        saw(
+            "mgp_scene_obstacle_count",
+            mgp_scene_obstacle_count(s, &mut n),
+        );
+        saw(
+            "mgp_scene_obstacle_pose",
+            mgp_scene_obstacle_pose(s, id, &mut tcp),
+        );
+        saw(
+            "mgp_scene_obstacle_pose",
+            mgp_scene_obstacle_pose(s, 999, &mut tcp),
+        );
+
+        // Distances and shapes.
+        let mut d = core::mem::zeroed::<mgp_distance_result>();
+        saw(
+            "mgp_distance_shapes",
+            mgp_distance_shapes(&ball, &IDENTITY, &ball, &far, &mut d),
+        );
+        saw(
+            "mgp_distance_shapes",
+            mgp_distance_shapes(null(), &IDENTITY, &ball, &far, &mut d),
+        );
+        saw(
+            "mgp_distance_shapes",
+            mgp_distance_shapes(
+                &shape(MGP_SHAPE_SPHERE, -1.0, v0, null(), 0),
+                &IDENTITY,
+                &ball,
+                &far,
+                &mut d,
+            ),
+        );
+        saw(
+            "mgp_distance_shapes",
+            mgp_distance_shapes(&ball, &bad_pose, &ball, &far, &mut d),
+        );
+        saw(
+            "mgp_distance_shapes",
+            mgp_distance_shapes(&ball, &skew_pose, &ball, &far, &mut d),
+        );
+        let mut sh: *mut mgp_shape_handle = null_mut();
+        let mut sj: *mut mgp_shape_handle = null_mut();
+        saw("mgp_shape_new", mgp_shape_new(&ball, &mut sh));
+        saw("mgp_shape_new", mgp_shape_new(null(), &mut sj));
+        saw(
+            "mgp_shape_new",
+            mgp_shape_new(&shape(MGP_SHAPE_CONVEX, 0.0, v0, null(), 0), &mut sj),
+        );
+        saw(
+            "mgp_shape_new",
+            mgp_shape_new(&shape(MGP_SHAPE_SPHERE, nan, v0, null(), 0), &mut sj),
+        );
+        let odd = (&v0 as *const mgp_vec3 as usize + 1) as *const mgp_vec3;
+        saw(
+            "mgp_shape_new",
+            mgp_shape_new(&shape(MGP_SHAPE_CONVEX, 0.0, v0, odd, 1), &mut sj),
+        );
+        saw(
+            "mgp_shape_distance",
+            mgp_shape_distance(sh, &IDENTITY, sh, &far, &mut d),
+        );
+        saw(
+            "mgp_shape_distance",
+            mgp_shape_distance(sh, &bad_pose, sh, &far, &mut d),
+        );
+        saw(
+            "mgp_shape_distance",
+            mgp_shape_distance(sh, &skew_pose, sh, &far, &mut d),
+        );
+        saw(
+            "mgp_shape_distance",
+            mgp_shape_distance(null(), &IDENTITY, sh, &far, &mut d),
+        );
+        saw(
+            "mgp_shape_distance",
+            mgp_shape_distance(sh, &IDENTITY, s.cast(), &far, &mut d),
+        );
+        saw(
+            "mgp_scene_distance",
+            mgp_scene_distance(s, r, q0.as_ptr(), 6, &mut d),
+        );
+        saw(
+            "mgp_scene_distance",
+            mgp_scene_distance(s, r, q0.as_ptr(), 5, &mut d),
+        );
+        saw(
+            "mgp_scene_distance",
+            mgp_scene_distance(s, r, q_nan.as_ptr(), 6, &mut d),
+        );
+        saw(
+            "mgp_scene_distance",
+            mgp_scene_distance(s, r, q_far.as_ptr(), 6, &mut d),
+        );
+        let mut all = [d; 16];
+        saw(
+            "mgp_scene_body_distances",
+            mgp_scene_body_distances(s, r, q0.as_ptr(), 6, all.as_mut_ptr(), 16, &mut n),
+        );
+        saw(
+            "mgp_scene_body_distances",
+            mgp_scene_body_distances(s, r, q0.as_ptr(), 6, all.as_mut_ptr(), 1, &mut n),
+        );
+        saw(
+            "mgp_robot_self_distance",
+            mgp_robot_self_distance(r, q0.as_ptr(), 6, &mut d),
+        );
+        saw(
+            "mgp_robot_self_distance",
+            mgp_robot_self_distance(r, q_far.as_ptr(), 6, &mut d),
+        );
+
+        // Planners.
+        let mut c = mgp_planner_config_default();
+        let mut p: *mut mgp_planner = null_mut();
+        let mut pj: *mut mgp_planner = null_mut();
+        saw("mgp_planner_new", mgp_planner_new(r, s, null(), &mut p));
+        saw("mgp_planner_new", mgp_planner_new(null(), s, &c, &mut pj));
+        saw("mgp_planner_new", mgp_planner_new(s.cast(), s, &c, &mut pj));
+        c.weight = 2.0;
+        saw("mgp_planner_new", mgp_planner_new(r, s, &c, &mut pj));
+        c.weight = nan;
+        saw("mgp_planner_new", mgp_planner_new(r, s, &c, &mut pj));
+        c = mgp_planner_config_default();
+        c.joint_steps = q0.as_ptr();
+        c.joint_steps_len = 5;
+        saw("mgp_planner_new", mgp_planner_new(r, s, &c, &mut pj));
+        c.joint_steps = misaligned;
+        c.joint_steps_len = 6;
+        saw("mgp_planner_new", mgp_planner_new(r, s, &c, &mut pj));
+        c = mgp_planner_config_default();
+        c.memory_bytes = usize::MAX;
+        saw("mgp_planner_new", mgp_planner_new(r, s, &c, &mut pj));
+        let start = [0.0, -0.5, 0.5, 0.0, 0.5, 0.0];
+        let goal = [0.3, -0.5, 0.5, 0.0, 0.5, 0.0];
+        saw(
+            "mgp_plan",
+            mgp_plan(
+                p,
+                start.as_ptr(),
+                6,
+                goal.as_ptr(),
+                6,
+                buf.as_mut_ptr(),
+                4096,
+                &mut needed,
+            ),
+        );
+        saw(
+            "mgp_plan",
+            mgp_plan(
+                p,
+                start.as_ptr(),
+                6,
+                goal.as_ptr(),
+                6,
+                null_mut(),
+                0,
+                &mut needed,
+            ),
+        );
+        saw(
+            "mgp_plan",
+            mgp_plan(
+                p,
+                start.as_ptr(),
+                5,
+                goal.as_ptr(),
+                6,
+                null_mut(),
+                0,
+                &mut needed,
+            ),
+        );
+        saw(
+            "mgp_plan",
+            mgp_plan(
+                p,
+                q_nan.as_ptr(),
+                6,
+                goal.as_ptr(),
+                6,
+                null_mut(),
+                0,
+                &mut needed,
+            ),
+        );
+        saw(
+            "mgp_plan",
+            mgp_plan(
+                p,
+                q_far.as_ptr(),
+                6,
+                goal.as_ptr(),
+                6,
+                null_mut(),
+                0,
+                &mut needed,
+            ),
+        );
+        saw(
+            "mgp_plan",
+            mgp_plan(p, null(), 6, goal.as_ptr(), 6, null_mut(), 0, &mut needed),
+        );
+        let many = vec![0.0; 6 * 65];
+        saw(
+            "mgp_plan",
+            mgp_plan(
+                p,
+                many.as_ptr(),
+                many.len(),
+                goal.as_ptr(),
+                6,
+                null_mut(),
+                0,
+                &mut needed,
+            ),
+        );
+        saw(
+            "mgp_planner_path",
+            mgp_planner_path(p, buf.as_mut_ptr(), 4096, &mut needed),
+        );
+        saw(
+            "mgp_planner_path",
+            mgp_planner_path(p, buf.as_mut_ptr(), 0, &mut needed),
+        );
+        saw(
+            "mgp_planner_path",
+            mgp_planner_path(p, null_mut(), 4, &mut needed),
+        );
+        let mut st = core::mem::zeroed::<mgp_plan_stats>();
+        saw("mgp_planner_stats", mgp_planner_stats(p, &mut st));
+        saw("mgp_planner_stats", mgp_planner_stats(p, null_mut()));
+        let (mut size, mut align) = (0usize, 0usize);
+        c = mgp_planner_config_default();
+        c.memory_bytes = 1 << 20;
+        c.max_obstacles = 0;
+        c.max_path_len = 4;
+        saw(
+            "mgp_planner_mem_size",
+            mgp_planner_mem_size(&c, &mut size, &mut align),
+        );
+        saw(
+            "mgp_planner_mem_size",
+            mgp_planner_mem_size(&c, null_mut(), &mut align),
+        );
+        let odd_c = ((&c as *const mgp_planner_config as usize) + 1) as *const mgp_planner_config;
+        saw(
+            "mgp_planner_mem_size",
+            mgp_planner_mem_size(odd_c, &mut size, &mut align),
+        );
+        let mut zero = c;
+        zero.max_path_len = 0;
+        saw(
+            "mgp_planner_mem_size",
+            mgp_planner_mem_size(&zero, &mut size, &mut align),
+        );
+        let mut mem = vec![0u64; size / 8 + 2];
+        let base = mem.as_mut_ptr().cast::<c_void>();
+        let mut fixed: *mut mgp_planner = null_mut();
+        saw(
+            "mgp_planner_init",
+            mgp_planner_init(null_mut(), size, r, s, &c, &mut fixed),
+        );
+        saw(
+            "mgp_planner_init",
+            mgp_planner_init(base, size - 8, r, s, &c, &mut fixed),
+        );
+        saw(
+            "mgp_planner_init",
+            mgp_planner_init(base.cast::<u8>().add(4).cast(), size, r, s, &c, &mut fixed),
+        );
+        saw(
+            "mgp_planner_init",
+            mgp_planner_init(base, size, r, s, &zero, &mut fixed),
+        );
+        saw(
+            "mgp_planner_init",
+            mgp_planner_init(base, size, r, s, &c, &mut fixed),
+        );
+        saw(
+            "mgp_planner_init",
+            mgp_planner_init(base, size, r, s, &c, &mut pj),
+        );
+        // The search's outcomes: the PUMA 260 around a wall (as examples_c/test_status.c).
+        {
+            let (mut pr, mut ps, mut q) = (null_mut(), null_mut(), null_mut());
+            mgp_robot_new_builtin(c"puma260".as_ptr(), &mut pr);
+            mgp_scene_new(&mut ps);
+            let wall = shape(
+                MGP_SHAPE_BOX,
+                0.0,
+                mgp_vec3 {
+                    x: 0.12,
+                    y: 0.04,
+                    z: 0.2,
+                },
+                null(),
+                0,
+            );
+            let wall_at = mgp_pose {
+                position: mgp_vec3 {
+                    x: 0.42,
+                    y: 0.0,
+                    z: 0.1,
+                },
+                ..IDENTITY
+            };
+            let mut wid = 0;
+            mgp_scene_add_obstacle(ps, &wall, &wall_at, &mut wid);
+            let a = [-1.0, 0.3, -2.4, 0.0, 0.3, 0.0];
+            let b = [-0.7, 0.3, -2.4, 0.0, 0.5, 0.0];
+            let around = [1.0, 0.3, -2.4, 0.0, 0.5, 0.0];
+            let mut plan_with = |c: &mgp_planner_config, from: &[f64; 6], to: &[f64; 6]| {
+                let mut q: *mut mgp_planner = null_mut();
+                mgp_planner_new(pr, ps, c, &mut q);
+                let st = mgp_plan(
+                    q,
+                    from.as_ptr(),
+                    6,
+                    to.as_ptr(),
+                    6,
+                    buf.as_mut_ptr(),
+                    4096,
+                    &mut needed,
+                );
+                mgp_planner_free(q);
+                st
+            };
+            let mut c = mgp_planner_config_default();
+            c.max_expansions = 1;
+            saw("mgp_plan", plan_with(&c, &a, &around));
+            c = mgp_planner_config_default();
+            c.memory_bytes = 2048;
+            saw("mgp_plan", plan_with(&c, &a, &around));
+            unsafe extern "C" fn stop(_: *mut c_void) -> core::ffi::c_int {
+                1
+            }
+            c = mgp_planner_config_default();
+            c.cancel = Some(stop);
+            saw("mgp_plan", plan_with(&c, &a, &around));
+            // A one-joint arm (a ball at 0.5 m) with a ball on its circle at q = 0: no path from
+            // -1 to +1 (the joint does not wrap), and q = 0 collides.
+            let one = mgp_dh_joint {
+                kind: MGP_JOINT_REVOLUTE,
+                a: 0.5,
+                alpha: 0.0,
+                d: 0.0,
+                theta: 0.0,
+                sign: 1.0,
+                min: -3.0,
+                max: 3.0,
+            };
+            let part = mgp_link_part {
+                body: 1,
+                shape: shape(MGP_SHAPE_SPHERE, 0.1, v0, null(), 0),
+                pose: IDENTITY,
+            };
+            let mut desc = core::mem::zeroed::<mgp_robot_desc>();
+            mgp_robot_desc_init(&mut desc);
+            desc.joints = &one;
+            desc.joint_count = 1;
+            desc.parts = &part;
+            desc.part_count = 1;
+            let (mut arm, mut ring, mut q1) = (null_mut(), null_mut(), null_mut());
+            mgp_robot_new_desc(&desc, &mut arm);
+            mgp_scene_new(&mut ring);
+            let on_circle = mgp_pose {
+                position: mgp_vec3 {
+                    x: 0.5,
+                    y: 0.0,
+                    z: 0.0,
+                },
+                ..IDENTITY
+            };
+            mgp_scene_add_obstacle(
+                ring,
+                &shape(MGP_SHAPE_SPHERE, 0.1, v0, null(), 0),
+                &on_circle,
+                &mut wid,
+            );
+            mgp_planner_new(arm, ring, null(), &mut q1);
+            let (neg, pos, zero) = (-1.0f64, 1.0f64, 0.0f64);
+            saw(
+                "mgp_plan",
+                mgp_plan(q1, &neg, 1, &pos, 1, buf.as_mut_ptr(), 4096, &mut needed),
+            );
+            saw(
+                "mgp_plan",
+                mgp_plan(q1, &zero, 1, &pos, 1, buf.as_mut_ptr(), 4096, &mut needed),
+            );
+            saw(
+                "mgp_plan",
+                mgp_plan(q1, &neg, 1, &zero, 1, buf.as_mut_ptr(), 4096, &mut needed),
+            );
+            mgp_planner_free(q1);
+            mgp_scene_free(ring);
+            mgp_robot_free(arm);
+            // Found: the path is readable, and too small a buffer says so.
+            mgp_planner_new(pr, ps, null(), &mut q);
+            saw(
+                "mgp_plan",
+                mgp_plan(
+                    q,
+                    a.as_ptr(),
+                    6,
+                    b.as_ptr(),
+                    6,
+                    buf.as_mut_ptr(),
+                    4096,
+                    &mut needed,
+                ),
+            );
+            saw(
+                "mgp_planner_path",
+                mgp_planner_path(q, buf.as_mut_ptr(), 1, &mut needed),
+            );
+            saw(
+                "mgp_planner_path",
+                mgp_planner_path(q, buf.as_mut_ptr(), 4096, &mut needed),
+            );
+            mgp_planner_free(q);
+            mgp_scene_free(ps);
+            mgp_robot_free(pr);
+        }
+        // Fixed capacities: a second obstacle (max_obstacles 0) and a 4-entry path.
+        saw(
+            "mgp_plan",
+            mgp_plan(
+                fixed,
+                start.as_ptr(),
+                6,
+                goal.as_ptr(),
+                6,
+                buf.as_mut_ptr(),
+                4096,
+                &mut needed,
+            ),
+        );
+        mgp_planner_deinit(fixed);
+        // Poisoned handles, then the freed ones.
+        let mut victim: *mut mgp_robot = null_mut();
+        mgp_robot_new_builtin(c"ur5".as_ptr(), &mut victim);
+        mgp_robot_test_panic(victim);
+        saw("mgp_robot_dof", mgp_robot_dof(victim, &mut n));
+        saw(
+            "mgp_planner_new",
+            mgp_planner_new(victim, s, null(), &mut pj),
+        );
+        mgp_robot_free(victim);
+        saw("mgp_robot_dof", mgp_robot_dof(victim, &mut n));
+        saw(
+            "mgp_planner_new",
+            mgp_planner_new(victim, s, null(), &mut pj),
+        );
+        {
+            let mut q: *mut mgp_planner = null_mut();
+            let mut r2: *mut mgp_robot = null_mut();
+            mgp_robot_new_builtin(c"puma560".as_ptr(), &mut r2);
+            mgp_planner_new(r2, s, null(), &mut q);
+            mgp_robot_test_panic(r2);
+            saw(
+                "mgp_plan",
+                mgp_plan(
+                    q,
+                    start.as_ptr(),
+                    6,
+                    goal.as_ptr(),
+                    6,
+                    null_mut(),
+                    0,
+                    &mut needed,
+                ),
+            );
+            mgp_robot_free(r2);
+            saw(
+                "mgp_plan",
+                mgp_plan(
+                    q,
+                    start.as_ptr(),
+                    6,
+                    goal.as_ptr(),
+                    6,
+                    null_mut(),
+                    0,
+                    &mut needed,
+                ),
+            );
+            mgp_planner_free(q);
+        }
+        saw("mgp_shape_distance", {
+            mgp_shape_free(sh);
+            mgp_shape_distance(sh, &IDENTITY, sh, &far, &mut d)
+        });
+
+        // Error messages.
+        let mut m = [0 as core::ffi::c_char; 8];
+        saw(
+            "mgp_last_error_message",
+            mgp_last_error_message(null(), m.as_mut_ptr(), 8, &mut n),
+        );
+        mgp_robot_fk(r, q_nan.as_ptr(), 6, &mut tcp);
+        saw(
+            "mgp_last_error_message",
+            mgp_last_error_message(r.cast(), m.as_mut_ptr(), 8, &mut n),
+        );
+        saw(
+            "mgp_last_error_message",
+            mgp_last_error_message(r.cast(), null_mut(), 8, &mut n),
+        );
+        saw(
+            "mgp_last_error_message",
+            mgp_last_error_message(victim.cast(), m.as_mut_ptr(), 8, &mut n),
+        );
+
+        // Scene files.
+        let mut f: *mut mgp_scene_file = null_mut();
+        let mut fj: *mut mgp_scene_file = null_mut();
+        let simple = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/simple.toml\0");
+        saw(
+            "mgp_scene_file_load",
+            mgp_scene_file_load(simple.as_ptr().cast(), &mut f),
+        );
+        saw("mgp_scene_file_load", mgp_scene_file_load(null(), &mut fj));
+        saw(
+            "mgp_scene_file_load",
+            mgp_scene_file_load(c"/nonexistent.toml".as_ptr(), &mut fj),
+        );
+        saw(
+            "mgp_scene_file_load",
+            mgp_scene_file_load(c"\xff".as_ptr(), &mut fj),
+        );
+        let broken = std::env::temp_dir().join("mgp_errors_broken.toml");
+        std::fs::write(&broken, "name = 1\n").expect("temp file");
+        let broken = std::ffi::CString::new(broken.to_str().expect("utf-8")).expect("no NUL");
+        saw(
+            "mgp_scene_file_load",
+            mgp_scene_file_load(broken.as_ptr(), &mut fj),
+        );
+        let bad = b"name = 1\n";
+        saw(
+            "mgp_scene_file_load_str",
+            mgp_scene_file_load_str(bad.as_ptr().cast(), bad.len(), null(), &mut fj),
+        );
+        let missing = b"name = \"m\"\n[robot]\nurdf = \"/nonexistent/robot.urdf\"\n";
+        saw(
+            "mgp_scene_file_load_str",
+            mgp_scene_file_load_str(missing.as_ptr().cast(), missing.len(), null(), &mut fj),
+        );
+        let latin1 = b"name = \"\xff\"\n";
+        saw(
+            "mgp_scene_file_load_str",
+            mgp_scene_file_load_str(latin1.as_ptr().cast(), latin1.len(), null(), &mut fj),
+        );
+        saw(
+            "mgp_scene_file_load_str",
+            mgp_scene_file_load_str(null(), 4, null(), &mut fj),
+        );
+        let mut task = core::mem::zeroed::<mgp_ptp_task>();
+        saw("mgp_scene_file_task", mgp_scene_file_task(f, 0, &mut task));
+        saw("mgp_scene_file_task", mgp_scene_file_task(f, 99, &mut task));
+        saw("mgp_scene_file_task", mgp_scene_file_task(f, 0, null_mut()));
+        mgp_scene_file_free(f);
+        mgp_planner_free(p);
+        mgp_scene_free(s);
+        mgp_robot_free(u);
+        mgp_robot_free(r);
+    }
+
+    let mut problems = Vec::new();
+    for (f, got) in &seen {
+        let Some((_, decl)) = h.get(*f) else {
+            problems.push(format!("{f}: not in include/mgp.h"));
+            continue;
+        };
+        let own = documented(&h, f, 0);
+        let mut allowed = own.clone();
+        allowed.extend(universal(decl));
+        allowed.insert("OK".to_string());
+        for s in got.difference(&allowed) {
+            problems.push(format!(
+                "{f} returned {s}, which its Errors list does not name"
+            ));
+        }
+        let mut listed = statuses_in(&h[*f].0);
+        listed.retain(|s| !NOT_DRIVEN.iter().any(|(g, x, _)| g == f && x == s));
+        for s in listed.difference(got) {
+            problems.push(format!("{f} documents {s}, which no call here produced"));
+        }
+    }
+    assert!(
+        problems.is_empty(),
+        "{} mismatches:\n{}",
+        problems.len(),
+        problems.join("\n")
+    );
+}
+
+/// `memory_bytes`'s documented capacities, from real blocks' statistics (16 MiB blocks; 1 MiB
+/// blocks hold 1/16 of them to within a node).
+#[test]
+fn documented_bytes_per_node() {
+    let table = [
+        (c"puma260", 196_608u64),
+        (c"puma560", 196_608),
+        (c"ur5", 196_608),
+        (c"kuka_kr16_2", 203_889),
+        (c"abb_irb2400", 203_889),
+        (c"kuka_kr120_r2500pro", 178_734),
+    ];
+    // SAFETY: valid handles and buffers throughout.
+    unsafe {
+        for (name, nodes) in table {
+            let (mut r, mut s) = (null_mut(), null_mut());
+            mgp_robot_new_builtin(name.as_ptr(), &mut r);
+            mgp_scene_new(&mut s);
+            let mut c = mgp_planner_config_default();
+            for bytes in [1usize << 20, 16 << 20] {
+                let mut p = null_mut();
+                c.memory_bytes = bytes;
+                assert_eq!(mgp_planner_new(r, s, &c, &mut p), mgp_status::Ok);
+                let q = [0.0; 6];
+                let mut needed = 0;
+                mgp_plan(p, q.as_ptr(), 6, q.as_ptr(), 6, null_mut(), 0, &mut needed);
+                let mut st = core::mem::zeroed::<mgp_plan_stats>();
+                assert_eq!(mgp_planner_stats(p, &mut st), mgp_status::Ok);
+                let expected = nodes * bytes as u64 / (16 << 20);
+                assert!(
+                    st.node_capacity.abs_diff(expected) <= 1,
+                    "{name:?} {bytes} B: {}",
+                    st.node_capacity
+                );
+                mgp_planner_free(p);
+            }
+            mgp_scene_free(s);
+            mgp_robot_free(r);
+        }
+    }
+}
