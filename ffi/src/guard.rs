@@ -7,7 +7,7 @@
 //!   new object lands at the same address (a slot whose generation would wrap is retired).
 //!   NULL, foreign and wrongly typed tokens are statuses too, never a dereference.
 //! - **Shared reading**: calls that only read a robot or a scene resolve it to `&T`
-//!   ([`resolve_ref`], [`with_ref`]): several threads may do that at the same time, so one
+//!   (`resolve_ref`, `with_ref`): several threads may do that at the same time, so one
 //!   robot and one scene can serve planners on many threads. Calls that change a handle
 //!   resolve it to `&mut T` and need it to themselves (the documented threading rule).
 //! - **Panics** are caught by `catch_unwind`; the call returns [`mgp_status::ErrPanic`] and the
