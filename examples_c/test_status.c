@@ -962,6 +962,13 @@ static void test_planner_outcomes(mgp_robot *puma, mgp_scene *puma_scene) {
                   MGP_STATUS_START_IN_COLLISION);
     EXPECT_STATUS("goal in collision", mgp_plan(p, &q_neg, 1, &q_zero, 1, path, 4096, &needed),
                   MGP_STATUS_GOAL_IN_COLLISION);
+    {
+        /* The message names what touches: the arm's link (body 1) and the blocker (0). */
+        char msg[512];
+        EXPECT_STATUS("goal collision message", mgp_last_error_message(p, msg, sizeof msg, NULL),
+                      MGP_STATUS_OK);
+        EXPECT("goal collision names the bodies", strstr(msg, "link 1 touches obstacle 0") != NULL);
+    }
     EXPECT_STATUS("path on the free side", mgp_plan(p, &q_neg, 1, &q_far, 1, path, 4096, &needed),
                   MGP_STATUS_OK);
     {

@@ -890,6 +890,48 @@ pub(crate) fn scene_error(e: SceneError) -> Error {
     }
 }
 
+/// [`plan_error`] for a start or goal that collides or cannot be joined, with what it is
+/// nearest to: the two bodies (or body and obstacle, by index), their distance and the free
+/// test's margin for the pair. No allocation (the message is formatted into the error).
+fn terminal_error(
+    e: PlanError,
+    scene: &mut Scene<'_, '_, '_>,
+    disc: &Discretization,
+    config: &Config,
+    q: &Joints,
+) -> Error {
+    let base = plan_error(e);
+    let Ok(mut ft) = FreeTest::new(scene, disc.steps(), config.options.free_test) else {
+        return base;
+    };
+    let Ok(Some(n)) = ft.nearest(scene, q, 1.0) else {
+        return base;
+    };
+    let tool = scene.robot().geometry().tool_body();
+    let body =
+        |b: usize| -> (&'static str, usize) { if b == tool { ("tool", b) } else { ("link", b) } };
+    let (kind, b) = body(n.body);
+    let other = match n.check {
+        mgp_core::scene::Check::Obstacles { .. } => ("obstacle", n.other),
+        mgp_core::scene::Check::SelfPair { .. } => body(n.other),
+    };
+    if n.colliding {
+        Error::new(
+            base.status,
+            format_args!("{e}: {kind} {b} touches {} {}", other.0, other.1),
+        )
+    } else {
+        Error::new(
+            base.status,
+            format_args!(
+                "{e}: {kind} {b} is {:.4} m from {} {} (the free-test margin for this pair is \
+                 {:.4} m)",
+                n.distance, other.0, other.1, n.margin
+            ),
+        )
+    }
+}
+
 pub(crate) fn plan_error(e: PlanError) -> Error {
     let status = match e {
         PlanError::TerminalCount => S::ErrInvalidArgument,
@@ -1052,7 +1094,7 @@ fn run(
         stop
     };
     let cancel: Option<&mut dyn FnMut() -> bool> = if cb.is_some() { Some(&mut ask) } else { None };
-    let p = plan(
+    let p = match plan(
         &mut scene,
         &disc,
         &s[..ns],
@@ -1060,8 +1102,17 @@ fn run(
         &config.options,
         regions.block,
         cancel,
-    )
-    .map_err(plan_error)?;
+    ) {
+        Ok(p) => p,
+        Err(e @ (PlanError::InCollision(t) | PlanError::NotConnectable(t))) => {
+            let q = match t {
+                Terminal::Start(i) => &s[i as usize],
+                Terminal::Goal(i) => &g[i as usize],
+            };
+            return Err(terminal_error(e, &mut scene, &disc, config, q));
+        }
+        Err(e) => return Err(plan_error(e)),
+    };
 
     let st = &p.stats;
     let mut stats = mgp_plan_stats {
