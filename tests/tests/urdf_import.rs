@@ -1,9 +1,11 @@
 //! URDF import on the robots shipped in `robots/` (copies of the upstream URDFs and meshes), and
 //! cross-checks against the built-in models.
 //!
-//! - every URDF imports into a 6-joint chain with one hull per link (≤ 64 vertices);
-//! - every hull contains every vertex of its mesh (checked against the hull's facets found by
-//!   brute force, independent of the cutting-plane construction), every capsule its part;
+//! - every URDF imports into a 6-joint chain whose meshes became convex parts (≤ 64 vertices
+//!   each);
+//! - every mesh vertex lies in one of its mesh's parts (checked against the parts' facets found
+//!   by brute force, independent of the quickhull and cutting-plane constructions), every capsule
+//!   contains its part; the same for the generated built-in geometry;
 //! - the URDF chain's link frames equal the built-in models' (`mgp_core::models`) at random
 //!   configurations: identical frames for the KUKA and ABB arms (URDF-style models), constant
 //!   offsets for the UR5 (a DH model);
@@ -128,18 +130,35 @@ fn every_urdf_imports_into_a_six_axis_chain_with_bounded_hulls() {
                 p.hull_vertices
             );
             if p.mesh.is_some() {
-                assert!(p.hull_vertices >= 8 && p.mesh_triangles > 0);
+                assert!(p.hull_vertices >= 4 && p.mesh_triangles > 0);
+                assert!(p.element_parts >= 1 && p.element_parts <= 16);
             }
         }
         r.robot().unwrap();
     }
 }
 
+/// The largest amount by which `p` lies outside the nearest of the hulls given by their facet
+/// planes (≤ 0 when inside one of them).
+fn outside_all(hulls: &[Vec<(Vec3, Real)>], p: &Point3) -> Real {
+    hulls
+        .iter()
+        .map(|planes| {
+            planes
+                .iter()
+                .map(|(n, h)| n.dot(&p.coords) - h)
+                .fold(Real::NEG_INFINITY, Real::max)
+        })
+        .fold(Real::INFINITY, Real::min)
+}
+
 #[test]
-fn hulls_contain_their_meshes_and_capsules_their_parts() {
+fn parts_contain_their_meshes_and_capsules_their_parts() {
     for c in &CASES {
         let r = import(c);
         let mut k = 0;
+        // The facet planes of every part of each (link, mesh), in the body frame.
+        let mut by_mesh: Vec<(String, PathBuf, Vec<Vec<(Vec3, Real)>>)> = Vec::new();
         for b in 0..r.geometry.body_count() {
             for part in r.geometry.body(b).unwrap().parts.iter() {
                 let info = &r.parts[k];
@@ -150,24 +169,15 @@ fn hulls_contain_their_meshes_and_capsules_their_parts() {
                         for p in v.iter() {
                             assert!(part.capsule.signed_distance(p) <= 0.0, "{}", info.link);
                         }
-                        // Every mesh vertex (in the body frame) inside the hull's facets. These
-                        // URDFs place their meshes without a collision <origin>.
-                        let (_, link_pose) = r.link_pose(&info.link).unwrap();
-                        let bytes = std::fs::read(info.mesh.as_ref().unwrap()).unwrap();
-                        let mesh = parse_stl(&bytes, Vec3::repeat(1.0)).unwrap();
                         let planes = facet_planes(v);
                         assert!(planes.len() >= 4);
-                        for m in &mesh.vertices {
-                            let p = link_pose * m;
-                            let worst = planes
-                                .iter()
-                                .map(|(n, h)| n.dot(&p.coords) - h)
-                                .fold(Real::NEG_INFINITY, Real::max);
-                            assert!(
-                                worst <= 1e-9,
-                                "{}: mesh vertex {worst} m outside",
-                                info.link
-                            );
+                        let mesh = info.mesh.clone().unwrap();
+                        match by_mesh
+                            .iter_mut()
+                            .find(|(l, m, _)| *l == info.link && *m == mesh)
+                        {
+                            Some((_, _, hulls)) => hulls.push(planes),
+                            None => by_mesh.push((info.link.clone(), mesh, vec![planes])),
                         }
                     }
                     PartGeometry::Cuboid(h) => {
@@ -186,6 +196,23 @@ fn hulls_contain_their_meshes_and_capsules_their_parts() {
             }
         }
         assert_eq!(k, r.parts.len());
+        // Every mesh vertex (in the body frame) inside one of its mesh's parts. These URDFs
+        // place their meshes without a collision <origin>.
+        for (link, mesh_path, hulls) in &by_mesh {
+            let (_, link_pose) = r.link_pose(link).unwrap();
+            let mesh = parse_stl(&std::fs::read(mesh_path).unwrap(), Vec3::repeat(1.0)).unwrap();
+            let n = r
+                .parts
+                .iter()
+                .find(|p| &p.link == link)
+                .unwrap()
+                .element_parts;
+            assert_eq!(hulls.len(), n, "{link}");
+            for m in &mesh.vertices {
+                let worst = outside_all(hulls, &(link_pose * m));
+                assert!(worst <= 1e-9, "{link}: mesh vertex {worst} m outside");
+            }
+        }
     }
 }
 
@@ -333,14 +360,22 @@ fn builtin_hulls_contain_the_urdf_meshes() {
         for i in 0..=6 {
             let to_urdf = tu[i].inverse() * w * tm[i];
             let parts = &g.links[i].parts;
-            assert_eq!(parts.len(), 1, "{} link {i}", c.urdf);
-            let PartGeometry::Convex(v) = &parts[0].geometry else {
-                panic!("{}: link {i} is not a hull", c.urdf);
-            };
-            assert!(v.len() <= 64);
-            let hull: Vec<Point3> = v.iter().map(|p| to_urdf * p).collect();
-            let cap = parts[0].capsule.transformed(&to_urdf);
-            let planes = facet_planes(&hull);
+            assert!(
+                !parts.is_empty() && parts.len() <= 16,
+                "{} link {i}",
+                c.urdf
+            );
+            let mut hulls = Vec::new();
+            let mut caps = Vec::new();
+            for part in parts.iter() {
+                let PartGeometry::Convex(v) = &part.geometry else {
+                    panic!("{}: link {i} has a part that is not a hull", c.urdf);
+                };
+                assert!(v.len() <= 64);
+                let hull: Vec<Point3> = v.iter().map(|p| to_urdf * p).collect();
+                hulls.push(facet_planes(&hull));
+                caps.push(part.capsule.transformed(&to_urdf));
+            }
             let info = r.parts.iter().find(|p| p.body == i).unwrap();
             let (_, link_pose) = r.link_pose(&info.link).unwrap();
             let mesh = parse_stl(
@@ -350,16 +385,13 @@ fn builtin_hulls_contain_the_urdf_meshes() {
             .unwrap();
             for m in &mesh.vertices {
                 let p = link_pose * m;
-                let worst = planes
-                    .iter()
-                    .map(|(n, h)| n.dot(&p.coords) - h)
-                    .fold(Real::NEG_INFINITY, Real::max);
+                let worst = outside_all(&hulls, &p);
                 assert!(
                     worst <= 1e-9,
                     "{} link {i}: mesh vertex {worst} m outside",
                     c.urdf
                 );
-                assert!(cap.signed_distance(&p) <= 1e-9);
+                assert!(caps.iter().any(|cap| cap.signed_distance(&p) <= 1e-9));
             }
         }
     }

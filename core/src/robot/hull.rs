@@ -191,6 +191,48 @@ pub fn bounded_hull_polished(
             max_excess: 0.0,
         });
     }
+    // The exact hull first (quickhull, O(n log n)): its vertices and facet normals replace the
+    // mesh's points and normals, which cuts the cutting-plane loop's work by the mesh size.
+    // Containment of the original points is checked again at the end.
+    let exact = super::quickhull::convex_hull(points);
+    let size = points.iter().map(|p| p.coords.norm()).fold(0.0, Real::max);
+    if !exact.flat
+        && exact
+            .check(points)
+            .is_some_and(|w| w <= 1e-12 * size.max(1e-9))
+    {
+        let normals: Vec<Vec3> = exact
+            .planes()
+            .iter()
+            .map(|(n, _)| Vec3::new(n[0], n[1], n[2]))
+            .collect();
+        let r = cutting_planes(&exact.vertices, &normals, max_vertices, rounds);
+        if let Some(v) =
+            super::quickhull::contain(&super::quickhull::convex_hull(&r.vertices), points)
+        {
+            return Ok(HullReport {
+                vertices: v,
+                max_excess: r.max_excess,
+            });
+        }
+    }
+    Ok(cutting_planes(points, normals, max_vertices, rounds))
+}
+
+/// The cutting-plane construction with polishing (steps 1–3 of the module doc) on valid input
+/// with more points than `max_vertices`.
+fn cutting_planes(
+    points: &[Point3],
+    normals: &[Vec3],
+    max_vertices: usize,
+    rounds: usize,
+) -> HullReport {
+    if points.len() <= max_vertices {
+        return HullReport {
+            vertices: points.to_vec(),
+            max_excess: 0.0,
+        };
+    }
     let b = Builder::new(points, normals, max_vertices);
     let (mut ids, mut verts) = (Vec::new(), b.box_vertices());
     let mut excess = b.greedy(&mut ids, &mut verts, &alloc::vec![false; b.cand.len()]);
@@ -219,10 +261,10 @@ pub fn bounded_hull_polished(
             break;
         }
     }
-    Ok(HullReport {
+    HullReport {
         vertices: b.verified(&verts),
         max_excess: excess,
-    })
+    }
 }
 
 struct Builder {

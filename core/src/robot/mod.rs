@@ -19,9 +19,13 @@
 //! `alloc`, owned (the URDF importer builds owned geometry).
 
 pub mod builtin;
+#[cfg(feature = "alloc")]
+pub mod decompose;
 pub mod geometry;
 #[cfg(feature = "alloc")]
 pub mod hull;
+#[cfg(feature = "alloc")]
+pub mod quickhull;
 pub mod self_collision;
 
 pub use geometry::{LinkCapsule, fit_capsule};

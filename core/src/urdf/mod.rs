@@ -8,9 +8,12 @@
 //!   (`floating`, `planar`) are errors.
 //! - `<collision>` of every link: `<origin>`, and `<box size>`, `<cylinder radius length>`,
 //!   `<sphere radius>` (kept as exact primitives) or `<mesh filename scale>` (binary or ASCII
-//!   STL, turned into a conservative convex hull with at most [`ImportOptions::max_hull_vertices`]
-//!   vertices by [`crate::robot::hull::bounded_hull`]: the hull always contains the mesh).
-//!   Every collision element becomes one convex [`Part`] with a capsule fitted around it.
+//!   STL: by default one conservative convex hull of at most
+//!   [`ImportOptions::max_hull_vertices`] vertices, [`crate::robot::hull::bounded_hull`]; with
+//!   [`ImportOptions::decomposition`], convex parts whose union contains the mesh and lies within
+//!   2 mm of it where 16 parts suffice, [`crate::robot::decompose`], computed once and cached by
+//!   the mesh file's hash, see [`cache`]). Every primitive and every
+//!   mesh part becomes one convex [`Part`] with a capsule fitted around it.
 //! - `package://NAME/rest` resolves through [`ImportOptions::packages`], or else against
 //!   [`ImportOptions::package_root`] as `root/rest` or `root/NAME/rest` (whichever exists);
 //!   `file://` paths are absolute, other relative paths are relative to the URDF's folder.
@@ -27,10 +30,12 @@
 //!
 //! Errors name the file and the element ([`UrdfError`]); nothing here panics on bad input.
 
+pub mod cache;
 pub mod stl;
 
 use crate::kinematics::{Chain, Joint, KinematicsError};
 use crate::math::{Iso3, Point3, Real, Rot3, Vec3};
+use crate::robot::decompose::{DecomposeOptions, Decomposition, decompose};
 use crate::robot::hull::{HullError, bounded_hull_polished};
 use crate::robot::self_collision::{PairTable, SamplingOptions, decide_pairs};
 use crate::robot::{
@@ -108,8 +113,20 @@ pub struct ImportOptions {
     pub packages: Vec<(String, PathBuf)>,
     /// A fallback directory for `package://` paths (see the module doc).
     pub package_root: Option<PathBuf>,
-    /// The vertex budget of each mesh hull (default 128: on the shipped robots the hull then
-    /// reaches at most 11 mm beyond the mesh, against 32 mm with 64; the built-in models use 64).
+    /// How meshes become convex parts: `Some` decomposes each mesh into parts within
+    /// [`DecomposeOptions::tolerance`] of it where `max_parts` suffice
+    /// ([`crate::robot::decompose`], cached, see [`cache`]); `None` (the default for now: the
+    /// scene holds at most 64 robot parts and the self-collision sampling slows down with many)
+    /// takes one hull per mesh with [`ImportOptions::max_hull_vertices`].
+    pub decomposition: Option<DecomposeOptions>,
+    /// Where computed decompositions are stored and looked up (default
+    /// [`cache::default_cache_dir`]; `None`: no cache directory).
+    pub cache_dir: Option<PathBuf>,
+    /// Whether `MESH.mgp-parts` files next to the meshes are used (default true).
+    pub sidecar_cache: bool,
+    /// The vertex budget of each mesh hull when [`ImportOptions::decomposition`] is `None`
+    /// (default 128: on the shipped robots the hull then reaches at most 11 mm beyond the
+    /// mesh's hull, against 32 mm with 64).
     pub max_hull_vertices: usize,
     /// Rounds of local search that tighten each hull
     /// ([`bounded_hull_polished`]; default 0: it costs
@@ -128,6 +145,9 @@ impl Default for ImportOptions {
         ImportOptions {
             packages: Vec::new(),
             package_root: None,
+            decomposition: None,
+            cache_dir: cache::default_cache_dir(),
+            sidecar_cache: true,
             max_hull_vertices: 128,
             hull_polish_rounds: 0,
             tcp_link: None,
@@ -190,10 +210,30 @@ pub struct PartInfo {
     pub mesh_triangles: usize,
     /// Distinct vertices of the mesh.
     pub mesh_vertices: usize,
-    /// Vertices of the hull kept (0 for primitives).
+    /// Vertices of this part (0 for primitives).
     pub hull_vertices: usize,
-    /// How far the hull may reach beyond the mesh's true hull (see `HullReport::max_excess`).
+    /// One hull per mesh: how far it may reach beyond the mesh's true hull (see
+    /// `HullReport::max_excess`). Decomposed: the part's certified one-sided Hausdorff bound
+    /// ([`DecomposedPart::hausdorff`](crate::robot::decompose::DecomposedPart::hausdorff)).
     pub hull_excess: Real,
+    /// A decomposed part: the largest surface-to-mesh distance actually found (a lower bound
+    /// on the Hausdorff distance); 0 otherwise.
+    pub hausdorff_lower: Real,
+    /// The number of parts the collision element became (1 for primitives and single hulls).
+    pub element_parts: usize,
+    /// Where a decomposition came from (`None` for primitives and single hulls).
+    pub source: Option<PartSource>,
+}
+
+/// Where a mesh's decomposition came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PartSource {
+    /// The `MESH.mgp-parts` file next to the mesh.
+    Sidecar,
+    /// The cache directory.
+    CacheDir,
+    /// Computed in this import (and stored in the cache directory if one is set).
+    Computed,
 }
 
 /// An imported robot: chain, geometry and self-collision decision, all owned.
@@ -542,7 +582,7 @@ fn parse_collision(
     c: roxmltree::Node<'_, '_>,
     base_dir: &Path,
     opts: &ImportOptions,
-) -> Result<Option<RawPart>, UrdfError> {
+) -> Result<Vec<RawPart>, UrdfError> {
     let pose = origin(ctx, c)?;
     let Some(g) = child(c, "geometry") else {
         return Err(ctx.err(UrdfErrorKind::Missing, describe(c), "missing <geometry>"));
@@ -569,6 +609,9 @@ fn parse_collision(
         mesh_vertices: 0,
         hull_vertices: 0,
         hull_excess: 0.0,
+        hausdorff_lower: 0.0,
+        element_parts: 1,
+        source: None,
     };
     let shape = match s.tag_name().name() {
         "box" => {
@@ -622,29 +665,67 @@ fn parse_collision(
                 ),
                 message: m,
             })?;
-            // Hull in the link frame: transform first so that the fit sees the final points.
-            let pts: Vec<Point3> = mesh.vertices.iter().map(|p| pose * p).collect();
-            let nrm: Vec<Vec3> = mesh.normals.iter().map(|n| pose.rotation * n).collect();
-            let hull =
-                bounded_hull_polished(&pts, &nrm, opts.max_hull_vertices, opts.hull_polish_rounds)
-                    .map_err(|e: HullError| {
-                        ctx.err(
-                            UrdfErrorKind::BadMesh,
-                            describe(s),
-                            format!("mesh {}: {e}", path.display()),
-                        )
-                    })?;
-            info.mesh = Some(path);
+            info.mesh = Some(path.clone());
             info.mesh_triangles = mesh.triangles;
             info.mesh_vertices = mesh.vertices.len();
-            info.hull_vertices = hull.vertices.len();
-            info.hull_excess = hull.max_excess;
-            return Ok(Some(RawPart {
-                link: link.to_string(),
-                pose: Iso3::identity(),
-                shape: RawShape::Hull(hull.vertices),
-                info,
-            }));
+            let bad = |m: String| {
+                ctx.err(
+                    UrdfErrorKind::BadMesh,
+                    describe(s),
+                    format!("mesh {}: {m}", path.display()),
+                )
+            };
+            let Some(dopts) = &opts.decomposition else {
+                // One hull in the link frame: transform first so that the fit sees the final
+                // points.
+                let pts: Vec<Point3> = mesh.vertices.iter().map(|p| pose * p).collect();
+                let nrm: Vec<Vec3> = mesh.normals.iter().map(|n| pose.rotation * n).collect();
+                let hull = bounded_hull_polished(
+                    &pts,
+                    &nrm,
+                    opts.max_hull_vertices,
+                    opts.hull_polish_rounds,
+                )
+                .map_err(|e: HullError| bad(e.to_string()))?;
+                info.hull_vertices = hull.vertices.len();
+                info.hull_excess = hull.max_excess;
+                return Ok(alloc::vec![RawPart {
+                    link: link.to_string(),
+                    pose: Iso3::identity(),
+                    shape: RawShape::Hull(hull.vertices),
+                    info,
+                }]);
+            };
+            // Decomposed in the mesh's frame (cached by the file's bytes), then placed: a rigid
+            // motion keeps both containment and the distances.
+            let (d, source) = decomposition_of(
+                &path,
+                &bytes,
+                [scale.x, scale.y, scale.z],
+                &mesh,
+                dopts,
+                opts,
+            )
+            .map_err(bad)?;
+            let n = d.parts.len();
+            return Ok(d
+                .parts
+                .into_iter()
+                .map(|p| {
+                    let mut info = info.clone();
+                    info.hull_vertices = p.vertices.len();
+                    info.hull_excess = p.hausdorff;
+                    info.hausdorff_lower = p.hausdorff_lower;
+                    info.element_parts = n;
+                    info.source = Some(source);
+                    RawPart {
+                        link: link.to_string(),
+                        pose: Iso3::identity(),
+                        shape: RawShape::Hull(p.vertices.iter().map(|v| pose * v).collect()),
+                        info,
+                    }
+                })
+                .collect());
         }
         other => {
             return Err(ctx.err(
@@ -654,12 +735,48 @@ fn parse_collision(
             ));
         }
     };
-    Ok(Some(RawPart {
+    Ok(alloc::vec![RawPart {
         link: link.to_string(),
         pose,
         shape,
         info,
-    }))
+    }])
+}
+
+/// The decomposition of a mesh: from the sidecar file or the cache directory when a valid entry
+/// is there, else computed (and stored in the cache directory, best effort).
+pub fn decomposition_of(
+    path: &Path,
+    bytes: &[u8],
+    scale: [Real; 3],
+    mesh: &stl::Mesh,
+    dopts: &DecomposeOptions,
+    opts: &ImportOptions,
+) -> Result<(Decomposition, PartSource), String> {
+    let key = cache::key(bytes, scale, dopts);
+    if opts.sidecar_cache
+        && let Some(d) = cache::load(
+            &cache::sidecar_path(path),
+            key,
+            bytes.len(),
+            &mesh.vertices,
+            dopts,
+        )
+    {
+        return Ok((d, PartSource::Sidecar));
+    }
+    let entry = opts.cache_dir.as_ref().map(|dir| cache::dir_path(dir, key));
+    if let Some(e) = &entry
+        && let Some(d) = cache::load(e, key, bytes.len(), &mesh.vertices, dopts)
+    {
+        return Ok((d, PartSource::CacheDir));
+    }
+    let d = decompose(&mesh.vertices, &mesh.indices, dopts).map_err(|e| e.to_string())?;
+    if let Some(e) = &entry {
+        // A cache that cannot be written only costs time on the next import.
+        let _ = cache::store(e, &cache::encode(key, bytes.len(), &d));
+    }
+    Ok((d, PartSource::Computed))
 }
 
 /// Points whose convex hull contains the primitive (in the primitive's frame).
@@ -982,7 +1099,7 @@ pub fn import_urdf_str(
             .children()
             .filter(|c| c.is_element() && c.tag_name().name() == "collision")
         {
-            if let Some(raw) = parse_collision(&ctx, l, c, base_dir, options)? {
+            for raw in parse_collision(&ctx, l, c, base_dir, options)? {
                 let mut info = raw.info.clone();
                 info.body = b;
                 bodies[b].push(make_part(&ctx, raw, &pose)?);

@@ -2,7 +2,7 @@
 //! recomputed from the vertices, since many exporters write zeros there).
 
 use crate::math::{Point3, Real, Vec3};
-use alloc::collections::BTreeSet;
+use alloc::collections::BTreeMap;
 use alloc::format;
 use alloc::string::{String, ToString};
 use alloc::vec::Vec;
@@ -16,6 +16,8 @@ pub struct Mesh {
     pub normals: Vec<Vec3>,
     /// The number of triangles in the file.
     pub triangles: usize,
+    /// Every triangle of the file as indices into `vertices` (degenerate ones included).
+    pub indices: Vec<[u32; 3]>,
 }
 
 /// Parses an STL file's bytes (binary when the size matches the triangle count in the header,
@@ -45,17 +47,23 @@ pub fn parse_stl(bytes: &[u8], scale: Vec3) -> Result<Mesh, String> {
         triangles: tris.len(),
         ..Mesh::default()
     };
-    let mut seen = BTreeSet::new();
+    let mut seen = BTreeMap::new();
     for t in &tris {
         let p = t.map(|v| Point3::new(v[0] * scale.x, v[1] * scale.y, v[2] * scale.z));
-        for v in &p {
+        let mut idx = [0u32; 3];
+        for (k, v) in p.iter().enumerate() {
             if !v.coords.iter().all(|c| c.is_finite()) {
                 return Err("a vertex coordinate is not finite".into());
             }
-            if seen.insert([v.x.to_bits(), v.y.to_bits(), v.z.to_bits()]) {
+            let next = mesh.vertices.len() as u32;
+            idx[k] = *seen
+                .entry([v.x.to_bits(), v.y.to_bits(), v.z.to_bits()])
+                .or_insert(next);
+            if idx[k] == next {
                 mesh.vertices.push(*v);
             }
         }
+        mesh.indices.push(idx);
         let n = (p[1] - p[0]).cross(&(p[2] - p[0]));
         if n.norm() > 0.0 {
             mesh.normals.push(n);

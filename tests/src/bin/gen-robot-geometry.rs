@@ -4,7 +4,13 @@
 //! cargo run --release -p mgp-tests --bin gen-robot-geometry -- builtin robots core/src/robot/builtin
 //! cargo run --release -p mgp-tests --bin gen-robot-geometry -- report robots [HULL_VERTICES]
 //! cargo run --release -p mgp-tests --bin gen-robot-geometry -- reduce IN.stl OUT.stl [VERTICES]
+//! cargo run --release -p mgp-tests --bin gen-robot-geometry -- cache robots
 //! ```
+//!
+//! `cache` decomposes every STL mesh under the folder into convex parts within 2 mm
+//! (`mgp_core::robot::decompose`, the URDF import's defaults) and writes `MESH.mgp-parts` next to
+//! each (the committed cache that makes a fresh clone's import fast); it prints, per mesh, the
+//! parts, their vertices and the certified one-sided Hausdorff bound.
 //!
 //! `builtin` imports the KR 16-2, KR 120 R2500 pro, IRB 2400 and UR5 (arm only, without the
 //! gripper and its 0.9144 m mount) and writes one Rust file per robot with `static` hull vertices
@@ -255,6 +261,70 @@ fn hull_volume(v: &[Point3]) -> Real {
         .sum()
 }
 
+/// Every `.stl` file under `dir`, sorted.
+fn stl_files(dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), String> {
+    let rd = std::fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let mut entries: Vec<PathBuf> = rd.filter_map(|e| e.ok().map(|e| e.path())).collect();
+    entries.sort();
+    for p in entries {
+        if p.is_dir() {
+            stl_files(&p, out)?;
+        } else if p
+            .extension()
+            .and_then(|e| e.to_str())
+            .is_some_and(|e| e.eq_ignore_ascii_case("stl"))
+        {
+            out.push(p);
+        }
+    }
+    Ok(())
+}
+
+fn cache(root: &Path) -> Result<(), String> {
+    let mut files = Vec::new();
+    stl_files(root, &mut files)?;
+    let dopts = mgp_core::robot::decompose::DecomposeOptions::default();
+    let opts = ImportOptions {
+        decomposition: Some(dopts),
+        sidecar_cache: false,
+        cache_dir: None,
+        ..ImportOptions::default()
+    };
+    println!("| mesh | triangles | parts | vertices | Hausdorff bound (mm) | found (mm) | ms |");
+    println!("|---|---|---|---|---|---|---|");
+    for f in files {
+        let bytes = std::fs::read(&f).map_err(|e| format!("{}: {e}", f.display()))?;
+        let mesh = parse_stl(&bytes, mgp_core::math::Vec3::repeat(1.0))?;
+        let t = std::time::Instant::now();
+        let (d, _) = mgp_core::urdf::decomposition_of(&f, &bytes, [1.0; 3], &mesh, &dopts, &opts)?;
+        let ms = t.elapsed().as_secs_f64() * 1e3;
+        let key = mgp_core::urdf::cache::key(&bytes, [1.0; 3], &dopts);
+        let out = mgp_core::urdf::cache::sidecar_path(&f);
+        mgp_core::urdf::cache::store(&out, &mgp_core::urdf::cache::encode(key, bytes.len(), &d))
+            .map_err(|e| format!("{}: {e}", out.display()))?;
+        let verts: Vec<String> = d
+            .parts
+            .iter()
+            .map(|p| p.vertices.len().to_string())
+            .collect();
+        println!(
+            "| {} | {} | {} | {} | {:.2} | {:.2} | {ms:.0} |{}",
+            f.strip_prefix(root).unwrap_or(&f).display(),
+            mesh.triangles,
+            d.parts.len(),
+            verts.join(" "),
+            d.hausdorff() * 1e3,
+            d.parts
+                .iter()
+                .map(|p| p.hausdorff_lower)
+                .fold(0.0, Real::max)
+                * 1e3,
+            if d.closed { "" } else { " open mesh" }
+        );
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let res = match args.first().map(String::as_str) {
@@ -266,8 +336,9 @@ fn main() -> ExitCode {
             let max = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(128);
             reduce(Path::new(&args[1]), Path::new(&args[2]), max)
         }
+        Some("cache") if args.len() == 2 => cache(Path::new(&args[1])),
         Some("builtin") if args.len() == 3 => builtin(Path::new(&args[1]), &PathBuf::from(&args[2])),
-        _ => Err("usage: gen-robot-geometry (report ROBOTS [N] | builtin ROBOTS OUT_DIR | reduce IN OUT [N])".into()),
+        _ => Err("usage: gen-robot-geometry (report ROBOTS [N] | builtin ROBOTS OUT_DIR | reduce IN OUT [N] | cache ROBOTS)".into()),
     };
     match res {
         Ok(()) => ExitCode::SUCCESS,
@@ -654,13 +725,18 @@ fn builtin(root: &Path, out: &Path) -> Result<(), String> {
                 .display()
         );
         emit(out, s.module, &header, &names, &links, &pairs)?;
-        let excess: Vec<String> = r
-            .parts
-            .iter()
-            .filter(|p| p.body <= n)
-            .map(|p| format!("{:.1}", p.hull_excess * 1e3))
+        let per_link: Vec<String> = (0..=n)
+            .map(|b| {
+                let ps: Vec<&mgp_core::urdf::PartInfo> =
+                    r.parts.iter().filter(|p| p.body == b).collect();
+                let h = ps.iter().map(|p| p.hull_excess).fold(0.0, Real::max);
+                format!("{} parts {:.2} mm", ps.len(), h * 1e3)
+            })
             .collect();
-        println!("  hull excess per link (mm): [{}]", excess.join(", "));
+        println!(
+            "  parts and Hausdorff bound per link: [{}]",
+            per_link.join(", ")
+        );
     }
     for (model, module, radii) in [
         (

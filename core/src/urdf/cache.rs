@@ -1,0 +1,269 @@
+//! The decomposition cache: a mesh's convex parts computed once and stored in a small text file,
+//! keyed by a hash of the mesh file's bytes and of the decomposition settings.
+//!
+//! Where an entry is looked for, in order:
+//! 1. next to the mesh, `MESH.mgp-parts` (the robots shipped in `robots/` commit theirs, so that a
+//!    fresh clone imports fast; written by `gen-robot-geometry cache`);
+//! 2. in the cache directory ([`default_cache_dir`]: `$MGP_CACHE_DIR`, else
+//!    `$XDG_CACHE_HOME/mgp`, else `$HOME/.cache/mgp`), as `KEY.mgp-parts`.
+//!
+//! An entry is used only when its format version, key and mesh length match and its checksum
+//! (over the whole text) is right, every number parses and is finite, and every mesh vertex lies
+//! inside one of its parts; anything else (a stale, truncated or edited file) is ignored and the
+//! decomposition recomputed (and the cache-directory entry rewritten). Numbers are stored as the
+//! hexadecimal bits of the `f64`, so a cached part is exactly the computed one.
+
+use crate::math::{Point3, Real};
+use crate::robot::decompose::{DecomposeOptions, DecomposedPart, Decomposition};
+use crate::robot::quickhull::convex_hull;
+use alloc::format;
+use alloc::string::String;
+use alloc::vec::Vec;
+use core::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// The version of the file format and of the decomposition algorithm (bumped when either
+/// changes, which makes every older entry stale).
+const VERSION: u32 = 1;
+
+/// The suffix of cache files.
+pub const SUFFIX: &str = "mgp-parts";
+
+/// 64-bit FNV-1a, continued from `h`.
+fn fnv(mut h: u64, bytes: &[u8]) -> u64 {
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+const FNV_START: u64 = 0xcbf2_9ce4_8422_2325;
+
+/// The cache key of a mesh file's bytes, its scale and the settings.
+pub fn key(mesh_bytes: &[u8], scale: [Real; 3], opts: &DecomposeOptions) -> u64 {
+    let mut h = fnv(FNV_START, mesh_bytes);
+    h = fnv(h, &VERSION.to_le_bytes());
+    for s in scale {
+        h = fnv(h, &s.to_bits().to_le_bytes());
+    }
+    h = fnv(h, &opts.tolerance.to_bits().to_le_bytes());
+    h = fnv(h, &(opts.max_parts as u64).to_le_bytes());
+    fnv(h, &(opts.max_vertices as u64).to_le_bytes())
+}
+
+/// The cache directory: `$MGP_CACHE_DIR`, else `$XDG_CACHE_HOME/mgp`, else `$HOME/.cache/mgp`
+/// (`None` when none is set).
+pub fn default_cache_dir() -> Option<PathBuf> {
+    let var = |k: &str| std::env::var_os(k).filter(|v| !v.is_empty());
+    if let Some(d) = var("MGP_CACHE_DIR") {
+        return Some(PathBuf::from(d));
+    }
+    if let Some(d) = var("XDG_CACHE_HOME") {
+        return Some(PathBuf::from(d).join("mgp"));
+    }
+    var("HOME").map(|h| PathBuf::from(h).join(".cache").join("mgp"))
+}
+
+/// The sidecar path of a mesh: `MESH.mgp-parts`.
+pub fn sidecar_path(mesh: &Path) -> PathBuf {
+    let mut s = std::ffi::OsString::from(mesh.as_os_str());
+    s.push(".");
+    s.push(SUFFIX);
+    PathBuf::from(s)
+}
+
+/// The cache-directory path of a key.
+pub fn dir_path(dir: &Path, key: u64) -> PathBuf {
+    dir.join(format!("{key:016x}.{SUFFIX}"))
+}
+
+fn hex(x: Real) -> String {
+    format!("{:016x}", x.to_bits())
+}
+
+/// The text of an entry.
+pub fn encode(key: u64, mesh_len: usize, d: &Decomposition) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "mgp-parts {VERSION}");
+    let _ = writeln!(s, "key {key:016x}");
+    let _ = writeln!(s, "bytes {mesh_len}");
+    let _ = writeln!(s, "closed {}", u8::from(d.closed));
+    let _ = writeln!(s, "parts {}", d.parts.len());
+    for p in &d.parts {
+        let _ = writeln!(
+            s,
+            "part {} {} {}",
+            p.vertices.len(),
+            hex(p.hausdorff),
+            hex(p.hausdorff_lower)
+        );
+        for v in &p.vertices {
+            let _ = writeln!(s, "{} {} {}", hex(v.x), hex(v.y), hex(v.z));
+        }
+    }
+    let c = fnv(FNV_START, s.as_bytes());
+    let _ = writeln!(s, "check {c:016x}");
+    s
+}
+
+/// Parses an entry; `None` unless it is well formed and matches `key` and `mesh_len`.
+pub fn decode(text: &str, key: u64, mesh_len: usize, max_vertices: usize) -> Option<Decomposition> {
+    let body_end = text.rfind("check ")?;
+    let (body, tail) = text.split_at(body_end);
+    let check = u64::from_str_radix(tail.strip_prefix("check ")?.trim_end(), 16).ok()?;
+    if fnv(FNV_START, body.as_bytes()) != check {
+        return None;
+    }
+    let mut lines = body.lines();
+    fn field(lines: &mut core::str::Lines<'_>, name: &str) -> Option<String> {
+        let l = lines.next()?;
+        Some(l.strip_prefix(name)?.strip_prefix(' ')?.into())
+    }
+    if field(&mut lines, "mgp-parts")?.parse::<u32>().ok()? != VERSION
+        || u64::from_str_radix(&field(&mut lines, "key")?, 16).ok()? != key
+        || field(&mut lines, "bytes")?.parse::<usize>().ok()? != mesh_len
+    {
+        return None;
+    }
+    let closed = match field(&mut lines, "closed")?.as_str() {
+        "0" => false,
+        "1" => true,
+        _ => return None,
+    };
+    let n: usize = field(&mut lines, "parts")?.parse().ok()?;
+    let num = |s: &str| -> Option<Real> {
+        let x = Real::from_bits(u64::from_str_radix(s, 16).ok()?);
+        x.is_finite().then_some(x)
+    };
+    let mut parts = Vec::new();
+    for _ in 0..n {
+        let h = field(&mut lines, "part")?;
+        let w: Vec<&str> = h.split(' ').collect();
+        if w.len() != 3 {
+            return None;
+        }
+        let nv: usize = w[0].parse().ok()?;
+        if nv == 0 || nv > max_vertices.max(8) {
+            return None;
+        }
+        let (hausdorff, hausdorff_lower) = (num(w[1])?, num(w[2])?);
+        let mut vertices = Vec::with_capacity(nv);
+        for _ in 0..nv {
+            let l = lines.next()?;
+            let c: Vec<&str> = l.split(' ').collect();
+            if c.len() != 3 {
+                return None;
+            }
+            vertices.push(Point3::new(num(c[0])?, num(c[1])?, num(c[2])?));
+        }
+        parts.push(DecomposedPart {
+            vertices,
+            hausdorff,
+            hausdorff_lower,
+        });
+    }
+    if lines.next().is_some() || parts.is_empty() {
+        return None;
+    }
+    Some(Decomposition { parts, closed })
+}
+
+/// Every point lies inside (the facet planes of the hull of) one of the parts.
+pub fn covers(d: &Decomposition, points: &[Point3]) -> bool {
+    let planes: Vec<Vec<([Real; 3], Real)>> = d
+        .parts
+        .iter()
+        .map(|p| {
+            let h = convex_hull(&p.vertices);
+            if h.flat { Vec::new() } else { h.planes() }
+        })
+        .collect();
+    let mut last = 0;
+    let inside = |k: usize, p: &Point3| {
+        !planes[k].is_empty()
+            && planes[k]
+                .iter()
+                .all(|(n, h)| n[0] * p.x + n[1] * p.y + n[2] * p.z <= *h + 1e-12)
+    };
+    for p in points {
+        if inside(last, p) {
+            continue;
+        }
+        match (0..planes.len()).find(|&k| inside(k, p)) {
+            Some(k) => last = k,
+            None => return false,
+        }
+    }
+    true
+}
+
+/// Reads and validates the entry at `path` (see the module doc).
+pub fn load(
+    path: &Path,
+    key: u64,
+    mesh_len: usize,
+    vertices: &[Point3],
+    opts: &DecomposeOptions,
+) -> Option<Decomposition> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let d = decode(&text, key, mesh_len, opts.max_vertices)?;
+    covers(&d, vertices).then_some(d)
+}
+
+/// Writes an entry atomically (a temporary file renamed into place); errors are returned for the
+/// caller to ignore or report.
+pub fn store(path: &Path, text: &str) -> std::io::Result<()> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    let tmp = path.with_extension(format!("{SUFFIX}.tmp{}", std::process::id()));
+    std::fs::write(&tmp, text)?;
+    std::fs::rename(&tmp, path).inspect_err(|_| {
+        let _ = std::fs::remove_file(&tmp);
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> Decomposition {
+        Decomposition {
+            parts: alloc::vec![DecomposedPart {
+                vertices: (0..8)
+                    .map(|i| {
+                        Point3::new(
+                            (i & 1) as Real,
+                            (i >> 1 & 1) as Real,
+                            0.1 * (i >> 2 & 1) as Real,
+                        )
+                    })
+                    .collect(),
+                hausdorff: 1e-3,
+                hausdorff_lower: 5e-4,
+            }],
+            closed: true,
+        }
+    }
+
+    #[test]
+    fn round_trip_and_rejections() {
+        let d = sample();
+        let t = encode(7, 100, &d);
+        assert_eq!(decode(&t, 7, 100, 64), Some(d.clone()));
+        // Stale: another key or mesh length.
+        assert_eq!(decode(&t, 8, 100, 64), None);
+        assert_eq!(decode(&t, 7, 101, 64), None);
+        // Corrupt: one digit changed, or truncated.
+        let bad = t.replacen("part 8", "part 7", 1);
+        assert_eq!(decode(&bad, 7, 100, 64), None);
+        assert_eq!(decode(&t[..t.len() / 2], 7, 100, 64), None);
+        let flipped = t.replacen("3ff0", "3ff1", 1);
+        assert_ne!(flipped, t);
+        assert_eq!(decode(&flipped, 7, 100, 64), None);
+        // Coverage.
+        assert!(covers(&d, &[Point3::new(0.5, 0.5, 0.05)]));
+        assert!(!covers(&d, &[Point3::new(0.5, 0.5, 0.2)]));
+    }
+}
