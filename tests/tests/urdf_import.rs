@@ -138,9 +138,12 @@ fn every_urdf_imports_into_a_six_axis_chain_with_bounded_hulls() {
     }
 }
 
+/// The facet planes of one hull.
+type Planes = Vec<(Vec3, Real)>;
+
 /// The largest amount by which `p` lies outside the nearest of the hulls given by their facet
 /// planes (≤ 0 when inside one of them).
-fn outside_all(hulls: &[Vec<(Vec3, Real)>], p: &Point3) -> Real {
+fn outside_all(hulls: &[Planes], p: &Point3) -> Real {
     hulls
         .iter()
         .map(|planes| {
@@ -158,7 +161,7 @@ fn parts_contain_their_meshes_and_capsules_their_parts() {
         let r = import(c);
         let mut k = 0;
         // The facet planes of every part of each (link, mesh), in the body frame.
-        let mut by_mesh: Vec<(String, PathBuf, Vec<Vec<(Vec3, Real)>>)> = Vec::new();
+        let mut by_mesh: Vec<(String, PathBuf, Vec<Planes>)> = Vec::new();
         for b in 0..r.geometry.body_count() {
             for part in r.geometry.body(b).unwrap().parts.iter() {
                 let info = &r.parts[k];

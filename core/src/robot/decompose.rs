@@ -6,7 +6,7 @@
 //!
 //! 1. A piece is a set of mesh polygons (triangles clipped by the splitting planes). Its part is
 //!    the hull of the polygons' corners ([`quickhull`](super::quickhull)), reduced to at most
-//!    `max_vertices` by [`bounded_hull`](super::hull::bounded_hull) when larger, and checked to
+//!    `max_vertices` by [`bounded_hull`] when larger, and checked to
 //!    contain every corner (so every mesh triangle lies in the union of the parts).
 //! 2. Its error is the largest distance from a point of the part's surface to the mesh *solid*
 //!    (0 inside a closed mesh, found by ray parity; an open mesh counts only its surface, which
@@ -339,7 +339,11 @@ impl MeshQuery {
             return false;
         }
         const DIRS: [V3; 3] = [
-            [0.5773502691896258, 0.5773502691896257, 0.5773502691896259],
+            [
+                0.577_350_269_189_625_8,
+                0.577_350_269_189_625_7,
+                0.577_350_269_189_626,
+            ],
             [-0.6246950475544243, 0.1561737618886061, 0.7652514332541697],
             [0.2672612419124244, -0.8017837257372732, 0.5345224838248488],
         ];
@@ -443,7 +447,7 @@ fn point_triangle(p: &V3, t: &[V3; 3]) -> (Real, bool) {
                             add(b, &mul(&sub(c, b), (d4 - d3) / ((d4 - d3) + (d5 - d6))))
                         } else {
                             let den = va + vb + vc;
-                            if !(den.abs() > 0.0) {
+                            if den.abs() <= 0.0 || den.is_nan() {
                                 // Degenerate triangle: the nearest of its vertices.
                                 let m = [a, b, c]
                                     .iter()
@@ -768,7 +772,7 @@ fn candidates(pts: &[Point3], witness: &V3) -> Vec<(V3, Real)> {
             lo = lo.min(s);
             hi = hi.max(s);
         }
-        if !(hi - lo > 1e-9) {
+        if (hi - lo).is_nan() || hi - lo <= 1e-9 {
             continue;
         }
         for k in 1..10 {

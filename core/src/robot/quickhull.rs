@@ -108,7 +108,7 @@ impl Hull {
         // nearest surface point of an outside point is on a face or a convex edge, whose
         // normals it violates), so points that satisfy every plane are inside the hull even if
         // rounding made the surface slightly non-convex. Zero-area triangles bound nothing.
-        if !(self.volume() > 0.0) {
+        if self.volume().is_nan() || self.volume() <= 0.0 {
             return None;
         }
         let planes = self.planes();
@@ -442,7 +442,7 @@ pub fn contain(hull: &Hull, points: &[Point3]) -> Option<Vec<Point3>> {
         .iter()
         .map(|(n, h)| h - dot(n, &cc))
         .fold(Real::INFINITY, Real::min);
-    if !(hmin > 1e-12 * size) {
+    if hmin.is_nan() || hmin <= 1e-12 * size {
         return None;
     }
     let scale = 1.0 + 1e-9 + (worst.max(0.0) + 1e-12 * size) / hmin;
