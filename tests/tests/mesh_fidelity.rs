@@ -180,8 +180,7 @@ fn mgp_distances_to_decomposed_parts_are_conservative_against_fcl_on_the_meshes(
                 .collect();
             let poses = body_poses(&r, &q);
             for _ in 0..OBSTACLES {
-                // Near a random surface point of a random link, 0–40 mm out along a random
-                // direction.
+                // Near a random surface point of a random link, 3 mm in to 37 mm out.
                 let l = &links[(rng.next_unit() * links.len() as Real) as usize % links.len()];
                 let l_body = l.body;
                 let tri = &l.tris[(rng.next_unit() * l.tris.len() as Real) as usize % l.tris.len()];
@@ -202,8 +201,17 @@ fn mgp_distances_to_decomposed_parts_are_conservative_against_fcl_on_the_meshes(
                     )),
                     _ => Obstacle::Cyl(size, 0.005 + 0.035 * rng.next_unit()),
                 };
-                let out = size + 0.04 * rng.next_unit();
-                let centre = poses[l_body] * on + unit(&mut rng) * out;
+                // Out along the triangle's outward normal (tilted at random), so that the
+                // obstacle is rarely inside the mesh, where FCL's triangle test sees no contact.
+                let n = (tri[1] - tri[0]).cross(&(tri[2] - tri[0]));
+                let n = if n.norm() > 0.0 {
+                    n.normalize()
+                } else {
+                    unit(&mut rng)
+                };
+                let dir = (n + unit(&mut rng) * 0.5).normalize();
+                let out = size + 0.04 * rng.next_unit() - 0.003;
+                let centre = poses[l_body] * (on + dir * out);
                 let rot = Rot3::from_scaled_axis(unit(&mut rng) * (3.0 * rng.next_unit()));
                 let pose = Iso3::from_parts(centre.coords.into(), rot);
                 let shape = obstacle.mgp();

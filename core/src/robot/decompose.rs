@@ -286,15 +286,9 @@ impl MeshQuery {
         (libm::sqrt(best2), arg, face)
     }
 
-    /// Inside, with a shortcut: when the closest point is inside a face, the side of that face
-    /// decides (outside every shell of a consistently oriented mesh is then always "outside";
-    /// a wrong "outside" only overestimates the error); else the rays.
-    fn inside_near(&self, p: &V3, tri: usize, face: bool) -> bool {
-        if face {
-            let t = &self.tris[tri];
-            let n = cross(&sub(&t[1], &t[0]), &sub(&t[2], &t[0]));
-            return dot(&n, &sub(p, &t[0])) < 0.0;
-        }
+    /// Inside, by the rays. (Deciding by the side of the nearest face instead is 5× faster but
+    /// wrong inside overlapping shells, which CAD exports have: it tripled the UR5 arm's errors.)
+    fn inside_near(&self, p: &V3, _tri: usize, _face: bool) -> bool {
         self.inside(p)
     }
 

@@ -2,8 +2,9 @@
 //! keyed by a hash of the mesh file's bytes and of the decomposition settings.
 //!
 //! Where an entry is looked for, in order:
-//! 1. next to the mesh, `MESH.mgp-parts` (the robots shipped in `robots/` commit theirs, so that a
-//!    fresh clone imports fast; written by `gen-robot-geometry cache`);
+//! 1. next to the mesh, `MESH.mgp-parts` (a decomposition) or `MESH.hullN.mgp-parts` (one hull of
+//!    at most `N` vertices); the robots shipped in `robots/` commit theirs, so that a fresh clone
+//!    imports fast (written by `gen-robot-geometry cache`);
 //! 2. in the cache directory ([`default_cache_dir`]: `$MGP_CACHE_DIR`, else
 //!    `$XDG_CACHE_HOME/mgp`, else `$HOME/.cache/mgp`), as `KEY.mgp-parts`.
 //!
@@ -24,7 +25,7 @@ use std::path::{Path, PathBuf};
 
 /// The version of the file format and of the decomposition algorithm (bumped when either
 /// changes, which makes every older entry stale).
-const VERSION: u32 = 1;
+const VERSION: u32 = 2;
 
 /// The suffix of cache files.
 pub const SUFFIX: &str = "mgp-parts";
@@ -70,6 +71,34 @@ pub fn sidecar_path(mesh: &Path) -> PathBuf {
     let mut s = std::ffi::OsString::from(mesh.as_os_str());
     s.push(".");
     s.push(SUFFIX);
+    PathBuf::from(s)
+}
+
+/// The cache key of one conservative hull (no decomposition) of a mesh file's bytes, placed by
+/// `pose` (the hull is fitted in the link frame), with `max_vertices` and `rounds` of polish.
+pub fn hull_key(
+    mesh_bytes: &[u8],
+    scale: [Real; 3],
+    pose: &crate::math::Iso3,
+    max_vertices: usize,
+    rounds: usize,
+) -> u64 {
+    let mut h = fnv(FNV_START, mesh_bytes);
+    h = fnv(h, b"hull");
+    h = fnv(h, &VERSION.to_le_bytes());
+    let t = pose.translation.vector;
+    let q = pose.rotation.coords;
+    for s in scale.iter().chain(t.iter()).chain(q.iter()) {
+        h = fnv(h, &s.to_bits().to_le_bytes());
+    }
+    h = fnv(h, &(max_vertices as u64).to_le_bytes());
+    fnv(h, &(rounds as u64).to_le_bytes())
+}
+
+/// The sidecar path of a mesh's single hull with `max_vertices`: `MESH.hullN.mgp-parts`.
+pub fn hull_sidecar_path(mesh: &Path, max_vertices: usize) -> PathBuf {
+    let mut s = std::ffi::OsString::from(mesh.as_os_str());
+    s.push(format!(".hull{max_vertices}.{SUFFIX}"));
     PathBuf::from(s)
 }
 
@@ -198,7 +227,8 @@ pub fn covers(d: &Decomposition, points: &[Point3]) -> bool {
     true
 }
 
-/// Reads and validates the entry at `path` (see the module doc).
+/// Reads and validates the entry at `path` (see the module doc); `vertices` are the mesh's, in
+/// the frame of the parts.
 pub fn load(
     path: &Path,
     key: u64,

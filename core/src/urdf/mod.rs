@@ -221,11 +221,11 @@ pub struct PartInfo {
     pub hausdorff_lower: Real,
     /// The number of parts the collision element became (1 for primitives and single hulls).
     pub element_parts: usize,
-    /// Where a decomposition came from (`None` for primitives and single hulls).
+    /// Where a mesh's part(s) came from (`None` for primitives).
     pub source: Option<PartSource>,
 }
 
-/// Where a mesh's decomposition came from.
+/// Where a mesh's parts (a decomposition or one hull) came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PartSource {
     /// The `MESH.mgp-parts` file next to the mesh.
@@ -676,19 +676,19 @@ fn parse_collision(
                 )
             };
             let Some(dopts) = &opts.decomposition else {
-                // One hull in the link frame: transform first so that the fit sees the final
-                // points.
-                let pts: Vec<Point3> = mesh.vertices.iter().map(|p| pose * p).collect();
-                let nrm: Vec<Vec3> = mesh.normals.iter().map(|n| pose.rotation * n).collect();
-                let hull = bounded_hull_polished(
-                    &pts,
-                    &nrm,
-                    opts.max_hull_vertices,
-                    opts.hull_polish_rounds,
+                // One hull in the link frame (cached like a decomposition of one part).
+                let (hull, source) = hull_of(
+                    &path,
+                    &bytes,
+                    [scale.x, scale.y, scale.z],
+                    &pose,
+                    &mesh,
+                    opts,
                 )
-                .map_err(|e: HullError| bad(e.to_string()))?;
+                .map_err(bad)?;
                 info.hull_vertices = hull.vertices.len();
                 info.hull_excess = hull.max_excess;
+                info.source = Some(source);
                 return Ok(alloc::vec![RawPart {
                     link: link.to_string(),
                     pose: Iso3::identity(),
@@ -741,6 +741,60 @@ fn parse_collision(
         shape,
         info,
     }])
+}
+
+/// The single conservative hull of a mesh placed by `pose` (transformed first so that the fit sees
+/// the final points), from the sidecar `MESH.hullN.mgp-parts` or the cache directory when a
+/// valid entry is there, else computed (and stored in the cache directory, best effort).
+pub fn hull_of(
+    path: &Path,
+    bytes: &[u8],
+    scale: [Real; 3],
+    pose: &Iso3,
+    mesh: &stl::Mesh,
+    opts: &ImportOptions,
+) -> Result<(crate::robot::hull::HullReport, PartSource), String> {
+    let (nv, rounds) = (opts.max_hull_vertices, opts.hull_polish_rounds);
+    let key = cache::hull_key(bytes, scale, pose, nv, rounds);
+    let pts: Vec<Point3> = mesh.vertices.iter().map(|p| pose * p).collect();
+    let limits = DecomposeOptions {
+        max_vertices: nv,
+        ..DecomposeOptions::default()
+    };
+    let from = |d: Decomposition| {
+        let p = d.parts.into_iter().next()?;
+        Some(crate::robot::hull::HullReport {
+            vertices: p.vertices,
+            max_excess: p.hausdorff,
+        })
+    };
+    let side = cache::hull_sidecar_path(path, nv);
+    if opts.sidecar_cache
+        && let Some(h) = cache::load(&side, key, bytes.len(), &pts, &limits).and_then(from)
+    {
+        return Ok((h, PartSource::Sidecar));
+    }
+    let entry = opts.cache_dir.as_ref().map(|dir| cache::dir_path(dir, key));
+    if let Some(e) = &entry
+        && let Some(h) = cache::load(e, key, bytes.len(), &pts, &limits).and_then(from)
+    {
+        return Ok((h, PartSource::CacheDir));
+    }
+    let nrm: Vec<Vec3> = mesh.normals.iter().map(|n| pose.rotation * n).collect();
+    let hull =
+        bounded_hull_polished(&pts, &nrm, nv, rounds).map_err(|e: HullError| e.to_string())?;
+    if let Some(e) = &entry {
+        let d = Decomposition {
+            parts: alloc::vec![crate::robot::decompose::DecomposedPart {
+                vertices: hull.vertices.clone(),
+                hausdorff: hull.max_excess,
+                hausdorff_lower: 0.0,
+            }],
+            closed: false,
+        };
+        let _ = cache::store(e, &cache::encode(key, bytes.len(), &d));
+    }
+    Ok((hull, PartSource::Computed))
 }
 
 /// The decomposition of a mesh: from the sidecar file or the cache directory when a valid entry

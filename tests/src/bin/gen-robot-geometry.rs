@@ -8,9 +8,10 @@
 //! ```
 //!
 //! `cache` decomposes every STL mesh under the folder into convex parts within 2 mm
-//! (`mgp_core::robot::decompose`, the URDF import's defaults) and writes `MESH.mgp-parts` next to
-//! each (the committed cache that makes a fresh clone's import fast); it prints, per mesh, the
-//! parts, their vertices and the certified one-sided Hausdorff bound.
+//! (`mgp_core::robot::decompose`, default settings) and writes `MESH.mgp-parts` next to each, and
+//! the default import's single hull as `MESH.hull128.mgp-parts` (the committed caches that make a
+//! fresh clone's import fast); it prints, per mesh, the parts, their vertices and the certified
+//! one-sided Hausdorff bound.
 //!
 //! `builtin` imports the KR 16-2, KR 120 R2500 pro, IRB 2400 and UR5 (arm only, without the
 //! gripper and its 0.9144 m mount) and writes one Rust file per robot with `static` hull vertices
@@ -284,9 +285,10 @@ fn cache(root: &Path) -> Result<(), String> {
     let mut files = Vec::new();
     stl_files(root, &mut files)?;
     let dopts = mgp_core::robot::decompose::DecomposeOptions::default();
+    // A valid existing sidecar (checked as on import) is kept: regenerating costs minutes.
     let opts = ImportOptions {
         decomposition: Some(dopts),
-        sidecar_cache: false,
+        sidecar_cache: true,
         cache_dir: None,
         ..ImportOptions::default()
     };
@@ -296,19 +298,49 @@ fn cache(root: &Path) -> Result<(), String> {
         let bytes = std::fs::read(&f).map_err(|e| format!("{}: {e}", f.display()))?;
         let mesh = parse_stl(&bytes, mgp_core::math::Vec3::repeat(1.0))?;
         let t = std::time::Instant::now();
-        let (d, _) = mgp_core::urdf::decomposition_of(&f, &bytes, [1.0; 3], &mesh, &dopts, &opts)?;
+        let (d, source) =
+            mgp_core::urdf::decomposition_of(&f, &bytes, [1.0; 3], &mesh, &dopts, &opts)?;
         let ms = t.elapsed().as_secs_f64() * 1e3;
         let key = mgp_core::urdf::cache::key(&bytes, [1.0; 3], &dopts);
         let out = mgp_core::urdf::cache::sidecar_path(&f);
         mgp_core::urdf::cache::store(&out, &mgp_core::urdf::cache::encode(key, bytes.len(), &d))
             .map_err(|e| format!("{}: {e}", out.display()))?;
+        // The single hull of the default import (no decomposition), cached the same way.
+        let single = ImportOptions {
+            decomposition: None,
+            sidecar_cache: false,
+            ..opts.clone()
+        };
+        let (h, _) =
+            mgp_core::urdf::hull_of(&f, &bytes, [1.0; 3], &Iso3::identity(), &mesh, &single)?;
+        let hkey = mgp_core::urdf::cache::hull_key(
+            &bytes,
+            [1.0; 3],
+            &Iso3::identity(),
+            single.max_hull_vertices,
+            single.hull_polish_rounds,
+        );
+        let hd = mgp_core::robot::decompose::Decomposition {
+            parts: vec![mgp_core::robot::decompose::DecomposedPart {
+                vertices: h.vertices,
+                hausdorff: h.max_excess,
+                hausdorff_lower: 0.0,
+            }],
+            closed: false,
+        };
+        let hout = mgp_core::urdf::cache::hull_sidecar_path(&f, single.max_hull_vertices);
+        mgp_core::urdf::cache::store(
+            &hout,
+            &mgp_core::urdf::cache::encode(hkey, bytes.len(), &hd),
+        )
+        .map_err(|e| format!("{}: {e}", hout.display()))?;
         let verts: Vec<String> = d
             .parts
             .iter()
             .map(|p| p.vertices.len().to_string())
             .collect();
         println!(
-            "| {} | {} | {} | {} | {:.2} | {:.2} | {ms:.0} |{}",
+            "| {} | {} | {} | {} | {:.2} | {:.2} | {ms:.0} ({source:?}) |{}",
             f.strip_prefix(root).unwrap_or(&f).display(),
             mesh.triangles,
             d.parts.len(),
