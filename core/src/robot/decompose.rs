@@ -24,18 +24,12 @@
 //! mesh of 10,000 triangles in a release build; the URDF import caches the result.
 
 use super::hull::bounded_hull;
-use super::quickhull::{Hull, contain, convex_hull};
+use super::quickhull::{Hull, V3, contain, convex_hull, cross, dot, norm, p3, sub};
 use crate::math::{Point3, Real, Vec3};
 use alloc::collections::BinaryHeap;
 use alloc::vec::Vec;
 use core::cmp::Ordering;
 
-type V3 = [Real; 3];
-
-#[inline]
-fn sub(a: &V3, b: &V3) -> V3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
 #[inline]
 fn add(a: &V3, b: &V3) -> V3 {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
@@ -43,26 +37,6 @@ fn add(a: &V3, b: &V3) -> V3 {
 #[inline]
 fn mul(a: &V3, s: Real) -> V3 {
     [a[0] * s, a[1] * s, a[2] * s]
-}
-#[inline]
-fn dot(a: &V3, b: &V3) -> Real {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-#[inline]
-fn cross(a: &V3, b: &V3) -> V3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-#[inline]
-fn norm(a: &V3) -> Real {
-    libm::sqrt(dot(a, a))
-}
-#[inline]
-fn p3(p: &Point3) -> V3 {
-    [p.x, p.y, p.z]
 }
 
 /// Settings of [`decompose`].

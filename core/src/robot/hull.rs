@@ -33,6 +33,7 @@
 //! of the KR 120; three rounds of [`bounded_hull_polished`] bring that to 1–13 mm and 24 mm;
 //! with 128 vertices (unpolished) it is at most 4 mm, and 11 mm on the KR 120.
 
+use super::quickhull::{V3, cross, dot, norm, sub};
 use crate::math::{Point3, Real, Vec3};
 use alloc::collections::BTreeSet;
 use alloc::vec::Vec;
@@ -72,27 +73,9 @@ pub struct HullReport {
     pub max_excess: Real,
 }
 
-// Plain arrays in the inner loops: several times faster than nalgebra in unoptimized builds.
-type V3 = [Real; 3];
-
-#[inline]
-fn dot(a: &V3, b: &V3) -> Real {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-#[inline]
-fn cross(a: &V3, b: &V3) -> V3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
 #[inline]
 fn dist(a: &V3, b: &V3) -> Real {
-    let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-    libm::sqrt(dot(&d, &d))
+    norm(&sub(a, b))
 }
 
 #[derive(Clone, Copy)]

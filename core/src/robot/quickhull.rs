@@ -13,20 +13,22 @@ use crate::math::{Point3, Real};
 use alloc::collections::BTreeMap;
 use alloc::vec::Vec;
 
-type V3 = [Real; 3];
+/// Plain arrays in the inner loops (several times faster than nalgebra in unoptimized builds);
+/// shared with `hull` and `decompose`.
+pub(crate) type V3 = [Real; 3];
 
 #[inline]
-fn sub(a: &V3, b: &V3) -> V3 {
+pub(crate) fn sub(a: &V3, b: &V3) -> V3 {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
 #[inline]
-fn dot(a: &V3, b: &V3) -> Real {
+pub(crate) fn dot(a: &V3, b: &V3) -> Real {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 #[inline]
-fn cross(a: &V3, b: &V3) -> V3 {
+pub(crate) fn cross(a: &V3, b: &V3) -> V3 {
     [
         a[1] * b[2] - a[2] * b[1],
         a[2] * b[0] - a[0] * b[2],
@@ -35,7 +37,7 @@ fn cross(a: &V3, b: &V3) -> V3 {
 }
 
 #[inline]
-fn norm(a: &V3) -> Real {
+pub(crate) fn norm(a: &V3) -> Real {
     libm::sqrt(dot(a, a))
 }
 
@@ -127,7 +129,7 @@ impl Hull {
 }
 
 #[inline]
-fn p3(p: &Point3) -> V3 {
+pub(crate) fn p3(p: &Point3) -> V3 {
     [p.x, p.y, p.z]
 }
 
