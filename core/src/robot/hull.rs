@@ -33,6 +33,7 @@
 //! of the KR 120; three rounds of [`bounded_hull_polished`] bring that to 1–13 mm and 24 mm;
 //! with 128 vertices (unpolished) it is at most 4 mm, and 11 mm on the KR 120.
 
+use super::quickhull::{V3, cross, dot, norm, sub};
 use crate::math::{Point3, Real, Vec3};
 use alloc::collections::BTreeSet;
 use alloc::vec::Vec;
@@ -72,27 +73,9 @@ pub struct HullReport {
     pub max_excess: Real,
 }
 
-// Plain arrays in the inner loops: several times faster than nalgebra in unoptimized builds.
-type V3 = [Real; 3];
-
-#[inline]
-fn dot(a: &V3, b: &V3) -> Real {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-#[inline]
-fn cross(a: &V3, b: &V3) -> V3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
 #[inline]
 fn dist(a: &V3, b: &V3) -> Real {
-    let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-    libm::sqrt(dot(&d, &d))
+    norm(&sub(a, b))
 }
 
 #[derive(Clone, Copy)]
@@ -191,6 +174,48 @@ pub fn bounded_hull_polished(
             max_excess: 0.0,
         });
     }
+    // The exact hull first (quickhull, O(n log n)): its vertices and facet normals replace the
+    // mesh's points and normals, which cuts the cutting-plane loop's work by the mesh size.
+    // Containment of the original points is checked again at the end.
+    let exact = super::quickhull::convex_hull(points);
+    let size = points.iter().map(|p| p.coords.norm()).fold(0.0, Real::max);
+    if !exact.flat
+        && exact
+            .check(points)
+            .is_some_and(|w| w <= 1e-12 * size.max(1e-9))
+    {
+        let normals: Vec<Vec3> = exact
+            .planes()
+            .iter()
+            .map(|(n, _)| Vec3::new(n[0], n[1], n[2]))
+            .collect();
+        let r = cutting_planes(&exact.vertices, &normals, max_vertices, rounds);
+        if let Some(v) =
+            super::quickhull::contain(&super::quickhull::convex_hull(&r.vertices), points)
+        {
+            return Ok(HullReport {
+                vertices: v,
+                max_excess: r.max_excess,
+            });
+        }
+    }
+    Ok(cutting_planes(points, normals, max_vertices, rounds))
+}
+
+/// The cutting-plane construction with polishing (steps 1–3 of the module doc) on valid input
+/// with more points than `max_vertices`.
+fn cutting_planes(
+    points: &[Point3],
+    normals: &[Vec3],
+    max_vertices: usize,
+    rounds: usize,
+) -> HullReport {
+    if points.len() <= max_vertices {
+        return HullReport {
+            vertices: points.to_vec(),
+            max_excess: 0.0,
+        };
+    }
     let b = Builder::new(points, normals, max_vertices);
     let (mut ids, mut verts) = (Vec::new(), b.box_vertices());
     let mut excess = b.greedy(&mut ids, &mut verts, &alloc::vec![false; b.cand.len()]);
@@ -219,10 +244,10 @@ pub fn bounded_hull_polished(
             break;
         }
     }
-    Ok(HullReport {
+    HullReport {
         vertices: b.verified(&verts),
         max_excess: excess,
-    })
+    }
 }
 
 struct Builder {
