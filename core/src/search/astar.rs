@@ -208,6 +208,18 @@ pub fn plan<'m>(
         });
     }
 
+    // A goal below the margin sits in a confined space (a grasp in a cage or a shelf): a
+    // forward search would fill the space outside its entrance, so the goal side searches too.
+    let confined = tight_root[1][..goals.len()].iter().all(|&t| t);
+    let options = &PlanOptions {
+        mode: match options.mode {
+            SearchMode::Forward if options.tight && confined => {
+                SearchMode::Bidirectional(OpenLists::Two)
+            }
+            mode => mode,
+        },
+        ..*options
+    };
     let cx = Ctx {
         grid,
         m,

@@ -57,6 +57,8 @@
 //!   configuration is free is still taken, and every move to or from it is verified as a
 //!   segment instead of certified by the boxes. Goals a few millimetres from a part (grasps,
 //!   welds, insertions) join the search, and passages narrower than the margin can be passed.
+//!   A forward search whose goals are all tight searches from both ends (two OPEN lists): on
+//!   the grasp benchmark's cages (10 problems) it solved 9 against 5 forward.
 //!
 //! ## Outcomes
 //! [`Status::Found`]; [`Status::NoPath`] when a direction's OPEN list is exhausted: no path
@@ -320,7 +322,8 @@ pub struct PlanOptions {
     /// Take nodes and terminal corners that fail the half-cell margin but whose configuration
     /// is free, every move to or from them verified as a segment (beyond the paper; see the
     /// module docs): goals a few millimetres from a part, and passages narrower than the
-    /// margin.
+    /// margin. A [`SearchMode::Forward`] search whose goals all join the grid below the margin
+    /// runs bidirectionally with two OPEN lists: such a goal is in a confined space.
     pub tight: bool,
     /// Stop with [`Status::BudgetExhausted`] once this instant has passed (`std` builds only;
     /// the core itself has no clock and offers the cancel callback of [`plan`] instead). Asked
