@@ -516,7 +516,8 @@ fn run_ompl(
 
 /// The ablation variants: the paper's switches, one changed from the cell's options (in
 /// forward mode) each; then the additions beyond the paper (direct connection, connection
-/// attempts, long steps) off one at a time, and all off ("paper"), in the cell's own mode.
+/// attempts, long steps, tight nodes) off one at a time, and all off ("paper"), in the cell's own
+/// mode.
 fn ablations(base: &PlanOptions) -> Vec<(&'static str, PlanOptions)> {
     let fwd = PlanOptions {
         mode: SearchMode::Forward,
@@ -570,6 +571,13 @@ fn ablations(base: &PlanOptions) -> Vec<(&'static str, PlanOptions)> {
         "unit-steps",
         PlanOptions {
             max_step: 1,
+            ..*base
+        },
+    ));
+    v.push((
+        "no-tight",
+        PlanOptions {
+            tight: false,
             ..*base
         },
     ));
