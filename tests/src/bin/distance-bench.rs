@@ -12,17 +12,28 @@
 //! the figure is the median pass time divided by the number of pairs. The errors
 //! `max_abs_err_m` (mgp) and `fcl_max_abs_err_m` (FCL) are the worst |d − d_exact| over all the
 //! benchmark pairs (a colliding answer counts as distance 0; an mgp error counts as colliding).
+//!
+//! The `c_abi_ns` column times the same pairs through the C ABI: each shape registered once
+//! (`mgp_shape_new`, a convex polyhedron by its hull vertices), then `mgp_shape_distance` by
+//! handle, poses as the C caller passes them; `c_abi_max_diff_m` is its largest difference from
+//! the core's answer.
 
 use core::hint::black_box;
 use std::thread;
 use std::time::Instant;
 
+use mgp::distance::{mgp_distance_result, mgp_shape_distance};
+use mgp::scene::{
+    MGP_SHAPE_BOX, MGP_SHAPE_CAPSULE, MGP_SHAPE_CONVEX, MGP_SHAPE_CYLINDER, MGP_SHAPE_SPHERE,
+    mgp_shape, mgp_shape_free, mgp_shape_handle, mgp_shape_new,
+};
+use mgp::{mgp_pose, mgp_quat, mgp_status, mgp_vec3};
 use mgp_core::geometry::{Separation, Shape, distance};
 use mgp_core::math::Iso3;
 use mgp_tests::check::{Answer, error};
 use mgp_tests::exact::Exact;
 use mgp_tests::fcl::FclObject;
-use mgp_tests::pairs::{Combo, Pair, pair_and_fcl};
+use mgp_tests::pairs::{Combo, Pair, Solid, pair_and_fcl};
 
 const SEED: u64 = 0x6265_6e63_6800_0001;
 const PAIRS: usize = 10_000;
@@ -33,6 +44,8 @@ struct Row {
     pairs: usize,
     mgp_ns: f64,
     fcl_ns: f64,
+    c_abi_ns: f64,
+    c_abi_max_diff_m: f64,
     max_abs_err_m: f64,
     fcl_max_abs_err_m: f64,
     mgp_failures: usize,
@@ -53,6 +66,56 @@ fn exact_all(pairs: &[Pair]) -> Vec<Exact> {
         out.extend(h.join().expect("exact reference thread"));
         out
     })
+}
+
+/// A shape registered once through the C ABI (a polyhedron by its hull vertices).
+fn c_shape(s: &Solid) -> *mut mgp_shape_handle {
+    let v3 = |x: f64, y: f64, z: f64| mgp_vec3 { x, y, z };
+    let mut d = mgp_shape {
+        kind: 0,
+        radius: 0.0,
+        half_length: 0.0,
+        half_extents: v3(0.0, 0.0, 0.0),
+        vertices: core::ptr::null(),
+        vertex_count: 0,
+    };
+    let mut verts = Vec::new();
+    match s {
+        Solid::Sphere(r) => (d.kind, d.radius) = (MGP_SHAPE_SPHERE, *r),
+        Solid::Cuboid(h) => (d.kind, d.half_extents) = (MGP_SHAPE_BOX, v3(h.x, h.y, h.z)),
+        Solid::Capsule(hl, r) => (d.kind, d.half_length, d.radius) = (MGP_SHAPE_CAPSULE, *hl, *r),
+        Solid::Cylinder(hl, r) => (d.kind, d.half_length, d.radius) = (MGP_SHAPE_CYLINDER, *hl, *r),
+        Solid::Convex(c) => {
+            verts = c.hull.vertices.iter().map(|p| v3(p.x, p.y, p.z)).collect();
+            (d.kind, d.vertices, d.vertex_count) = (MGP_SHAPE_CONVEX, verts.as_ptr(), verts.len());
+        }
+    }
+    let mut h = core::ptr::null_mut();
+    // SAFETY: a valid description (its vertices live in `verts`, copied by the call) and
+    // out-pointer.
+    let st = unsafe { mgp_shape_new(&d, &mut h) };
+    assert_eq!(st, mgp_status::Ok, "mgp_shape_new");
+    drop(verts);
+    h
+}
+
+/// A pose as the C caller passes it.
+fn c_pose(p: &Iso3) -> mgp_pose {
+    let t = p.translation.vector;
+    let q = p.rotation.quaternion();
+    mgp_pose {
+        position: mgp_vec3 {
+            x: t.x,
+            y: t.y,
+            z: t.z,
+        },
+        orientation: mgp_quat {
+            w: q.w,
+            x: q.i,
+            y: q.j,
+            z: q.k,
+        },
+    }
 }
 
 fn bench(combo: Combo, n: usize) -> Row {
@@ -82,12 +145,68 @@ fn bench(combo: Combo, n: usize) -> Row {
         black_box(acc);
         t.elapsed().as_nanos() as f64 / n as f64
     };
+    let c_in: Vec<_> = pairs
+        .iter()
+        .map(|p| {
+            (
+                c_shape(&p.a),
+                c_pose(&p.pose_a),
+                c_shape(&p.b),
+                c_pose(&p.pose_b),
+            )
+        })
+        .collect();
+    let mut res = mgp_distance_result {
+        distance: 0.0,
+        point_a: mgp_vec3::default(),
+        point_b: mgp_vec3::default(),
+        colliding: 0,
+        body: 0,
+        other: 0,
+    };
+    let mut run_c = || {
+        let t = Instant::now();
+        let mut acc = 0.0;
+        for (a, pa, b, pb) in &c_in {
+            // SAFETY: live handles, valid poses and result.
+            let st = unsafe { mgp_shape_distance(black_box(*a), pa, black_box(*b), pb, &mut res) };
+            acc += if st == mgp_status::Ok {
+                res.distance
+            } else {
+                -1.0
+            };
+        }
+        black_box(acc);
+        t.elapsed().as_nanos() as f64 / n as f64
+    };
     run_mgp();
     run_fcl();
-    let (mut tm, mut tf) = (Vec::new(), Vec::new());
+    run_c();
+    let (mut tm, mut tf, mut tc) = (Vec::new(), Vec::new(), Vec::new());
     for _ in 0..REPS {
         tm.push(run_mgp());
         tf.push(run_fcl());
+        tc.push(run_c());
+    }
+    // The C answers against the core's on the same pairs (same shapes, same poses).
+    let mut c_diff = 0.0f64;
+    for ((a, pa, b, pb), (ca, cpa, cb, cpb)) in mgp_in.iter().zip(&c_in) {
+        // SAFETY: as above.
+        let st = unsafe { mgp_shape_distance(*ca, cpa, *cb, cpb, &mut res) };
+        let core = distance(a, pa, b, pb).map(|s| s.distance()).unwrap_or(-1.0);
+        let c = if st == mgp_status::Ok {
+            res.distance
+        } else {
+            -1.0
+        };
+        c_diff = c_diff.max((c - core).abs());
+    }
+    for (a, _, b, _) in c_in {
+        // SAFETY: live handles, each freed once.
+        unsafe {
+            mgp_shape_free(a);
+            mgp_shape_free(b);
+        }
     }
 
     let exact = exact_all(&pairs);
@@ -108,6 +227,8 @@ fn bench(combo: Combo, n: usize) -> Row {
         pairs: n,
         mgp_ns,
         fcl_ns,
+        c_abi_ns: median(tc),
+        c_abi_max_diff_m: c_diff,
         max_abs_err_m: em,
         fcl_max_abs_err_m: ef,
         mgp_failures: failures,
@@ -132,12 +253,16 @@ fn main() {
             .map(|r| {
                 format!(
                     "{{\"name\":\"{}\",\"pairs\":{},\"mgp_ns\":{:.1},\"fcl_ns\":{:.1},\"ratio\":{:.4},\
+                     \"c_abi_ns\":{:.1},\"c_abi_vs_core\":{:.4},\"c_abi_max_diff_m\":{:e},\
                      \"max_abs_err_m\":{:e},\"fcl_max_abs_err_m\":{:e}}}",
                     r.name,
                     r.pairs,
                     r.mgp_ns,
                     r.fcl_ns,
                     r.mgp_ns / r.fcl_ns,
+                    r.c_abi_ns,
+                    r.c_abi_ns / r.mgp_ns,
+                    r.c_abi_max_diff_m,
                     r.max_abs_err_m,
                     r.fcl_max_abs_err_m
                 )
@@ -152,24 +277,28 @@ fn main() {
         );
     } else {
         println!(
-            "{:<16} {:>7} {:>10} {:>10} {:>7} {:>14} {:>14} {:>9}",
+            "{:<16} {:>7} {:>10} {:>10} {:>7} {:>10} {:>7} {:>14} {:>14} {:>9}",
             "combination",
             "pairs",
             "mgp ns",
             "FCL ns",
             "ratio",
+            "C-ABI ns",
+            "C/core",
             "mgp max err m",
             "FCL max err m",
             "mgp wrong"
         );
         for r in &rows {
             println!(
-                "{:<16} {:>7} {:>10.1} {:>10.1} {:>7.3} {:>14.3e} {:>14.3e} {:>9}",
+                "{:<16} {:>7} {:>10.1} {:>10.1} {:>7.3} {:>10.1} {:>7.3} {:>14.3e} {:>14.3e} {:>9}",
                 r.name,
                 r.pairs,
                 r.mgp_ns,
                 r.fcl_ns,
                 r.mgp_ns / r.fcl_ns,
+                r.c_abi_ns,
+                r.c_abi_ns / r.mgp_ns,
                 r.max_abs_err_m,
                 r.fcl_max_abs_err_m,
                 r.mgp_failures
@@ -177,7 +306,9 @@ fn main() {
         }
         println!(
             "(median of {REPS} passes over the same pairs; errors against the exact reference \
-             over all pairs; \"mgp wrong\" = pairs outside the 1e-6 m / 1e-9 m-contact tolerance)"
+             over all pairs; \"mgp wrong\" = pairs outside the 1e-6 m / 1e-9 m-contact tolerance; \
+             C-ABI = mgp_shape_distance by handle, largest difference from the core {:.1e} m)",
+            rows.iter().map(|r| r.c_abi_max_diff_m).fold(0.0, f64::max)
         );
         let h = mgp_tests::cell::hierarchy_report();
         println!(
