@@ -29,13 +29,15 @@
 //! samples every move so that no robot point moves more than 1 mm between samples (mgp's
 //! motion bound, whose convex parts contain the meshes).
 
+use mgp_core::discretization::Reach;
 use mgp_core::kinematics::Joints;
+use mgp_core::math::Iso3;
 use mgp_core::math::Real;
-use mgp_core::moveit::import_with;
+use mgp_core::moveit::{Primitive, import_with};
 use mgp_core::scene_file::{Loaded, UrdfSpec};
 use mgp_core::search::{PlanError, Status};
 use mgp_tests::grasp::{Family, GenStats, Problem, RobotKind, Setup, thread_cpu_ms, write_problem};
-use mgp_tests::mesh_world::recheck_mesh_path;
+use mgp_tests::mesh_world::{MeshRecheck, recheck_mesh_path};
 use mgp_tests::ompl::{OmplOptions, rrt_connect};
 use mgp_tests::recheck::reach_of;
 use std::collections::BTreeMap;
@@ -265,7 +267,7 @@ fn plan_one(
             run.solved = true;
             let reach = reach_of(&loaded.robot).map_err(|e| e.to_string())?;
             let path: Vec<Vec<Real>> = o.smoothed.iter().map(|q: &Joints| q.to_vec()).collect();
-            let rc = recheck_mesh_path(&mut setup.world, &reach, &path, RECHECK_STEP);
+            let rc = confirmed(setup, &obstacles, &reach, &path);
             if let Some(c) = &rc.collision {
                 run.colliding = true;
                 if args.verbose {
@@ -301,11 +303,31 @@ fn plan_one(
         if r.solved {
             run.ompl_solved = true;
             let reach = reach_of(&loaded.robot).map_err(|e| e.to_string())?;
-            let rc = recheck_mesh_path(&mut setup.world, &reach, &r.path, RECHECK_STEP);
+            let rc = confirmed(setup, &obstacles, &reach, &r.path);
             run.ompl_colliding = !rc.is_free();
         }
     }
     Ok(run)
+}
+
+/// The dense re-check of `path` on the meshes; a collision it finds is confirmed on FCL's
+/// exact primitives (the mesh-held obstacles are a little larger: a cylinder is held as the
+/// 128-gon prism around it), so a path grazing an object within microns is not miscounted. The
+/// same for both planners.
+fn confirmed(
+    setup: &mut Setup,
+    obstacles: &[(Primitive, Iso3)],
+    reach: &Reach,
+    path: &[impl AsRef<[Real]>],
+) -> MeshRecheck {
+    let rc = recheck_mesh_path(&mut setup.world, reach, path, RECHECK_STEP);
+    if rc.is_free() {
+        return rc;
+    }
+    setup.world.set_primitive_obstacles(obstacles);
+    let exact = recheck_mesh_path(&mut setup.world, reach, path, RECHECK_STEP);
+    setup.world.set_obstacles(obstacles);
+    exact
 }
 
 fn run_family(
