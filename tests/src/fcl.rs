@@ -68,6 +68,18 @@ impl FclDistance {
     }
 }
 
+/// Vertices and triangles as the shim reads them (xyz triples, index triples).
+fn flatten(vertices: &[Point3], tris: &[[u32; 3]]) -> (Vec<f64>, Vec<u32>) {
+    let n = vertices.len() as u32;
+    assert!(
+        tris.iter().flatten().all(|&i| i < n),
+        "face index out of range"
+    );
+    let xyz = vertices.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
+    let idx = tris.iter().flatten().copied().collect();
+    (xyz, idx)
+}
+
 fn wrap(ptr: *mut c_void) -> FclObject {
     assert!(!ptr.is_null(), "FCL failed to create an object");
     FclObject { ptr }
@@ -96,13 +108,7 @@ impl FclObject {
     }
     /// A convex polytope from its hull vertices and outward (counter-clockwise) triangles.
     pub fn convex(vertices: &[Point3], tris: &[[u32; 3]]) -> Self {
-        let n = vertices.len() as u32;
-        assert!(
-            tris.iter().flatten().all(|&i| i < n),
-            "face index out of range"
-        );
-        let xyz: Vec<f64> = vertices.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
-        let idx: Vec<u32> = tris.iter().flatten().copied().collect();
+        let (xyz, idx) = flatten(vertices, tris);
         // SAFETY: the buffers hold exactly 3·n and 3·tris.len() elements; FCL copies them.
         wrap(unsafe { mgp_fcl_convex(xyz.as_ptr(), vertices.len(), idx.as_ptr(), tris.len()) })
     }
@@ -112,13 +118,7 @@ impl FclObject {
     /// primitive, are FCL's triangle distances; an overlap gives about 0 (FCL returns a tiny
     /// positive value, never a negative one), so decide collisions with [`FclObject::collide`].
     pub fn mesh(vertices: &[Point3], tris: &[[u32; 3]]) -> Self {
-        let n = vertices.len() as u32;
-        assert!(
-            tris.iter().flatten().all(|&i| i < n),
-            "face index out of range"
-        );
-        let xyz: Vec<f64> = vertices.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
-        let idx: Vec<u32> = tris.iter().flatten().copied().collect();
+        let (xyz, idx) = flatten(vertices, tris);
         // SAFETY: the buffers hold exactly 3·n and 3·tris.len() elements; FCL copies them.
         wrap(unsafe { mgp_fcl_mesh(xyz.as_ptr(), vertices.len(), idx.as_ptr(), tris.len()) })
     }

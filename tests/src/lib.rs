@@ -9,6 +9,7 @@
 //! * [`alloc_count`]: the counting allocator of the no-allocation tests.
 //! * [`recheck`]: the dense FCL re-check of every planned path.
 //! * [`ompl`]: OMPL's RRTConnect through a C++ shim (`cpp/ompl_shim.cpp`), the peer planner.
+//! * [`stats`]: the benchmarks' summary statistics.
 
 pub mod alloc_count;
 pub mod cell;
@@ -22,3 +23,4 @@ pub mod mesh_world;
 pub mod ompl;
 pub mod pairs;
 pub mod recheck;
+pub mod stats;

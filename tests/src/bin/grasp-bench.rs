@@ -40,6 +40,7 @@ use mgp_tests::grasp::{Family, GenStats, Problem, RobotKind, Setup, thread_cpu_m
 use mgp_tests::mesh_world::{MeshRecheck, recheck_mesh_path};
 use mgp_tests::ompl::{OmplOptions, rrt_connect};
 use mgp_tests::recheck::reach_of;
+use mgp_tests::stats::median;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -139,20 +140,6 @@ fn percentile(v: &[f64], p: f64) -> f64 {
     v.sort_by(f64::total_cmp);
     let rank = ((p * v.len() as f64).ceil() as usize).clamp(1, v.len());
     v[rank - 1]
-}
-
-fn median(v: &[f64]) -> f64 {
-    let mut v: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    let m = v.len() / 2;
-    if v.len() % 2 == 1 {
-        v[m]
-    } else {
-        0.5 * (v[m - 1] + v[m])
-    }
 }
 
 fn num(x: f64) -> String {

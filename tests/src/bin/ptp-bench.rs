@@ -42,6 +42,7 @@ use mgp_core::search::{
 };
 use mgp_tests::ompl::{OmplOptions, rrt_connect};
 use mgp_tests::recheck::{FclWorld, recheck_path};
+use mgp_tests::stats::median;
 use std::fmt::Write as _;
 use std::process::ExitCode;
 
@@ -56,20 +57,6 @@ fn thread_cpu_ms() -> f64 {
     // SAFETY: `ts` is a valid out-pointer; CLOCK_THREAD_CPUTIME_ID always exists on Linux.
     unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
     ts.tv_sec as f64 * 1e3 + ts.tv_nsec as f64 * 1e-6
-}
-
-fn median(v: &[f64]) -> f64 {
-    let mut v: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    let m = v.len() / 2;
-    if v.len() % 2 == 1 {
-        v[m]
-    } else {
-        0.5 * (v[m - 1] + v[m])
-    }
 }
 
 /// A number for JSON (`null` for NaN or infinity).
