@@ -300,15 +300,51 @@ impl FreeTest {
         parent: Option<(&[f32], &[Real])>,
         out: &mut [f32],
     ) -> Result<bool, SceneError> {
+        self.stats.nodes_tested += 1;
+        let free = self.test_point(scene, q, parent, out, false)?;
+        if free {
+            self.stats.nodes_free += 1;
+        }
+        Ok(free)
+    }
+
+    /// The configuration `q` alone is collision-free: every check's distance above
+    /// `2·`[`SEGMENT_CLEARANCE`] (not the half-cell margin of [`FreeTest::node_free`]). With
+    /// the same thresholds, buffering and output: `out` holds lower bounds of the distances at
+    /// `q` (exact below `τ_i`), which [`FreeTest::segment_free_between`] and the successors'
+    /// buffering can use, when the answer is `true`.
+    pub fn point_free(
+        &mut self,
+        scene: &mut Scene<'_, '_, '_>,
+        q: &[Real],
+        parent: Option<(&[f32], &[Real])>,
+        out: &mut [f32],
+    ) -> Result<bool, SceneError> {
+        self.test_point(scene, q, parent, out, true)
+    }
+
+    /// [`FreeTest::node_free`] (`point` false: a check passes above `Δd_i`) or
+    /// [`FreeTest::point_free`] (`point` true: above `2ε`).
+    fn test_point(
+        &mut self,
+        scene: &mut Scene<'_, '_, '_>,
+        q: &[Real],
+        parent: Option<(&[f32], &[Real])>,
+        out: &mut [f32],
+        point: bool,
+    ) -> Result<bool, SceneError> {
         let m = self.checks.len();
         if out.len() < m || q.len() != self.dof {
             return Err(SceneError::BadConfiguration);
         }
-        self.stats.nodes_tested += 1;
         let mut placed = false;
         for pos in 0..m {
             let i = self.order[pos] as usize;
-            let dd = self.free_bound[i];
+            let dd = if point {
+                2.0 * SEGMENT_CLEARANCE
+            } else {
+                self.free_bound[i]
+            };
             if self.options.buffering
                 && let Some((buf, delta)) = parent
             {
@@ -329,7 +365,9 @@ impl FreeTest {
             match v {
                 Verdict::Bound(d) if d > dd => out[i] = round_down(d),
                 _ => {
-                    self.stats.hits[i] += 1;
+                    if !point {
+                        self.stats.hits[i] += 1;
+                    }
                     if self.options.reorder && pos > 0 {
                         // Last-hit-first: the failing check moves to the front.
                         self.order[..=pos].rotate_right(1);
@@ -338,7 +376,6 @@ impl FreeTest {
                 }
             }
         }
-        self.stats.nodes_free += 1;
         Ok(true)
     }
 
@@ -504,9 +541,21 @@ impl FreeTest {
         a: &[Real],
         b: &[Real],
     ) -> Result<bool, SceneError> {
-        let n = self.dof;
         let delta = self.segment_delta(a, b)?;
+        self.probe_segment(scene, a, &delta, &[false; MAX_CHECKS])
+    }
+
+    /// [`FreeTest::segment_probe`] of `a + t·δ`, leaving out the checks marked `skip`.
+    fn probe_segment(
+        &mut self,
+        scene: &mut Scene<'_, '_, '_>,
+        a: &[Real],
+        delta: &[Real; MAX_DOF],
+        skip: &[bool; MAX_CHECKS],
+    ) -> Result<bool, SceneError> {
+        let n = self.dof;
         let longest = (0..self.checks.len())
+            .filter(|&i| !skip[i])
             .map(|i| self.motion(i, &delta[..n]))
             .fold(0.0, Real::max);
         let probes = PROBE_T.len().min((longest / PROBE_SPACING) as usize);
@@ -515,11 +564,25 @@ impl FreeTest {
             for j in 0..n {
                 q[j] = a[j] + pt * delta[j];
             }
-            if !self.probe(scene, &q[..n])? {
+            if !self.probe(scene, &q[..n], skip)? {
                 return Ok(false);
             }
         }
         Ok(true)
+    }
+
+    /// The contact-only test of [`FreeTest::segment_probe`] at one configuration: `false` when
+    /// some check touches or collides at `q` (proof that `q` is not free); `true` proves
+    /// nothing beyond a clearance above [`SEGMENT_CLEARANCE`].
+    pub fn point_probe(
+        &mut self,
+        scene: &mut Scene<'_, '_, '_>,
+        q: &[Real],
+    ) -> Result<bool, SceneError> {
+        if q.len() != self.dof || q.iter().any(|x| !x.is_finite()) {
+            return Err(SceneError::BadConfiguration);
+        }
+        self.probe(scene, q, &[false; MAX_CHECKS])
     }
 
     fn segment_delta(&self, a: &[Real], b: &[Real]) -> Result<[Real; MAX_DOF], SceneError> {
@@ -546,25 +609,54 @@ impl FreeTest {
         a: &[Real],
         b: &[Real],
     ) -> Result<bool, SceneError> {
-        // Fast rejection first: a few interior samples tested for contact only, with the
-        // failing check first. The verified advancement below decides every segment it lets
-        // through.
-        if !self.segment_probe(scene, a, b)? {
-            return Ok(false);
-        }
+        self.segment_free_between(scene, a, b, None, None)
+    }
+
+    /// [`FreeTest::segment_free`] with lower bounds of the check distances known at its ends
+    /// (a node's buffer, [`FreeTest::point_free`]'s output; `None`: unknown). Every point of
+    /// the segment is within motion `M_i` of both ends, so a check whose bound at an end
+    /// exceeds `M_i + 2ε` holds on the whole segment and is not computed; the others are
+    /// decided as in `segment_free`, with the same answer for any valid bounds (a bound only
+    /// removes work whose outcome it proves).
+    pub fn segment_free_between(
+        &mut self,
+        scene: &mut Scene<'_, '_, '_>,
+        a: &[Real],
+        b: &[Real],
+        at_a: Option<&[f32]>,
+        at_b: Option<&[f32]>,
+    ) -> Result<bool, SceneError> {
         let n = self.dof;
         let m = self.checks.len();
         let delta = self.segment_delta(a, b)?;
+        if at_a.is_some_and(|d| d.len() < m) || at_b.is_some_and(|d| d.len() < m) {
+            return Err(SceneError::BadConfiguration);
+        }
         // Per check `i`: `M_i`, the motion bound of the whole segment; `cov[i]`, the parameter
         // up to which the check is verified (`[0, cov[i]]`; negative: nothing yet); `rad[i]`,
         // the radius its last distance certified. A distance `L` computed at `q(t)` certifies
         // the check on `[t − r, t + r]`, `r = (L − ε)/M_i` (the motion within stays below the
         // clearance); it extends the verified prefix when `t − r ≤ cov[i]`.
         let mut full = [0.0; MAX_CHECKS];
-        for (i, f) in full.iter_mut().enumerate().take(m) {
-            *f = self.motion(i, &delta[..n]);
-        }
         let mut cov = [-1.0 as Real; MAX_CHECKS];
+        let mut known = [false; MAX_CHECKS];
+        for i in 0..m {
+            full[i] = self.motion(i, &delta[..n]);
+            let bound = |d: Option<&[f32]>| d.map_or(0.0, |d| d[i] as Real);
+            let end = bound(at_a).max(bound(at_b));
+            if end - full[i] > 2.0 * SEGMENT_CLEARANCE {
+                known[i] = true;
+                // Beyond the end, so no sample computes it.
+                cov[i] = 2.0;
+                self.stats.skipped += 1;
+            }
+        }
+        // Fast rejection first: a few interior samples tested for contact only, with the
+        // failing check first. The verified advancement below decides every segment it lets
+        // through.
+        if !self.probe_segment(scene, a, &delta, &known)? {
+            return Ok(false);
+        }
         let mut rad = [0.0 as Real; MAX_CHECKS];
         // Samples are placed `look` beyond the least verified prefix (a fraction `frac` of
         // that check's last radius), so one distance covers ground on both sides; a sample
@@ -630,11 +722,19 @@ impl FreeTest {
 
     /// `false` when some check touches or collides at `q` (a contact-only query, cheapest
     /// check order first; a failing check moves to the front).
-    fn probe(&mut self, scene: &mut Scene<'_, '_, '_>, q: &[Real]) -> Result<bool, SceneError> {
+    fn probe(
+        &mut self,
+        scene: &mut Scene<'_, '_, '_>,
+        q: &[Real],
+        skip: &[bool; MAX_CHECKS],
+    ) -> Result<bool, SceneError> {
         scene.stage_configuration(q)?;
         self.stats.placements += 1;
         for pos in 0..self.checks.len() {
             let i = self.order[pos] as usize;
+            if skip[i] {
+                continue;
+            }
             self.stats.computed += 1;
             match self.query(scene, i, 2.0 * SEGMENT_CLEARANCE) {
                 Verdict::Bound(d) if d > SEGMENT_CLEARANCE => {}
@@ -1050,6 +1150,57 @@ mod tests {
             !ft.node_free(&mut scene, &inside, None, &mut buf[..m])
                 .unwrap()
         );
+    }
+
+    /// `point_free` agrees with the flat exact reference, and a segment checked with the end
+    /// bounds `point_free` established gives `segment_free`'s answer with fewer computations;
+    /// a free answer is collision-free under dense sampling with the flat reference.
+    #[test]
+    fn end_bounds_change_no_segment_answer() {
+        let robot = builtin::robot_model(Model::Puma260).unwrap();
+        let mut objs = boxes();
+        let mut nodes = [Node::EMPTY; nodes_needed(3)];
+        let cell = Class::new(&mut objs, &mut nodes).unwrap();
+        let mut parts = RobotParts::new(&robot).unwrap();
+        let mut scene = Scene::new(&robot, &mut parts, &cell).unwrap();
+        let mut ft = FreeTest::new(&scene, &[0.05; 6], FreeTestOptions::default()).unwrap();
+        let m = ft.check_count();
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let (mut agreed, mut free_segments, mut saved) = (0, 0, 0i64);
+        while agreed < 120 {
+            let a = random_q(&mut rng, &robot);
+            let mut b = a;
+            for x in b.iter_mut() {
+                *x += rng.random_range(-0.3..0.3);
+            }
+            let (mut da, mut db) = ([0.0f32; MAX_CHECKS], [0.0f32; MAX_CHECKS]);
+            let fa = ft.point_free(&mut scene, &a, None, &mut da).unwrap();
+            assert_eq!(fa, flat_free(&robot, &a), "point_free at {a:?}");
+            let fb = ft.point_free(&mut scene, &b, None, &mut db).unwrap();
+            if !(fa && fb) {
+                continue;
+            }
+            let c0 = ft.stats.computed;
+            let plain = ft.segment_free(&mut scene, &a, &b).unwrap();
+            let c1 = ft.stats.computed;
+            let bounded = ft
+                .segment_free_between(&mut scene, &a, &b, Some(&da[..m]), Some(&db[..m]))
+                .unwrap();
+            let c2 = ft.stats.computed;
+            assert_eq!(plain, bounded, "{a:?} -> {b:?}");
+            saved += (c1 - c0) as i64 - (c2 - c1) as i64;
+            agreed += 1;
+            if bounded {
+                free_segments += 1;
+                for k in 0..=200 {
+                    let t = k as Real / 200.0;
+                    let q: [Real; 6] = core::array::from_fn(|j| a[j] + t * (b[j] - a[j]));
+                    assert!(flat_free(&robot, &q), "{a:?} -> {b:?} at t = {t}");
+                }
+            }
+        }
+        assert!(free_segments > 20, "only {free_segments} free segments");
+        assert!(saved > 0, "the bounds saved {saved} computations");
     }
 
     #[test]

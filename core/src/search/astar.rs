@@ -282,6 +282,9 @@ pub(super) struct Search<'s, 'a, 'b, 'c, 'm> {
     pub max_step: u32,
     pub out: Outcome,
     pub rng: Rng,
+    /// Which segment of a via point is decided first: the target's side (`true`) or the
+    /// expanded node's; the last one that failed goes first.
+    pub via_far_first: bool,
     /// `dists[0]`: the bounds of the node being tested; `dists[1]`: the expanded node's.
     pub dists: [[f32; MAX_CHECKS]; 2],
     /// The bounds of a successor tested or certified from the expanded node.
@@ -320,6 +323,7 @@ impl<'s, 'a, 'b, 'c, 'm> Search<'s, 'a, 'b, 'c, 'm> {
             max_step,
             out: Outcome::default(),
             rng: Rng(0x9e37_79b9_7f4a_7c15),
+            via_far_first: true,
             dists: [[0.0; MAX_CHECKS]; 2],
             buf: [0.0; MAX_CHECKS],
         }
@@ -432,8 +436,15 @@ impl<'s, 'a, 'b, 'c, 'm> Search<'s, 'a, 'b, 'c, 'm> {
                     continue;
                 }
                 if tight {
-                    // Joined by a verified segment only: nothing to buffer.
-                    self.dists[0][..m].fill(0.0);
+                    // Joined by a verified segment only; its point distances buffer the
+                    // moves out of it (snap() found it free: the test passes again).
+                    let q = self.cx.grid.config(&k);
+                    if !self
+                        .ft
+                        .point_free(self.scene, &q, None, &mut self.dists[0][..m])?
+                    {
+                        self.dists[0][..m].fill(0.0);
+                    }
                 } else {
                     // Recompute the root's buffer (snap() tested it, but its buffer was
                     // reused); the test is deterministic, so it passes again.

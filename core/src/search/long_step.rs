@@ -78,10 +78,13 @@ impl Search<'_, '_, '_, '_, '_> {
                 if mz.state == State::Unchecked {
                     // z's own move from its parent is certified by z's box (which the carried
                     // bounds prove) unless the parent is tight.
-                    if self.arena.meta(mz.parent).tight && !self.joined(mz.parent, z, dir)? {
+                    // (Its bounds first: the carried ones, which the segment check reads.)
+                    self.arena.set_distances(z, &self.buf[..m]);
+                    if self.arena.meta(mz.parent).tight
+                        && !self.joined(mz.parent, z, dir.other())?
+                    {
                         return Ok(false);
                     }
-                    self.arena.set_distances(z, &self.buf[..m]);
                     self.arena.set_state(z, State::FreeOpen);
                 }
                 self.out.found(dir, x, Some(z));

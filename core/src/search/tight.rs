@@ -15,6 +15,8 @@
 //! [`PlanOptions::tight`]: crate::search::PlanOptions::tight
 
 use super::arena::{Meta, State};
+use crate::collision::MAX_CHECKS;
+use crate::kinematics::{Joints, MAX_DOF};
 
 /// A node below the margin re-enters OPEN this many steps of `h` behind its place: far enough
 /// that the cells of `ptp-bench` never verify a tight move (4 changed three tasks and cost up
@@ -49,23 +51,20 @@ impl Search<'_, '_, '_, '_, '_> {
         let kp = self.arena.coords(mx.parent);
         let qp = grid.config(&kp);
         let mp = self.arena.meta(mx.parent);
+        let mut delta = [0.0; MAX_DOF];
+        for j in 0..grid.n {
+            delta[j] = qx[j] - qp[j];
+        }
+        let (out, pbuf) = self.dists.split_at_mut(1);
+        let (out, pbuf) = (&mut out[0][..m], &mut pbuf[0][..m]);
+        self.arena.distances(mx.parent, pbuf);
         // A deferred node (tight while unchecked) failed the margin when first popped.
-        let margin = !mx.tight && {
-            let mut delta = [0.0; crate::kinematics::MAX_DOF];
-            for j in 0..grid.n {
-                delta[j] = qx[j] - qp[j];
-            }
-            let (out, pbuf) = self.dists.split_at_mut(1);
-            self.arena.distances(mx.parent, &mut pbuf[0][..m]);
-            self.ft.node_free(
-                self.scene,
-                &qx,
-                Some((&pbuf[0][..m], &delta[..grid.n])),
-                &mut out[0][..m],
-            )?
-        };
+        let margin = !mx.tight
+            && self
+                .ft
+                .node_free(self.scene, &qx, Some((pbuf, &delta[..grid.n])), out)?;
         if margin && !mp.tight {
-            self.arena.set_distances(x, &self.dists[0][..m]);
+            self.arena.set_distances(x, out);
             return Ok(true);
         }
         if self.cx.options.tight && !margin && !mx.tight {
@@ -82,14 +81,20 @@ impl Search<'_, '_, '_, '_, '_> {
             self.push(Direction::from_index(mx.dir), x);
             return Ok(false);
         }
-        if !self.cx.options.tight || (!margin && !self.ft.segment_free(self.scene, &qx, &qx)?) {
+        if !self.cx.options.tight
+            || (!margin
+                && !self
+                    .ft
+                    .point_free(self.scene, &qx, Some((pbuf, &delta[..grid.n])), out)?)
+        {
             self.arena.set_state(x, State::Colliding);
             self.stats.colliding += 1;
             return Ok(false);
         }
         self.stats.tight_moves += 1;
         let dir = Direction::from_index(mx.dir);
-        if !self.segment(dir, &qp, &qx)? {
+        let (at_p, at_x) = (copy(pbuf), copy(out));
+        if !self.segment(dir, (&qp, &at_p[..m]), (&qx, &at_x[..m]))? {
             self.arena.set_meta(
                 x,
                 Meta {
@@ -101,11 +106,9 @@ impl Search<'_, '_, '_, '_, '_> {
             self.stats.colliding += 1;
             return Ok(false);
         }
-        if margin {
-            self.arena.set_distances(x, &self.dists[0][..m]);
-        } else {
-            self.arena
-                .set_distances(x, &[0.0; crate::collision::MAX_CHECKS][..m]);
+        // The bounds at x (point distances when tight) buffer its successors' tests.
+        self.arena.set_distances(x, &at_x[..m]);
+        if !margin {
             self.arena.set_tight(x);
             self.stats.tight_nodes += 1;
         }
@@ -140,12 +143,29 @@ impl Search<'_, '_, '_, '_, '_> {
         }
         let grid = &self.cx.grid;
         let qz = grid.config(&self.arena.coords(z));
-        if !margin && !self.ft.segment_free(self.scene, &qz, &qz)? {
-            // Still in OPEN: popped later, it is skipped.
-            self.arena.set_state(z, State::Colliding);
-            self.stats.colliding += 1;
-            return Ok(false);
+        if !margin {
+            // The bounds at z from x's buffer (successors' tests read `self.buf`).
+            let qx = grid.config(&self.arena.coords(x));
+            let mut delta = [0.0; MAX_DOF];
+            for j in 0..grid.n {
+                delta[j] = qz[j] - qx[j];
+            }
+            let px = copy(&self.dists[1][..m]);
+            if !self.ft.point_free(
+                self.scene,
+                &qz,
+                Some((&px[..m], &delta[..grid.n])),
+                &mut self.buf[..m],
+            )? {
+                // Still in OPEN: popped later, it is skipped.
+                self.arena.set_state(z, State::Colliding);
+                self.stats.colliding += 1;
+                return Ok(false);
+            }
         }
+        // z's bounds, read by the segment checks below; a failed join leaves z unchecked, and
+        // its own pop rewrites them.
+        self.arena.set_distances(z, &self.buf[..m]);
         let dir = Direction::from_index(mx.dir);
         // z's move from its parent; left unchecked when it fails (its own pop decides it).
         if (!margin || pz_tight) && !self.joined(mz.parent, z, dir.other())? {
@@ -154,11 +174,7 @@ impl Search<'_, '_, '_, '_, '_> {
         if (!margin || mx.tight) && !self.joined(x, z, dir)? {
             return Ok(false);
         }
-        if margin {
-            self.arena.set_distances(z, &self.buf[..m]);
-        } else {
-            self.arena
-                .set_distances(z, &[0.0; crate::collision::MAX_CHECKS][..m]);
+        if !margin {
             self.arena.set_tight(z);
             self.stats.tight_nodes += 1;
         }
@@ -166,27 +182,36 @@ impl Search<'_, '_, '_, '_, '_> {
         Ok(true)
     }
 
-    /// The move between nodes `a` (of direction `dir`) and `b` verified as a segment.
+    /// The move between nodes `a` (of direction `dir`) and `b` verified as a segment, with the
+    /// bounds both have stored (both are free: admitted, or tested by the caller).
     pub(super) fn joined(&mut self, a: u32, b: u32, dir: Direction) -> Result<bool, PlanError> {
+        let m = self.cx.m;
         let grid = &self.cx.grid;
         let qa = grid.config(&self.arena.coords(a));
         let qb = grid.config(&self.arena.coords(b));
+        let (mut da, mut db) = ([0.0; MAX_CHECKS], [0.0; MAX_CHECKS]);
+        self.arena.distances(a, &mut da[..m]);
+        self.arena.distances(b, &mut db[..m]);
         self.stats.tight_moves += 1;
-        self.segment(dir, &qa, &qb)
+        self.segment(dir, (&qa, &da[..m]), (&qb, &db[..m]))
     }
 
-    /// The segment from `a` (on the side of direction `dir`'s roots) to `b`, checked start side
-    /// first whichever direction asks (one answer for the same move).
+    /// The segment from `a` (on the side of direction `dir`'s roots) to `b`, each with the
+    /// lower bounds known there, checked start side first whichever direction asks (one
+    /// answer for the same move).
     fn segment(
         &mut self,
         dir: Direction,
-        a: &crate::kinematics::Joints,
-        b: &crate::kinematics::Joints,
+        a: (&Joints, &[f32]),
+        b: (&Joints, &[f32]),
     ) -> Result<bool, PlanError> {
-        Ok(match dir {
-            Direction::Forward => self.ft.segment_free(self.scene, a, b)?,
-            Direction::Backward => self.ft.segment_free(self.scene, b, a)?,
-        })
+        let (s, e) = match dir {
+            Direction::Forward => (a, b),
+            Direction::Backward => (b, a),
+        };
+        Ok(self
+            .ft
+            .segment_free_between(self.scene, s.0, e.0, Some(s.1), Some(e.1))?)
     }
 
     /// Blocked node `z` generated again, from `x`: it re-enters OPEN unchecked as a node of
@@ -207,4 +232,11 @@ impl Search<'_, '_, '_, '_, '_> {
         );
         self.push(Direction::from_index(mx.dir), z);
     }
+}
+
+/// A copy of a bounds buffer (so the free test can read it while the search's are borrowed).
+fn copy(d: &[f32]) -> [f32; MAX_CHECKS] {
+    let mut c = [0.0; MAX_CHECKS];
+    c[..d.len()].copy_from_slice(d);
+    c
 }

@@ -88,18 +88,37 @@ impl Search<'_, '_, '_, '_, '_> {
             let qt = *self.cx.target_q(dir, t);
             let v = via_point(&mut self.rng, &self.cx.grid, &qf, &qt);
             self.stats.via_attempts += 1;
-            // Start side first in both segments.
-            let (s1, s2) = match dir {
+            // Start side first in both segments; the side whose segment failed last decided
+            // first (the weld of grasp-bench fails on the target's side, TRAP's cage on the
+            // node's).
+            let (near, far) = match dir {
                 Direction::Forward => ((qf, v), (v, qt)),
-                Direction::Backward => ((qt, v), (v, qf)),
+                Direction::Backward => ((v, qf), (qt, v)),
+            };
+            let (first, second) = if self.via_far_first {
+                (far, near)
+            } else {
+                (near, far)
             };
             let ft = &mut *self.ft;
             let scene = &mut *self.scene;
-            if ft.segment_probe(scene, &s1.0, &s1.1)?
-                && ft.segment_probe(scene, &s2.0, &s2.1)?
-                && ft.segment_free(scene, &s1.0, &s1.1)?
-                && ft.segment_free(scene, &s2.0, &s2.1)?
-            {
+            if !ft.point_probe(scene, &v)? {
+                continue;
+            }
+            let free = if !ft.segment_probe(scene, &first.0, &first.1)? {
+                false
+            } else if !ft.segment_probe(scene, &second.0, &second.1)? {
+                self.via_far_first = !self.via_far_first;
+                false
+            } else if !ft.segment_free(scene, &first.0, &first.1)? {
+                false
+            } else if !ft.segment_free(scene, &second.0, &second.1)? {
+                self.via_far_first = !self.via_far_first;
+                false
+            } else {
+                true
+            };
+            if free {
                 self.stats.via = true;
                 self.stats.connected = true;
                 self.out.found(dir, from, None);
