@@ -71,7 +71,8 @@ pub(crate) struct Meta {
     /// The start (forward) or goal (backward) the node descends from.
     pub root: u8,
     /// Free, but only as a configuration: it failed the half-cell margin, so the moves to and
-    /// from it are verified segments, not certified by its box (it buffers no distances).
+    /// from it are verified segments, not certified by its box (its buffer holds the bounds of
+    /// its configuration alone).
     pub tight: bool,
     /// With [`State::Colliding`]: the configuration is free but the move from its parent is
     /// not, so another neighbour may generate it again.

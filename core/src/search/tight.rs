@@ -4,10 +4,13 @@
 //! (several millimetres for the distal links at `Δx_max` = 1 cm). A grasp, a weld or an
 //! insertion ends closer to the part than that, and narrow passages (a gripper entering a shelf,
 //! a gun between flanges) have no node that passes it. With the option on, a node that fails
-//! the margin is still taken when its **configuration** is free: such a *tight* node buffers no
-//! distances, and every move to or from it is verified by
-//! [`FreeTest::segment_free`](crate::collision::FreeTest::segment_free) (conservative
-//! advancement with the exact distances, never sampling) instead of being certified by the
+//! the margin is still taken when its **configuration** is free: such a *tight* node buffers the
+//! distance bounds of its configuration alone
+//! ([`FreeTest::point_free`](crate::collision::FreeTest::point_free)), and every move to or from
+//! it is verified by
+//! [`FreeTest::segment_free_between`](crate::collision::FreeTest::segment_free_between)
+//! (conservative advancement with the exact distances, never sampling; a check that the bounds
+//! at an end prove for the whole move is not computed) instead of being certified by the
 //! boxes. A node whose move from its parent fails is *blocked*: another neighbour may generate
 //! it again (each neighbour at most once, as each is expanded once). Terminals join a tight
 //! corner the same way ([`super::terminal::snap`]).
