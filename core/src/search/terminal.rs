@@ -113,8 +113,72 @@ pub(super) fn snap(
                 return Ok((k, true));
             }
         }
+        // Every corner collides or cannot be reached (a weld gun round a flange): the nodes
+        // one cell further out, nearest first.
+        if let Some(k) = ring(scene, ft, grid, q, &lo, &frac)? {
+            let margin = ft.node_free(scene, &grid.config(&k), None, buf)?;
+            return Ok((k, !margin));
+        }
     }
     Err(PlanError::NotConnectable(t))
+}
+
+/// Nodes of [`ring`] tried, nearest first.
+const RING_TRIES: usize = 64;
+
+/// The nearest of the nodes `lo_j − 1 … lo_j + 2` around the terminal's cell (its corners
+/// excluded: [`snap`] tried them) that a verified segment from `q` reaches; at most
+/// [`RING_TRIES`] are tried.
+fn ring(
+    scene: &mut Scene<'_, '_, '_>,
+    ft: &mut FreeTest,
+    grid: &Grid,
+    q: &Joints,
+    lo: &[u16; MAX_DOF],
+    frac: &[Real; MAX_DOF],
+) -> Result<Option<GridNode>, PlanError> {
+    let n = grid.n;
+    // The nearest RING_TRIES offsets (digit j of `c` in base 4: offset −1 … 2 of joint j),
+    // kept sorted by (distance, index): deterministic.
+    let mut best: heapless::Vec<(Real, u32), RING_TRIES> = heapless::Vec::new();
+    for c in 0..(1usize << (2 * n)) {
+        let mut d = 0.0;
+        let mut corner = true;
+        let mut inside = true;
+        for j in 0..n {
+            let o = ((c >> (2 * j)) & 3) as i32 - 1;
+            corner &= o == 0 || o == 1;
+            let kj = lo[j] as i32 + o;
+            inside &= kj >= 0 && kj <= grid.count[j] as i32;
+            let x = o as Real - frac[j];
+            d += x * x;
+        }
+        if corner || !inside {
+            continue;
+        }
+        let e = (d, c as u32);
+        let at = best
+            .iter()
+            .position(|b| e.0.total_cmp(&b.0).then(e.1.cmp(&b.1)).is_lt())
+            .unwrap_or(best.len());
+        if at == RING_TRIES {
+            continue;
+        }
+        if best.is_full() {
+            best.pop();
+        }
+        let _ = best.insert(at, e);
+    }
+    for &(_, c) in &best {
+        let mut k = [0u16; MAX_DOF];
+        for j in 0..n {
+            k[j] = (lo[j] as i32 + ((c as usize >> (2 * j)) & 3) as i32 - 1) as u16;
+        }
+        if ft.segment_free(scene, q, &grid.config(&k))? {
+            return Ok(Some(k));
+        }
+    }
+    Ok(None)
 }
 
 /// The first start/goal pair, nearest (Euclidean in joint space, ties by index) first, whose
