@@ -412,7 +412,8 @@ typedef struct mgp_quat {
 } mgp_quat;
 
 // A rigid transform: rotate by `orientation`, then translate by `position`. Inputs must have a
-// unit quaternion (norm within 1e-6 of 1; it is renormalized); outputs have `w >= 0`. The
+// unit quaternion (norm within 1e-6 of 1; it is renormalized unless already unit to rounding,
+// squared norm within 8 ulp of 1); outputs have `w >= 0`. The
 // identity is `{{0, 0, 0}, {1, 0, 0, 0}}`.
 typedef struct mgp_pose {
   // Translation (metres).

@@ -6,7 +6,7 @@
 //! the hierarchy instead. A pair that does not converge is an error
 //! (`MGP_STATUS_ERR_NO_CONVERGENCE`), never a distance that cannot be vouched for.
 
-use crate::guard::{self, Res};
+use crate::guard::{self, Handle, Res};
 use crate::robot::{RobotHandle, mgp_robot, robot_error};
 use crate::scene::{
     MGP_NO_ID, Obstacle, SceneHandle, ShapeHandle, geometry_error, mgp_scene, mgp_shape,
@@ -172,6 +172,42 @@ pub unsafe extern "C" fn mgp_distance_shapes(
 /// `pose_a`, `pose_b` NULL or valid for reading; `out` NULL or valid for writing.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn mgp_shape_distance(
+    a: *const mgp_shape_handle,
+    pose_a: *const mgp_pose,
+    b: *const mgp_shape_handle,
+    pose_b: *const mgp_pose,
+    out: *mut mgp_distance_result,
+) -> mgp_status {
+    // The fast path does the checks safety needs and builds no message; any failure (or
+    // panic) re-runs the call on the checked path, which finds the same failure and reports
+    // it with its details. Both take no lock.
+    let fast = || -> Option<(&ShapeHandle, mgp_distance_result)> {
+        let sa = guard::peek(a.cast::<ShapeHandle>())?;
+        let sb = guard::peek(b.cast::<ShapeHandle>())?;
+        if !guard::out_ok(out) {
+            return None;
+        }
+        // SAFETY: caller contract.
+        let pa = unsafe { guard::peek_read(pose_a) }?.try_iso()?;
+        // SAFETY: caller contract.
+        let pb = unsafe { guard::peek_read(pose_b) }?.try_iso()?;
+        let s = distance(&sa.shape, &pa, &sb.shape, &pb).ok()?;
+        Some((sa, mgp_distance_result::from_separation(&s, 0, 0)))
+    };
+    if let Ok(Some((sa, r))) = std::panic::catch_unwind(fast) {
+        // SAFETY: checked by `out_ok`; writable by the caller's contract.
+        unsafe { out.write(r) };
+        guard::succeeded(sa.header());
+        return mgp_status::Ok;
+    }
+    // SAFETY: forwarded caller contract.
+    unsafe { shape_distance_checked(a, pose_a, b, pose_b, out) }
+}
+
+/// `mgp_shape_distance` with every check named: the path of calls that fail.
+#[cold]
+#[inline(never)]
+unsafe fn shape_distance_checked(
     a: *const mgp_shape_handle,
     pose_a: *const mgp_pose,
     b: *const mgp_shape_handle,

@@ -23,7 +23,7 @@
 use crate::status::mgp_status;
 // Renamed: cbindgen takes any `String` for std's (and fails on the generic one).
 use core::ffi::{CStr, c_char, c_void};
-use core::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use core::sync::atomic::{AtomicBool, AtomicPtr, AtomicU64, AtomicUsize, Ordering};
 use heapless::String as FixedString;
 use std::cell::Cell;
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -113,6 +113,7 @@ impl Header {
     pub(crate) fn changed(&self) {
         self.generation.fetch_add(1, Ordering::AcqRel);
     }
+    #[inline]
     fn set_error(&self, m: Option<&Message>) {
         if m.is_none() && !self.has_error.load(Ordering::Acquire) {
             return;
@@ -142,6 +143,12 @@ pub(crate) trait Handle {
 
 // ------------------------------------------------------------------------------------------
 // The registry: slots of (generation, type, address); handles are (index, generation) tokens.
+//
+// Lookups (every call) take no lock: a slot's state (generation and type) is one atomic word,
+// published with Release after its address, read with Acquire. Slots live in chunks that are
+// allocated once and never moved or freed (chunk k holds `FIRST_CHUNK << k` slots), so a
+// lookup reads a slot while another thread adds a chunk. Creating and freeing handles (rare)
+// take the allocation lock, which guards the free list and the slot count.
 
 /// Bits of a token for the slot index (`index + 1`), the rest for the generation.
 const INDEX_BITS: u32 = usize::BITS / 2;
@@ -152,122 +159,228 @@ const MAX_GENERATION: usize = (1usize << (usize::BITS - INDEX_BITS)) - 1;
 const MAX_SLOTS: usize = (1usize << INDEX_BITS) - 1;
 /// No free slot.
 const NONE: usize = usize::MAX;
+/// Bits of a slot's state for the type (`Kind` code, 0 when free); the generation above them.
+const KIND_BITS: u32 = 3;
+/// The first chunk's slot count is `1 << FIRST_CHUNK_BITS`; each next chunk doubles it.
+const FIRST_CHUNK_BITS: u32 = 6;
+/// Chunks enough for `MAX_SLOTS` slots (`2^(CHUNKS + FIRST_CHUNK_BITS) - 2^FIRST_CHUNK_BITS`).
+const CHUNKS: usize = (INDEX_BITS + 1 - FIRST_CHUNK_BITS) as usize;
 
-#[derive(Debug, Clone, Copy)]
-struct Slot {
-    /// Starts at 1 (so no token is 0 or a small integer), bumped by every release.
-    generation: usize,
-    /// The live object's type; `None` when free.
-    kind: Option<Kind>,
-    /// The live object's address.
-    addr: usize,
-    /// The next free slot while this one is free (an intrusive list: releasing never
-    /// allocates).
-    next_free: usize,
+impl Kind {
+    fn code(self) -> usize {
+        self as usize + 1
+    }
+    fn from_code(c: usize) -> Option<Kind> {
+        Some(match c {
+            1 => Kind::Robot,
+            2 => Kind::Scene,
+            3 => Kind::Planner,
+            4 => Kind::Mtp,
+            5 => Kind::SceneFile,
+            6 => Kind::Shape,
+            _ => return None,
+        })
+    }
 }
 
-struct Registry {
-    slots: Vec<Slot>,
+#[derive(Debug, Default)]
+struct Slot {
+    /// `generation << KIND_BITS | kind code`. While free the generation is the next one to
+    /// issue (0 in a new slot means 1, so no token is 0 or a small integer) and the code 0.
+    state: AtomicUsize,
+    /// The live object's address (written before `state` publishes it).
+    addr: AtomicUsize,
+    /// The next free slot while this one is free (an intrusive list: releasing never
+    /// allocates); only touched under the allocation lock.
+    next_free: AtomicUsize,
+}
+
+/// What the allocation lock guards.
+struct Alloc {
+    /// Slots handed out so far (free or live); the first `len` slots exist.
+    len: usize,
+    /// The head of the free list.
     free: usize,
 }
 
-/// Live handles. A `Mutex` because the critical sections are an index and a compare;
-/// separate handles stay independent apart from this lookup.
-static REGISTRY: Mutex<Registry> = Mutex::new(Registry {
-    slots: Vec::new(),
-    free: NONE,
-});
-
-fn registry() -> std::sync::MutexGuard<'static, Registry> {
-    // A panic while the lock is held cannot leave the table inconsistent (each update is a
-    // single slot write after any allocation).
-    REGISTRY.lock().unwrap_or_else(|e| e.into_inner())
+struct Registry {
+    chunks: [AtomicPtr<Slot>; CHUNKS],
+    alloc: Mutex<Alloc>,
 }
+
+/// Live handles.
+static REGISTRY: Registry = Registry::new();
 
 fn token(index: usize, generation: usize) -> usize {
     (generation << INDEX_BITS) | (index + 1)
 }
 
+/// Chunk and offset of slot `index`.
+fn locate(index: usize) -> (usize, usize) {
+    let j = index + (1 << FIRST_CHUNK_BITS);
+    let high = usize::BITS - 1 - j.leading_zeros();
+    ((high - FIRST_CHUNK_BITS) as usize, j - (1 << high))
+}
+
 impl Registry {
-    /// The slot of a live `token` of type `kind`.
-    fn find(&self, token: usize, kind: Option<Kind>) -> Option<usize> {
+    const fn new() -> Registry {
+        Registry {
+            chunks: [const { AtomicPtr::new(core::ptr::null_mut()) }; CHUNKS],
+            alloc: Mutex::new(Alloc { len: 0, free: NONE }),
+        }
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, Alloc> {
+        // A panic while the lock is held cannot leave the table inconsistent (each update is
+        // a single slot write after any allocation).
+        self.alloc.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Slot `index`, if its chunk exists.
+    #[inline]
+    fn slot(&self, index: usize) -> Option<&Slot> {
+        let (k, offset) = locate(index);
+        let chunk = self.chunks.get(k)?.load(Ordering::Acquire);
+        if chunk.is_null() {
+            return None;
+        }
+        // SAFETY: a non-NULL chunk pointer is a leaked `Box<[Slot]>` of `1 << (k +
+        // FIRST_CHUNK_BITS)` slots (`offset` is below that by `locate`), never freed while
+        // the registry lives (the static one lives for ever).
+        Some(unsafe { &*chunk.add(offset) })
+    }
+
+    /// The type and address of the live `token` of type `kind` (any type for `None`), without
+    /// a lock.
+    #[inline]
+    fn find(&self, token: usize, kind: Option<Kind>) -> Option<(Kind, usize)> {
         let index = (token & MAX_SLOTS).checked_sub(1)?;
-        let s = self.slots.get(index)?;
-        let live = s.kind.is_some() && (kind.is_none() || s.kind == kind);
-        (live && token >> INDEX_BITS == s.generation).then_some(index)
+        let state = self.slot(index)?.state.load(Ordering::Acquire);
+        let k = Kind::from_code(state & ((1 << KIND_BITS) - 1))?;
+        let live = state >> KIND_BITS == token >> INDEX_BITS && kind.is_none_or(|w| w == k);
+        // Relaxed: the address was written before the Release store of `state` read above.
+        // It changes only after this token is freed (the caller's contract: not during a
+        // call that uses it).
+        live.then(|| {
+            (
+                k,
+                self.slot(index)
+                    .map_or(0, |s| s.addr.load(Ordering::Relaxed)),
+            )
+        })
+    }
+
+    /// Makes sure slot `index` exists (allocating its chunk); false when out of memory.
+    fn grow_to(&self, index: usize) -> bool {
+        let (k, _) = locate(index);
+        if !self.chunks[k].load(Ordering::Acquire).is_null() {
+            return true;
+        }
+        let n = 1usize << (k as u32 + FIRST_CHUNK_BITS);
+        let mut v: Vec<Slot> = Vec::new();
+        if v.try_reserve_exact(n).is_err() {
+            return false;
+        }
+        v.resize_with(n, Slot::default);
+        let chunk = Box::into_raw(v.into_boxed_slice()).cast::<Slot>();
+        self.chunks[k].store(chunk, Ordering::Release);
+        true
     }
 
     /// A new token for the object at `addr`; `None` when no slot can be had.
-    fn insert(&mut self, addr: usize, kind: Kind) -> Option<usize> {
-        let index = if self.free != NONE {
-            let i = self.free;
-            self.free = self.slots[i].next_free;
+    fn insert(&self, addr: usize, kind: Kind) -> Option<usize> {
+        let mut a = self.lock();
+        let index = if a.free != NONE {
+            let i = a.free;
+            a.free = self.slot(i)?.next_free.load(Ordering::Relaxed);
             i
         } else {
-            if self.slots.len() >= MAX_SLOTS || self.slots.try_reserve(1).is_err() {
+            if a.len >= MAX_SLOTS || !self.grow_to(a.len) {
                 return None;
             }
-            self.slots.push(Slot {
-                generation: 1,
-                kind: None,
-                addr: 0,
-                next_free: NONE,
-            });
-            self.slots.len() - 1
+            a.len += 1;
+            a.len - 1
         };
-        let s = &mut self.slots[index];
-        s.kind = Some(kind);
-        s.addr = addr;
-        Some(token(index, s.generation))
+        let s = self.slot(index)?;
+        let generation = (s.state.load(Ordering::Relaxed) >> KIND_BITS).max(1);
+        s.addr.store(addr, Ordering::Relaxed);
+        s.state
+            .store(generation << KIND_BITS | kind.code(), Ordering::Release);
+        Some(token(index, generation))
     }
 
-    /// Frees slot `index`, returning the object's address.
-    fn remove(&mut self, index: usize) -> usize {
-        let s = &mut self.slots[index];
-        let addr = s.addr;
-        s.kind = None;
-        s.addr = 0;
-        if s.generation < MAX_GENERATION {
-            s.generation += 1;
-            s.next_free = self.free;
-            self.free = index;
+    /// Unregisters the live `token` of type `kind`, returning the object's address.
+    fn remove(&self, token: usize, kind: Kind) -> Option<usize> {
+        let mut a = self.lock();
+        let (_, addr) = self.find(token, Some(kind))?;
+        let index = (token & MAX_SLOTS) - 1;
+        let s = self.slot(index)?;
+        let generation = s.state.load(Ordering::Relaxed) >> KIND_BITS;
+        if generation < MAX_GENERATION {
+            s.state
+                .store((generation + 1) << KIND_BITS, Ordering::Release);
+            s.next_free.store(a.free, Ordering::Relaxed);
+            a.free = index;
+        } else {
+            // Retired: free (code 0) for ever, its last generation never issued again.
+            s.state.store(generation << KIND_BITS, Ordering::Release);
         }
-        addr
+        s.addr.store(0, Ordering::Relaxed);
+        Some(addr)
+    }
+
+    /// Whether a live object starts inside `[a, b)`.
+    fn live_within(&self, a: usize, b: usize) -> bool {
+        let alloc = self.lock();
+        (0..alloc.len).filter_map(|i| self.slot(i)).any(|s| {
+            s.state.load(Ordering::Acquire) & ((1 << KIND_BITS) - 1) != 0
+                && (a..b).contains(&s.addr.load(Ordering::Relaxed))
+        })
+    }
+}
+
+impl Drop for Registry {
+    fn drop(&mut self) {
+        for (k, c) in self.chunks.iter_mut().enumerate() {
+            let p = *c.get_mut();
+            if !p.is_null() {
+                let n = 1usize << (k as u32 + FIRST_CHUNK_BITS);
+                // SAFETY: made by `grow_to` from a boxed slice of `n` slots; freed once, here.
+                drop(unsafe { Box::from_raw(core::ptr::slice_from_raw_parts_mut(p, n)) });
+            }
+        }
     }
 }
 
 thread_local! {
-    // A `Copy` type: no destructor, so the first use on a thread registers nothing with libc.
-    static THREAD_ERROR: Cell<RawMessage> = const { Cell::new(RawMessage::EMPTY) };
-}
-
-/// A message as plain bytes (the thread's last error).
-#[derive(Clone, Copy)]
-struct RawMessage {
-    len: usize,
-    bytes: [u8; MESSAGE_CAPACITY],
-}
-
-impl RawMessage {
-    const EMPTY: RawMessage = RawMessage {
-        len: 0,
-        bytes: [0; MESSAGE_CAPACITY],
-    };
+    // `Copy` types: no destructor, so the first use on a thread registers nothing with libc.
+    // The length apart from the bytes, so that a success reads one word and writes nothing.
+    static THREAD_ERROR_LEN: Cell<usize> = const { Cell::new(0) };
+    static THREAD_ERROR: Cell<[u8; MESSAGE_CAPACITY]> = const { Cell::new([0; MESSAGE_CAPACITY]) };
 }
 
 fn set_thread_error(m: Option<&Message>) {
-    let mut raw = RawMessage::EMPTY;
-    if let Some(m) = m {
-        raw.len = m.len();
-        raw.bytes[..m.len()].copy_from_slice(m.as_bytes());
+    match m {
+        Some(m) => {
+            let mut raw = [0; MESSAGE_CAPACITY];
+            raw[..m.len()].copy_from_slice(m.as_bytes());
+            THREAD_ERROR.with(|e| e.set(raw));
+            THREAD_ERROR_LEN.with(|l| l.set(m.len()));
+        }
+        // The common case: nothing to clear, nothing written.
+        None => THREAD_ERROR_LEN.with(|l| {
+            if l.get() != 0 {
+                l.set(0)
+            }
+        }),
     }
-    THREAD_ERROR.with(|e| e.set(raw));
 }
 
 fn thread_error() -> Message {
+    let len = THREAD_ERROR_LEN.with(Cell::get);
     let raw = THREAD_ERROR.with(Cell::get);
     // Written from a `Message` (UTF-8, at most the capacity), so this never fails.
-    core::str::from_utf8(&raw.bytes[..raw.len])
+    core::str::from_utf8(&raw[..len.min(MESSAGE_CAPACITY)])
         .ok()
         .and_then(|s| Message::try_from(s).ok())
         .unwrap_or_default()
@@ -283,7 +396,7 @@ fn no_slot() -> Error {
 /// Moves `value` to the heap and registers it; returns the C handle (a token).
 pub(crate) fn register<T: Handle>(value: T) -> Res<*mut T> {
     let p = Box::into_raw(Box::new(value));
-    match registry().insert(p as usize, T::KIND) {
+    match REGISTRY.insert(p as usize, T::KIND) {
         Some(t) => Ok(t as *mut T),
         None => {
             // SAFETY: `p` came from `Box::into_raw` just now and was never handed out.
@@ -300,7 +413,7 @@ pub(crate) fn register<T: Handle>(value: T) -> Res<*mut T> {
 /// # Safety
 /// `p` must point to a live, initialized `T` that stays valid until [`release_with`] removes it.
 pub(crate) unsafe fn register_in_place<T: Handle>(p: *mut T) -> Res<*mut T> {
-    registry()
+    REGISTRY
         .insert(p as usize, T::KIND)
         .map(|t| t as *mut T)
         .ok_or_else(no_slot)
@@ -310,10 +423,7 @@ pub(crate) unsafe fn register_in_place<T: Handle>(p: *mut T) -> Res<*mut T> {
 /// already holds a planner or problem must not be initialized again).
 pub(crate) fn live_within(start: *const c_void, len: usize) -> bool {
     let (a, b) = (start as usize, (start as usize).saturating_add(len));
-    registry()
-        .slots
-        .iter()
-        .any(|s| s.kind.is_some() && (a..b).contains(&s.addr))
+    REGISTRY.live_within(a, b)
 }
 
 /// Unregisters and drops the handle `p`; NULL, unknown and already freed handles are ignored.
@@ -332,49 +442,90 @@ pub(crate) fn release_with<T: Handle>(p: *mut T, destroy: impl FnOnce(*mut T)) {
     if p.is_null() {
         return;
     }
-    let addr = {
-        let mut r = registry();
-        match r.find(p as usize, Some(T::KIND)) {
-            Some(i) => r.remove(i),
-            None => return,
-        }
+    let Some(addr) = REGISTRY.remove(p as usize, T::KIND) else {
+        return;
     };
     // A panicking destructor must not unwind into C.
     let _ = catch_unwind(AssertUnwindSafe(move || destroy(addr as *mut T)));
 }
 
-/// The object behind the live handle `p` of type `T`, unless NULL, unknown or poisoned.
-fn lookup<T: Handle>(p: *const T, what: &str) -> Res<*mut T> {
-    lookup_in(&registry(), p, what)
+#[cold]
+#[inline(never)]
+fn null_error(what: &str) -> Error {
+    Error::new(mgp_status::ErrNullArgument, format_args!("{what} is NULL"))
 }
 
-/// [`lookup`] in the locked registry `r`.
-fn lookup_in<T: Handle>(r: &Registry, p: *const T, what: &str) -> Res<*mut T> {
+#[cold]
+#[inline(never)]
+fn invalid_handle_error(what: &str) -> Error {
+    Error::new(
+        mgp_status::ErrInvalidHandle,
+        format_args!("{what} is not a live handle of this type (freed or never created)"),
+    )
+}
+
+#[cold]
+#[inline(never)]
+fn poisoned_error(what: &str) -> Error {
+    Error::new(
+        mgp_status::ErrPoisoned,
+        format_args!("{what} is poisoned by an earlier internal panic; free it"),
+    )
+}
+
+/// The object behind the live handle `p` of type `T`, unless NULL, unknown or poisoned. Takes
+/// no lock.
+#[inline]
+fn lookup<T: Handle>(p: *const T, what: &str) -> Res<*mut T> {
     if p.is_null() {
-        return Err(Error::new(
-            mgp_status::ErrNullArgument,
-            format_args!("{what} is NULL"),
-        ));
+        return Err(null_error(what));
     }
-    let addr = match r.find(p as usize, Some(T::KIND)) {
-        Some(i) => r.slots[i].addr,
-        None => {
-            return Err(Error::new(
-                mgp_status::ErrInvalidHandle,
-                format_args!("{what} is not a live handle of this type (freed or never created)"),
-            ));
-        }
+    let Some((_, addr)) = REGISTRY.find(p as usize, Some(T::KIND)) else {
+        return Err(invalid_handle_error(what));
     };
     let h = addr as *mut T;
     // SAFETY: the registry holds the object with type `T` at `addr`: a live `Box<T>` or an
     // object in caller memory, valid until released (not during this call, by the contract).
     if unsafe { (*h).header() }.poisoned.load(Ordering::Acquire) {
-        return Err(Error::new(
-            mgp_status::ErrPoisoned,
-            format_args!("{what} is poisoned by an earlier internal panic; free it"),
-        ));
+        return Err(poisoned_error(what));
     }
     Ok(h)
+}
+
+/// The live, unpoisoned handle `p` of type `T` for reading, or `None` (NULL, unknown or
+/// poisoned): the fast paths' lookup, which builds no message (a `None` sends the call down
+/// its checked path, which says what is wrong). Takes no lock.
+#[inline]
+pub(crate) fn peek<'a, T: Handle>(p: *const T) -> Option<&'a T> {
+    if p.is_null() {
+        return None;
+    }
+    let (_, addr) = REGISTRY.find(p as usize, Some(T::KIND))?;
+    // SAFETY: as in `lookup`: a live object of type `T`, only read (see `resolve_ref`).
+    let h = unsafe { &*(addr as *const T) };
+    (!h.header().poisoned.load(Ordering::Acquire)).then_some(h)
+}
+
+/// The value `*p` when `p` is non-NULL and aligned, else `None` (see [`peek`]).
+///
+/// # Safety
+/// `p` must be NULL or point to a readable, initialized `T`.
+#[inline]
+pub(crate) unsafe fn peek_read<T: Copy>(p: *const T) -> Option<T> {
+    // SAFETY: non-NULL and aligned (checked); readable by the caller's contract.
+    (!p.is_null() && p.is_aligned()).then(|| unsafe { p.read() })
+}
+
+/// Whether `p` is a usable output pointer (non-NULL, aligned), for the fast paths.
+#[inline]
+pub(crate) fn out_ok<T>(p: *mut T) -> bool {
+    !p.is_null() && p.is_aligned()
+}
+
+/// Records a successful call on `h` (clears its last error; no write when there is none).
+#[inline]
+pub(crate) fn succeeded(h: &Header) {
+    h.set_error(None)
 }
 
 /// Resolves `p` to a live, unpoisoned handle of type `T` held exclusively (errors name `what`).
@@ -490,11 +641,7 @@ pub(crate) fn with2<A: Handle, B: Handle>(
     what_b: &str,
     f: impl FnOnce(&A, &B) -> Res,
 ) -> mgp_status {
-    // Both looked up under one lock (distance queries are short: the lock is their overhead).
-    let (ra, rb) = {
-        let r = registry();
-        (lookup_in(&r, a, what_a), lookup_in(&r, b, what_b))
-    };
+    let (ra, rb) = (lookup(a, what_a), lookup(b, what_b));
     // SAFETY (both): live objects (see `lookup`), only read, as in `resolve_ref`.
     let ha: &A = match ra {
         Ok(h) => unsafe { &*h },
@@ -520,11 +667,7 @@ pub(crate) fn with2<A: Handle, B: Handle>(
 
 /// The header of the live handle `handle` of any type, for `mgp_last_error_message`.
 fn any_header<'a>(handle: *const c_void) -> Option<&'a Header> {
-    let (kind, addr) = {
-        let r = registry();
-        let i = r.find(handle as usize, None)?;
-        (r.slots[i].kind?, r.slots[i].addr)
-    };
+    let (kind, addr) = REGISTRY.find(handle as usize, None)?;
     // SAFETY: the registry holds an object of type `kind` at `addr` (boxed or in caller
     // memory), live until released; only its header is read, through a shared reference.
     unsafe {
@@ -797,24 +940,90 @@ mod tests {
     #[test]
     fn the_thread_error_needs_no_destructor() {
         // What makes `thread_local!` skip registering a TLS destructor with libc.
-        assert!(!core::mem::needs_drop::<Cell<RawMessage>>());
+        assert!(!core::mem::needs_drop::<Cell<usize>>());
+        assert!(!core::mem::needs_drop::<Cell<[u8; MESSAGE_CAPACITY]>>());
     }
 
     #[test]
     fn retired_slots_are_never_reused() {
-        let mut r = Registry {
-            slots: Vec::new(),
-            free: NONE,
-        };
+        let r = Registry::new();
         let t = r.insert(8, Kind::Scene).unwrap();
-        r.slots[0].generation = MAX_GENERATION;
+        let s = r.slot(0).unwrap();
+        s.state.store(
+            MAX_GENERATION << KIND_BITS | Kind::Scene.code(),
+            Ordering::Release,
+        );
         let t = t & MAX_SLOTS | MAX_GENERATION << INDEX_BITS;
-        let i = r.find(t, Some(Kind::Scene)).unwrap();
-        r.remove(i);
-        assert_eq!(r.free, NONE);
+        assert_eq!(r.find(t, Some(Kind::Scene)), Some((Kind::Scene, 8)));
+        assert_eq!(r.remove(t, Kind::Scene), Some(8));
+        assert_eq!(r.lock().free, NONE);
         let u = r.insert(16, Kind::Scene).unwrap();
         assert_eq!(u & MAX_SLOTS, 2);
         assert!(r.find(t, None).is_none());
+    }
+
+    #[test]
+    fn slots_span_chunks_and_stale_tokens_stay_invalid() {
+        let r = Registry::new();
+        // Over three chunks (64 + 128 + ...): every token finds its own address.
+        let tokens: Vec<usize> = (0..300)
+            .map(|i| r.insert(8 * (i + 1), Kind::Shape).unwrap())
+            .collect();
+        for (i, &t) in tokens.iter().enumerate() {
+            assert_eq!(
+                r.find(t, Some(Kind::Shape)),
+                Some((Kind::Shape, 8 * (i + 1)))
+            );
+            assert_eq!(r.find(t, Some(Kind::Robot)), None);
+        }
+        assert!(r.live_within(8 * 300, 8 * 301));
+        for &t in &tokens {
+            assert_eq!(r.remove(t, Kind::Shape).map(|_| ()), Some(()));
+            assert_eq!(r.remove(t, Kind::Shape), None);
+        }
+        assert!(!r.live_within(0, usize::MAX));
+        // Reused slots issue new tokens; the old ones stay invalid.
+        let again: Vec<usize> = (0..300)
+            .map(|_| r.insert(1, Kind::Shape).unwrap())
+            .collect();
+        for (&t, &u) in tokens.iter().zip(&again) {
+            assert_eq!(r.find(t, None), None);
+            assert_ne!(t, u);
+        }
+    }
+
+    #[test]
+    fn lookups_race_creation_and_release_safely() {
+        // Readers resolve their own live handles while other threads create and free handles
+        // (adding chunks): every lookup finds its object (run under TSan by the C suite's
+        // threads as well).
+        let live: Vec<*mut Dummy> = (0..8)
+            .map(|_| register(Dummy::default()).unwrap())
+            .collect();
+        let tokens: Vec<usize> = live.iter().map(|&p| p as usize).collect();
+        std::thread::scope(|s| {
+            for _ in 0..2 {
+                s.spawn(|| {
+                    for _ in 0..200 {
+                        let v: Vec<*mut Dummy> = (0..50)
+                            .map(|_| register(Dummy::default()).unwrap())
+                            .collect();
+                        v.into_iter().for_each(release);
+                    }
+                });
+                s.spawn(|| {
+                    for _ in 0..20_000 {
+                        for &t in &tokens {
+                            assert_eq!(
+                                with_ref(t as *const Dummy, "h", |_| Ok(())),
+                                mgp_status::Ok
+                            );
+                        }
+                    }
+                });
+            }
+        });
+        live.into_iter().for_each(release);
     }
 
     #[test]

@@ -84,7 +84,8 @@ pub struct mgp_quat {
 }
 
 /// A rigid transform: rotate by `orientation`, then translate by `position`. Inputs must have a
-/// unit quaternion (norm within 1e-6 of 1; it is renormalized); outputs have `w >= 0`. The
+/// unit quaternion (norm within 1e-6 of 1; it is renormalized unless already unit to rounding,
+/// squared norm within 8 ulp of 1); outputs have `w >= 0`. The
 /// identity is `{{0, 0, 0}, {1, 0, 0, 0}}`.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -107,6 +108,14 @@ pub struct mgp_joint_limits {
 
 /// How far a quaternion's norm may be from 1 (accepts float-printed and f32-converted inputs).
 const UNIT_TOLERANCE: Real = 1e-6;
+/// The squared norms within [`UNIT_TOLERANCE`] of 1 (the check without a square root).
+const UNIT_LO: Real = (1.0 - UNIT_TOLERANCE) * (1.0 - UNIT_TOLERANCE);
+/// See [`UNIT_LO`].
+const UNIT_HI: Real = (1.0 + UNIT_TOLERANCE) * (1.0 + UNIT_TOLERANCE);
+/// How far a squared norm may be from 1 for the quaternion to be used as given (8 ulp: what
+/// normalizing in double precision and summing the squares leave; a rotation this far from
+/// orthonormal moves a point 1 m away by about 1e-15 m).
+const UNIT_AS_GIVEN: Real = 8.0 * Real::EPSILON;
 
 impl mgp_vec3 {
     pub(crate) fn to_vec(self, what: &str) -> Res<Vec3> {
@@ -129,25 +138,56 @@ impl mgp_vec3 {
 }
 
 impl mgp_pose {
+    /// The transform, checked: finite, a unit quaternion within [`UNIT_TOLERANCE`] (one not
+    /// already unit to rounding, [`UNIT_AS_GIVEN`], is renormalized as nalgebra's
+    /// `new_normalize` does). The success path is a few multiplications and compares; the
+    /// error path says which check failed.
+    #[inline]
     pub(crate) fn to_iso(self, what: &str) -> Res<Iso3> {
-        let t = self.position.to_vec(what)?;
+        self.try_iso().ok_or_else(|| self.iso_error(what))
+    }
+
+    /// [`mgp_pose::to_iso`] without the message (`None` when it would fail), for fast paths.
+    #[inline]
+    pub(crate) fn try_iso(self) -> Option<Iso3> {
+        let (p, q) = (self.position, self.orientation);
+        // Summed in nalgebra's order (`norm_squared` of `[i, j, k, w]`), for identical bits.
+        let n2 = (q.x * q.x + q.z * q.z) + (q.y * q.y + q.w * q.w);
+        // `v - v` is 0 for finite v and NaN for NaN and ±inf; NaN fails every comparison, so
+        // one compare covers the translation and the norm (a NaN or infinite quaternion has a
+        // NaN or infinite norm).
+        let finite = (p.x - p.x) + (p.y - p.y) + (p.z - p.z) == 0.0;
+        if !(finite && (UNIT_LO..=UNIT_HI).contains(&n2)) {
+            return None;
+        }
+        let q = nalgebra::Quaternion::new(q.w, q.x, q.y, q.z);
+        // A quaternion normalized in double precision (the common input) is used as given:
+        // renormalizing it would only move its last bits. Others are divided by their norm.
+        let rot = if (n2 - 1.0).abs() <= UNIT_AS_GIVEN {
+            Rot3::new_unchecked(q)
+        } else {
+            Rot3::new_unchecked(q / libm::sqrt(n2))
+        };
+        Some(Iso3::from_parts(Vec3::new(p.x, p.y, p.z).into(), rot))
+    }
+
+    /// Why [`mgp_pose::to_iso`] refused this pose.
+    #[cold]
+    #[inline(never)]
+    fn iso_error(self, what: &str) -> Error {
+        if let Err(e) = self.position.to_vec(what) {
+            return e;
+        }
         let q = self.orientation;
         let c = [q.w, q.x, q.y, q.z];
         if !c.iter().all(|v| v.is_finite()) {
-            return Err(Error::new(
-                S::ErrNonFinite,
-                format_args!("{what} is not finite"),
-            ));
+            return Error::new(S::ErrNonFinite, format_args!("{what} is not finite"));
         }
         let n = libm::sqrt(c.iter().map(|v| v * v).sum::<Real>());
-        if (n - 1.0).abs() > UNIT_TOLERANCE {
-            return Err(Error::new(
-                S::ErrInvalidArgument,
-                format_args!("{what}: the orientation is not a unit quaternion (norm {n})"),
-            ));
-        }
-        let rot = Rot3::new_normalize(nalgebra::Quaternion::new(q.w, q.x, q.y, q.z));
-        Ok(Iso3::from_parts(t.into(), rot))
+        Error::new(
+            S::ErrInvalidArgument,
+            format_args!("{what}: the orientation is not a unit quaternion (norm {n})"),
+        )
     }
 
     pub(crate) fn from_iso(iso: &Iso3) -> mgp_pose {

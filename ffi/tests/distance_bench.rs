@@ -61,11 +61,19 @@ fn pose(rng: &mut Rng) -> mgp_pose {
     }
 }
 
+/// The pose as the C ABI reads it (`mgp_pose`'s doc): a quaternion unit to rounding (squared
+/// norm within 8 ulp of 1) as given, others renormalized.
 fn iso(p: &mgp_pose) -> Iso3 {
     let q = p.orientation;
+    let q = nalgebra::Quaternion::new(q.w, q.x, q.y, q.z);
+    let rot = if (q.norm_squared() - 1.0).abs() <= 8.0 * f64::EPSILON {
+        Rot3::new_unchecked(q)
+    } else {
+        Rot3::new_normalize(q)
+    };
     Iso3::from_parts(
         Vec3::new(p.position.x, p.position.y, p.position.z).into(),
-        Rot3::new_normalize(nalgebra::Quaternion::new(q.w, q.x, q.y, q.z)),
+        rot,
     )
 }
 
@@ -222,6 +230,113 @@ fn c_distance_paths_against_the_core() {
         "  mgp_distance_shapes (copy)  {copy_ns:8.1}  ({:+.1} % against the core)",
         100.0 * (copy_ns / core_ns - 1.0)
     );
+    for h in handles {
+        // SAFETY: live handles, freed once.
+        unsafe { mgp_shape_free(h) };
+    }
+}
+
+/// The fixed cost of a call by handle: cheap pairs (spheres, capsules, a box) whose core query
+/// takes tens of ns, the core given poses built once (as distance-bench times it), the C path
+/// given the poses as a C caller passes them.
+#[test]
+#[ignore]
+fn fixed_cost_of_a_call_by_handle() {
+    let mut rng = Rng(7);
+    let sphere = mgp_shape {
+        kind: mgp::scene::MGP_SHAPE_SPHERE,
+        radius: 0.03,
+        half_length: 0.0,
+        half_extents: mgp_vec3::default(),
+        vertices: core::ptr::null(),
+        vertex_count: 0,
+    };
+    let capsule = mgp_shape {
+        kind: MGP_SHAPE_CAPSULE,
+        radius: 0.03,
+        half_length: 0.1,
+        ..sphere
+    };
+    let boxed = mgp_shape {
+        kind: MGP_SHAPE_BOX,
+        half_extents: mgp_vec3 {
+            x: 0.05,
+            y: 0.03,
+            z: 0.02,
+        },
+        ..sphere
+    };
+    let core_shapes = [
+        Shape::Sphere(mgp_core::geometry::Sphere::new(0.03).expect("sphere")),
+        Shape::Capsule(Capsule::new(0.1, 0.03).expect("capsule")),
+        Shape::Cuboid(Cuboid::new(Vec3::new(0.05, 0.03, 0.02)).expect("box")),
+    ];
+    let handles: Vec<*mut mgp_shape_handle> = [sphere, capsule, boxed]
+        .iter()
+        .map(|d| {
+            let mut h = core::ptr::null_mut();
+            // SAFETY: valid description and out-pointer.
+            assert_eq!(unsafe { mgp_shape_new(d, &mut h) }, mgp_status::Ok);
+            h
+        })
+        .collect();
+    for (name, ia, ib) in [
+        ("sphere-sphere", 0, 0),
+        ("capsule-capsule", 1, 1),
+        ("capsule-box", 1, 2),
+    ] {
+        let poses: Vec<(mgp_pose, mgp_pose)> =
+            (0..512).map(|_| (pose(&mut rng), pose(&mut rng))).collect();
+        let isos: Vec<(Iso3, Iso3)> = poses.iter().map(|(a, b)| (iso(a), iso(b))).collect();
+        let mut out = mgp_distance_result {
+            distance: 0.0,
+            point_a: mgp_vec3::default(),
+            point_b: mgp_vec3::default(),
+            colliding: 0,
+            body: 0,
+            other: 0,
+        };
+        for (k, (pa, pb)) in poses.iter().enumerate() {
+            // SAFETY: live handles, valid poses and output.
+            let st = unsafe { mgp_shape_distance(handles[ia], pa, handles[ib], pb, &mut out) };
+            assert_eq!(st, mgp_status::Ok);
+            let (a, b) = &isos[k];
+            let s = distance(&core_shapes[ia], a, &core_shapes[ib], b).expect("converges");
+            assert_eq!(out.distance.to_bits(), s.distance().to_bits());
+        }
+        let mut core = |k: usize| {
+            let (a, b) = &isos[k];
+            let s = distance(
+                std::hint::black_box(&core_shapes[ia]),
+                a,
+                &core_shapes[ib],
+                b,
+            );
+            std::hint::black_box(s.ok());
+        };
+        let mut by_handle = |k: usize| {
+            let (pa, pb) = &poses[k];
+            // SAFETY: as above.
+            let st = unsafe {
+                mgp_shape_distance(
+                    std::hint::black_box(handles[ia]),
+                    pa,
+                    handles[ib],
+                    pb,
+                    &mut out,
+                )
+            };
+            std::hint::black_box(st);
+        };
+        let t = time(poses.len(), &mut [&mut core, &mut by_handle]);
+        println!(
+            "{name:16} core {:6.1} ns, mgp_shape_distance {:6.1} ns: {:+5.1} ns a call ({:.3}x)",
+            t[0],
+            t[1],
+            t[1] - t[0],
+            t[1] / t[0]
+        );
+    }
     for h in handles {
         // SAFETY: live handles, freed once.
         unsafe { mgp_shape_free(h) };
