@@ -9,12 +9,13 @@
 //! - every status a function's own list names was returned by some call (the list is not
 //!   padding), except the few in `NOT_DRIVEN` (why is given there).
 //!
-//! Covered: robots, kinematics, scenes, shapes, distances, planners, error messages and the
-//! scene-file loaders. Not yet: mgp_mtp_* and mgp_robot_new_desc.
+//! Covered: every function of the header that returns a status (the test enumerates them from
+//! the header and fails on one no call drives).
 
 use mgp::distance::*;
 use mgp::guard::mgp_last_error_message;
 use mgp::kinematics::*;
+use mgp::multi_goal::*;
 use mgp::planner::*;
 use mgp::robot::*;
 use mgp::scene::*;
@@ -62,10 +63,14 @@ fn header() -> BTreeMap<String, (String, String)> {
                 }
             }
             // The "Outcomes" (planners) and "Errors" paragraphs, whichever comes first.
-            let at = [doc.find("Outcomes"), doc.find("Errors")]
-                .into_iter()
-                .flatten()
-                .min();
+            let at = [
+                doc.find("Outcomes"),
+                doc.find("Returns `MGP_STATUS"),
+                doc.find("Errors"),
+            ]
+            .into_iter()
+            .flatten()
+            .min();
             let errors = at.map_or(String::new(), |i| doc[i..].to_string());
             out.insert(name, (errors, decl));
         }
@@ -180,6 +185,32 @@ const NOT_DRIVEN: &[(&str, &str, &str)] = &[
         "mgp_shape_distance",
         "ERR_POISONED",
         "shapes have no panic test aid",
+    ),
+    (
+        "mgp_mtp_new",
+        "ERR_CAPACITY",
+        "needs more obstacles than the problem's planner storage holds (not yet driven)",
+    ),
+    ("mgp_mtp_init", "ERR_CAPACITY", "as mgp_mtp_new"),
+    (
+        "mgp_mtp_run",
+        "ERR_CAPACITY",
+        "needs the path store or raw-path scratch to fill (not yet driven)",
+    ),
+    (
+        "mgp_mtp_full_path",
+        "ERR_CAPACITY",
+        "needs a sequence longer than planner.max_path_len (not yet driven)",
+    ),
+    (
+        "mgp_mtp_new",
+        "ERR_NO_IK_SOLVER",
+        "needs a URDF robot of the problem's dof with pose goals (not yet driven)",
+    ),
+    (
+        "mgp_mtp_new",
+        "START_IN_COLLISION",
+        "a start inside an obstacle is not yet driven here (test_status.c covers the planner)",
     ),
 ];
 
@@ -998,6 +1029,404 @@ fn every_errors_list_matches_the_behaviour() {
         saw("mgp_scene_file_task", mgp_scene_file_task(f, 0, &mut task));
         saw("mgp_scene_file_task", mgp_scene_file_task(f, 99, &mut task));
         saw("mgp_scene_file_task", mgp_scene_file_task(f, 0, null_mut()));
+        // Scene files' contents.
+        let mut info = core::mem::zeroed::<mgp_scene_file_contents>();
+        saw("mgp_scene_file_info", mgp_scene_file_info(f, &mut info));
+        saw("mgp_scene_file_info", mgp_scene_file_info(f, null_mut()));
+        let mut pc = mgp_planner_config_default();
+        saw(
+            "mgp_scene_file_planner_config",
+            mgp_scene_file_planner_config(f, &mut pc),
+        );
+        saw(
+            "mgp_scene_file_planner_config",
+            mgp_scene_file_planner_config(f, null_mut()),
+        );
+        saw("mgp_scene_file_robot", mgp_scene_file_robot(f, null_mut()));
+        saw("mgp_scene_file_scene", mgp_scene_file_scene(f, null_mut()));
+        // Multi-goal problems (SPOT WELDING's).
+        let weld = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/spot_welding.toml\0");
+        let mut wf = null_mut();
+        assert_eq!(
+            mgp_scene_file_load(weld.as_ptr().cast(), &mut wf),
+            mgp_status::Ok
+        );
+        let (mut wr, mut ws) = (null_mut(), null_mut());
+        saw("mgp_scene_file_robot", mgp_scene_file_robot(wf, &mut wr));
+        saw("mgp_scene_file_scene", mgp_scene_file_scene(wf, &mut ws));
+        let mut problem = core::mem::zeroed::<mgp_mtp_problem>();
+        let mut mc = core::mem::zeroed::<mgp_mtp_config>();
+        let mut pname: *const core::ffi::c_char = null();
+        saw(
+            "mgp_scene_file_multi_goal",
+            mgp_scene_file_multi_goal(wf, 0, &mut problem, &mut mc, &mut pname),
+        );
+        let mut junk_problem = problem;
+        saw(
+            "mgp_scene_file_multi_goal",
+            mgp_scene_file_multi_goal(wf, 99, &mut junk_problem, null_mut(), null_mut()),
+        );
+        saw(
+            "mgp_scene_file_multi_goal",
+            mgp_scene_file_multi_goal(wf, 0, null_mut(), null_mut(), null_mut()),
+        );
+        let (mut size, mut align) = (0usize, 0usize);
+        saw(
+            "mgp_mtp_mem_size",
+            mgp_mtp_mem_size(&mc, &problem, &mut size, &mut align),
+        );
+        saw(
+            "mgp_mtp_mem_size",
+            mgp_mtp_mem_size(&mc, null(), &mut size, &mut align),
+        );
+        let bad_mc = mgp_mtp_config {
+            max_configurations: 0,
+            ..mc
+        };
+        saw(
+            "mgp_mtp_mem_size",
+            mgp_mtp_mem_size(&bad_mc, &problem, &mut size, &mut align),
+        );
+        let no_goals = mgp_mtp_problem {
+            goals_len: 0,
+            ..problem
+        };
+        saw(
+            "mgp_mtp_mem_size",
+            mgp_mtp_mem_size(&mc, &no_goals, &mut size, &mut align),
+        );
+        let no_start = mgp_mtp_problem {
+            start_len: 0,
+            ..problem
+        };
+        saw(
+            "mgp_mtp_mem_size",
+            mgp_mtp_mem_size(&mc, &no_start, &mut size, &mut align),
+        );
+        let mut m = null_mut();
+        let mut mj = null_mut();
+        saw("mgp_mtp_new", mgp_mtp_new(wr, ws, &mc, &problem, &mut m));
+        saw(
+            "mgp_mtp_new",
+            mgp_mtp_new(null(), ws, &mc, &problem, &mut mj),
+        );
+        let mut freed = null_mut();
+        assert_eq!(
+            mgp_robot_new_builtin(c"ur5".as_ptr(), &mut freed),
+            mgp_status::Ok
+        );
+        mgp_robot_free(freed);
+        saw(
+            "mgp_mtp_new",
+            mgp_mtp_new(freed, ws, &mc, &problem, &mut mj),
+        );
+        saw("mgp_mtp_new", mgp_mtp_new(u, ws, &mc, &problem, &mut mj));
+        saw("mgp_mtp_new", mgp_mtp_new(wr, ws, &mc, &no_goals, &mut mj));
+        saw(
+            "mgp_mtp_new",
+            mgp_mtp_new(wr, ws, &bad_mc, &problem, &mut mj),
+        );
+        let short_start = mgp_mtp_problem {
+            start_len: 5,
+            ..problem
+        };
+        saw(
+            "mgp_mtp_new",
+            mgp_mtp_new(wr, ws, &mc, &short_start, &mut mj),
+        );
+        let nan_start = mgp_mtp_problem {
+            start: q_nan.as_ptr(),
+            start_len: 6,
+            ..problem
+        };
+        saw("mgp_mtp_new", mgp_mtp_new(wr, ws, &mc, &nan_start, &mut mj));
+        let far_start = mgp_mtp_problem {
+            start: q_far.as_ptr(),
+            start_len: 6,
+            ..problem
+        };
+        saw("mgp_mtp_new", mgp_mtp_new(wr, ws, &mc, &far_start, &mut mj));
+        let bad_task = mgp_mtp_problem {
+            task: 99,
+            ..problem
+        };
+        saw("mgp_mtp_new", mgp_mtp_new(wr, ws, &mc, &bad_task, &mut mj));
+        // In caller memory.
+        let mut block = vec![0u64; size.div_ceil(8) + 1];
+        let mut mm = null_mut();
+        saw(
+            "mgp_mtp_init",
+            mgp_mtp_init(
+                block.as_mut_ptr().cast(),
+                size,
+                wr,
+                ws,
+                &mc,
+                &problem,
+                &mut mm,
+            ),
+        );
+        saw(
+            "mgp_mtp_init",
+            mgp_mtp_init(
+                block.as_mut_ptr().cast(),
+                size,
+                wr,
+                ws,
+                &mc,
+                &problem,
+                &mut mj,
+            ),
+        );
+        mgp_mtp_deinit(mm);
+        saw(
+            "mgp_mtp_init",
+            mgp_mtp_init(
+                block.as_mut_ptr().cast(),
+                64,
+                wr,
+                ws,
+                &mc,
+                &problem,
+                &mut mj,
+            ),
+        );
+        saw(
+            "mgp_mtp_init",
+            mgp_mtp_init(
+                block.as_mut_ptr().cast::<u8>().add(1).cast(),
+                size,
+                wr,
+                ws,
+                &mc,
+                &problem,
+                &mut mj,
+            ),
+        );
+        // Results before a run, a run, results after it.
+        let mut stops = [core::mem::zeroed::<mgp_mtp_stop>(); 64];
+        saw(
+            "mgp_mtp_sequence",
+            mgp_mtp_sequence(m, stops.as_mut_ptr(), stops.len(), &mut needed),
+        );
+        saw(
+            "mgp_mtp_full_path",
+            mgp_mtp_full_path(m, buf.as_mut_ptr(), buf.len(), &mut needed),
+        );
+        let mut state = core::mem::zeroed::<mgp_mtp_state>();
+        saw("mgp_mtp_report", mgp_mtp_report(m, &mut state));
+        saw("mgp_mtp_report", mgp_mtp_report(m, null_mut()));
+        saw("mgp_mtp_report", mgp_mtp_report(null_mut(), &mut state));
+        let opts = mgp_mtp_run_options {
+            strategy: mc.strategy,
+            flags: mc.flags,
+            max_runs: 1,
+            progress: None,
+            userdata: null_mut(),
+        };
+        saw("mgp_mtp_run", mgp_mtp_run(m, &opts));
+        saw("mgp_mtp_run", mgp_mtp_run(null_mut(), &opts));
+        let bad_opts = mgp_mtp_run_options {
+            strategy: 99,
+            ..opts
+        };
+        saw("mgp_mtp_run", mgp_mtp_run(m, &bad_opts));
+        let all_runs = mgp_mtp_run_options {
+            max_runs: 400,
+            ..opts
+        };
+        saw("mgp_mtp_run", mgp_mtp_run(m, &all_runs));
+        saw(
+            "mgp_mtp_sequence",
+            mgp_mtp_sequence(m, stops.as_mut_ptr(), stops.len(), &mut needed),
+        );
+        saw(
+            "mgp_mtp_sequence",
+            mgp_mtp_sequence(m, stops.as_mut_ptr(), 0, &mut needed),
+        );
+        saw(
+            "mgp_mtp_sequence",
+            mgp_mtp_sequence(m, null_mut(), 4, &mut needed),
+        );
+        saw(
+            "mgp_mtp_full_path",
+            mgp_mtp_full_path(m, buf.as_mut_ptr(), buf.len(), &mut needed),
+        );
+        saw(
+            "mgp_mtp_full_path",
+            mgp_mtp_full_path(m, buf.as_mut_ptr(), 1, &mut needed),
+        );
+        saw(
+            "mgp_mtp_full_path",
+            mgp_mtp_full_path(m, null_mut(), 4, &mut needed),
+        );
+        let mut reports = [core::mem::zeroed::<mgp_mtp_pose_report>(); 64];
+        saw(
+            "mgp_mtp_pose_status",
+            mgp_mtp_pose_status(m, reports.as_mut_ptr(), reports.len(), &mut needed),
+        );
+        saw(
+            "mgp_mtp_pose_status",
+            mgp_mtp_pose_status(m, reports.as_mut_ptr(), 0, &mut needed),
+        );
+        saw(
+            "mgp_mtp_pose_status",
+            mgp_mtp_pose_status(m, null_mut(), 4, &mut needed),
+        );
+        saw(
+            "mgp_mtp_goal_configurations",
+            mgp_mtp_goal_configurations(m, 0, buf.as_mut_ptr(), buf.len(), &mut needed),
+        );
+        saw(
+            "mgp_mtp_goal_configurations",
+            mgp_mtp_goal_configurations(m, 0, buf.as_mut_ptr(), 0, &mut needed),
+        );
+        saw(
+            "mgp_mtp_goal_configurations",
+            mgp_mtp_goal_configurations(m, 9999, buf.as_mut_ptr(), buf.len(), &mut needed),
+        );
+        saw(
+            "mgp_mtp_goal_configurations",
+            mgp_mtp_goal_configurations(m, 0, null_mut(), 4, &mut needed),
+        );
+        // A problem whose only goal is unusable (its configuration outside the limits).
+        let unusable = mgp_mtp_goal {
+            kind: MGP_GOAL_CONFIGURATIONS,
+            pose: IDENTITY,
+            configurations: q_far.as_ptr(),
+            configurations_len: 6,
+            name: null(),
+        };
+        let hopeless = mgp_mtp_problem {
+            goals: &unusable,
+            goals_len: 1,
+            final_goal: null(),
+            ..problem
+        };
+        let mut mh = null_mut();
+        saw("mgp_mtp_new", mgp_mtp_new(wr, ws, &mc, &hopeless, &mut mh));
+        saw("mgp_mtp_run", mgp_mtp_run(mh, &opts));
+        saw(
+            "mgp_mtp_sequence",
+            mgp_mtp_sequence(mh, stops.as_mut_ptr(), stops.len(), &mut needed),
+        );
+        saw(
+            "mgp_mtp_full_path",
+            mgp_mtp_full_path(mh, buf.as_mut_ptr(), buf.len(), &mut needed),
+        );
+        mgp_mtp_free(mh);
+        // A changed scene stops later runs.
+        let mut oid = 0u32;
+        let ball = shape(MGP_SHAPE_SPHERE, 0.01, v0, null(), 0);
+        let far = mgp_pose {
+            position: mgp_vec3 {
+                x: 50.0,
+                y: 50.0,
+                z: 50.0,
+            },
+            ..IDENTITY
+        };
+        assert_eq!(
+            mgp_scene_add_obstacle(ws, &ball, &far, &mut oid),
+            mgp_status::Ok
+        );
+        let mut big = 0u32;
+        let around = shape(MGP_SHAPE_SPHERE, 5.0, v0, null(), 0);
+        assert_eq!(
+            mgp_scene_add_obstacle(ws, &around, &IDENTITY, &mut big),
+            mgp_status::Ok
+        );
+        saw("mgp_mtp_new", mgp_mtp_new(wr, ws, &mc, &problem, &mut mj));
+        assert_eq!(mgp_scene_remove_obstacle(ws, big), mgp_status::Ok);
+        saw("mgp_mtp_run", mgp_mtp_run(m, &opts));
+        saw(
+            "mgp_scene_remove_obstacle",
+            mgp_scene_remove_obstacle(ws, oid),
+        );
+        saw(
+            "mgp_scene_remove_obstacle",
+            mgp_scene_remove_obstacle(ws, oid),
+        );
+        saw(
+            "mgp_scene_remove_obstacle",
+            mgp_scene_remove_obstacle(null_mut(), oid),
+        );
+        // The panic aids: a panic, then the handle is poisoned.
+        saw("mgp_mtp_test_panic", mgp_mtp_test_panic(m));
+        saw("mgp_mtp_test_panic", mgp_mtp_test_panic(m));
+        saw("mgp_mtp_run", mgp_mtp_run(m, &opts));
+        mgp_mtp_free(m);
+        saw("mgp_mtp_run", mgp_mtp_run(m, &opts));
+        let mut pp = null_mut();
+        assert_eq!(mgp_planner_new(wr, ws, null(), &mut pp), mgp_status::Ok);
+        saw("mgp_planner_test_panic", mgp_planner_test_panic(pp));
+        saw("mgp_planner_test_panic", mgp_planner_test_panic(pp));
+        saw("mgp_planner_test_panic", mgp_planner_test_panic(null_mut()));
+        mgp_planner_free(pp);
+        saw("mgp_robot_test_panic", mgp_robot_test_panic(wr));
+        saw("mgp_robot_test_panic", mgp_robot_test_panic(wr));
+        saw("mgp_mtp_new", mgp_mtp_new(wr, ws, &mc, &problem, &mut mj));
+        mgp_robot_free(wr);
+        saw("mgp_robot_test_panic", mgp_robot_test_panic(wr));
+        mgp_scene_free(ws);
+        mgp_scene_file_free(wf);
+        // Robots from a description.
+        let mut desc = core::mem::zeroed::<mgp_robot_desc>();
+        saw("mgp_robot_desc_init", mgp_robot_desc_init(&mut desc));
+        saw("mgp_robot_desc_init", mgp_robot_desc_init(null_mut()));
+        saw("mgp_robot_new_desc", mgp_robot_new_desc(&desc, &mut junk));
+        saw("mgp_robot_new_desc", mgp_robot_new_desc(null(), &mut junk));
+        let joint = mgp_dh_joint {
+            kind: MGP_JOINT_REVOLUTE,
+            a: 0.1,
+            alpha: 0.0,
+            d: 0.0,
+            theta: 0.0,
+            sign: 1.0,
+            min: -1.0,
+            max: 1.0,
+        };
+        let joints = [joint; 9];
+        let nine = mgp_robot_desc {
+            joints: joints.as_ptr(),
+            joint_count: 9,
+            ..desc
+        };
+        saw("mgp_robot_new_desc", mgp_robot_new_desc(&nine, &mut junk));
+        let nan_joint = [mgp_dh_joint { a: nan, ..joint }; 2];
+        let nan_desc = mgp_robot_desc {
+            joints: nan_joint.as_ptr(),
+            joint_count: 2,
+            ..desc
+        };
+        saw(
+            "mgp_robot_new_desc",
+            mgp_robot_new_desc(&nan_desc, &mut junk),
+        );
+        let part = mgp_link_part {
+            body: 1,
+            shape: shape(MGP_SHAPE_SPHERE, -1.0, v0, null(), 0),
+            pose: IDENTITY,
+        };
+        let bad_part = mgp_robot_desc {
+            joints: joints.as_ptr(),
+            joint_count: 2,
+            parts: &part,
+            part_count: 1,
+            ..desc
+        };
+        saw(
+            "mgp_robot_new_desc",
+            mgp_robot_new_desc(&bad_part, &mut junk),
+        );
+        let two = mgp_robot_desc {
+            joints: joints.as_ptr(),
+            joint_count: 2,
+            ..desc
+        };
+        let mut dr = null_mut();
+        saw("mgp_robot_new_desc", mgp_robot_new_desc(&two, &mut dr));
+        mgp_robot_free(dr);
         mgp_scene_file_free(f);
         mgp_planner_free(p);
         mgp_scene_free(s);
@@ -1006,6 +1435,14 @@ fn every_errors_list_matches_the_behaviour() {
     }
 
     let mut problems = Vec::new();
+    // Every function the header declares returning a status is driven here, so a new export
+    // cannot go unchecked (the others return a value and cannot fail: `_free`, `_deinit`,
+    // `_default`, `mgp_status_str`, counts).
+    for (f, (_, decl)) in &h {
+        if decl.starts_with("mgp_status ") && !seen.contains_key(f.as_str()) {
+            problems.push(format!("{f}: returns a status, and no call here drives it"));
+        }
+    }
     for (f, got) in &seen {
         let Some((_, decl)) = h.get(*f) else {
             problems.push(format!("{f}: not in include/mgp.h"));
