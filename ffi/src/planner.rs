@@ -1417,6 +1417,29 @@ mod tests {
         let d = mgp_planner_config_default();
         let l = layout(d.memory_bytes / 8, d.max_obstacles, d.max_path_len).expect("fits");
         assert_eq!(l.size - d.memory_bytes, 373_440);
+        // The same through the ABI, and the header states these numbers.
+        let (mut size, mut align) = (0, 0);
+        // SAFETY: valid out-pointers; NULL config = the defaults.
+        let st = unsafe { mgp_planner_mem_size(core::ptr::null(), &mut size, &mut align) };
+        assert_eq!(
+            (st, size - d.memory_bytes, align),
+            (mgp_status::Ok, 373_440, 8)
+        );
+        let header = include_str!("../../include/mgp.h");
+        for figure in [
+            "(824 bytes)",
+            "(608 bytes each, less 64 in all)",
+            "(38,856 bytes)",
+            "(72 bytes each)",
+            "`39,680 + 608·max_obstacles − (max_obstacles > 0 ? 64 :",
+            "373,440 bytes besides the block",
+            "294,912 of them for the path",
+        ] {
+            assert!(
+                header.contains(figure),
+                "include/mgp.h no longer says {figure}"
+            );
+        }
         assert_eq!(72 * d.max_path_len, 294_912);
         assert!(layout(1, usize::MAX / 64, 1).is_none());
     }

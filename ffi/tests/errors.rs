@@ -1483,6 +1483,26 @@ fn documented_bytes_per_node() {
         (c"abb_irb2400", 203_889),
         (c"kuka_kr120_r2500pro", 178_734),
     ];
+    // The per-node range `memory_bytes`'s doc states follows from these capacities.
+    let per_node = |n: u64| (16u64 << 20) as f64 / n as f64;
+    let lo = table
+        .iter()
+        .map(|&(_, n)| per_node(n))
+        .fold(f64::INFINITY, f64::min);
+    let hi = table.iter().map(|&(_, n)| per_node(n)).fold(0.0, f64::max);
+    assert_eq!(
+        (lo.floor(), hi.ceil()),
+        (82.0, 94.0),
+        "the doc says 82–94 bytes per node"
+    );
+    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../include/mgp.h"))
+        .expect("include/mgp.h");
+    assert!(doc.contains("82–94 bytes per node"));
+    for (_, n) in table {
+        let figure = n.to_string();
+        let (a, b) = figure.split_at(figure.len() - 3);
+        assert!(doc.contains(&format!("{a},{b} nodes")) || doc.contains(&format!("{a},{b} for")));
+    }
     // SAFETY: valid handles and buffers throughout.
     unsafe {
         for (name, nodes) in table {
