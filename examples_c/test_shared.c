@@ -3,7 +3,10 @@
  * once) and the cell's obstacles are shared by four threads, each with its own planner, that
  * plan the file's task while also reading the shared handles (FK, distances, limits, names,
  * a failing FK whose message lands in the shared robot). Every thread's path must equal the
- * one a single thread plans beforehand, value for value. Also built with
+ * one a single thread plans beforehand, value for value. Then four planners made on the
+ * main thread plan on four threads while the main thread frees the robot and the scene:
+ * each planner holds them, so the paths are unchanged and nothing is used after it is
+ * freed (the last planner frees them; ASan and valgrind check). Also built with
  * -fsanitize=thread by run.sh (the C side is instrumented; see README).
  * Prints one line per check and "N passed, N failed"; exits nonzero on any failure.
  * Usage: test_shared REPO_ROOT */
@@ -77,6 +80,23 @@ static int reads(void) {
     return ok;
 }
 
+/* Phase 2: plans twice with a planner made before (its robot and scene may be freed
+ * meanwhile by the main thread). */
+typedef struct {
+    mgp_planner *planner;
+    job *out;
+} held_job;
+
+static void *run_held(void *arg) {
+    held_job *h = (held_job *)arg;
+    int k;
+    for (k = 0; k < 2; k++) {
+        h->out->status = mgp_plan(h->planner, task.starts, task.starts_len, task.goals,
+                                  task.goals_len, h->out->path, MAX_VALUES, &h->out->len);
+    }
+    return NULL;
+}
+
 static void *run(void *arg) {
     job *j = (job *)arg;
     j->reads_ok = reads();
@@ -123,8 +143,39 @@ int main(int argc, char **argv) {
     }
     EXPECT("four planners on one robot and one scene find the single-thread path", same);
     EXPECT("concurrent reads of the shared handles answer as alone", reads_ok);
-    mgp_scene_free(s);
-    mgp_robot_free(r);
+
+    {
+        mgp_planner *held[THREADS] = {NULL};
+        held_job hj[THREADS];
+        int made = 1;
+        size_t dof = 0;
+        for (i = 0; i < THREADS; i++) {
+            made &= mgp_planner_new(robot, scene, &config, &held[i]) == MGP_STATUS_OK;
+            memset(&jobs[i], 0, sizeof jobs[i]);
+            hj[i].planner = held[i];
+            hj[i].out = &jobs[i];
+        }
+        EXPECT("four more planners on the robot", made);
+        started = 1;
+        for (i = 0; i < THREADS; i++) {
+            if (pthread_create(&threads[i], NULL, run_held, &hj[i]) != 0) started = 0;
+        }
+        /* Freed while the threads plan: the planners hold the robot and the scene. */
+        mgp_scene_free(s);
+        mgp_robot_free(r);
+        for (i = 0; i < THREADS; i++) {
+            if (started) pthread_join(threads[i], NULL);
+        }
+        same = started;
+        for (i = 0; i < THREADS; i++) {
+            same &= jobs[i].status == MGP_STATUS_OK && jobs[i].len == reference.len &&
+                    memcmp(jobs[i].path, reference.path, reference.len * sizeof(double)) == 0;
+        }
+        EXPECT("robot and scene freed during the plans: the same paths", same);
+        EXPECT("the freed robot's handle is invalid",
+               mgp_robot_dof(robot, &dof) == MGP_STATUS_ERR_INVALID_HANDLE);
+        for (i = 0; i < THREADS; i++) mgp_planner_free(held[i]); /* the last frees both */
+    }
     mgp_scene_file_free(file);
     printf("%d passed, %d failed\n", passed, failed);
     return failed == 0 ? 0 : 1;

@@ -989,14 +989,24 @@ static void test_planner_outcomes(mgp_robot *puma, mgp_scene *puma_scene) {
     EXPECT("path after the move crosses q = 0", needed >= 2 && path[needed - 1] == 1.0);
     mgp_planner_free(p);
 
-    /* The scene freed before the planner: a status, not a crash. */
+    /* The scene and the robot freed before the planner: the planner holds both, so it plans
+     * as before; their handles are invalid at once. */
     p = NULL;
     EXPECT_STATUS("planner again", mgp_planner_new(arm, s, &c, &p), MGP_STATUS_OK);
-    mgp_scene_free(s);
-    EXPECT_STATUS("plan with a freed scene", mgp_plan(p, &q_neg, 1, &q_far, 1, path, 4096, &needed),
-                  MGP_STATUS_ERR_INVALID_HANDLE);
-    mgp_planner_free(p);
-    mgp_robot_free(arm);
+    {
+        size_t needed_before = 0;
+        mgp_status before = mgp_plan(p, &q_neg, 1, &q_far, 1, path, 4096, &needed_before);
+        mgp_scene_free(s);
+        mgp_robot_free(arm);
+        EXPECT_STATUS("plan with a freed scene and robot",
+                      mgp_plan(p, &q_neg, 1, &q_far, 1, path, 4096, &needed), before);
+        EXPECT("the same path", needed == needed_before);
+        EXPECT_STATUS("the freed scene's handle", mgp_scene_move_obstacle(s, id, &(mgp_pose){{0, 0, 3}, {1, 0, 0, 0}}),
+                      MGP_STATUS_ERR_INVALID_HANDLE);
+        size_t dof = 0;
+        EXPECT_STATUS("the freed robot's handle", mgp_robot_dof(arm, &dof), MGP_STATUS_ERR_INVALID_HANDLE);
+    }
+    mgp_planner_free(p); /* frees the robot and the scene (valgrind and ASan check) */
 
     /* Budget, memory and cancel on the PUMA task. */
     c = mgp_planner_config_default();
@@ -1487,8 +1497,9 @@ static void test_mtp_run(mgp_robot *r, mgp_scene *s, const mgp_mtp_config *c) {
         EXPECT_STATUS("run after the scene changed", mgp_mtp_run(m2, &o),
                       MGP_STATUS_ERR_SCENE_CHANGED);
         mgp_scene_free(s2);
+        /* The problem holds the scene: still the changed scene, not a freed one. */
         EXPECT_STATUS("run after the scene was freed", mgp_mtp_run(m2, &o),
-                      MGP_STATUS_ERR_INVALID_HANDLE);
+                      MGP_STATUS_ERR_SCENE_CHANGED);
         EXPECT_STATUS("report still works", mgp_mtp_report(m2, &st), MGP_STATUS_OK);
         mgp_mtp_free(m2);
     }

@@ -18,7 +18,10 @@
  *   The library never hands out memory the caller must free, except handles (mgp_X_free).
  *   The exceptions: a planner or multi-goal problem refers to the robot and scene it was
  *   created with (each mgp_plan uses them as they are then; a problem refuses to run once
- *   either changed: MGP_STATUS_ERR_SCENE_CHANGED); free it before them. Names, task arrays
+ *   either changed: MGP_STATUS_ERR_SCENE_CHANGED) and holds a reference to each: freeing the
+ *   robot or scene invalidates its handle at once, and the object lives until the last planner
+ *   or problem built on it is freed (so they may be freed in any order, and freeing a robot
+ *   while its planners plan on other threads is safe). Names, task arrays
  *   and problems handed out by mgp_scene_file_* point into the scene-file handle (valid until
  *   mgp_scene_file_free).
  * - Handles (mgp_robot, mgp_scene, mgp_shape_handle, mgp_planner, mgp_mtp, mgp_scene_file) are
@@ -68,7 +71,8 @@
  * planners on N threads can share one robot and one scene. A call that changes a handle (it
  * takes it non-const: mgp_robot_set_base/_tcp, mgp_scene_add/move/remove_obstacle, every
  * planner and problem call, mgp_X_free) needs it to itself: no other thread may use it, nor
- * plan with a planner or problem bound to it, meanwhile. Callbacks run on the calling thread
+ * plan with a planner or problem bound to it, meanwhile (except mgp_robot_free and
+ * mgp_scene_free, which planners and problems survive). Callbacks run on the calling thread
  * and must not call mgp on the handles of their call. mgp_status_str,
  * mgp_builtin_robot_name and mgp_last_error_message (on any handle) are always safe.
  *
@@ -1016,8 +1020,9 @@ struct mgp_mtp_config mgp_mtp_config_default(void);
 // it and the sequence leaves it out (when no goal is usable, `mgp_mtp_run` returns
 // `MGP_STATUS_NO_GOALS`).
 //
-// The problem refers to `robot` and `scene` as a planner does (they must outlive it) and runs
-// only while both are unchanged since this call.
+// The problem refers to `robot` and `scene` as a planner does (it holds a reference to each,
+// so they live as long as it, even when their handles are freed) and runs only while both are
+// unchanged since this call.
 //
 // Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_HANDLE`,
 // `MGP_STATUS_ERR_POISONED`, `MGP_STATUS_NO_GOALS` (`goals_len` 0),
@@ -1077,8 +1082,8 @@ mgp_status mgp_mtp_init(void *mem,
                         struct mgp_mtp **out);
 
 // Frees a problem (either kind: one from `mgp_mtp_init` is released as by `mgp_mtp_deinit`).
-// NULL and pointers that are not a live problem are ignored. The robot and scene are not
-// freed.
+// NULL and pointers that are not a live problem are ignored. Drops the problem's references
+// to its robot and scene (see `mgp_planner_free`).
 //
 // # Safety
 // No other thread may be using `mtp`.
@@ -1101,14 +1106,15 @@ void mgp_mtp_deinit(struct mgp_mtp *mtp);
 // `mgp_mtp_full_path`), `MGP_STATUS_NO_SEQUENCE` when it stopped before one,
 // `MGP_STATUS_NO_GOALS` when no goal has a usable configuration.
 //
-// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_HANDLE` (the problem, or its
-// robot or scene was freed), `MGP_STATUS_ERR_POISONED`, `MGP_STATUS_ERR_SCENE_CHANGED`,
+// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_HANDLE` (the problem was
+// freed; its robot and scene live as long as it), `MGP_STATUS_ERR_POISONED`, `MGP_STATUS_ERR_SCENE_CHANGED`,
 // `MGP_STATUS_ERR_INVALID_CONFIG` (unknown strategy or flags), `MGP_STATUS_ERR_CAPACITY` (the
 // path store or the raw-path scratch is full: the best sequence so far stays readable).
 //
 // # Safety
 // `options` NULL or valid. The callbacks run on this thread.
-mgp_status mgp_mtp_run(struct mgp_mtp *mtp, const struct mgp_mtp_run_options *options);
+mgp_status mgp_mtp_run(struct mgp_mtp *mtp,
+                       const struct mgp_mtp_run_options *options);
 
 // The state of the problem: why the last run stopped, runs, `R_max`, validity, the best
 // length, the sizes `mgp_mtp_sequence` and `mgp_mtp_full_path` need, counters.
@@ -1191,10 +1197,12 @@ struct mgp_planner_config mgp_planner_config_default(void);
 //
 // The planner refers to `robot` and `scene` (the one exception to "inputs are copied"): every
 // `mgp_plan` uses them as they are then, so obstacles may be moved, added and removed between
-// plans. Both must outlive the planner; a freed one makes `mgp_plan` return
-// `MGP_STATUS_ERR_INVALID_HANDLE`, never a crash. `mgp_plan` uses all three handles, so none
-// of them may be changed by another thread during it (planners on several threads may share
-// one robot and one scene: `mgp_plan` only reads them).
+// plans. It holds a reference to each (a count in the object): freeing the robot or the
+// scene (`mgp_robot_free`, `mgp_scene_free`) invalidates that handle at once, and the object
+// itself lives until the last planner or multi-goal problem built on it is freed, so the
+// planner keeps planning, on any thread, and nothing is used after it is freed. N planners
+// on N threads share one imported robot this way (`mgp_plan` only reads it); none of the
+// three may be changed by another thread during a `mgp_plan`.
 //
 // Errors: `MGP_STATUS_ERR_NULL_ARGUMENT` (`robot`, `scene`, `out`), `MGP_STATUS_ERR_INVALID_HANDLE`,
 // `MGP_STATUS_ERR_POISONED`, `MGP_STATUS_ERR_INVALID_CONFIG` (weight outside [0, 1], unknown
@@ -1260,7 +1268,8 @@ mgp_status mgp_planner_init(void *mem,
 
 // Frees a planner. NULL is a no-op, and so is a pointer that is not a live planner (freed
 // twice). A planner made by `mgp_planner_init` is released as by `mgp_planner_deinit`.
-// The robot and scene are not freed.
+// Drops the planner's references to its robot and scene: one whose handle was freed already
+// is freed with its last planner or problem.
 //
 // # Safety
 // No other thread may be using `planner`.
@@ -1293,9 +1302,9 @@ void mgp_planner_deinit(struct mgp_planner *planner);
 // `MGP_STATUS_START_IN_COLLISION` / `MGP_STATUS_GOAL_IN_COLLISION` (a terminal collides or
 // has less than 2 µm clearance).
 //
-// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_HANDLE` (the planner, or
-// its robot or scene was freed), `MGP_STATUS_ERR_POISONED` (the planner, its robot or its
-// scene), `MGP_STATUS_ERR_DOF_MISMATCH` (a length that is not a positive multiple of dof),
+// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_HANDLE` (the planner was
+// freed; its robot and scene live as long as it), `MGP_STATUS_ERR_POISONED` (the planner,
+// its robot or its scene), `MGP_STATUS_ERR_DOF_MISMATCH` (a length that is not a positive multiple of dof),
 // `MGP_STATUS_ERR_INVALID_ARGUMENT` (more than `MGP_MAX_TERMINALS` configurations),
 // `MGP_STATUS_ERR_NON_FINITE`, `MGP_STATUS_ERR_OUT_OF_LIMITS`, `MGP_STATUS_ERR_CAPACITY`
 // (fixed memory: more obstacles than `max_obstacles`, a path longer than `max_path_len`),
@@ -1371,11 +1380,14 @@ mgp_status mgp_robot_new_urdf(const char *urdf_path,
                               const char *package_root,
                               struct mgp_robot **out);
 
-// Frees a robot. NULL is a no-op; a pointer that is not a live robot handle (e.g. freed
-// twice) is ignored.
+// Frees a robot: the handle is invalid from now on, and the robot itself is freed now, or
+// with the last planner or multi-goal problem built on it (each holds a reference), so
+// freeing it while planners use it, on any thread, is safe. NULL is a no-op; a pointer that
+// is not a live robot handle (e.g. freed twice) is ignored.
 //
 // # Safety
-// No other thread may be using `robot`.
+// No other thread may be in a call given `robot` itself (planners and problems built on it
+// may be running).
 void mgp_robot_free(struct mgp_robot *robot);
 
 // The number of joints (degrees of freedom) of `robot`.
@@ -1461,10 +1473,13 @@ mgp_status mgp_robot_new_desc(const struct mgp_robot_desc *desc, struct mgp_robo
 // `out` NULL or valid for writing a pointer.
 mgp_status mgp_scene_new(struct mgp_scene **out);
 
-// Frees a scene. NULL is a no-op; a pointer that is not a live scene handle is ignored.
+// Frees a scene: as `mgp_robot_free`, the handle is invalid from now on and the obstacles
+// live until the last planner or multi-goal problem built on the scene is freed. NULL is a
+// no-op; a pointer that is not a live scene handle is ignored.
 //
 // # Safety
-// No other thread may be using `scene`.
+// No other thread may be in a call given `scene` itself (planners and problems built on it
+// may be running).
 void mgp_scene_free(struct mgp_scene *scene);
 
 // Adds an obstacle (the shape is copied) placed by `pose`; `*id` receives its id (ids start

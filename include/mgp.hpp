@@ -279,7 +279,8 @@ struct PlanResult {
 };
 
 /// A planner for a robot among a scene's obstacles (owns an mgp_planner). It refers to the
-/// robot and the scene (each plan sees their current state), so both must outlive it.
+/// robot and the scene (each plan sees their current state) and holds a reference to each, so
+/// they live as long as it even if their owners are destroyed first.
 /// `cancel`, if set, is asked about every 64 expansions; returning true stops the search.
 class Planner {
 public:
@@ -446,8 +447,8 @@ struct Stop {
 };
 
 /// A multi-goal problem (owns an mgp_mtp): the shortest collision-free sequence from `start`
-/// through every goal. It refers to the robot and the scene (they must outlive it and stay
-/// unchanged). `run` plans until a limit and can be called again to continue.
+/// through every goal. It refers to the robot and the scene (holding a reference to each, as
+/// Planner does; they must stay unchanged). `run` plans until a limit and can be called again to continue.
 class MultiGoal {
 public:
     /// `progress(state)` after every planning run; returning false stops the run.

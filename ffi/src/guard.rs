@@ -23,7 +23,7 @@
 use crate::status::mgp_status;
 // Renamed: cbindgen takes any `String` for std's (and fails on the generic one).
 use core::ffi::{CStr, c_char, c_void};
-use core::sync::atomic::{AtomicBool, AtomicPtr, AtomicU64, AtomicUsize, Ordering};
+use core::sync::atomic::{AtomicBool, AtomicPtr, AtomicU32, AtomicU64, AtomicUsize, Ordering};
 use heapless::String as FixedString;
 use std::cell::Cell;
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -88,10 +88,10 @@ pub(crate) enum Kind {
     Shape,
 }
 
-/// State every handle carries: poisoning, the last error message and the change counter. All
-/// of it can be updated through a shared reference, so calls that only read a handle may run
-/// on several threads at once.
-#[derive(Debug, Default)]
+/// State every handle carries: poisoning, the last error message, the change counter and the
+/// reference count. All of it can be updated through a shared reference, so calls that only
+/// read a handle may run on several threads at once.
+#[derive(Debug)]
 pub(crate) struct Header {
     poisoned: AtomicBool,
     /// A mutex without allocation (futex based): held only to copy a message in or out.
@@ -102,6 +102,22 @@ pub(crate) struct Header {
     /// Bumped by every change a planner must notice (robot base/tool, scene obstacles): a
     /// multi-goal problem refuses to run on a robot or scene changed since it was created.
     generation: AtomicU64,
+    /// References to the object: its handle (until freed) and every [`Shared`] hold on it
+    /// (the planners and problems built on a robot or scene). The last one frees it. 32 bits
+    /// fit the header's padding; 2^32 holds would need terabytes of planners.
+    refs: AtomicU32,
+}
+
+impl Default for Header {
+    fn default() -> Header {
+        Header {
+            poisoned: AtomicBool::new(false),
+            last_error: Mutex::new(Message::new()),
+            has_error: AtomicBool::new(false),
+            generation: AtomicU64::new(0),
+            refs: AtomicU32::new(1),
+        }
+    }
 }
 
 impl Header {
@@ -426,14 +442,65 @@ pub(crate) fn live_within(start: *const c_void, len: usize) -> bool {
     REGISTRY.live_within(a, b)
 }
 
-/// Unregisters and drops the handle `p`; NULL, unknown and already freed handles are ignored.
+/// Unregisters the handle `p` and drops its reference: the object is dropped now, or by the
+/// last [`Shared`] hold on it. NULL, unknown and already freed handles are ignored.
 pub(crate) fn release<T: Handle>(p: *mut T) {
     release_with(p, |p| {
         // SAFETY: `p` was in the registry with type `T`, registered by `register::<T>` (every
         // type released with `release` is registered only there), so it came from
-        // `Box::into_raw` and has not been freed (it left the registry once, just now).
-        drop(unsafe { Box::from_raw(p) })
+        // `Box::into_raw`; the handle's reference is dropped once (it left the registry once,
+        // just now).
+        unsafe { unref(p) }
     })
+}
+
+/// Drops one reference to the boxed object `p`, and the object with the last.
+///
+/// # Safety
+/// `p` came from `Box::into_raw` (via [`register`]) and the caller owns one of its references.
+unsafe fn unref<T: Handle>(p: *mut T) {
+    // SAFETY: alive while the caller's reference is.
+    let refs = unsafe { &(*p).header().refs };
+    // Release/Acquire as `Arc`: every use through another reference happens before the drop.
+    if refs.fetch_sub(1, Ordering::Release) == 1 {
+        // An Acquire load rather than a fence (as `Arc` under ThreadSanitizer): the same
+        // ordering, and visible to race detectors.
+        refs.load(Ordering::Acquire);
+        // SAFETY: the last reference; from `Box::into_raw` by contract.
+        drop(unsafe { Box::from_raw(p) });
+    }
+}
+
+/// A planner's or multi-goal problem's hold on the robot or scene it was built on: a counted
+/// reference that keeps the object alive after its handle is freed (`mgp_robot_free` then
+/// only invalidates the token), so freeing a robot while planners use it, on any thread, is
+/// never a use after free. Only for objects made by [`register`] (robots and scenes).
+pub(crate) struct Shared<T: Handle>(core::ptr::NonNull<T>);
+
+impl<T: Handle> Shared<T> {
+    /// A new hold on `h`, an object made by [`register`] (resolved from a live handle).
+    pub(crate) fn hold(h: &T) -> Shared<T> {
+        // Relaxed as `Arc::clone`: the caller already has a reference.
+        h.header().refs.fetch_add(1, Ordering::Relaxed);
+        Shared(core::ptr::NonNull::from(h))
+    }
+
+    /// The object, unless poisoned (errors name `what`).
+    pub(crate) fn get(&self, what: &str) -> Res<&T> {
+        // SAFETY: alive while this hold is.
+        let h = unsafe { self.0.as_ref() };
+        if h.header().poisoned.load(Ordering::Acquire) {
+            return Err(poisoned_error(what));
+        }
+        Ok(h)
+    }
+}
+
+impl<T: Handle> Drop for Shared<T> {
+    fn drop(&mut self) {
+        // SAFETY: `hold` took a reference to an object made by `register`; dropped once here.
+        unsafe { unref(self.0.as_ptr()) }
+    }
 }
 
 /// Unregisters the handle `p` and passes the object's address to `destroy` (which frees it);
@@ -935,6 +1002,38 @@ mod tests {
             with(core::ptr::null_mut::<Dummy>(), "h", |_| Ok(())),
             mgp_status::ErrNullArgument
         );
+    }
+
+    #[test]
+    fn a_held_object_outlives_its_handle() {
+        static DROPS: AtomicUsize = AtomicUsize::new(0);
+        struct Counted(Header);
+        impl Handle for Counted {
+            const KIND: Kind = Kind::Scene;
+            fn header(&self) -> &Header {
+                &self.0
+            }
+        }
+        impl Drop for Counted {
+            fn drop(&mut self) {
+                DROPS.fetch_add(1, Ordering::Relaxed);
+            }
+        }
+        let p = register(Counted(Header::default())).unwrap();
+        let (a, b) = {
+            let h = resolve_ref(p, "h").unwrap();
+            (Shared::hold(h), Shared::hold(h))
+        };
+        release(p);
+        assert_eq!(with_ref(p, "h", |_| Ok(())), mgp_status::ErrInvalidHandle);
+        assert!(a.get("a").is_ok() && b.get("b").is_ok());
+        drop(a);
+        assert_eq!(DROPS.load(Ordering::Relaxed), 0);
+        drop(b);
+        assert_eq!(DROPS.load(Ordering::Relaxed), 1);
+        // Never held: freed at once.
+        release(register(Counted(Header::default())).unwrap());
+        assert_eq!(DROPS.load(Ordering::Relaxed), 2);
     }
 
     #[test]

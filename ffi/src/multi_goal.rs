@@ -16,7 +16,7 @@
 //! its stored paths were verified against them, it refuses to run once either changed
 //! (`MGP_STATUS_ERR_SCENE_CHANGED`), detected by a change counter on each handle.
 
-use crate::guard::{self, Error, Handle, Header, Kind, Res};
+use crate::guard::{self, Error, Handle, Header, Kind, Res, Shared};
 use crate::planner::{
     Config, MGP_MAX_DOF, MGP_NO_INDEX, MGP_PLANNER_SHORTCUT, ObjectSlot, PartsGuard, PartsSlot,
     Placed, borrowed, discretization, invalid, mgp_planner_config, mgp_planner_config_default,
@@ -483,8 +483,10 @@ struct Raw {
 /// What an `mgp_mtp *` points to (the first bytes of its block).
 pub(crate) struct MtpHandle {
     header: Header,
-    robot: *const RobotHandle,
-    scene: *const SceneHandle,
+    /// Holds on the robot and scene: they live as long as the problem, even when their
+    /// handles are freed.
+    robot: Shared<RobotHandle>,
+    scene: Shared<SceneHandle>,
     /// The robot's and the scene's change counters at creation.
     generations: (u64, u64),
     config: Config,
@@ -881,8 +883,8 @@ unsafe fn create(
     let generations = (rh.header().generation(), sh.header().generation());
     let h = MtpHandle {
         header: Header::default(),
-        robot,
-        scene,
+        robot: Shared::hold(rh),
+        scene: Shared::hold(sh),
         generations,
         config,
         disc,
@@ -947,8 +949,9 @@ unsafe fn prepare<'a>(
 /// it and the sequence leaves it out (when no goal is usable, `mgp_mtp_run` returns
 /// `MGP_STATUS_NO_GOALS`).
 ///
-/// The problem refers to `robot` and `scene` as a planner does (they must outlive it) and runs
-/// only while both are unchanged since this call.
+/// The problem refers to `robot` and `scene` as a planner does (it holds a reference to each,
+/// so they live as long as it, even when their handles are freed) and runs only while both are
+/// unchanged since this call.
 ///
 /// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_HANDLE`,
 /// `MGP_STATUS_ERR_POISONED`, `MGP_STATUS_NO_GOALS` (`goals_len` 0),
@@ -1128,8 +1131,8 @@ pub unsafe extern "C" fn mgp_mtp_init(
 }
 
 /// Frees a problem (either kind: one from `mgp_mtp_init` is released as by `mgp_mtp_deinit`).
-/// NULL and pointers that are not a live problem are ignored. The robot and scene are not
-/// freed.
+/// NULL and pointers that are not a live problem are ignored. Drops the problem's references
+/// to its robot and scene (see `mgp_planner_free`).
 ///
 /// # Safety
 /// No other thread may be using `mtp`.
@@ -1201,8 +1204,8 @@ fn progress_of(p: &Progress) -> mgp_mtp_progress {
 /// `mgp_mtp_full_path`), `MGP_STATUS_NO_SEQUENCE` when it stopped before one,
 /// `MGP_STATUS_NO_GOALS` when no goal has a usable configuration.
 ///
-/// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_HANDLE` (the problem, or its
-/// robot or scene was freed), `MGP_STATUS_ERR_POISONED`, `MGP_STATUS_ERR_SCENE_CHANGED`,
+/// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_HANDLE` (the problem was
+/// freed; its robot and scene live as long as it), `MGP_STATUS_ERR_POISONED`, `MGP_STATUS_ERR_SCENE_CHANGED`,
 /// `MGP_STATUS_ERR_INVALID_CONFIG` (unknown strategy or flags), `MGP_STATUS_ERR_CAPACITY` (the
 /// path store or the raw-path scratch is full: the best sequence so far stays readable).
 ///
@@ -1223,8 +1226,8 @@ pub unsafe extern "C" fn mgp_mtp_run(
         if o.flags & !MGP_MTP_STOP_AT_FIRST_VALID != 0 {
             return Err(invalid(format_args!("unknown run flags {:#x}", o.flags)));
         }
-        let rh = guard::resolve_ref(h.robot, "the problem's robot")?;
-        let sh = guard::resolve_ref(h.scene, "the problem's scene")?;
+        let rh = h.robot.get("the problem's robot")?;
+        let sh = h.scene.get("the problem's scene")?;
         if (rh.header().generation(), sh.header().generation()) != h.generations {
             return Err(Error::new(
                 S::ErrSceneChanged,

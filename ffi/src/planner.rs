@@ -18,7 +18,7 @@
 //! Multi-goal planning (`mgp_mtp_*`, [`crate::multi_goal`]) reuses this module's config, its
 //! obstacle placement and its error mapping, with its own handle and memory.
 
-use crate::guard::{self, Error, Handle, Header, Kind, Res};
+use crate::guard::{self, Error, Handle, Header, Kind, Res, Shared};
 use crate::robot::{RobotHandle, mgp_robot};
 use crate::scene::{SceneHandle, geometry_error, mgp_scene};
 use crate::status::mgp_status;
@@ -548,9 +548,10 @@ fn layout(words: usize, obstacles: usize, path: usize) -> Option<Layout> {
 /// What an `mgp_planner *` points to.
 pub(crate) struct PlannerHandle {
     header: Header,
-    /// Handles (tokens), resolved at every `mgp_plan`: a freed robot or scene is a status.
-    robot: *const RobotHandle,
-    scene: *const SceneHandle,
+    /// Holds on the robot and scene: they live as long as the planner, even when their
+    /// handles are freed.
+    robot: Shared<RobotHandle>,
+    scene: Shared<SceneHandle>,
     config: Config,
     storage: Storage,
     /// Configurations of the stored path (0: none).
@@ -586,24 +587,22 @@ unsafe fn bind(
     scene: *const mgp_scene,
     config: *const mgp_planner_config,
     fixed: bool,
-) -> Res<(Config, *const RobotHandle, *const SceneHandle)> {
-    let r = robot.cast::<RobotHandle>();
-    let s = scene.cast::<SceneHandle>();
-    let rh = guard::resolve_ref(r, "robot")?;
-    guard::resolve_ref(s, "scene")?;
+) -> Res<(Config, Shared<RobotHandle>, Shared<SceneHandle>)> {
+    let rh = guard::resolve_ref(robot.cast::<RobotHandle>(), "robot")?;
+    let sh = guard::resolve_ref(scene.cast::<SceneHandle>(), "scene")?;
     // SAFETY: caller contract.
     let c = unsafe { read_config(config)? };
     // SAFETY: caller contract.
     let config = unsafe { Config::new(&c, rh.dof(), fixed)? };
     // A discretization too fine for the grid is reported now rather than at the first plan.
     discretization(&config, rh)?;
-    Ok((config, r, s))
+    Ok((config, Shared::hold(rh), Shared::hold(sh)))
 }
 
 fn new_handle(
     config: Config,
-    robot: *const RobotHandle,
-    scene: *const SceneHandle,
+    robot: Shared<RobotHandle>,
+    scene: Shared<SceneHandle>,
     storage: Storage,
 ) -> PlannerHandle {
     PlannerHandle {
@@ -646,10 +645,12 @@ fn zeroed_block(words: usize) -> Res<Vec<u64>> {
 ///
 /// The planner refers to `robot` and `scene` (the one exception to "inputs are copied"): every
 /// `mgp_plan` uses them as they are then, so obstacles may be moved, added and removed between
-/// plans. Both must outlive the planner; a freed one makes `mgp_plan` return
-/// `MGP_STATUS_ERR_INVALID_HANDLE`, never a crash. `mgp_plan` uses all three handles, so none
-/// of them may be changed by another thread during it (planners on several threads may share
-/// one robot and one scene: `mgp_plan` only reads them).
+/// plans. It holds a reference to each (a count in the object): freeing the robot or the
+/// scene (`mgp_robot_free`, `mgp_scene_free`) invalidates that handle at once, and the object
+/// itself lives until the last planner or multi-goal problem built on it is freed, so the
+/// planner keeps planning, on any thread, and nothing is used after it is freed. N planners
+/// on N threads share one imported robot this way (`mgp_plan` only reads it); none of the
+/// three may be changed by another thread during a `mgp_plan`.
 ///
 /// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT` (`robot`, `scene`, `out`), `MGP_STATUS_ERR_INVALID_HANDLE`,
 /// `MGP_STATUS_ERR_POISONED`, `MGP_STATUS_ERR_INVALID_CONFIG` (weight outside [0, 1], unknown
@@ -819,7 +820,8 @@ pub unsafe extern "C" fn mgp_planner_init(
 
 /// Frees a planner. NULL is a no-op, and so is a pointer that is not a live planner (freed
 /// twice). A planner made by `mgp_planner_init` is released as by `mgp_planner_deinit`.
-/// The robot and scene are not freed.
+/// Drops the planner's references to its robot and scene: one whose handle was freed already
+/// is freed with its last planner or problem.
 ///
 /// # Safety
 /// No other thread may be using `planner`.
@@ -1221,9 +1223,9 @@ fn run(
 /// `MGP_STATUS_START_IN_COLLISION` / `MGP_STATUS_GOAL_IN_COLLISION` (a terminal collides or
 /// has less than 2 µm clearance).
 ///
-/// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_HANDLE` (the planner, or
-/// its robot or scene was freed), `MGP_STATUS_ERR_POISONED` (the planner, its robot or its
-/// scene), `MGP_STATUS_ERR_DOF_MISMATCH` (a length that is not a positive multiple of dof),
+/// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_HANDLE` (the planner was
+/// freed; its robot and scene live as long as it), `MGP_STATUS_ERR_POISONED` (the planner,
+/// its robot or its scene), `MGP_STATUS_ERR_DOF_MISMATCH` (a length that is not a positive multiple of dof),
 /// `MGP_STATUS_ERR_INVALID_ARGUMENT` (more than `MGP_MAX_TERMINALS` configurations),
 /// `MGP_STATUS_ERR_NON_FINITE`, `MGP_STATUS_ERR_OUT_OF_LIMITS`, `MGP_STATUS_ERR_CAPACITY`
 /// (fixed memory: more obstacles than `max_obstacles`, a path longer than `max_path_len`),
@@ -1274,8 +1276,8 @@ fn plan_call(
     goals: *const f64,
     goals_len: usize,
 ) -> Res<Outcome> {
-    let robot = guard::resolve_ref(h.robot, "the planner's robot")?;
-    let scene = guard::resolve_ref(h.scene, "the planner's scene")?;
+    let robot = h.robot.get("the planner's robot")?;
+    let scene = h.scene.get("the planner's scene")?;
     // SAFETY: caller contract of `mgp_plan`.
     let starts = unsafe { guard::slice(starts, starts_len, "starts")? };
     // SAFETY: caller contract of `mgp_plan`.

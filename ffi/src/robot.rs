@@ -225,11 +225,14 @@ pub unsafe extern "C" fn mgp_robot_new_urdf(
     })
 }
 
-/// Frees a robot. NULL is a no-op; a pointer that is not a live robot handle (e.g. freed
-/// twice) is ignored.
+/// Frees a robot: the handle is invalid from now on, and the robot itself is freed now, or
+/// with the last planner or multi-goal problem built on it (each holds a reference), so
+/// freeing it while planners use it, on any thread, is safe. NULL is a no-op; a pointer that
+/// is not a live robot handle (e.g. freed twice) is ignored.
 ///
 /// # Safety
-/// No other thread may be using `robot`.
+/// No other thread may be in a call given `robot` itself (planners and problems built on it
+/// may be running).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn mgp_robot_free(robot: *mut mgp_robot) {
     guard::release(robot.cast::<RobotHandle>())

@@ -165,10 +165,13 @@ pub unsafe extern "C" fn mgp_scene_new(out: *mut *mut mgp_scene) -> mgp_status {
     })
 }
 
-/// Frees a scene. NULL is a no-op; a pointer that is not a live scene handle is ignored.
+/// Frees a scene: as `mgp_robot_free`, the handle is invalid from now on and the obstacles
+/// live until the last planner or multi-goal problem built on the scene is freed. NULL is a
+/// no-op; a pointer that is not a live scene handle is ignored.
 ///
 /// # Safety
-/// No other thread may be using `scene`.
+/// No other thread may be in a call given `scene` itself (planners and problems built on it
+/// may be running).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn mgp_scene_free(scene: *mut mgp_scene) {
     guard::release(scene.cast::<SceneHandle>())

@@ -956,6 +956,20 @@ fn every_errors_list_matches_the_behaviour() {
                 ),
             );
             mgp_planner_free(q);
+            // The planner held its robot until now; the freed planner is the invalid handle.
+            saw(
+                "mgp_plan",
+                mgp_plan(
+                    q,
+                    start.as_ptr(),
+                    6,
+                    goal.as_ptr(),
+                    6,
+                    null_mut(),
+                    0,
+                    &mut needed,
+                ),
+            );
         }
         saw("mgp_shape_distance", {
             mgp_shape_free(sh);
