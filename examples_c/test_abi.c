@@ -372,6 +372,49 @@ static void test_shape_handles(void) {
         }
     }
     EXPECT("shape_distance = distance_shapes on 100 pairs, bit for bit", same);
+    {
+        /* The batched call: the same 100 pairs in one call, then a stale handle in pair 57. */
+        mgp_shape_pair pairs[100];
+        mgp_distance_result many[100], one;
+        size_t done = 0, n = 0;
+        mgp_shape_handle *gone = NULL;
+        for (i = 0; i < 5; i++) {
+            for (j = 0; j < 5; j++) {
+                for (k = 0; k < 4; k++, n++) {
+                    const mgp_pose pa = {{0.01 * k, 0, 0}, {1, 0, 0, 0}};
+                    const mgp_pose pb = {{0.3 - 0.1 * k, 0.05 * k, 0.02}, {0.8, 0.6, 0, 0}};
+                    pairs[n].a = h[i];
+                    pairs[n].pose_a = pa;
+                    pairs[n].b = h[j];
+                    pairs[n].pose_b = pb;
+                }
+            }
+        }
+        EXPECT_STATUS("shape_distance_many(100 pairs)",
+                      mgp_shape_distance_many(pairs, 100, many, 100, &done), MGP_STATUS_OK);
+        same = done == 100;
+        for (n = 0; n < 100; n++) {
+            same &= mgp_shape_distance(pairs[n].a, &pairs[n].pose_a, pairs[n].b, &pairs[n].pose_b,
+                                       &one) == MGP_STATUS_OK &&
+                    same_result(&one, &many[n]);
+        }
+        EXPECT("shape_distance_many = shape_distance, bit for bit", same);
+        mgp_shape_new(&shapes[0], &gone);
+        mgp_shape_free(gone);
+        pairs[57].b = gone;
+        EXPECT_STATUS("shape_distance_many(a freed shape in pair 57)",
+                      mgp_shape_distance_many(pairs, 100, many, 100, &done),
+                      MGP_STATUS_ERR_INVALID_HANDLE);
+        mgp_last_error_message(NULL, msg, sizeof msg, NULL);
+        EXPECT("... done = 57, the message names the pair",
+               done == 57 && strstr(msg, "pair 57") != NULL);
+        EXPECT_STATUS("shape_distance_many(out too small)",
+                      mgp_shape_distance_many(pairs, 100, many, 99, &done),
+                      MGP_STATUS_ERR_BUFFER_TOO_SMALL);
+        EXPECT_STATUS("shape_distance_many(no pairs)", mgp_shape_distance_many(NULL, 0, NULL, 0, &done),
+                      MGP_STATUS_OK);
+        EXPECT("... done = 0", done == 0);
+    }
     EXPECT_STATUS("shape_new(NULL shape)", mgp_shape_new(NULL, &x), MGP_STATUS_ERR_NULL_ARGUMENT);
     EXPECT_STATUS("shape_new(NULL out)", mgp_shape_new(&shapes[0], NULL), MGP_STATUS_ERR_NULL_ARGUMENT);
     EXPECT_STATUS("shape_new(negative size)", mgp_shape_new(&bad, &x), MGP_STATUS_ERR_INVALID_SHAPE);

@@ -10,9 +10,11 @@
  *   value; mgp_last_error_message(handle, buf, len, &needed) the detail of the last call on a
  *   handle if it failed (or, with handle NULL, of the last call on this thread without a valid
  *   handle); a successful call clears it. Config pointers may be NULL for the defaults.
- * - Out-parameters come last and are written only on success. The one exception is
+ * - Out-parameters come last and are written only on success. The exceptions are
  *   `size_t *needed` (may be NULL): it always receives the number of elements an output buffer
- *   needs, so a too-small buffer returns MGP_STATUS_ERR_BUFFER_TOO_SMALL and reports the size.
+ *   needs, so a too-small buffer returns MGP_STATUS_ERR_BUFFER_TOO_SMALL and reports the size;
+ *   and mgp_shape_distance_many, which stops at a failing pair with the results before it
+ *   written and its index in `*done`.
  * - Every buffer is followed by its size_t length (in elements). (NULL, 0) is an empty buffer.
  * - Inputs are copied, never retained: any buffer may be freed or reused after the call.
  *   The library never hands out memory the caller must free, except handles (mgp_X_free).
@@ -445,6 +447,18 @@ typedef struct mgp_distance_result {
   // The obstacle id, or the second body of a self pair; 0 for two shapes.
   uint32_t other;
 } mgp_distance_result;
+
+// One pair of `mgp_shape_distance_many`: two registered shapes and their poses.
+typedef struct mgp_shape_pair {
+  // The first shape.
+  const struct mgp_shape_handle *a;
+  // Where `a` is.
+  struct mgp_pose pose_a;
+  // The second shape (may be `a`).
+  const struct mgp_shape_handle *b;
+  // Where `b` is.
+  struct mgp_pose pose_b;
+} mgp_shape_pair;
 
 // A cancel callback: called with its `userdata` about every 64 expansions during `mgp_plan`;
 // a nonzero return stops the search (`MGP_STATUS_CANCELLED`). It must not call mgp functions
@@ -890,6 +904,27 @@ mgp_status mgp_shape_distance(const struct mgp_shape_handle *a,
                               const struct mgp_shape_handle *b,
                               const struct mgp_pose *pose_b,
                               struct mgp_distance_result *out);
+
+// The distances of `count` pairs of registered shapes, `out[i]` for `pairs[i]`: as
+// `count` calls of `mgp_shape_distance`, with the per-call cost (the boundary, the thread's
+// error state) paid once. Stops at the first pair that fails: its status is returned,
+// `out[0..i]` hold the pairs before it and `*done` (if not NULL) receives `i`, the failing
+// pair's index (the one exception to "out parameters are written only on success"); on
+// success `*done = count`. Only reads the shapes: any number of threads may query the same
+// shapes at once.
+//
+// Errors: as `mgp_shape_distance` (for the failing pair), and
+// `MGP_STATUS_ERR_BUFFER_TOO_SMALL` (`out_len < count`; nothing computed). Details, naming
+// the pair, go to the thread (`mgp_last_error_message(NULL, ...)`), not to the shapes.
+//
+// # Safety
+// `pairs` NULL or valid for `count` entries; `out` NULL or valid for `out_len` entries, not
+// overlapping `pairs`; `done` NULL or valid for writing.
+mgp_status mgp_shape_distance_many(const struct mgp_shape_pair *pairs,
+                                   size_t count,
+                                   struct mgp_distance_result *out,
+                                   size_t out_len,
+                                   size_t *done);
 
 // The minimum distance between the moving bodies of `robot` at `q` (links `1..=dof` and the
 // tool; the base never moves and is left out, as in the planner) and the obstacles of

@@ -181,18 +181,12 @@ pub unsafe extern "C" fn mgp_shape_distance(
     // The fast path does the checks safety needs and builds no message; any failure (or
     // panic) re-runs the call on the checked path, which finds the same failure and reports
     // it with its details. Both take no lock.
-    let fast = || -> Option<(&ShapeHandle, mgp_distance_result)> {
-        let sa = guard::peek(a.cast::<ShapeHandle>())?;
-        let sb = guard::peek(b.cast::<ShapeHandle>())?;
+    let fast = || {
         if !guard::out_ok(out) {
             return None;
         }
         // SAFETY: caller contract.
-        let pa = unsafe { guard::peek_read(pose_a) }?.try_iso()?;
-        // SAFETY: caller contract.
-        let pb = unsafe { guard::peek_read(pose_b) }?.try_iso()?;
-        let s = distance(&sa.shape, &pa, &sb.shape, &pb).ok()?;
-        Some((sa, mgp_distance_result::from_separation(&s, 0, 0)))
+        unsafe { shape_distance_fast(a, pose_a, b, pose_b) }
     };
     if let Ok(Some((sa, r))) = std::panic::catch_unwind(fast) {
         // SAFETY: checked by `out_ok`; writable by the caller's contract.
@@ -202,6 +196,118 @@ pub unsafe extern "C" fn mgp_shape_distance(
     }
     // SAFETY: forwarded caller contract.
     unsafe { shape_distance_checked(a, pose_a, b, pose_b, out) }
+}
+
+/// The distance by handle, or `None` when anything is wrong (see `mgp_shape_distance`).
+///
+/// # Safety
+/// `pose_a`, `pose_b` NULL or valid for reading.
+#[inline(always)]
+unsafe fn shape_distance_fast<'a>(
+    a: *const mgp_shape_handle,
+    pose_a: *const mgp_pose,
+    b: *const mgp_shape_handle,
+    pose_b: *const mgp_pose,
+) -> Option<(&'a ShapeHandle, mgp_distance_result)> {
+    let sa = guard::peek(a.cast::<ShapeHandle>())?;
+    let sb = guard::peek(b.cast::<ShapeHandle>())?;
+    // SAFETY: caller contract.
+    let pa = unsafe { guard::peek_read(pose_a) }?.try_iso()?;
+    // SAFETY: caller contract.
+    let pb = unsafe { guard::peek_read(pose_b) }?.try_iso()?;
+    let s = distance(&sa.shape, &pa, &sb.shape, &pb).ok()?;
+    Some((sa, mgp_distance_result::from_separation(&s, 0, 0)))
+}
+
+/// One pair of `mgp_shape_distance_many`: two registered shapes and their poses.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct mgp_shape_pair {
+    /// The first shape.
+    pub a: *const mgp_shape_handle,
+    /// Where `a` is.
+    pub pose_a: mgp_pose,
+    /// The second shape (may be `a`).
+    pub b: *const mgp_shape_handle,
+    /// Where `b` is.
+    pub pose_b: mgp_pose,
+}
+
+/// The distances of `count` pairs of registered shapes, `out[i]` for `pairs[i]`: as
+/// `count` calls of `mgp_shape_distance`, with the per-call cost (the boundary, the thread's
+/// error state) paid once. Stops at the first pair that fails: its status is returned,
+/// `out[0..i]` hold the pairs before it and `*done` (if not NULL) receives `i`, the failing
+/// pair's index (the one exception to "out parameters are written only on success"); on
+/// success `*done = count`. Only reads the shapes: any number of threads may query the same
+/// shapes at once.
+///
+/// Errors: as `mgp_shape_distance` (for the failing pair), and
+/// `MGP_STATUS_ERR_BUFFER_TOO_SMALL` (`out_len < count`; nothing computed). Details, naming
+/// the pair, go to the thread (`mgp_last_error_message(NULL, ...)`), not to the shapes.
+///
+/// # Safety
+/// `pairs` NULL or valid for `count` entries; `out` NULL or valid for `out_len` entries, not
+/// overlapping `pairs`; `done` NULL or valid for writing.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn mgp_shape_distance_many(
+    pairs: *const mgp_shape_pair,
+    count: usize,
+    out: *mut mgp_distance_result,
+    out_len: usize,
+    done: *mut usize,
+) -> mgp_status {
+    guard::call(|| {
+        // SAFETY: caller contract.
+        let pairs = unsafe { guard::slice(pairs, count, "pairs")? };
+        // SAFETY: caller contract.
+        let out = unsafe { guard::slice_mut(out, out_len, "out")? };
+        if !done.is_null() {
+            guard::check_out(done, "done")?;
+        }
+        if out_len < count {
+            return Err(guard::Error::new(
+                mgp_status::ErrBufferTooSmall,
+                format_args!("out: {count} entries needed, the buffer has {out_len}"),
+            ));
+        }
+        let mut n = 0;
+        let r = loop {
+            let (Some(p), Some(o)) = (pairs.get(n), out.get_mut(n)) else {
+                break Ok(());
+            };
+            // SAFETY: the poses are inside the caller's `pairs` (valid by contract).
+            let fast =
+                || unsafe { shape_distance_fast(p.a, &p.pose_a, p.b, &p.pose_b) }.map(|x| x.1);
+            *o = match std::panic::catch_unwind(fast) {
+                Ok(Some(d)) => d,
+                // The checked path names the failure (or answers, after a panic that does not
+                // happen again).
+                _ => match std::panic::catch_unwind(|| pair_checked(p)) {
+                    Ok(Ok(d)) => d,
+                    Ok(Err(e)) => break Err(e),
+                    Err(_) => break Err(guard::Error::new(mgp_status::ErrPanic, "internal panic")),
+                },
+            };
+            n += 1;
+        };
+        if !done.is_null() {
+            // SAFETY: checked above; writable by the caller's contract.
+            unsafe { done.write(n) };
+        }
+        r.map_err(|e| guard::Error::new(e.status, format_args!("pair {n}: {}", e.message)))
+    })
+}
+
+/// One pair with every check named (the failing pairs of `mgp_shape_distance_many`).
+#[cold]
+#[inline(never)]
+fn pair_checked(p: &mgp_shape_pair) -> Res<mgp_distance_result> {
+    let sa = guard::resolve_ref(p.a.cast::<ShapeHandle>(), "a")?;
+    let sb = guard::resolve_ref(p.b.cast::<ShapeHandle>(), "b")?;
+    let pa = p.pose_a.to_iso("pose_a")?;
+    let pb = p.pose_b.to_iso("pose_b")?;
+    let s = distance(&sa.shape, &pa, &sb.shape, &pb).map_err(geometry_error)?;
+    Ok(mgp_distance_result::from_separation(&s, 0, 0))
 }
 
 /// `mgp_shape_distance` with every check named: the path of calls that fail.

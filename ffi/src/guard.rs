@@ -91,14 +91,14 @@ pub(crate) enum Kind {
 /// State every handle carries: poisoning, the last error message, the change counter and the
 /// reference count. All of it can be updated through a shared reference, so calls that only
 /// read a handle may run on several threads at once.
+///
+/// `repr(C)` with the message first: the fields every call reads (`poisoned`, `has_error`)
+/// share the header's last cache line, next to the handle's own data.
 #[derive(Debug)]
+#[repr(C)]
 pub(crate) struct Header {
-    poisoned: AtomicBool,
     /// A mutex without allocation (futex based): held only to copy a message in or out.
     last_error: Mutex<Message>,
-    /// Whether `last_error` is not empty: a success on a clean handle (the common case) then
-    /// clears nothing and takes no lock.
-    has_error: AtomicBool,
     /// Bumped by every change a planner must notice (robot base/tool, scene obstacles): a
     /// multi-goal problem refuses to run on a robot or scene changed since it was created.
     generation: AtomicU64,
@@ -106,6 +106,10 @@ pub(crate) struct Header {
     /// (the planners and problems built on a robot or scene). The last one frees it. 32 bits
     /// fit the header's padding; 2^32 holds would need terabytes of planners.
     refs: AtomicU32,
+    poisoned: AtomicBool,
+    /// Whether `last_error` is not empty: a success on a clean handle (the common case) then
+    /// clears nothing and takes no lock.
+    has_error: AtomicBool,
 }
 
 impl Default for Header {
@@ -204,11 +208,10 @@ struct Slot {
     /// `generation << KIND_BITS | kind code`. While free the generation is the next one to
     /// issue (0 in a new slot means 1, so no token is 0 or a small integer) and the code 0.
     state: AtomicUsize,
-    /// The live object's address (written before `state` publishes it).
+    /// The live object's address (written before `state` publishes it); while the slot is
+    /// free, the next free slot (an intrusive list: releasing never allocates; only touched
+    /// under the allocation lock). 16-byte slots: four to a cache line.
     addr: AtomicUsize,
-    /// The next free slot while this one is free (an intrusive list: releasing never
-    /// allocates); only touched under the allocation lock.
-    next_free: AtomicUsize,
 }
 
 /// What the allocation lock guards.
@@ -308,7 +311,7 @@ impl Registry {
         let mut a = self.lock();
         let index = if a.free != NONE {
             let i = a.free;
-            a.free = self.slot(i)?.next_free.load(Ordering::Relaxed);
+            a.free = self.slot(i)?.addr.load(Ordering::Relaxed);
             i
         } else {
             if a.len >= MAX_SLOTS || !self.grow_to(a.len) {
@@ -335,13 +338,13 @@ impl Registry {
         if generation < MAX_GENERATION {
             s.state
                 .store((generation + 1) << KIND_BITS, Ordering::Release);
-            s.next_free.store(a.free, Ordering::Relaxed);
+            s.addr.store(a.free, Ordering::Relaxed);
             a.free = index;
         } else {
             // Retired: free (code 0) for ever, its last generation never issued again.
             s.state.store(generation << KIND_BITS, Ordering::Release);
+            s.addr.store(0, Ordering::Relaxed);
         }
-        s.addr.store(0, Ordering::Relaxed);
         Some(addr)
     }
 

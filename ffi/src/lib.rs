@@ -2,8 +2,9 @@
 //!
 //! The conventions are stated in the header's preamble (`ffi/cbindgen.toml`); in short: every
 //! symbol is prefixed `mgp_` / `MGP_`; every fallible function returns an `mgp_status`; out
-//! parameters come last and are written only on success (the exception: `*needed`, which also
-//! reports the size a too-small buffer needed); every buffer is followed by its length; inputs
+//! parameters come last and are written only on success (the exceptions: `*needed`, which also
+//! reports the size a too-small buffer needed, and `mgp_shape_distance_many`'s results before
+//! a failing pair, with `*done`); every buffer is followed by its length; inputs
 //! are copied, never retained; handles are opaque tokens (never reissued) validated on every
 //! call.
 //!

@@ -5,7 +5,10 @@
 //! checks that the three agree bit for bit and prints the times. Run with
 //!   cargo test --release -p mgp-ffi --test distance_bench -- --ignored --nocapture
 
-use mgp::distance::{mgp_distance_result, mgp_distance_shapes, mgp_shape_distance};
+use mgp::distance::{
+    mgp_distance_result, mgp_distance_shapes, mgp_shape_distance, mgp_shape_distance_many,
+    mgp_shape_pair,
+};
 use mgp::scene::{
     MGP_SHAPE_BOX, MGP_SHAPE_CAPSULE, MGP_SHAPE_CONVEX, mgp_shape, mgp_shape_free,
     mgp_shape_handle, mgp_shape_new,
@@ -296,6 +299,7 @@ fn fixed_cost_of_a_call_by_handle() {
             body: 0,
             other: 0,
         };
+        let blank = out;
         for (k, (pa, pb)) in poses.iter().enumerate() {
             // SAFETY: live handles, valid poses and output.
             let st = unsafe { mgp_shape_distance(handles[ia], pa, handles[ib], pb, &mut out) };
@@ -328,17 +332,134 @@ fn fixed_cost_of_a_call_by_handle() {
             };
             std::hint::black_box(st);
         };
+        let batch: Vec<mgp_shape_pair> = poses
+            .iter()
+            .map(|&(pose_a, pose_b)| mgp_shape_pair {
+                a: handles[ia],
+                pose_a,
+                b: handles[ib],
+                pose_b,
+            })
+            .collect();
+        let mut many_out = vec![blank; batch.len()];
+        let mut many = |_: usize| {
+            // SAFETY: valid pairs and outputs.
+            let st = unsafe {
+                mgp_shape_distance_many(
+                    std::hint::black_box(batch.as_ptr()),
+                    batch.len(),
+                    many_out.as_mut_ptr(),
+                    many_out.len(),
+                    core::ptr::null_mut(),
+                )
+            };
+            std::hint::black_box(st);
+        };
         let t = time(poses.len(), &mut [&mut core, &mut by_handle]);
+        let tm = time(1, &mut [&mut many])[0] / batch.len() as f64;
         println!(
-            "{name:16} core {:6.1} ns, mgp_shape_distance {:6.1} ns: {:+5.1} ns a call ({:.3}x)",
+            "{name:16} core {:6.1} ns, mgp_shape_distance {:6.1} ns: {:+5.1} ns a call ({:.3}x); _many {:6.1} ns: {:+5.1} ns a pair ({:.3}x)",
             t[0],
             t[1],
             t[1] - t[0],
-            t[1] / t[0]
+            t[1] / t[0],
+            tm,
+            tm - t[0],
+            tm / t[0]
         );
+        for (k, (pa, pb)) in poses.iter().enumerate() {
+            // SAFETY: as above.
+            let st = unsafe { mgp_shape_distance(handles[ia], pa, handles[ib], pb, &mut out) };
+            assert_eq!(st, mgp_status::Ok);
+            assert_eq!(many_out[k], out, "the batch answers as single calls");
+        }
     }
     for h in handles {
         // SAFETY: live handles, freed once.
         unsafe { mgp_shape_free(h) };
+    }
+    // As distance-bench: a shape of its own for each side of each of 2000 pairs, so the
+    // handles' memory (not only the call) is part of the cost.
+    let n = 2000;
+    let poses: Vec<(mgp_pose, mgp_pose)> =
+        (0..n).map(|_| (pose(&mut rng), pose(&mut rng))).collect();
+    let isos: Vec<(Iso3, Iso3)> = poses.iter().map(|(a, b)| (iso(a), iso(b))).collect();
+    let core_pairs: Vec<(Shape, Shape)> = (0..n)
+        .map(|_| (core_shapes[1].clone(), core_shapes[2].clone()))
+        .collect();
+    let handle_pairs: Vec<(*mut mgp_shape_handle, *mut mgp_shape_handle)> = (0..n)
+        .map(|_| {
+            let (mut a, mut b) = (core::ptr::null_mut(), core::ptr::null_mut());
+            // SAFETY: valid descriptions and out-pointers.
+            unsafe {
+                assert_eq!(mgp_shape_new(&capsule, &mut a), mgp_status::Ok);
+                assert_eq!(mgp_shape_new(&boxed, &mut b), mgp_status::Ok);
+            }
+            (a, b)
+        })
+        .collect();
+    let mut out = mgp_distance_result {
+        distance: 0.0,
+        point_a: mgp_vec3::default(),
+        point_b: mgp_vec3::default(),
+        colliding: 0,
+        body: 0,
+        other: 0,
+    };
+    let blank = out;
+    let mut core = |k: usize| {
+        let (a, b) = &isos[k];
+        let (sa, sb) = &core_pairs[k];
+        std::hint::black_box(distance(std::hint::black_box(sa), a, sb, b).ok());
+    };
+    let mut by_handle = |k: usize| {
+        let (pa, pb) = &poses[k];
+        let (ha, hb) = handle_pairs[k];
+        // SAFETY: as above.
+        let st = unsafe { mgp_shape_distance(std::hint::black_box(ha), pa, hb, pb, &mut out) };
+        std::hint::black_box(st);
+    };
+    let batch: Vec<mgp_shape_pair> = poses
+        .iter()
+        .zip(&handle_pairs)
+        .map(|(&(pose_a, pose_b), &(a, b))| mgp_shape_pair {
+            a,
+            pose_a,
+            b,
+            pose_b,
+        })
+        .collect();
+    let mut many_out = vec![blank; n];
+    let mut many = |_: usize| {
+        // SAFETY: valid pairs and outputs.
+        let st = unsafe {
+            mgp_shape_distance_many(
+                std::hint::black_box(batch.as_ptr()),
+                n,
+                many_out.as_mut_ptr(),
+                n,
+                core::ptr::null_mut(),
+            )
+        };
+        std::hint::black_box(st);
+    };
+    let t = time(n, &mut [&mut core, &mut by_handle]);
+    let tm = time(1, &mut [&mut many])[0] / n as f64;
+    println!(
+        "capsule-box, {n} pairs of own shapes: core {:6.1} ns, mgp_shape_distance {:6.1} ns: {:+5.1} ns a call ({:.3}x); _many {:6.1} ns: {:+5.1} ns a pair ({:.3}x)",
+        t[0],
+        t[1],
+        t[1] - t[0],
+        t[1] / t[0],
+        tm,
+        tm - t[0],
+        tm / t[0]
+    );
+    for (a, b) in handle_pairs {
+        // SAFETY: live handles, freed once.
+        unsafe {
+            mgp_shape_free(a);
+            mgp_shape_free(b);
+        }
     }
 }

@@ -187,6 +187,11 @@ const NOT_DRIVEN: &[(&str, &str, &str)] = &[
         "shapes have no panic test aid",
     ),
     (
+        "mgp_shape_distance_many",
+        "ERR_NO_CONVERGENCE",
+        "as mgp_distance_shapes",
+    ),
+    (
         "mgp_mtp_new",
         "ERR_CAPACITY",
         "needs more obstacles than the problem's planner storage holds (not yet driven)",
@@ -544,6 +549,55 @@ fn every_errors_list_matches_the_behaviour() {
         saw(
             "mgp_shape_distance",
             mgp_shape_distance(sh, &IDENTITY, s.cast(), &far, &mut d),
+        );
+        let good = mgp_shape_pair {
+            a: sh,
+            pose_a: IDENTITY,
+            b: sh,
+            pose_b: far,
+        };
+        let pairs = [
+            good,
+            mgp_shape_pair {
+                pose_a: bad_pose,
+                ..good
+            },
+            mgp_shape_pair {
+                pose_b: skew_pose,
+                ..good
+            },
+            mgp_shape_pair { a: null(), ..good },
+            mgp_shape_pair {
+                b: s.cast(),
+                ..good
+            },
+        ];
+        let mut many = [d; 2];
+        let mut done = 0usize;
+        for k in 1..pairs.len() {
+            saw(
+                "mgp_shape_distance_many",
+                mgp_shape_distance_many(
+                    pairs[k - 1..].as_ptr(),
+                    2,
+                    many.as_mut_ptr(),
+                    2,
+                    &mut done,
+                ),
+            );
+            assert_eq!(done, usize::from(k == 1), "the failing pair's index");
+        }
+        saw(
+            "mgp_shape_distance_many",
+            mgp_shape_distance_many(pairs.as_ptr(), 2, many.as_mut_ptr(), 1, &mut done),
+        );
+        saw(
+            "mgp_shape_distance_many",
+            mgp_shape_distance_many(null(), 2, many.as_mut_ptr(), 2, &mut done),
+        );
+        saw(
+            "mgp_shape_distance_many",
+            mgp_shape_distance_many(pairs.as_ptr(), 1, many.as_mut_ptr(), 2, &mut done),
         );
         saw(
             "mgp_scene_distance",
