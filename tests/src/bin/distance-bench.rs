@@ -16,13 +16,16 @@
 //! The `c_abi_ns` column times the same pairs through the C ABI: each shape registered once
 //! (`mgp_shape_new`, a convex polyhedron by its hull vertices), then `mgp_shape_distance` by
 //! handle, poses as the C caller passes them; `c_abi_max_diff_m` is its largest difference from
-//! the core's answer.
+//! the core's answer. `c_abi_many_ns` times the same pairs in one `mgp_shape_distance_many`
+//! call per pass (an array of handle pairs and poses).
 
 use core::hint::black_box;
 use std::thread;
 use std::time::Instant;
 
-use mgp::distance::{mgp_distance_result, mgp_shape_distance};
+use mgp::distance::{
+    mgp_distance_result, mgp_shape_distance, mgp_shape_distance_many, mgp_shape_pair,
+};
 use mgp::scene::{
     MGP_SHAPE_BOX, MGP_SHAPE_CAPSULE, MGP_SHAPE_CONVEX, MGP_SHAPE_CYLINDER, MGP_SHAPE_SPHERE,
     mgp_shape, mgp_shape_free, mgp_shape_handle, mgp_shape_new,
@@ -45,6 +48,7 @@ struct Row {
     mgp_ns: f64,
     fcl_ns: f64,
     c_abi_ns: f64,
+    c_abi_many_ns: f64,
     c_abi_max_diff_m: f64,
     max_abs_err_m: f64,
     fcl_max_abs_err_m: f64,
@@ -179,14 +183,52 @@ fn bench(combo: Combo, n: usize) -> Row {
         black_box(acc);
         t.elapsed().as_nanos() as f64 / n as f64
     };
+    let c_pairs: Vec<mgp_shape_pair> = c_in
+        .iter()
+        .map(|&(a, pose_a, b, pose_b)| mgp_shape_pair {
+            a,
+            pose_a,
+            b,
+            pose_b,
+        })
+        .collect();
+    let mut c_out = vec![
+        mgp_distance_result {
+            distance: 0.0,
+            point_a: mgp_vec3::default(),
+            point_b: mgp_vec3::default(),
+            colliding: 0,
+            body: 0,
+            other: 0,
+        };
+        n
+    ];
+    let mut run_c_many = || {
+        let t = Instant::now();
+        // SAFETY: live handles, valid poses, `n` results.
+        let st = unsafe {
+            mgp_shape_distance_many(
+                black_box(c_pairs.as_ptr()),
+                n,
+                c_out.as_mut_ptr(),
+                n,
+                core::ptr::null_mut(),
+            )
+        };
+        let acc: f64 = c_out.iter().map(|r| r.distance).sum();
+        black_box((st, acc));
+        t.elapsed().as_nanos() as f64 / n as f64
+    };
     run_mgp();
     run_fcl();
     run_c();
-    let (mut tm, mut tf, mut tc) = (Vec::new(), Vec::new(), Vec::new());
+    run_c_many();
+    let (mut tm, mut tf, mut tc, mut tcm) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for _ in 0..REPS {
         tm.push(run_mgp());
         tf.push(run_fcl());
         tc.push(run_c());
+        tcm.push(run_c_many());
     }
     // The C answers against the core's on the same pairs (same shapes, same poses).
     let mut c_diff = 0.0f64;
@@ -228,6 +270,7 @@ fn bench(combo: Combo, n: usize) -> Row {
         mgp_ns,
         fcl_ns,
         c_abi_ns: median(tc),
+        c_abi_many_ns: median(tcm),
         c_abi_max_diff_m: c_diff,
         max_abs_err_m: em,
         fcl_max_abs_err_m: ef,
@@ -253,7 +296,8 @@ fn main() {
             .map(|r| {
                 format!(
                     "{{\"name\":\"{}\",\"pairs\":{},\"mgp_ns\":{:.1},\"fcl_ns\":{:.1},\"ratio\":{:.4},\
-                     \"c_abi_ns\":{:.1},\"c_abi_vs_core\":{:.4},\"c_abi_max_diff_m\":{:e},\
+                     \"c_abi_ns\":{:.1},\"c_abi_vs_core\":{:.4},\"c_abi_many_ns\":{:.1},\
+                     \"c_abi_many_vs_core\":{:.4},\"c_abi_max_diff_m\":{:e},\
                      \"max_abs_err_m\":{:e},\"fcl_max_abs_err_m\":{:e}}}",
                     r.name,
                     r.pairs,
@@ -262,6 +306,8 @@ fn main() {
                     r.mgp_ns / r.fcl_ns,
                     r.c_abi_ns,
                     r.c_abi_ns / r.mgp_ns,
+                    r.c_abi_many_ns,
+                    r.c_abi_many_ns / r.mgp_ns,
                     r.c_abi_max_diff_m,
                     r.max_abs_err_m,
                     r.fcl_max_abs_err_m
@@ -277,7 +323,7 @@ fn main() {
         );
     } else {
         println!(
-            "{:<16} {:>7} {:>10} {:>10} {:>7} {:>10} {:>7} {:>14} {:>14} {:>9}",
+            "{:<16} {:>7} {:>10} {:>10} {:>7} {:>10} {:>7} {:>10} {:>7} {:>14} {:>14} {:>9}",
             "combination",
             "pairs",
             "mgp ns",
@@ -285,13 +331,15 @@ fn main() {
             "ratio",
             "C-ABI ns",
             "C/core",
+            "C-many ns",
+            "M/core",
             "mgp max err m",
             "FCL max err m",
             "mgp wrong"
         );
         for r in &rows {
             println!(
-                "{:<16} {:>7} {:>10.1} {:>10.1} {:>7.3} {:>10.1} {:>7.3} {:>14.3e} {:>14.3e} {:>9}",
+                "{:<16} {:>7} {:>10.1} {:>10.1} {:>7.3} {:>10.1} {:>7.3} {:>10.1} {:>7.3} {:>14.3e} {:>14.3e} {:>9}",
                 r.name,
                 r.pairs,
                 r.mgp_ns,
@@ -299,6 +347,8 @@ fn main() {
                 r.mgp_ns / r.fcl_ns,
                 r.c_abi_ns,
                 r.c_abi_ns / r.mgp_ns,
+                r.c_abi_many_ns,
+                r.c_abi_many_ns / r.mgp_ns,
                 r.max_abs_err_m,
                 r.fcl_max_abs_err_m,
                 r.mgp_failures
@@ -307,7 +357,8 @@ fn main() {
         println!(
             "(median of {REPS} passes over the same pairs; errors against the exact reference \
              over all pairs; \"mgp wrong\" = pairs outside the 1e-6 m / 1e-9 m-contact tolerance; \
-             C-ABI = mgp_shape_distance by handle, largest difference from the core {:.1e} m)",
+             C-ABI = mgp_shape_distance by handle, C-many = one mgp_shape_distance_many call per pass, \
+             largest difference from the core {:.1e} m)",
             rows.iter().map(|r| r.c_abi_max_diff_m).fold(0.0, f64::max)
         );
         let h = mgp_tests::cell::hierarchy_report();
