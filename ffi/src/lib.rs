@@ -154,10 +154,9 @@ impl mgp_pose {
         let (p, q) = (self.position, self.orientation);
         // Summed in nalgebra's order (`norm_squared` of `[i, j, k, w]`), for identical bits.
         let n2 = (q.x * q.x + q.z * q.z) + (q.y * q.y + q.w * q.w);
-        // `v - v` is 0 for finite v and NaN for NaN and ±inf; NaN fails every comparison, so
-        // one compare covers the translation and the norm (a NaN or infinite quaternion has a
-        // NaN or infinite norm).
-        let finite = (p.x - p.x) + (p.y - p.y) + (p.z - p.z) == 0.0;
+        // NaN fails every comparison and an infinite component makes the norm infinite, so
+        // the range check on the norm also covers a non-finite quaternion.
+        let finite = p.x.is_finite() && p.y.is_finite() && p.z.is_finite();
         if !(finite && (UNIT_LO..=UNIT_HI).contains(&n2)) {
             return None;
         }
