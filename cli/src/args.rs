@@ -62,6 +62,8 @@ pub struct PlanArgs {
     pub max_runs: Option<u32>,
     /// Stop a multi-goal task at its first valid sequence.
     pub first_valid: bool,
+    /// Plan only the task (or multi-goal task) of this name.
+    pub task: Option<String>,
 }
 
 /// Arguments of `mgp check`.
@@ -138,6 +140,7 @@ pub fn parse(argv: &[String]) -> Result<Command, String> {
                 plan.max_runs = Some(n);
             }
             "--first-valid" if cmd == "plan" => plan.first_valid = true,
+            "--task" if cmd == "plan" => plan.task = Some(value(a, &mut it)?.to_string()),
             "--help" | "-h" => return Ok(Command::Help),
             f if f.starts_with('-') && f.len() > 1 => {
                 return Err(format!("unknown option '{f}' for '{cmd}'"));
@@ -224,12 +227,14 @@ mod tests {
         assert!(parse(&args("plan a.toml --strategy P4")).is_err());
         assert!(parse(&args("plan a.toml --max-runs 0")).is_err());
         assert!(parse(&args("check a.toml --strategy P1")).is_err());
+        assert!(parse(&args("plan a.toml --task")).is_err());
+        assert!(parse(&args("check a.toml --task x")).is_err());
     }
 
     #[test]
     fn multi_goal_flags() {
         let c = parse(&args(
-            "plan s.toml --strategy p2 --max-runs 40 --first-valid",
+            "plan s.toml --strategy p2 --max-runs 40 --first-valid --task welds",
         ))
         .unwrap();
         assert_eq!(
@@ -239,6 +244,7 @@ mod tests {
                 strategy: Some(mgp_core::scene_file::StrategyName::P2),
                 max_runs: Some(40),
                 first_valid: true,
+                task: Some("welds".into()),
                 ..PlanArgs::default()
             })
         );

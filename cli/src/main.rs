@@ -31,13 +31,14 @@ mgp: collision-free paths for industrial robot arms (scene format: docs/scene-fo
 
 Usage:
   mgp plan SCENE [--json] [--out DIR] [--timeout SECONDS] [--memory MIB] [--quiet]
-           [--strategy P0|P1|P2|P3] [--max-runs N] [--first-valid]
+           [--strategy P0|P1|P2|P3] [--max-runs N] [--first-valid] [--task NAME]
       Plans every task of SCENE, prints a summary per task and writes each path as CSV and
       JSON into DIR (default target/mgp-out/<scene name>/).
       --json      one JSON result object per task and line on stdout (progress stays on stderr)
       --timeout   wall-clock limit per task (overrides the scene's planner.timeout_s)
       --memory    the search's memory block in MiB (overrides planner.memory_mib)
       --quiet     no progress lines on stderr
+      --task      plan only the task or multi-goal task named NAME
     Multi-goal tasks ([[multi_goal]]): the shortest sequence through every tool pose, planned
     run by run (progress on stderr), printed with its order, configurations and leg lengths;
     the full path is written like a task's.

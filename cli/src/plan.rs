@@ -54,11 +54,32 @@ pub fn run(a: &PlanArgs) -> u8 {
     let timeout = a.timeout.or(d.planner.timeout_s);
     let mib = a.memory_mib.unwrap_or(d.planner.memory_mib);
     let mut memory = vec![0u64; (mib as usize) << 17];
+    // `--task NAME`: one task of the file; a name it does not have is a mistake to report.
+    let picked = |name: &str| a.task.as_deref().is_none_or(|t| t == name);
+    if let Some(t) = &a.task {
+        let names: Vec<&str> = loaded
+            .tasks
+            .iter()
+            .map(|t| t.name.as_str())
+            .chain(loaded.multi_goal.iter().map(|m| m.name.as_str()))
+            .collect();
+        if !names.contains(&t.as_str()) {
+            eprintln!(
+                "mgp: --task: scene '{}' has no task '{t}' (its tasks: {})",
+                d.name,
+                names.join(", ")
+            );
+            return EXIT_BAD_INPUT;
+        }
+    }
     if !a.json {
         println!("{}", describe(&loaded));
     }
     let mut code = EXIT_OK;
     for (i, task) in loaded.tasks.iter().enumerate() {
+        if !picked(&task.name) {
+            continue;
+        }
         let start = Instant::now();
         let deadline = timeout.map(|t| start + Duration::from_secs_f64(t));
         let timed_out = Cell::new(false);
@@ -130,6 +151,9 @@ pub fn run(a: &PlanArgs) -> u8 {
     // The point-to-point block is not needed any more; the loop has its own.
     drop(memory);
     for i in 0..loaded.multi_goal.len() {
+        if !picked(&loaded.multi_goal[i].name) {
+            continue;
+        }
         let mut r = crate::mtp::run(&loaded, i, &settings);
         if r.error.is_some() {
             code = code.max(EXIT_BAD_INPUT);

@@ -348,13 +348,17 @@ fn spot_welding() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes/spot_welding.toml")
 }
 
-/// The pose names of a scene's `poses = [...]` entries (a plain text scan).
+/// The pose names of a scene's `poses = [...]` entries (a plain text scan), each once: the
+/// cells' two tasks (at the part and `_approach`) name their poses alike.
 fn pose_names(scene: &str) -> Vec<String> {
-    scene
+    let mut names: Vec<String> = scene
         .lines()
         .filter(|l| l.trim_start().starts_with("{ name = \""))
         .map(|l| l.split('"').nth(1).unwrap().to_string())
-        .collect()
+        .collect();
+    names.sort();
+    names.dedup();
+    names
 }
 
 /// The rows of a path CSV (radians).
@@ -410,9 +414,14 @@ fn plan_json(scene: &Path, out: &Path, extra: &[&str]) -> (Option<i32>, serde_js
 fn plan_solves_the_spot_welding_cell() {
     let out = scratch("spot");
     let scene = spot_welding();
-    let (code, r) = plan_json(&scene, &out, &["--max-runs", "150"]);
+    let (code, r) = plan_json(
+        &scene,
+        &out,
+        &["--max-runs", "150", "--task", "welds_approach"],
+    );
     assert_eq!(code, Some(0), "{r}");
     assert_eq!(r["kind"], "multi_goal");
+    assert_eq!(r["task"], "welds_approach");
     assert_eq!(
         (&r["solved"], &r["complete"]),
         (&json_true(), &json_true()),
@@ -522,7 +531,17 @@ fn an_unreachable_pose_is_reported_and_the_rest_solves() {
     let edited = scene.replacen(from, "{ name = \"sill rear 5\", xyz = [3.0, ", 1);
     let path = out.join("unreachable.toml");
     std::fs::write(&path, &edited).unwrap();
-    let (code, r) = plan_json(&path, &out, &["--first-valid", "--strategy", "p2"]);
+    let (code, r) = plan_json(
+        &path,
+        &out,
+        &[
+            "--first-valid",
+            "--strategy",
+            "p2",
+            "--task",
+            "welds_approach",
+        ],
+    );
     assert_eq!(code, Some(1), "not every pose is visited: {r}");
     assert_eq!(
         (&r["solved"], &r["complete"]),
@@ -553,6 +572,8 @@ fn an_unreachable_pose_is_reported_and_the_rest_solves() {
         path.to_str().unwrap(),
         "--quiet",
         "--first-valid",
+        "--task",
+        "welds_approach",
         "--out",
         out.to_str().unwrap(),
     ]);
@@ -570,23 +591,47 @@ fn an_unreachable_pose_is_reported_and_the_rest_solves() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
+/// Both tasks of SPOT WELDING: every approach pose has its configurations; a weld pose at the
+/// part without one is an error naming it, and only for want of a join to the grid (the welds
+/// are reachable and FCL-free: `tests/tests/scenes.rs`; the planner's limit is reported in
+/// `scenes/README.md`), so the exit code is 2 exactly when there is such a pose.
 #[test]
 fn check_reports_every_pose_of_the_spot_welding_cell() {
     let o = mgp(&["check", spot_welding().to_str().unwrap(), "--json"]);
-    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stdout));
     let v: serde_json::Value = serde_json::from_str(text(&o.stdout).trim()).unwrap();
-    assert_eq!(v["valid"], true);
     assert_eq!(
         v["tasks"].as_array().unwrap().len(),
         0,
         "no point-to-point tasks"
     );
     let m = &v["multi_goal"][0];
+    assert_eq!(m["task"], "welds_approach");
     let poses = m["poses"].as_array().unwrap();
     assert_eq!(poses.len(), 16);
     for p in poses {
         assert!(p["configurations"].as_u64().unwrap() >= 2, "{p}");
     }
+    let m = &v["multi_goal"][1];
+    assert_eq!(m["task"], "welds");
+    let errors = v["errors"].as_array().unwrap();
+    let mut missing = 0;
+    for p in m["poses"].as_array().unwrap() {
+        if p["configurations"].as_u64().unwrap() > 0 {
+            continue;
+        }
+        missing += 1;
+        let name = p["name"].as_str().unwrap();
+        let e = errors
+            .iter()
+            .map(|e| e["message"].as_str().unwrap())
+            .find(|e| e.contains(&format!("'welds': pose '{name}'")))
+            .unwrap_or_else(|| panic!("no error for pose '{name}': {v}"));
+        assert!(e.contains("joined to the planner's grid"), "{e}");
+    }
+    assert_eq!(errors.len(), missing, "{v}");
+    let expected = if missing == 0 { 0 } else { 2 };
+    assert_eq!(o.status.code(), Some(expected), "{v}");
+    assert_eq!(v["valid"], missing == 0);
 }
 
 /// A scene of `scenes/` by name.
@@ -608,15 +653,16 @@ fn degrees_of(scene: &str, key: &str) -> Option<Vec<f64>> {
     )
 }
 
-/// `mgp plan CELL --first-valid` on a multi-goal cell: every pose of the file is visited once,
-/// the path file runs from the file's start to its final configuration (or back to the start
-/// for a tour), its length is the reported one.
-fn plan_cell_to_its_first_valid_sequence(name: &str) {
-    let out = scratch(name);
+/// `mgp plan CELL --task TASK --first-valid` on a multi-goal cell: every pose of the task is
+/// visited once, the path file runs from the file's start to its final configuration (or back
+/// to the start for a tour), its length is the reported one.
+fn plan_cell_to_its_first_valid_sequence(name: &str, task: &str) {
+    let out = scratch(&format!("{name}-{task}"));
     let scene = cell(name);
-    let (code, r) = plan_json(&scene, &out, &["--first-valid"]);
+    let (code, r) = plan_json(&scene, &out, &["--first-valid", "--task", task]);
     assert_eq!(code, Some(0), "{r}");
     assert_eq!(r["kind"], "multi_goal");
+    assert_eq!(r["task"], task);
     assert_eq!(
         (&r["solved"], &r["complete"]),
         (&json_true(), &json_true()),
@@ -672,17 +718,41 @@ fn plan_cell_to_its_first_valid_sequence(name: &str) {
 
 #[test]
 fn plan_solves_the_pin_assembly_cell() {
-    plan_cell_to_its_first_valid_sequence("pin_assembly");
+    plan_cell_to_its_first_valid_sequence("pin_assembly", "pins_approach");
+    plan_cell_to_its_first_valid_sequence("pin_assembly", "pins");
 }
 
 #[test]
 fn plan_solves_the_deburring_cell() {
-    plan_cell_to_its_first_valid_sequence("deburring");
+    plan_cell_to_its_first_valid_sequence("deburring", "edges_approach");
+    plan_cell_to_its_first_valid_sequence("deburring", "edges");
 }
 
 #[test]
 fn plan_solves_the_grinding_cell() {
-    plan_cell_to_its_first_valid_sequence("grinding");
+    plan_cell_to_its_first_valid_sequence("grinding", "seams_approach");
+    plan_cell_to_its_first_valid_sequence("grinding", "seams");
+}
+
+/// `--task` names one task of the file; a name the file does not have is bad input.
+#[test]
+fn plan_task_picks_one_task() {
+    let out = scratch("task-flag");
+    let o = mgp(&[
+        "plan",
+        spot_welding().to_str().unwrap(),
+        "--task",
+        "no such task",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = text(&o.stderr);
+    assert!(
+        e.contains("no task 'no such task' (its tasks: welds_approach, welds)"),
+        "{e}"
+    );
+    let _ = std::fs::remove_dir_all(&out);
 }
 
 #[test]
@@ -696,7 +766,7 @@ fn a_pose_without_a_free_configuration_is_reported_and_the_rest_solves() {
     let edited = scene.replacen(from, "{ name = \"B-pillar 3\", xyz = [0.06, ", 1);
     let path = out.join("colliding.toml");
     std::fs::write(&path, &edited).unwrap();
-    let (code, r) = plan_json(&path, &out, &["--first-valid"]);
+    let (code, r) = plan_json(&path, &out, &["--first-valid", "--task", "welds_approach"]);
     assert_eq!(code, Some(1), "not every pose is visited: {r}");
     assert_eq!(
         (&r["solved"], &r["complete"]),

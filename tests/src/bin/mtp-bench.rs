@@ -8,6 +8,14 @@
 //! paper's Figure 20). The **all-edges reference** is every candidate pair planned one pair per
 //! run (P1 to the end, without a run limit) and then the GA; each strategy's gap to it.
 //!
+//! **Variants.** The multi-goal cells have two tasks each: the work poses at the part (a weld,
+//! a tool in contact, a pin on its hole; `"variant":"at_part"`) and the earlier approach poses
+//! some centimetres away (a task named `..._approach`; `"variant":"approach"`). A pose the
+//! loader left without a configuration (out of reach, colliding, or not joinable to the grid)
+//! is not visited: such a task is reported **incomplete** (`"complete":false`, the poses and
+//! why in `"unusable"`, a line on stderr) and the benchmark exits with status 1 after printing
+//! everything. The final table compares the two variants of every cell.
+//!
 //! **GTSPLIB** (`"gtsp"`): each instance solved by mgp's GA (seed 1), gap to the best-known length
 //! and thread CPU time (`ms`: until the stopping rule, 5000 offspring without improvement; the
 //! table adds the time until the final best was found).
@@ -26,7 +34,7 @@ use mgp_core::scene::{RobotParts, Scene};
 use mgp_core::sequence::graph::Task;
 use mgp_core::sequence::planner::{
     Capacity, Control, ExpandOptions, Limits, MtpBuilder, MtpError, MtpStats, Options, OwnedMemory,
-    Progress, Strategy, required_sizes,
+    Progress, Strategy, Target, required_sizes,
 };
 use mgp_tests::gtsplib;
 use std::path::PathBuf;
@@ -56,10 +64,37 @@ fn die(msg: impl std::fmt::Display) -> ! {
 
 // ---- cells ----
 
+/// What a task is, for the report: its scene, name, variant and the poses it cannot visit.
+#[derive(Debug, Clone, Default)]
+struct TaskMeta {
+    /// The scene's name (`"builtin"` for the built-in cell).
+    scene: String,
+    /// The task's name.
+    task: String,
+    /// `"at_part"` or `"approach"` (by the `_approach` name suffix); none for the built-in cell.
+    variant: Option<&'static str>,
+    /// Poses of the task (without the final goal).
+    poses: usize,
+    /// Poses without a usable configuration, with the loader's reason.
+    unusable: Vec<(String, String)>,
+}
+
+/// The variant of a scene file's task, by its name.
+fn variant_of(task: &str) -> &'static str {
+    if task.ends_with("_approach") {
+        "approach"
+    } else {
+        "at_part"
+    }
+}
+
 /// One strategy's run on one task.
 #[derive(Debug, Clone)]
 struct CellRow {
     cell: String,
+    meta: TaskMeta,
+    /// Poses the best sequence visits.
+    visited: usize,
     strategy: &'static str,
     n: usize,
     runs: u32,
@@ -82,6 +117,7 @@ type Setup<'a> = dyn Fn(&mut MtpBuilder<'_>, &mut Scene<'_, '_, '_>, &Discretiza
 /// A task to run: capacity, options, search block, and how to add its goals.
 struct TaskSpec<'a> {
     cell: String,
+    meta: TaskMeta,
     cap: Capacity,
     options: Options,
     search_words: usize,
@@ -123,8 +159,18 @@ fn run_cell(
         None,
     )?;
     let ms = cpu_ms() - t0;
+    let visited = p.best().map_or(0, |s| {
+        (0..s.len())
+            .filter(|&k| {
+                s.stop(k)
+                    .is_some_and(|st| matches!(st.target, Target::Pose(_)))
+            })
+            .count()
+    });
     Ok(CellRow {
         cell: task.cell.clone(),
+        meta: task.meta.clone(),
+        visited,
         strategy: strategy.name(),
         n: p.n_nodes(),
         runs: p.runs(),
@@ -193,12 +239,25 @@ fn scene_cells(
                 seed: m.seed.unwrap_or(1),
                 ..Options::default()
             };
+            let unusable: Vec<(String, String)> = m
+                .poses
+                .iter()
+                .filter_map(|p| p.issue().map(|i| (p.name.clone(), i.to_string())))
+                .collect();
+            let meta = TaskMeta {
+                scene: scene_name.clone(),
+                task: m.name.clone(),
+                variant: Some(variant_of(&m.name)),
+                poses: m.poses.len(),
+                unusable,
+            };
             let spec = TaskSpec {
                 cell: if loaded.multi_goal.len() == 1 {
                     scene_name.clone()
                 } else {
                     format!("{scene_name}/{}", m.name)
                 },
+                meta,
                 cap,
                 options,
                 search_words: loaded.description.planner.memory_words(),
@@ -296,6 +355,13 @@ fn builtin_cell(max_runs: Option<u32>, f: &mut impl FnMut(Vec<CellRow>, Option<R
     let final_q = j([1.8, 0.3, -2.4, 0.0, 0.3, 0.0]);
     let spec = TaskSpec {
         cell: "PUMA CELL (built-in)".into(),
+        meta: TaskMeta {
+            scene: "builtin".into(),
+            task: "PUMA CELL (built-in)".into(),
+            variant: None,
+            poses: poses.len(),
+            unusable: Vec::new(),
+        },
         cap: Capacity {
             configs_per_pose: 4,
             ..Capacity::new(poses.len(), 6)
@@ -319,6 +385,16 @@ fn builtin_cell(max_runs: Option<u32>, f: &mut impl FnMut(Vec<CellRow>, Option<R
     }
 }
 
+/// True when the task's best sequence visits every pose of the task.
+fn complete(r: &CellRow) -> bool {
+    r.length.is_some() && r.visited == r.meta.poses
+}
+
+/// A JSON string literal (quotes and backslashes escaped; the names are plain text).
+fn json_str(s: &str) -> String {
+    format!("\"{}\"", s.replace('\\', "\\\\").replace('"', "\\\""))
+}
+
 fn gap_pct(length: Option<Real>, reference: Option<Real>) -> Option<Real> {
     match (length, reference) {
         (Some(l), Some(r)) if r > 0.0 => Some((l - r) / r * 100.0),
@@ -337,8 +413,14 @@ fn row_json(r: &CellRow, reference: Option<Real>) -> String {
         .iter()
         .map(|(k, ms, l)| format!("[{k},{ms:.1},{l:.6}]"))
         .collect();
+    let unusable: Vec<String> = r
+        .meta
+        .unusable
+        .iter()
+        .map(|(p, why)| format!("{{\"pose\":{},\"reason\":{}}}", json_str(p), json_str(why)))
+        .collect();
     format!(
-        "{{\"cell\":\"{}\",\"strategy\":\"{}\",\"runs\":{},\"runs_max\":{},\"length\":{},\"ms\":{:.1},\"first_valid_runs\":{},\"n_configurations\":{},\"first_valid_length\":{},\"first_valid_ms\":{},\"failed\":{},\"exhausted\":{},\"reference_length\":{},\"gap_pct\":{},\"progress\":[{}]}}",
+        "{{\"cell\":\"{}\",\"strategy\":\"{}\",\"runs\":{},\"runs_max\":{},\"length\":{},\"ms\":{:.1},\"first_valid_runs\":{},\"n_configurations\":{},\"first_valid_length\":{},\"first_valid_ms\":{},\"failed\":{},\"exhausted\":{},\"reference_length\":{},\"gap_pct\":{},\"progress\":[{}],\"scene\":{},\"task\":{},\"variant\":{},\"poses\":{},\"poses_visited\":{},\"complete\":{},\"unusable\":[{}]}}",
         r.cell.replace('"', "'"),
         r.strategy,
         r.runs,
@@ -354,7 +436,14 @@ fn row_json(r: &CellRow, reference: Option<Real>) -> String {
         r.stats.exhausted,
         opt_json(reference, 6),
         opt_json(gap_pct(r.length, reference), 3),
-        progress.join(",")
+        progress.join(","),
+        json_str(&r.meta.scene),
+        json_str(&r.meta.task),
+        r.meta.variant.map_or_else(|| "null".into(), json_str),
+        r.meta.poses,
+        r.visited,
+        complete(r),
+        unusable.join(",")
     )
 }
 
@@ -367,6 +456,9 @@ fn print_task(rows: &[CellRow], reference: Option<Real>) {
         r0.runs_max,
         opt_json(reference, 4)
     );
+    for (p, why) in &r0.meta.unusable {
+        println!("  INCOMPLETE: pose '{p}' is not visited: {why}");
+    }
     println!(
         "{:<4} {:>6} {:>7} {:>11} {:>12} {:>10} {:>10} {:>9} {:>10} {:>7} {:>9} {:>7} {:>10}",
         "str",
@@ -430,6 +522,45 @@ fn print_task(rows: &[CellRow], reference: Option<Real>) {
             }
         }
         println!();
+    }
+}
+
+/// The two variants of every cell side by side (P3, the files' strategy, and the reference).
+fn print_variants(tasks: &[(Vec<CellRow>, Option<Real>)]) {
+    println!("\nat the part against the approach poses (P3; complete = every pose visited):");
+    println!(
+        "{:<14} {:<9} {:>7} {:>4} {:>6} {:>9} {:>11} {:>9} {:>10} {:>9} {:>10}",
+        "scene",
+        "variant",
+        "poses",
+        "N",
+        "R_max",
+        "complete",
+        "first valid",
+        "ms first",
+        "length",
+        "ms",
+        "reference"
+    );
+    for (rows, reference) in tasks {
+        let Some(r) = rows.iter().find(|r| r.strategy == "P3") else {
+            continue;
+        };
+        println!(
+            "{:<14} {:<9} {:>7} {:>4} {:>6} {:>9} {:>11} {:>9} {:>10} {:>9.0} {:>10}",
+            r.meta.scene,
+            r.meta.variant.unwrap_or("-"),
+            format!("{}/{}", r.visited, r.meta.poses),
+            r.n,
+            r.runs_max,
+            if complete(r) { "yes" } else { "NO" },
+            r.first_valid_runs
+                .map_or_else(|| "-".into(), |k| k.to_string()),
+            opt_json(r.ms_first_valid, 0),
+            opt_json(r.length, 4),
+            r.ms,
+            opt_json(*reference, 4),
+        );
     }
 }
 
@@ -552,16 +683,21 @@ fn main() {
     });
     let scene = value("--scene");
     let mut cells = Vec::new();
+    let mut tasks: Vec<(Vec<CellRow>, Option<Real>)> = Vec::new();
     if !has("--no-cells") && seeds <= 1 {
         let mut emit = |rows: Vec<CellRow>, reference: Option<Real>| {
             if !json {
                 print_task(&rows, reference);
             }
             cells.extend(rows.iter().map(|r| row_json(r, reference)));
+            tasks.push((rows, reference));
         };
         let n = scene_cells(scene.as_deref(), max_runs, &mut emit);
         if has("--builtin") || (n == 0 && scene.is_none()) {
             builtin_cell(max_runs, &mut emit);
+        }
+        if !json {
+            print_variants(&tasks);
         }
     }
     let gtsp = if has("--no-gtsp") {
@@ -575,5 +711,30 @@ fn main() {
             cells.join(","),
             gtsp.join(",")
         );
+    }
+    // Loudly, after everything is printed: a task that leaves poses out is not solved.
+    let mut incomplete = false;
+    for (rows, _) in &tasks {
+        for r in rows.iter().filter(|r| !complete(r)) {
+            incomplete = true;
+            let why: Vec<String> = r
+                .meta
+                .unusable
+                .iter()
+                .map(|(p, w)| format!("'{p}' ({w})"))
+                .collect();
+            eprintln!(
+                "mtp-bench: INCOMPLETE {} {}: visits {} of {} poses{}{}",
+                r.cell,
+                r.strategy,
+                r.visited,
+                r.meta.poses,
+                if why.is_empty() { "" } else { "; unusable: " },
+                why.join(", ")
+            );
+        }
+    }
+    if incomplete {
+        std::process::exit(1);
     }
 }
