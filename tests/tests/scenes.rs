@@ -575,9 +575,31 @@ fn spot_welding_weld_poses() {
     check_work_poses("spot_welding");
 }
 
+/// Weld poses whose every cell corner collides are joined one cell further out (the terminal's
+/// second ring): B-pillar 1 and 4 and sill rear 5 keep configurations, each collision-free
+/// under FCL. (Before the ring, B-pillar 1–4 kept none and sill rear 5 one.)
 #[test]
-#[ignore = "issue 11: the planner joins no IK solution of B-pillar 1-4 (3 mm clearance) to \
-            its grid (NotConnectable); scenes/README.md"]
+fn spot_welding_welds_beyond_the_cell_corners_join() {
+    let (l, ti, ..) = mtp_cell("spot_welding", "welds");
+    let m = &l.multi_goal[ti];
+    let mut world = FclWorld::new(&l.robot, l.obstacles.objects()).expect("FCL world");
+    for (pose, least) in [("B-pillar 1", 1), ("B-pillar 4", 2), ("sill rear 5", 2)] {
+        let p = m.poses.iter().find(|p| p.name == pose).expect(pose);
+        assert!(
+            p.configs.len() >= least,
+            "{pose}: {} configurations ({:?})",
+            p.configs.len(),
+            p.issue()
+        );
+        for q in &p.configs {
+            assert!(!world.colliding(&l.robot, q), "{pose}: {:?}", &q[..]);
+        }
+    }
+}
+
+#[test]
+#[ignore = "issue 11: the planner joins no IK solution of B-pillar 2 and 3 (3 mm clearance) \
+            to its grid (NotConnectable); scenes/README.md"]
 fn spot_welding_at_the_part() {
     check_mtp_cell("spot_welding", "welds");
 }
