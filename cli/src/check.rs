@@ -48,6 +48,19 @@ pub fn run(a: &CheckArgs) -> u8 {
         .map(|s| unit.show(*s))
         .collect();
     lines.push(format!("grid steps: [{}]", steps.join(", ")));
+    if let Some(im) = &input.import {
+        // One-sided Hausdorff from a link's parts to its mesh: how much the model overstates it.
+        let links: Vec<String> = im
+            .links
+            .iter()
+            .map(|l| format!("{} {} parts ≤ {:.2} mm", l.link, l.parts, l.bound * 1e3))
+            .collect();
+        lines.push(format!(
+            "URDF import: {:.0} ms; mesh departure per link: {}",
+            im.ms,
+            links.join(", ")
+        ));
+    }
     for (i, t) in loaded.tasks.iter().enumerate() {
         let c = match loaded.task_clearances(i, CLEARANCE_CAP) {
             Ok(c) => c,
@@ -139,6 +152,17 @@ pub fn run(a: &CheckArgs) -> u8 {
         });
         if !multi_goal.is_empty() {
             v["multi_goal"] = serde_json::Value::Array(multi_goal);
+        }
+        if let Some(im) = &input.import {
+            v["import"] = json!({
+                "ms": im.ms,
+                "links": im.links.iter().map(|l| json!({
+                    "link": l.link,
+                    "parts": l.parts,
+                    "bound_mm": l.bound * 1e3,
+                    "found_mm": l.found * 1e3,
+                })).collect::<Vec<_>>(),
+            });
         }
         println!("{v}");
     } else {

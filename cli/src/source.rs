@@ -5,8 +5,17 @@ use mgp_core::moveit::{MoveItError, MoveItRobot, import_with};
 use mgp_core::scene_file::{
     ErrorKind, Invalid, Loaded, SceneFileError, UrdfSpec, load_str, locate_error,
 };
-use mgp_core::urdf::ImportOptions;
+use mgp_core::urdf::{ImportOptions, LinkFidelity};
 use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// What the URDF import of a MoveIt source took and gave.
+pub struct ImportReport {
+    /// Wall-clock time of the robot import (ms).
+    pub ms: f64,
+    /// How far every link's parts depart from its meshes.
+    pub links: Vec<LinkFidelity>,
+}
 
 /// A loaded scene and where it came from.
 pub struct Input {
@@ -16,6 +25,8 @@ pub struct Input {
     pub text: Option<String>,
     /// The file errors about tasks name (the scene file, or the MoveIt request).
     pub path: PathBuf,
+    /// The URDF import, for MoveIt sources.
+    pub import: Option<ImportReport>,
 }
 
 impl Input {
@@ -40,6 +51,7 @@ pub fn load(src: &Source) -> Result<Input, SceneFileError> {
                 loaded,
                 text: Some(text),
                 path: path.clone(),
+                import: None,
             })
         }
         Source::MoveIt {
@@ -64,8 +76,13 @@ pub fn load(src: &Source) -> Result<Input, SceneFileError> {
                 ..ImportOptions::default()
             };
             // The robot is imported once, for the MoveIt names and for planning.
+            let t0 = Instant::now();
             let robot = MoveItRobot::import(&spec.urdf, spec.srdf.as_deref(), &options)
                 .map_err(moveit_error)?;
+            let import = ImportReport {
+                ms: t0.elapsed().as_secs_f64() * 1e3,
+                links: robot.robot.link_fidelity(),
+            };
             let plain = robot
                 .robot
                 .robot()
@@ -80,6 +97,7 @@ pub fn load(src: &Source) -> Result<Input, SceneFileError> {
                 loaded,
                 text: None,
                 path: request.clone(),
+                import: Some(import),
             })
         }
     }

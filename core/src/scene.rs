@@ -26,8 +26,10 @@ use crate::math::{Iso3, Real};
 use crate::robot::{MAX_BODIES, MAX_PAIRS, PartGeometry, Robot, RobotError};
 use core::fmt;
 
-/// The most parts (convex pieces) a robot may have over all its bodies.
-pub const MAX_ROBOT_PARTS: usize = 64;
+/// The most parts (convex pieces) a robot may have over all its bodies: room for the default
+/// URDF import's decomposition (at most 16 parts per mesh; the UR5 with the Robotiq 85 and its
+/// force-torque sensor has 17 meshes and about 230 parts).
+pub const MAX_ROBOT_PARTS: usize = 256;
 
 /// Errors of the scene layer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -82,8 +84,9 @@ impl fmt::Display for SceneError {
 
 impl core::error::Error for SceneError {}
 
-/// Fixed-capacity storage for the robot's collision class: its objects and tree nodes (about
-/// 39 KB on a 64-bit target: keep it in a `static` or on a generous stack).
+/// Fixed-capacity storage for the robot's collision class: its objects and tree nodes
+/// (`608·MAX_ROBOT_PARTS − 56` = 155,592 bytes on a 64-bit target, a 480-byte object and two
+/// 64-byte nodes per part: keep it in a `static`, a `Box` or on a generous stack).
 #[derive(Debug)]
 pub struct RobotParts<'r> {
     objects: heapless::Vec<Object<'r>, MAX_ROBOT_PARTS>,
@@ -328,5 +331,20 @@ impl<'a, 'r, 'o> Scene<'a, 'r, 'o> {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The figure in [`RobotParts`]'s doc (the C ABI's memory figures build on it).
+    #[test]
+    #[cfg(target_pointer_width = "64")]
+    fn robot_parts_size_is_as_documented() {
+        assert_eq!(size_of::<Object<'static>>(), 480);
+        assert_eq!(size_of::<Node>(), 64);
+        assert_eq!(size_of::<RobotParts<'static>>(), 608 * MAX_ROBOT_PARTS - 56);
+        assert_eq!(size_of::<RobotParts<'static>>(), 155_592);
     }
 }

@@ -8,15 +8,29 @@
 //! distance to the link's triangle mesh (`FclObject::mesh`, OBBRSS):
 //! - conservative: mgp's distance is never above FCL's (1e-9 m for rounding), and an obstacle
 //!   that FCL finds touching the mesh is colliding for mgp;
-//! - faithful (measured and printed, not yet asserted: the decomposition reaches 2 mm on part of
-//!   the links only): how often mgp's distance is at most 2 mm below FCL's, the worst gap, and
-//!   how many obstacles FCL finds at least 2 mm clear are colliding for mgp.
+//! - faithful: mgp's distance is at most the link's bound below FCL's, and no obstacle that FCL
+//!   finds at least that far clear is colliding for mgp. The bound is the 2 mm for every
+//!   link but those in [`WIDER`], whose meshes have features that 16 convex parts cannot follow
+//!   within 2 mm; each is also asserted as a ceiling on the import's certified one-sided
+//!   Hausdorff bound for that link, so a decomposition that gets worse fails here.
+//!
+//! The faithful checks skip an obstacle whose centre is inside the link's closed mesh: it
+//! collides in reality, but FCL's triangle mesh has no inside and measures to the surface, and
+//! mgp's parts cover the surface (not every interior pocket between them); counted and printed.
+//!
+//! Why the links in [`WIDER`] miss 2 mm (one-sided Hausdorff from the parts to the mesh, so a
+//! filled hole or groove counts with its radius or depth): the UR5 arm links have bolt holes and
+//! ring grooves of 4–10 mm radius around their joint housings: 4.1–9.8 mm (wrist 2's 9.7 mm hole
+//! sits in a piece no split plane separates); the FT-300's connector and screw recesses 7.9 mm,
+//! the Robotiq base's screw holes 5.2 mm, the inner fingers' grip ridges 2.8 mm (an open mesh),
+//! the outer fingers 2.1 mm; the KUKA and ABB castings' fins, recesses and holes 2.2–11 mm (the
+//! KR 120's link 1 worst). The figures are the certified bounds printed by `gen-robot-geometry
+//! cache robots` (16 parts per mesh, `DecomposeOptions::default`), rounded up to 0.1 mm.
 //!
 //! Without libfcl-dev this file does not build (see `build.rs`).
 
 use mgp_core::geometry::{Cuboid, Cylinder, Shape, Sphere, distance};
 use mgp_core::math::{Iso3, Point3, Real, Rot3, Vec3};
-use mgp_core::robot::decompose::DecomposeOptions;
 use mgp_core::robot::self_collision::{SamplingOptions, SplitMix64};
 use mgp_core::urdf::stl::parse_stl;
 use mgp_core::urdf::{ImportOptions, ImportedRobot, PartSource, import_urdf};
@@ -27,6 +41,77 @@ use std::path::{Path, PathBuf};
 const FIDELITY: Real = 2e-3;
 /// Rounding allowance for "never above".
 const ROUND: Real = 1e-9;
+/// Links whose meshes 16 convex parts cannot follow within [`FIDELITY`] (see the module doc):
+/// URDF, link and the bound asserted for it (m).
+const WIDER: &[(&str, &str, Real)] = &[
+    ("kr16_2.urdf", "base_link", 2.2e-3),
+    ("kr16_2.urdf", "link_1", 2.2e-3),
+    ("kr16_2.urdf", "link_2", 4.1e-3),
+    ("kr16_2.urdf", "link_3", 2.3e-3),
+    ("kr16_2.urdf", "link_4", 2.2e-3),
+    ("kr120r2500pro.urdf", "base_link", 8.5e-3),
+    ("kr120r2500pro.urdf", "link_1", 11.0e-3),
+    ("kr120r2500pro.urdf", "link_2", 5.0e-3),
+    ("kr120r2500pro.urdf", "link_3", 6.1e-3),
+    ("irb2400.urdf", "base_link", 2.5e-3),
+    ("irb2400.urdf", "link_1", 3.3e-3),
+    ("ur5.urdf", "base_link", 6.0e-3),
+    ("ur5.urdf", "shoulder_link", 5.9e-3),
+    ("ur5.urdf", "upper_arm_link", 8.2e-3),
+    ("ur5.urdf", "forearm_link", 4.1e-3),
+    ("ur5.urdf", "wrist_1_link", 5.8e-3),
+    ("ur5.urdf", "wrist_2_link", 9.8e-3),
+    ("ur5.urdf", "wrist_3_link", 5.5e-3),
+    ("ur5.urdf", "fts_robotside", 7.9e-3),
+    ("ur5.urdf", "robotiq_85_base_link", 5.2e-3),
+    ("ur5.urdf", "robotiq_85_left_finger_link", 2.1e-3),
+    ("ur5.urdf", "robotiq_85_right_finger_link", 2.1e-3),
+    ("ur5.urdf", "robotiq_85_left_finger_tip_link", 2.8e-3),
+    ("ur5.urdf", "robotiq_85_right_finger_tip_link", 2.8e-3),
+];
+
+/// Whether `p` is inside the closed triangle surface `tris`: an odd number of crossings along
+/// at least two of three skew rays (Möller–Trumbore). FCL's triangle mesh has no inside, so an
+/// obstacle wholly inside a link's solid is clear for FCL and colliding for mgp, rightly.
+fn inside(tris: &[[Point3; 3]], p: &Point3) -> bool {
+    let dirs = [
+        Vec3::new(0.577, 0.578, 0.5766).normalize(),
+        Vec3::new(-0.62, 0.157, 0.766).normalize(),
+        Vec3::new(0.267, -0.802, 0.535).normalize(),
+    ];
+    let odd = |d: &Vec3| {
+        let mut n = 0usize;
+        for t in tris {
+            let (e1, e2) = (t[1] - t[0], t[2] - t[0]);
+            let h = d.cross(&e2);
+            let a = e1.dot(&h);
+            if a.abs() < 1e-15 {
+                continue;
+            }
+            let s = p - t[0];
+            let u = s.dot(&h) / a;
+            let q = s.cross(&e1);
+            let v = d.dot(&q) / a;
+            if u < 0.0 || v < 0.0 || u + v > 1.0 {
+                continue;
+            }
+            if e2.dot(&q) / a > 0.0 {
+                n += 1;
+            }
+        }
+        n % 2 == 1
+    };
+    dirs.iter().filter(|d| odd(d)).count() >= 2
+}
+
+/// The departure bound asserted for a link: [`FIDELITY`], or its entry in [`WIDER`].
+fn allowed(urdf: &str, link: &str) -> Real {
+    WIDER
+        .iter()
+        .find(|(u, l, _)| *u == urdf && *l == link)
+        .map_or(FIDELITY, |w| w.2)
+}
+
 /// Configurations per robot and obstacles per configuration.
 const CONFIGS: usize = if cfg!(debug_assertions) { 8 } else { 60 };
 const OBSTACLES: usize = 6;
@@ -47,7 +132,6 @@ fn import(dir: &str, urdf: &str, srdf: Option<&str>) -> ImportedRobot {
     let opts = ImportOptions {
         package_root: Some(d.clone()),
         srdf: srdf.map(|s| d.join(s)),
-        decomposition: Some(DecomposeOptions::default()),
         // No cache directory: the committed caches must be enough.
         cache_dir: None,
         sampling: SamplingOptions {
@@ -153,13 +237,13 @@ struct Tally {
     fcl_colliding: usize,
     clear_2mm: usize,
     within_fidelity: usize,
-    clear_but_colliding: usize,
+    inside_solid: usize,
     worst_below: Real,
     worst_link: String,
 }
 
 #[test]
-fn mgp_distances_to_decomposed_parts_are_conservative_against_fcl_on_the_meshes() {
+fn mgp_distances_to_decomposed_parts_are_conservative_and_faithful_against_fcl_on_the_meshes() {
     let mut failures: Vec<String> = Vec::new();
     for (dir, urdf, srdf) in CASES {
         let r = import(dir, urdf, srdf);
@@ -170,6 +254,26 @@ fn mgp_distances_to_decomposed_parts_are_conservative_against_fcl_on_the_meshes(
                 .all(|p| p.source == Some(PartSource::Sidecar)),
             "{urdf}: a mesh had no valid committed cache (run gen-robot-geometry cache robots)"
         );
+        // The import's certified bound per link, against the ceiling asserted for it.
+        for l in r.link_fidelity() {
+            let a = allowed(urdf, &l.link);
+            println!(
+                "  {urdf} {:<36} {:>3} parts, certified ≤ {:.2} mm (found {:.2}), asserted {:.2}",
+                l.link,
+                l.parts,
+                l.bound * 1e3,
+                l.found * 1e3,
+                a * 1e3
+            );
+            if l.bound > a {
+                failures.push(format!(
+                    "{urdf} {}: certified departure {:.3} mm above the asserted {:.3} mm",
+                    l.link,
+                    l.bound * 1e3,
+                    a * 1e3
+                ));
+            }
+        }
         let mut links = link_meshes(&r);
         let (lo, hi): (Vec<Real>, Vec<Real>) = r.limits().into_iter().unzip();
         let mut rng = SplitMix64(0x6d65_7368 ^ urdf.len() as u64);
@@ -251,31 +355,44 @@ fn mgp_distances_to_decomposed_parts_are_conservative_against_fcl_on_the_meshes(
                     if d_mgp > d_fcl + ROUND {
                         failures.push(format!("{tag}: mgp {d_mgp} above FCL {d_fcl}"));
                     }
+                    let bound = allowed(urdf, &lm.name);
+                    if (d_fcl - d_mgp > bound || d_fcl >= bound && d_mgp <= 0.0)
+                        && inside(&lm.tris, &(poses[lm.body].inverse() * centre))
+                    {
+                        // Inside the link's solid: a collision FCL's surface distance cannot see.
+                        t.inside_solid += 1;
+                        continue;
+                    }
                     let below = d_fcl - d_mgp;
                     if below > t.worst_below {
                         t.worst_below = below;
                         t.worst_link = lm.name.clone();
                     }
-                    // Reported, not yet asserted: the decomposition meets 2 mm on part of the
-                    // links only (see the cache table of gen-robot-geometry).
                     if below <= FIDELITY {
                         t.within_fidelity += 1;
                     }
+                    if below > bound + ROUND {
+                        failures.push(format!(
+                            "{tag}: mgp {d_mgp} more than {bound} below FCL {d_fcl}"
+                        ));
+                    }
                     if d_fcl >= FIDELITY {
                         t.clear_2mm += 1;
-                        if d_mgp <= 0.0 {
-                            t.clear_but_colliding += 1;
-                        }
+                    }
+                    if d_fcl >= bound && d_mgp <= 0.0 {
+                        failures.push(format!(
+                            "{tag}: FCL finds {d_fcl} clear (bound {bound}), mgp collides"
+                        ));
                     }
                 }
             }
         }
         println!(
-            "{urdf}: {} link-obstacle pairs, {} colliding in FCL, {} at least 2 mm clear ({} of them colliding for mgp), {} within 2 mm; worst mgp-below-FCL {:.3} mm ({})",
+            "{urdf}: {} link-obstacle pairs, {} colliding in FCL, {} inside the link's solid, {} at least 2 mm clear, {} within 2 mm; worst mgp-below-FCL {:.3} mm ({})",
             t.pairs,
             t.fcl_colliding,
+            t.inside_solid,
             t.clear_2mm,
-            t.clear_but_colliding,
             t.within_fidelity,
             t.worst_below * 1e3,
             t.worst_link

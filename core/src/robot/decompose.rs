@@ -632,7 +632,7 @@ fn thicken(pts: &[Point3], hull: &Hull) -> Vec<Point3> {
 
 /// The part of a point set: its hull, reduced to `max_vertices`, checked to contain the points.
 /// Returns the part's vertices and their hull (for measuring).
-fn fit(pts: &[Point3], max_vertices: usize) -> Option<(Vec<Point3>, Hull)> {
+pub(crate) fn fit(pts: &[Point3], max_vertices: usize) -> Option<(Vec<Point3>, Hull)> {
     let mut h = convex_hull(pts);
     let mut owned;
     let mut pts = pts;

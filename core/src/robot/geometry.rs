@@ -183,16 +183,28 @@ fn fit_along(points: &[Point3], axis: &Vec3) -> Option<LinkCapsule> {
         tmin = tmin.min(t);
         tmax = tmax.max(t);
     }
+    // Each point's axial and radial coordinate, computed once for the ~100 radii tried (the
+    // same values as computed inline, so the result does not depend on the buffer's size).
+    let axial_radial = |p: &Point3| {
+        let q = proj_point(p, &u, &w);
+        (p.coords.dot(axis), libm::hypot(q[0] - c2[0], q[1] - c2[1]))
+    };
+    let mut coords: heapless::Vec<(Real, Real), 256> = heapless::Vec::new();
+    if points.len() <= coords.capacity() {
+        coords.extend(points.iter().map(axial_radial));
+    }
     // Segment [lo, hi] along the axis for radius r (see the module doc).
     let seg = |r: Real| -> (Real, Real) {
         let (mut lo, mut hi) = (Real::INFINITY, Real::NEG_INFINITY);
-        for p in points {
-            let t = p.coords.dot(axis);
-            let q = proj_point(p, &u, &w);
-            let rho = libm::hypot(q[0] - c2[0], q[1] - c2[1]);
+        let mut add = |(t, rho): (Real, Real)| {
             let s = libm::sqrt((r * r - rho * rho).max(0.0));
             hi = hi.max(t - s);
             lo = lo.min(t + s);
+        };
+        if coords.is_empty() {
+            points.iter().map(axial_radial).for_each(&mut add);
+        } else {
+            coords.iter().copied().for_each(&mut add);
         }
         if lo > hi {
             let m = 0.5 * (lo + hi);
@@ -260,6 +272,17 @@ fn cover(points: &[Point3], c: LinkCapsule) -> LinkCapsule {
 /// A tight capsule around `points` (see the module doc). Every point lies inside the result.
 /// `None` for no points or a non-finite coordinate.
 pub fn fit_capsule(points: &[Point3]) -> Option<LinkCapsule> {
+    fit_capsule_refined(points, true)
+}
+
+/// As [`fit_capsule`] but on the candidate axes only, without the local search over rotations
+/// of the best one: about 8× faster and a few per cent larger, for the many small parts of a
+/// decomposed mesh (whose capsules are only the coarse shapes in front of the parts).
+pub fn fit_capsule_coarse(points: &[Point3]) -> Option<LinkCapsule> {
+    fit_capsule_refined(points, false)
+}
+
+fn fit_capsule_refined(points: &[Point3], refine: bool) -> Option<LinkCapsule> {
     if points.is_empty()
         || !points
             .iter()
@@ -310,6 +333,9 @@ pub fn fit_capsule(points: &[Point3]) -> Option<LinkCapsule> {
         }
     }
     let (mut cap, mut axis) = best?;
+    if !refine {
+        return Some(cap);
+    }
     // Local search over small rotations of the axis.
     let mut step = 0.1;
     while step > 1e-3 {

@@ -28,7 +28,7 @@ pub mod hull;
 pub mod quickhull;
 pub mod self_collision;
 
-pub use geometry::{LinkCapsule, fit_capsule};
+pub use geometry::{LinkCapsule, fit_capsule, fit_capsule_coarse};
 
 use crate::geometry::hierarchy::Object;
 use crate::geometry::{Capsule, ConvexPolyhedron, Cuboid, Cylinder, GeometryError, Shape, Sphere};
@@ -465,6 +465,7 @@ impl<'a> Robot<'a> {
         let chain = &self.chain;
         self_collision::decide_pairs(
             &self.geometry,
+            &[],
             &limits[..chain.dof()],
             |q, f| {
                 // Link frames relative to the base: the decision does not depend on placement.

@@ -19,8 +19,21 @@
 //!
 //! A part distance that fails ([`crate::geometry::distance()`] returning an error) counts as
 //! "closer than the margin" and not as a collision, so an undecided pair stays checked.
+//!
+//! ## Cost with many parts
+//! A decomposed link has dozens of parts, and the exact part-by-part distance of every sample
+//! made this the slowest step of a URDF import. Three shortcuts keep every decision what the
+//! exhaustive sampling gives (only the statistics of settled pairs stop early):
+//! - **Bounding hulls** (optional, [`bounding_parts`]): one convex part per body containing all
+//!   of its parts. Their distance is a lower bound of every part distance, so a sample where it is
+//!   at least the margin counts as "apart" without looking at the parts.
+//! - **First contact**: a sample's part loop stops at the first colliding part pair (the pair's
+//!   distance is then 0, all the decision needs).
+//! - **Settled pairs**: once a pair has come closer than the margin (it cannot be "never") and
+//!   has been apart in more than `1 − always_fraction` of all samples (it cannot be "always"),
+//!   it is checked whatever the remaining samples show, and they skip it.
 
-use super::{BodyPair, MAX_BODIES, MAX_JOINTS, MAX_PAIRS, RobotError, RobotGeometry};
+use super::{BodyPair, MAX_BODIES, MAX_JOINTS, MAX_PAIRS, Part, RobotError, RobotGeometry};
 use crate::geometry::{Separation, distance};
 use crate::math::{Iso3, Real};
 
@@ -96,7 +109,8 @@ impl PairTable {
     pub fn min_distance(&self, i: usize, j: usize) -> Real {
         self.min_distance[i.min(MAX_BODIES - 1)][j.min(MAX_BODIES - 1)]
     }
-    /// In how many samples the pair collided.
+    /// In how many samples the pair collided (counted until the pair was settled, see the
+    /// module doc).
     pub fn collisions(&self, i: usize, j: usize) -> u32 {
         self.collisions[i.min(MAX_BODIES - 1)][j.min(MAX_BODIES - 1)]
     }
@@ -144,11 +158,14 @@ impl SplitMix64 {
 
 /// Decides every body pair of `geometry` (see the module doc).
 ///
-/// `limits[i]` is the range of joint `i`; `fk(q, frames)` writes the pose of every link frame
-/// `0..=n` (base first) for the configuration `q`, returning `false` on failure. `disabled` lists
-/// pairs the caller excludes (in any order).
+/// `bounds` is empty or holds, for every body, one part (in the body frame) that contains all of
+/// the body's parts ([`bounding_parts`]), used as a prefilter. `limits[i]` is the range of joint
+/// `i`; `fk(q, frames)` writes the pose of every link frame `0..=n` (base first) for the
+/// configuration `q`, returning `false` on failure. `disabled` lists pairs the caller excludes
+/// (in any order).
 pub fn decide_pairs(
     geometry: &RobotGeometry<'_>,
+    bounds: &[Part<'_>],
     limits: &[(Real, Real)],
     mut fk: impl FnMut(&[Real], &mut [Iso3]) -> bool,
     disabled: &[BodyPair],
@@ -168,6 +185,9 @@ pub fn decide_pairs(
         }
     }
     let bodies = geometry.body_count();
+    if !bounds.is_empty() && bounds.len() != bodies {
+        return Err(RobotError::InvalidPair);
+    }
     let mut t = PairTable::unsampled(bodies);
     t.samples = options.samples;
     let set = |t: &mut PairTable, i: usize, j: usize, s: PairStatus| {
@@ -198,7 +218,10 @@ pub fn decide_pairs(
     let mut rng = SplitMix64(options.seed);
     let mut q = [0.0; MAX_JOINTS];
     let mut frames = [Iso3::identity(); MAX_JOINTS + 1];
-    for _ in 0..options.samples {
+    // Samples a pair must be apart in before it cannot be "always" colliding.
+    let apart_needed = (1.0 - options.always_fraction) * options.samples as Real;
+    let mut settled = [[false; MAX_BODIES]; MAX_BODIES];
+    for s in 0..options.samples {
         for (qi, &(lo, hi)) in q.iter_mut().zip(limits) {
             *qi = lo + (hi - lo) * rng.next_unit();
         }
@@ -208,11 +231,19 @@ pub fn decide_pairs(
         let pose = |b: usize| frames[geometry.body_frame(b)];
         for i in 0..bodies {
             for j in (i + 1)..bodies {
-                if t.status[i][j] != PairStatus::Check {
+                if t.status[i][j] != PairStatus::Check || settled[i][j] {
                     continue;
                 }
-                let (d, hit) =
-                    pair_distance(geometry, i, &pose(i), j, &pose(j), options.never_margin)?;
+                let bound = (!bounds.is_empty()).then(|| (&bounds[i], &bounds[j]));
+                let (d, hit) = pair_distance(
+                    geometry,
+                    bound,
+                    i,
+                    &pose(i),
+                    j,
+                    &pose(j),
+                    options.never_margin,
+                )?;
                 if d < t.min_distance[i][j] {
                     t.min_distance[i][j] = d;
                     t.min_distance[j][i] = d;
@@ -221,13 +252,17 @@ pub fn decide_pairs(
                     t.collisions[i][j] += 1;
                     t.collisions[j][i] += 1;
                 }
+                let apart = (s + 1 - t.collisions[i][j]) as Real;
+                if t.min_distance[i][j] < options.never_margin && apart > apart_needed {
+                    settled[i][j] = true;
+                }
             }
         }
     }
     if options.samples > 0 {
         for i in 0..bodies {
             for j in (i + 1)..bodies {
-                if t.status[i][j] != PairStatus::Check {
+                if t.status[i][j] != PairStatus::Check || settled[i][j] {
                     continue;
                 }
                 if t.min_distance[i][j] >= options.never_margin {
@@ -244,9 +279,11 @@ pub fn decide_pairs(
 }
 
 /// A lower bound of the distance between bodies `i` and `j` (exact where the capsules come
-/// closer than `margin` and the part distance succeeds) and whether they collide.
+/// closer than `margin` and the part distance succeeds) and whether they collide; `bound` are
+/// the bodies' bounding parts, if any.
 fn pair_distance(
     g: &RobotGeometry<'_>,
+    bound: Option<(&Part<'_>, &Part<'_>)>,
     i: usize,
     pose_i: &Iso3,
     j: usize,
@@ -256,8 +293,24 @@ fn pair_distance(
     let (Some(bi), Some(bj)) = (g.body(i), g.body(j)) else {
         return Err(RobotError::InvalidPair);
     };
+    if let Some((ui, uj)) = bound {
+        // The bounding parts contain every part: their distance bounds all part distances.
+        let dc = ui
+            .capsule
+            .transformed(pose_i)
+            .distance(&uj.capsule.transformed(pose_j));
+        if dc >= margin {
+            return Ok((dc, false));
+        }
+        let (si, sj) = (ui.shape()?, uj.shape()?);
+        if let Ok(Separation::Separated(c)) =
+            distance(&si, &(pose_i * ui.pose), &sj, &(pose_j * uj.pose))
+            && c.distance >= margin
+        {
+            return Ok((c.distance, false));
+        }
+    }
     let mut best = Real::INFINITY;
-    let mut hit = false;
     for pi in bi.parts.iter() {
         let ci = pi.capsule.transformed(pose_i);
         for pj in bj.parts.iter() {
@@ -270,14 +323,70 @@ fn pair_distance(
             let (si, sj) = (pi.shape()?, pj.shape()?);
             match distance(&si, &(pose_i * pi.pose), &sj, &(pose_j * pj.pose)) {
                 Ok(Separation::Separated(c)) => best = best.min(c.distance),
-                Ok(Separation::Colliding) => {
-                    best = 0.0;
-                    hit = true;
-                }
+                // One contact decides the sample: the distance is 0.
+                Ok(Separation::Colliding) => return Ok((0.0, true)),
                 // Undecided: closer than the margin as far as we know, not a collision.
                 Err(_) => best = best.min(dc),
             }
         }
     }
-    Ok((best, hit))
+    Ok((best, false))
+}
+
+/// One convex part per body of `geometry` (in the body frame) that contains all of the body's
+/// parts: the hull of their vertices (cuboid corners, and the box around the capsule of a
+/// rounded primitive), reduced to at most 64 vertices by an outer approximation, with a coarse
+/// capsule. A body without
+/// geometry gets a point at its origin (it is never sampled). For [`decide_pairs`]'s prefilter;
+/// empty (no prefilter) if a hull cannot be built, e.g. for a non-finite vertex.
+#[cfg(feature = "alloc")]
+pub fn bounding_parts(geometry: &RobotGeometry<'_>) -> alloc::vec::Vec<Part<'static>> {
+    use super::{PartGeometry, fit_capsule_coarse};
+    use crate::math::{Point3, Vec3};
+    use crate::storage::Slice;
+    let mut out = alloc::vec::Vec::new();
+    for b in 0..geometry.body_count() {
+        let mut pts: alloc::vec::Vec<Point3> = alloc::vec::Vec::new();
+        for part in geometry.body(b).into_iter().flat_map(|g| g.parts.iter()) {
+            match &part.geometry {
+                PartGeometry::Convex(v) => pts.extend(v.iter().map(|p| part.pose * p)),
+                PartGeometry::Cuboid(h) => {
+                    for k in 0..8 {
+                        let s = |bit: usize| if k >> bit & 1 == 1 { 1.0 } else { -1.0 };
+                        pts.push(part.pose * Point3::new(s(0) * h.x, s(1) * h.y, s(2) * h.z));
+                    }
+                }
+                _ => {
+                    // The axis-aligned box around the capsule contains the primitive.
+                    let c = &part.capsule;
+                    for e in [c.a, c.b] {
+                        for k in 0..8 {
+                            let s = |bit: usize| if k >> bit & 1 == 1 { 1.0 } else { -1.0 };
+                            pts.push(e + Vec3::new(s(0), s(1), s(2)) * c.radius);
+                        }
+                    }
+                }
+            }
+        }
+        if pts.is_empty() {
+            pts.push(Point3::origin());
+        }
+        let verts = if pts.len() == 1 {
+            pts
+        } else {
+            match super::decompose::fit(&pts, 64) {
+                Some((v, _)) => v,
+                None => return alloc::vec::Vec::new(),
+            }
+        };
+        let Some(capsule) = fit_capsule_coarse(&verts) else {
+            return alloc::vec::Vec::new();
+        };
+        out.push(Part {
+            pose: Iso3::identity(),
+            geometry: PartGeometry::Convex(Slice::from(verts)),
+            capsule,
+        });
+    }
+    out
 }

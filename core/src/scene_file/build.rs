@@ -882,7 +882,7 @@ impl Loaded {
     }
 
     /// Runs `f` on the scene (robot among the obstacles) and a free test at this
-    /// discretization. The robot's class storage (about 39 KB) is allocated here.
+    /// discretization. The robot's class storage (about 152 KiB) is allocated here.
     pub fn with_scene<R>(
         &self,
         f: impl FnOnce(&mut Scene<'_, '_, '_>, &mut FreeTest) -> R,

@@ -8,12 +8,13 @@
 //!   (`floating`, `planar`) are errors.
 //! - `<collision>` of every link: `<origin>`, and `<box size>`, `<cylinder radius length>`,
 //!   `<sphere radius>` (kept as exact primitives) or `<mesh filename scale>` (binary or ASCII
-//!   STL: by default one conservative convex hull of at most
-//!   [`ImportOptions::max_hull_vertices`] vertices, [`crate::robot::hull::bounded_hull`]; with
-//!   [`ImportOptions::decomposition`], convex parts whose union contains the mesh and lies within
-//!   2 mm of it where 16 parts suffice, [`crate::robot::decompose`], computed once and cached by
-//!   the mesh file's hash, see [`cache`]). Every primitive and every
-//!   mesh part becomes one convex [`Part`] with a capsule fitted around it.
+//!   STL: by default convex parts whose union contains the mesh and lies within 2 mm of it where
+//!   16 parts suffice, [`crate::robot::decompose`], computed once and cached by the mesh file's
+//!   hash, see [`cache`]; the departure of every link is reported,
+//!   [`ImportedRobot::link_fidelity`]; with [`ImportOptions::decomposition`] `None`, one
+//!   conservative convex hull of at most [`ImportOptions::max_hull_vertices`] vertices,
+//!   [`crate::robot::hull::bounded_hull`]). Every primitive and every mesh part becomes one
+//!   convex [`Part`] with a capsule fitted around it; a body groups the parts of its links.
 //! - `package://NAME/rest` resolves through [`ImportOptions::packages`], or else against
 //!   [`ImportOptions::package_root`] as `root/rest` or `root/NAME/rest` (whichever exists);
 //!   `file://` paths are absolute, other relative paths are relative to the URDF's folder.
@@ -37,10 +38,10 @@ use crate::kinematics::{Chain, Joint, KinematicsError};
 use crate::math::{Iso3, Point3, Real, Rot3, Vec3};
 use crate::robot::decompose::{DecomposeOptions, Decomposition, decompose};
 use crate::robot::hull::{HullError, bounded_hull_polished};
-use crate::robot::self_collision::{PairTable, SamplingOptions, decide_pairs};
+use crate::robot::self_collision::{PairTable, SamplingOptions, bounding_parts, decide_pairs};
 use crate::robot::{
     BodyPair, LinkCapsule, LinkGeometry, MAX_JOINTS, Part, PartGeometry, Robot, RobotError,
-    RobotGeometry, Tool, fit_capsule,
+    RobotGeometry, Tool, fit_capsule, fit_capsule_coarse,
 };
 use crate::storage::Slice;
 use alloc::borrow::ToOwned;
@@ -113,11 +114,11 @@ pub struct ImportOptions {
     pub packages: Vec<(String, PathBuf)>,
     /// A fallback directory for `package://` paths (see the module doc).
     pub package_root: Option<PathBuf>,
-    /// How meshes become convex parts: `Some` decomposes each mesh into parts within
-    /// [`DecomposeOptions::tolerance`] of it where `max_parts` suffice
-    /// ([`crate::robot::decompose`], cached, see [`cache`]); `None` (the default for now: the
-    /// scene holds at most 64 robot parts and the self-collision sampling slows down with many)
-    /// takes one hull per mesh with [`ImportOptions::max_hull_vertices`].
+    /// How meshes become convex parts: `Some` (the default, [`DecomposeOptions::default`])
+    /// decomposes each mesh into parts within [`DecomposeOptions::tolerance`] of it where
+    /// `max_parts` suffice ([`crate::robot::decompose`], cached, see [`cache`]); `None` takes
+    /// one hull per mesh with [`ImportOptions::max_hull_vertices`] (fewer parts, but concave
+    /// links such as grippers grow by up to centimetres).
     pub decomposition: Option<DecomposeOptions>,
     /// Where computed decompositions are stored and looked up (default
     /// [`cache::default_cache_dir`]; `None`: no cache directory).
@@ -145,7 +146,7 @@ impl Default for ImportOptions {
         ImportOptions {
             packages: Vec::new(),
             package_root: None,
-            decomposition: None,
+            decomposition: Some(DecomposeOptions::default()),
             cache_dir: cache::default_cache_dir(),
             sidecar_cache: true,
             max_hull_vertices: 128,
@@ -225,6 +226,23 @@ pub struct PartInfo {
     pub source: Option<PartSource>,
 }
 
+/// How faithful one link's collision geometry is to its meshes ([`ImportedRobot::link_fidelity`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinkFidelity {
+    /// The URDF link.
+    pub link: String,
+    /// The body it belongs to.
+    pub body: usize,
+    /// The convex parts its meshes became.
+    pub parts: usize,
+    /// A certified bound on the one-sided Hausdorff distance from the parts to the mesh (the
+    /// largest [`PartInfo::hull_excess`]; for single hulls, their bound beyond the mesh's hull).
+    pub bound: Real,
+    /// The largest departure actually found (a lower bound of the Hausdorff distance; 0 for
+    /// single hulls, which do not measure it).
+    pub found: Real,
+}
+
 /// Where a mesh's parts (a decomposition or one hull) came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PartSource {
@@ -272,6 +290,32 @@ impl ImportedRobot {
     /// the URDF chain). `false` when `q` or `frames` have the wrong length.
     pub fn forward(&self, q: &[Real], frames: &mut [Iso3]) -> bool {
         forward(&self.joints, q, frames)
+    }
+
+    /// The departure of every link with a mesh from that mesh, in link order: how many parts,
+    /// the certified bound and the largest departure found (see [`LinkFidelity`]).
+    pub fn link_fidelity(&self) -> Vec<LinkFidelity> {
+        let mut out: Vec<LinkFidelity> = Vec::new();
+        for p in self.parts.iter().filter(|p| p.mesh.is_some()) {
+            let i = match out.iter().position(|l| l.link == p.link) {
+                Some(i) => i,
+                None => {
+                    out.push(LinkFidelity {
+                        link: p.link.clone(),
+                        body: p.body,
+                        parts: 0,
+                        bound: 0.0,
+                        found: 0.0,
+                    });
+                    out.len() - 1
+                }
+            };
+            let l = &mut out[i];
+            l.parts += 1;
+            l.bound = l.bound.max(p.hull_excess);
+            l.found = l.found.max(p.hausdorff_lower);
+        }
+        out
     }
 
     /// The body a URDF link belongs to.
@@ -525,6 +569,8 @@ struct RawPart {
     pose: Iso3,
     shape: RawShape,
     info: PartInfo,
+    /// A decomposed mesh's part: its capsule is fitted coarsely (they are many and small).
+    coarse_capsule: bool,
 }
 
 enum RawShape {
@@ -694,6 +740,7 @@ fn parse_collision(
                     pose: Iso3::identity(),
                     shape: RawShape::Hull(hull.vertices),
                     info,
+                    coarse_capsule: false,
                 }]);
             };
             // Decomposed in the mesh's frame (cached by the file's bytes), then placed: a rigid
@@ -723,6 +770,7 @@ fn parse_collision(
                         pose: Iso3::identity(),
                         shape: RawShape::Hull(p.vertices.iter().map(|v| pose * v).collect()),
                         info,
+                        coarse_capsule: true,
                     }
                 })
                 .collect());
@@ -740,6 +788,7 @@ fn parse_collision(
         pose,
         shape,
         info,
+        coarse_capsule: false,
     }])
 }
 
@@ -879,7 +928,12 @@ fn make_part(ctx: &Ctx<'_>, raw: RawPart, to_body: &Iso3) -> Result<Part<'static
         }
         s => {
             let pts: Vec<Point3> = primitive_cover(s).iter().map(|p| pose * p).collect();
-            fit_capsule(&pts)
+            let fit = if raw.coarse_capsule {
+                fit_capsule_coarse
+            } else {
+                fit_capsule
+            };
+            fit(&pts)
                 .ok_or_else(|| fail("cannot fit a capsule (no or non-finite points)".into()))?
         }
     };
@@ -926,8 +980,11 @@ fn sample_pairs(
 ) -> Result<PairTable, UrdfError> {
     let joints = &r.joints;
     let limits = r.limits();
+    // One bounding hull per body prefilters the sampling of many-part bodies.
+    let bounds = bounding_parts(&r.geometry);
     decide_pairs(
         &r.geometry,
+        &bounds,
         &limits,
         |q, f| forward(joints, q, f),
         disabled,

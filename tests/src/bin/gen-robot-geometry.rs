@@ -82,7 +82,10 @@ fn import_with(
     polish: usize,
 ) -> Result<ImportedRobot, String> {
     let dir = root.join(s.dir);
+    // The built-in models keep one hull per link (their part count and planning cost stay
+    // those of the paper's models); URDF imports decompose by default.
     let opts = ImportOptions {
+        decomposition: None,
         max_hull_vertices: hull_vertices,
         hull_polish_rounds: polish,
         package_root: Some(dir.clone()),
