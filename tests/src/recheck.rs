@@ -23,7 +23,7 @@ use crate::fcl::FclObject;
 use mgp_core::discretization::Reach;
 use mgp_core::geometry::Shape;
 use mgp_core::geometry::hierarchy::Object;
-use mgp_core::math::{Iso3, Real};
+use mgp_core::math::{Iso3, Point3, Real};
 use mgp_core::robot::{PartGeometry, Robot};
 
 unsafe extern "C" {
@@ -94,11 +94,22 @@ fn fcl_object(shape: &Shape<'_>, index: usize) -> Result<FclObject, RecheckError
         }
         Shape::Capsule(c) => FclObject::capsule(c.half_length(), c.radius()),
         Shape::Cylinder(c) => FclObject::cylinder(c.half_length(), c.radius()),
-        Shape::Convex(p) => {
-            let h = crate::hull::convex_hull(p.vertices()).ok_or(RecheckError::Hull(index))?;
-            FclObject::convex(&h.vertices, &h.tris)
-        }
+        Shape::Convex(p) => convex_object(p.vertices(), index)?,
     })
+}
+
+/// FCL's convex object of a vertex set: faces from this crate's hull, or, for the thin parts a
+/// decomposition leaves (flat pieces thickened by a micrometre, which that hull's degeneracy
+/// threshold rejects), from mgp's quickhull; the vertices and FCL's distances stay FCL's.
+fn convex_object(v: &[Point3], index: usize) -> Result<FclObject, RecheckError> {
+    if let Some(h) = crate::hull::convex_hull(v) {
+        return Ok(FclObject::convex(&h.vertices, &h.tris));
+    }
+    let h = mgp_core::robot::quickhull::convex_hull(v);
+    if h.flat || h.triangles.is_empty() {
+        return Err(RecheckError::Hull(index));
+    }
+    Ok(FclObject::convex(&h.vertices, &h.triangles))
 }
 
 /// The robot and its obstacles as FCL objects; checks configurations.
@@ -143,11 +154,7 @@ impl FclWorld {
                         half_length,
                         radius,
                     } => FclObject::cylinder(*half_length, *radius),
-                    PartGeometry::Convex(v) => {
-                        let h =
-                            crate::hull::convex_hull(v).ok_or(RecheckError::Hull(parts.len()))?;
-                        FclObject::convex(&h.vertices, &h.tris)
-                    }
+                    PartGeometry::Convex(v) => convex_object(v, parts.len())?,
                 };
                 parts.push(RobotPart {
                     body: b,

@@ -9,7 +9,7 @@
 //!
 //! `cache` decomposes every STL mesh under the folder into convex parts within 2 mm
 //! (`mgp_core::robot::decompose`, default settings) and writes `MESH.mgp-parts` next to each, and
-//! the default import's single hull as `MESH.hull128.mgp-parts` (the committed caches that make a
+//! the single hull of `decomposition: None` as `MESH.hull128.mgp-parts` (the committed caches that make a
 //! fresh clone's import fast); it prints, per mesh, the parts, their vertices and the certified
 //! one-sided Hausdorff bound.
 //!
@@ -308,7 +308,7 @@ fn cache(root: &Path) -> Result<(), String> {
         let out = mgp_core::urdf::cache::sidecar_path(&f);
         mgp_core::urdf::cache::store(&out, &mgp_core::urdf::cache::encode(key, bytes.len(), &d))
             .map_err(|e| format!("{}: {e}", out.display()))?;
-        // The single hull of the default import (no decomposition), cached the same way.
+        // The single hull of `decomposition: None` (the built-in models), cached the same way.
         let single = ImportOptions {
             decomposition: None,
             sidecar_cache: false,
