@@ -1416,7 +1416,7 @@ mod tests {
         }
         let d = mgp_planner_config_default();
         let l = layout(d.memory_bytes / 8, d.max_obstacles, d.max_path_len).expect("fits");
-        assert_eq!(l.size - d.memory_bytes, 373_440);
+        assert_eq!(l.size - d.memory_bytes, 490_176);
         assert_eq!(72 * d.max_path_len, 294_912);
         assert!(layout(1, usize::MAX / 64, 1).is_none());
     }

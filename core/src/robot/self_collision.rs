@@ -260,9 +260,10 @@ pub fn decide_pairs(
         }
     }
     if options.samples > 0 {
+        // A settled pair meets neither test below: it stays checked.
         for i in 0..bodies {
             for j in (i + 1)..bodies {
-                if t.status[i][j] != PairStatus::Check || settled[i][j] {
+                if t.status[i][j] != PairStatus::Check {
                     continue;
                 }
                 if t.min_distance[i][j] >= options.never_margin {
