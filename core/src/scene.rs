@@ -85,8 +85,9 @@ impl fmt::Display for SceneError {
 impl core::error::Error for SceneError {}
 
 /// Fixed-capacity storage for the robot's collision class: its objects and tree nodes
-/// (`608·MAX_ROBOT_PARTS − 56` = 155,592 bytes on a 64-bit target, a 480-byte object and two
-/// 64-byte nodes per part: keep it in a `static`, a `Box` or on a generous stack).
+/// (`608·MAX_ROBOT_PARTS − 56` = 155,592 bytes on a 64-bit target with `alloc`, a 480-byte
+/// object and two 64-byte nodes per part: keep it in a `static`, a `Box` or on a generous
+/// stack).
 #[derive(Debug)]
 pub struct RobotParts<'r> {
     objects: heapless::Vec<Object<'r>, MAX_ROBOT_PARTS>,
@@ -338,9 +339,10 @@ impl<'a, 'r, 'o> Scene<'a, 'r, 'o> {
 mod tests {
     use super::*;
 
-    /// The figure in [`RobotParts`]'s doc (the C ABI's memory figures build on it).
+    /// The figure in [`RobotParts`]'s doc (the C ABI's memory figures build on it). Without
+    /// `alloc` a slice cannot own its storage and an object is 16 bytes smaller.
     #[test]
-    #[cfg(target_pointer_width = "64")]
+    #[cfg(all(target_pointer_width = "64", feature = "alloc"))]
     fn robot_parts_size_is_as_documented() {
         assert_eq!(size_of::<Object<'static>>(), 480);
         assert_eq!(size_of::<Node>(), 64);
