@@ -498,6 +498,26 @@ impl<'a, 's> Class<'a, 's> {
             return Err(GeometryError::NonFinite);
         }
         self.place_run(start, end, &pose);
+        // The group's compositions were allocated together, post-order, its root last
+        // (build_spatial): refit them in ascending order, then the path above once.
+        let k = end - start;
+        if let Some(NodeId(root)) = self.group_root(group) {
+            let root = root as usize;
+            let lo = (root + 2).saturating_sub(k);
+            if k == 1 || (lo >= self.len() && (lo..=root).all(|i| self.nodes[i].group == group)) {
+                if k > 1 {
+                    for i in lo..=root {
+                        self.refit_inner(i);
+                    }
+                }
+                let mut at = root;
+                while self.nodes[at].parent != NONE {
+                    at = self.nodes[at].parent as usize;
+                    self.refit_inner(at);
+                }
+                return Ok(());
+            }
+        }
         // Each path to the root, leaf by leaf: a box's last refit comes after its children's.
         for leaf in start..end {
             let mut at = leaf;

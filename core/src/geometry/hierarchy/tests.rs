@@ -178,6 +178,9 @@ fn check_tree(c: &Class<'_, '_>) {
         } else {
             assert!(inside(&nodes[n.a as usize].aabb) && inside(&nodes[n.b as usize].aabb));
             assert_eq!(nodes[n.a as usize].parent as usize, i);
+            // Refit, not only containing: exactly its members' merge (no stale box).
+            let m = nodes[n.a as usize].aabb.merge(&nodes[n.b as usize].aabb);
+            assert_eq!((n.aabb.min, n.aabb.max), (m.min, m.max), "node {i}");
         }
     }
 }
