@@ -335,14 +335,13 @@ impl<'a, 'r, 'o> Scene<'a, 'r, 'o> {
     }
 }
 
-#[cfg(test)]
+#[cfg(all(test, target_pointer_width = "64", feature = "alloc"))]
 mod tests {
     use super::*;
 
     /// The figure in [`RobotParts`]'s doc (the C ABI's memory figures build on it). Without
     /// `alloc` a slice cannot own its storage and an object is 16 bytes smaller.
     #[test]
-    #[cfg(all(target_pointer_width = "64", feature = "alloc"))]
     fn robot_parts_size_is_as_documented() {
         assert_eq!(size_of::<Object<'static>>(), 480);
         assert_eq!(size_of::<Node>(), 64);
