@@ -5,8 +5,16 @@
 //!
 //! Without FCL or OMPL the build fails with the command that installs them: the cross-validation
 //! and the peer benchmark must never pass by skipping.
+//!
+//! Compiles `cpp/coal_shim.cpp` against Coal 3 (the FCL successor; `pip install coal` ships its
+//! headers and libraries under `site-packages/cmeel.prefix`) **only when Coal is found**, and then
+//! sets `cfg(mgp_coal)`: Coal is an optional peer of `distance-bench`, not a reference of any test.
+//! The prefix comes from `MGP_COAL_PREFIX` (a directory with `include/coal/distance.h` and
+//! `lib/libcoal.so`), else from `python3`'s site-packages (`cmeel.prefix`); `MGP_COAL_PREFIX=none`
+//! turns the peer off.
 
-use std::process::exit;
+use std::path::{Path, PathBuf};
+use std::process::{Command, exit};
 
 fn main() {
     println!("cargo:rerun-if-changed=cpp/fcl_shim.cpp");
@@ -45,6 +53,54 @@ fn main() {
     build.compile("mgp_fcl_shim");
 
     build_ompl_shim(&fcl.include_paths);
+    build_coal_shim(&fcl.include_paths);
+}
+
+/// The Coal prefix: `MGP_COAL_PREFIX`, or `cmeel.prefix` in python3's site-packages.
+fn coal_prefix() -> Option<PathBuf> {
+    println!("cargo:rerun-if-env-changed=MGP_COAL_PREFIX");
+    let ok = |p: &Path| p.join("include/coal/distance.h").is_file() && p.join("lib").is_dir();
+    if let Ok(p) = std::env::var("MGP_COAL_PREFIX") {
+        let p = PathBuf::from(p);
+        return ok(&p).then_some(p);
+    }
+    let out = Command::new("python3")
+        .args([
+            "-c",
+            "import sysconfig; print(sysconfig.get_paths()['purelib'])",
+        ])
+        .output()
+        .ok()?;
+    let site = String::from_utf8(out.stdout).ok()?;
+    let p = Path::new(site.trim()).join("cmeel.prefix");
+    ok(&p).then_some(p)
+}
+
+/// The optional Coal peer (see the crate docs); Eigen comes from FCL's include paths.
+fn build_coal_shim(fcl_include: &[PathBuf]) {
+    println!("cargo:rerun-if-changed=cpp/coal_shim.cpp");
+    println!("cargo:rustc-check-cfg=cfg(mgp_coal)");
+    let Some(prefix) = coal_prefix() else {
+        println!("cargo:warning=Coal not found: distance-bench runs without its Coal columns");
+        return;
+    };
+    let lib = prefix.join("lib");
+    let mut build = cc::Build::new();
+    build
+        .cpp(true)
+        .file("cpp/coal_shim.cpp")
+        .flag_if_supported("-std=c++17")
+        .flag_if_supported("-Wno-deprecated-declarations")
+        .flag_if_supported("-Wno-ignored-attributes")
+        .include(prefix.join("include"));
+    for inc in fcl_include {
+        build.include(inc);
+    }
+    build.compile("mgp_coal_shim");
+    println!("cargo:rustc-link-search=native={}", lib.display());
+    println!("cargo:rustc-link-lib=dylib=coal");
+    println!("cargo:rustc-link-arg=-Wl,-rpath,{}", lib.display());
+    println!("cargo:rustc-cfg=mgp_coal");
 }
 
 /// OMPL's pkg-config file names the Boost libraries by path, so their -dev packages must be

@@ -29,6 +29,17 @@
 //! `D_i(s) = D_i(p) − m_i(δ)` (still a lower bound; it decays along a chain until a computation
 //! refreshes it). Forward kinematics is only run when some check must be computed.
 //!
+//! ## Warm start
+//! Neighbouring nodes place the bodies at nearby poses, so each leaf shape pair the hierarchy
+//! reaches is asked nearly the same question again. With [`FreeTestOptions::warm_start`] each
+//! pair's query starts from what its previous query left (GJK's last direction and simplex
+//! directions, [`WarmStart`](crate::geometry::WarmStart)), kept in [`WARM_SLOTS`] fixed slots
+//! of the free test (direct-mapped by object pair: no allocation, bounded memory). The
+//! distances are the same to GJK's tolerance whatever a slot holds (the proof is in
+//! [`crate::geometry::distance`]'s docs: a hint holds directions, each turned into a support
+//! point of the current shapes), so the free test decides as it would cold except for a
+//! distance within ~1e-10 relative of its threshold.
+//!
 //! ## Check order
 //! Initially the paper's segment order 4-6-3-5-2-1 for a 6-axis arm (descending otherwise), the
 //! tool after the last link, the self-collision pairs last; with
@@ -46,7 +57,8 @@
 
 use crate::geometry::GeometryError;
 use crate::geometry::hierarchy::{
-    ClassDistance, HierarchyStats, NodeId, group_distance, group_pairs_distance, subtree_distance,
+    ClassDistance, HierarchyStats, NodeId, WarmSlot, group_distance, group_pairs_distance,
+    subtree_distance_warm,
 };
 use crate::kinematics::MAX_DOF;
 use crate::math::Real;
@@ -59,6 +71,12 @@ pub const MAX_CHECKS: usize = MAX_BODIES + MAX_PAIRS;
 /// `ε` of the verified segment (m): every sample keeps a clearance above `2ε` and the motion
 /// between samples stays `ε` below the clearance.
 pub const SEGMENT_CLEARANCE: Real = 1e-6;
+
+/// Leaf-pair warm-start slots of a free test (about 80 bytes each): the first
+/// [`WARM_OBSTACLE_SLOTS`] serve body–obstacle checks, the rest self-collision pairs.
+pub const WARM_SLOTS: usize = 128;
+/// Slots of [`WARM_SLOTS`] for body–obstacle checks.
+pub const WARM_OBSTACLE_SLOTS: usize = 96;
 
 /// The most samples [`FreeTest::segment_free`] takes before it gives up (reports "not free").
 pub const SEGMENT_MAX_SAMPLES: u32 = 100_000;
@@ -96,6 +114,29 @@ pub struct FreeTestOptions {
     /// `B`: the query threshold reaches this many single-joint steps beyond `Δd_i`, so the exact
     /// distances it returns can be buffered for about `B` steps. 0 = threshold `Δd_i`.
     pub buffer_steps: Real,
+    /// Warm-start each leaf pair's GJK from its previous query (module docs).
+    pub warm_start: bool,
+    /// A caller's tick counter (the caller owns time): when set, the ticks spent in the
+    /// hierarchical distance queries of the free test add up in
+    /// [`CollisionStats::distance_ticks`]. For profiling; `None` costs nothing.
+    pub clock: Option<Clock>,
+}
+
+/// A monotonic tick counter supplied by the caller (e.g. nanoseconds of a std clock).
+#[derive(Clone, Copy)]
+pub struct Clock(pub fn() -> u64);
+
+impl core::fmt::Debug for Clock {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str("Clock")
+    }
+}
+
+impl PartialEq for Clock {
+    /// Clocks do not change what the free test decides: all compare equal.
+    fn eq(&self, _other: &Clock) -> bool {
+        true
+    }
 }
 
 impl Default for FreeTestOptions {
@@ -106,6 +147,8 @@ impl Default for FreeTestOptions {
             reorder: true,
             paper_order: true,
             buffer_steps: 4.0,
+            warm_start: true,
+            clock: None,
         }
     }
 }
@@ -129,6 +172,8 @@ pub struct CollisionStats {
     pub placements: u64,
     /// The hierarchy's own counters (leaf, coarse and box tests).
     pub hierarchy: HierarchyStats,
+    /// Ticks of [`FreeTestOptions::clock`] spent in the distance queries (0 without a clock).
+    pub distance_ticks: u64,
 }
 
 impl Default for CollisionStats {
@@ -142,6 +187,7 @@ impl Default for CollisionStats {
             errors: 0,
             placements: 0,
             hierarchy: HierarchyStats::default(),
+            distance_ticks: 0,
         }
     }
 }
@@ -163,6 +209,8 @@ pub struct FreeTest {
     /// trees do not change while the scene lives); `None` leaves it to the group queries.
     roots: heapless::Vec<Option<(NodeId, NodeId)>, MAX_CHECKS>,
     options: FreeTestOptions,
+    /// Leaf-pair warm starts, in fixed storage (module docs).
+    warm: [WarmSlot; WARM_SLOTS],
     /// The statistics so far.
     pub stats: CollisionStats,
 }
@@ -220,6 +268,7 @@ impl FreeTest {
             order: heapless::Vec::new(),
             roots: heapless::Vec::new(),
             options,
+            warm: [WarmSlot::EMPTY; WARM_SLOTS],
             stats: CollisionStats::default(),
         };
         for c in scene.checks() {
@@ -726,16 +775,39 @@ impl FreeTest {
                 _ => GeometryError::NonFinite,
             });
         }
+        let t0 = self.options.clock.map(|c| (c.0)());
+        let r = self.query_placed(scene, i, threshold);
+        if let (Some(c), Some(t0)) = (self.options.clock, t0) {
+            self.stats.distance_ticks += (c.0)().wrapping_sub(t0);
+        }
+        r
+    }
+
+    /// The hierarchical query of check `i`, its bodies placed.
+    fn query_placed(
+        &mut self,
+        scene: &Scene<'_, '_, '_>,
+        i: usize,
+        threshold: Real,
+    ) -> Result<ClassDistance, GeometryError> {
         let obstacles = scene.obstacles();
         let robot = scene.robot_class();
         let h = &mut self.stats.hierarchy;
+        // Leaf pairs of obstacle checks and of self pairs use their own slots; off: no slots.
+        let n_warm = if self.options.warm_start {
+            WARM_SLOTS
+        } else {
+            0
+        };
+        let (warm_obstacles, warm_pairs) =
+            self.warm[..n_warm].split_at_mut(n_warm.min(WARM_OBSTACLE_SLOTS));
         match (self.checks[i], self.roots[i]) {
             // The same search as the group queries below, without finding the roots again.
             (Check::Obstacles { .. }, Some((ra, rb))) => {
-                subtree_distance(robot, ra, obstacles, rb, threshold, h)
+                subtree_distance_warm(robot, ra, obstacles, rb, threshold, h, warm_obstacles)
             }
             (Check::SelfPair { .. }, Some((ra, rb))) => {
-                subtree_distance(robot, ra, robot, rb, threshold, h)
+                subtree_distance_warm(robot, ra, robot, rb, threshold, h, warm_pairs)
             }
             (Check::Obstacles { body }, None) => {
                 group_distance(robot, body as u32, obstacles, threshold, h)

@@ -48,7 +48,21 @@ impl Answer {
             }
         }
     }
-    /// The reference's answer.
+    /// Coal's distance (≤ 0 when colliding; NaN, Coal threw, counts as colliding).
+    pub fn coal(d: f64) -> Self {
+        if d > 0.0 {
+            Answer {
+                distance: d,
+                colliding: false,
+            }
+        } else {
+            Answer {
+                distance: 0.0,
+                colliding: true,
+            }
+        }
+    }
+    /// The exact reference.
     pub fn exact(e: &Exact) -> Self {
         Answer {
             distance: e.distance,

@@ -16,6 +16,13 @@
 //!   inside the box" (the cylinder is connected, so if no box face meets it, it is either inside
 //!   the box or outside it).
 //!
+//! * Capsule–cylinder: the distance from the point `s(t)` of the capsule's core to the cylinder
+//!   (closed form) is convex in `t`; golden section, minus the radius.
+//! * Cylinder–cylinder: the second cylinder is the disk `{x² + y² ≤ r²}` swept along `z`; the
+//!   distance from its point `(x, y, z)` to the first cylinder is convex on that convex set, so
+//!   minimizing over `y`, then `x` (the disk's chords), then `z` nests three convex searches
+//!   (a partial minimum of a convex function over a convex set is convex).
+//!
 //! Accuracy of the golden-section references: for a convex, 1-Lipschitz function on an interval of
 //! length `L`, after `N` steps the bracket holds a minimizer and has width `L·0.618^N`, so the value
 //! at the returned point is within that width of the minimum (`N = 80`, `L ≤ 2 m`: < 3e-16 m).
@@ -461,6 +468,57 @@ pub fn cylinder_box(hl: f64, r: f64, pa: &Iso3, h: &Vec3, pb: &Iso3) -> Exact {
     Exact::separated(best.0, pa * p, pb * best.1)
 }
 
+/// Exact distance between a capsule (half-length `hl`, radius `r`, placed by `pa`) and a
+/// cylinder (half-length `hlc`, radius `rc`, placed by `pc`).
+pub fn capsule_cylinder(hl: f64, r: f64, pa: &Iso3, hlc: f64, rc: f64, pc: &Iso3) -> Exact {
+    let rel = pc.inverse() * pa;
+    let s0 = rel * Point3::new(0.0, 0.0, -hl);
+    let s1 = rel * Point3::new(0.0, 0.0, hl);
+    let at = |t: f64| s0 + (s1 - s0) * t;
+    let f = |t: f64| {
+        let p = at(t);
+        (closest_on_cylinder(&p, hlc, rc) - p).norm()
+    };
+    let (t, d) = golden_min(0.0, 1.0, GOLDEN_ITERS, f);
+    if d <= r {
+        return Exact::colliding();
+    }
+    let p = at(t);
+    let q = closest_on_cylinder(&p, hlc, rc);
+    let on_capsule = p + (q - p) * (r / d);
+    Exact::separated(d - r, pc * on_capsule, pc * q)
+}
+
+/// Golden-section steps per level of the cylinder–cylinder reference (three nested levels; the
+/// bracket of a 0.5 m interval shrinks to 3e-14 m).
+const CYL_CYL_ITERS: usize = 64;
+
+/// Exact distance between two cylinders (half-length, radius, pose each).
+pub fn cylinder_cylinder(hla: f64, ra: f64, pa: &Iso3, hlb: f64, rb: f64, pb: &Iso3) -> Exact {
+    // Points of b in a's frame.
+    let rel = pa.inverse() * pb;
+    let dist = |y: &Point3| {
+        let p = rel * y;
+        (closest_on_cylinder(&p, hla, ra) - p).norm()
+    };
+    let n = CYL_CYL_ITERS;
+    let chord = |x: f64| (rb * rb - x * x).max(0.0).sqrt();
+    let over_y = |x: f64, z: f64| {
+        let c = chord(x);
+        golden_min(-c, c, n, |y| dist(&Point3::new(x, y, z)))
+    };
+    let over_x = |z: f64| golden_min(-rb, rb, n, |x| over_y(x, z).1);
+    let (z, _) = golden_min(-hlb, hlb, n, |z| over_x(z).1);
+    let (x, _) = over_x(z);
+    let (y, d) = over_y(x, z);
+    if d <= 0.0 {
+        return Exact::colliding();
+    }
+    let yb = Point3::new(x, y, z);
+    let q = closest_on_cylinder(&(rel * yb), hla, ra);
+    Exact::separated(d, pa * q, pb * yb)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -537,6 +595,42 @@ mod tests {
         let outside = iso([0.0, 0.0, 0.0], [0.0, 0.0, 0.0]);
         let far = cylinder_box(0.01, 0.01, &outside, &h, &box_pose);
         assert!(!far.colliding && far.distance > 1.5, "{far:?}");
+    }
+
+    #[test]
+    fn cylinder_pairs_against_closed_forms() {
+        // Two upright cylinders side by side: centre distance minus both radii.
+        let a = iso([0.0, 0.0, 0.0], [0.0, 0.0, 0.0]);
+        let b = iso([0.5, 0.0, 0.1], [0.0, 0.0, 0.0]);
+        let e = cylinder_cylinder(0.2, 0.1, &a, 0.2, 0.15, &b);
+        assert!((e.distance - 0.25).abs() < 1e-12, "{e:?}");
+        // One lying across the other's top cap: cap to side.
+        let b = iso([0.0, 0.0, 0.5], [core::f64::consts::FRAC_PI_2, 0.0, 0.0]);
+        let e = cylinder_cylinder(0.2, 0.1, &a, 0.3, 0.05, &b);
+        assert!((e.distance - 0.25).abs() < 1e-12, "{e:?}");
+        // Rim to rim: coaxial in x, both caps facing, offset so that only rims are nearest.
+        let b = iso([0.3, 0.0, 0.6], [0.0, 0.0, 0.0]);
+        let e = cylinder_cylinder(0.2, 0.1, &a, 0.2, 0.1, &b);
+        let want = (0.1f64 * 0.1 + 0.2 * 0.2).sqrt();
+        assert!((e.distance - want).abs() < 1e-12, "{e:?} {want}");
+        assert!(
+            cylinder_cylinder(
+                0.2,
+                0.1,
+                &a,
+                0.1,
+                0.1,
+                &iso([0.1, 0.0, 0.0], [0.3, 0.2, 0.1])
+            )
+            .colliding
+        );
+        // A capsule above the cap, and one beside the side.
+        let c = iso([0.05, 0.0, 0.6], [0.0, 0.0, 0.0]);
+        let e = capsule_cylinder(0.1, 0.05, &c, 0.2, 0.1, &a);
+        assert!((e.distance - 0.25).abs() < 1e-13, "{e:?}");
+        let c = iso([0.4, 0.0, 0.0], [0.0, 0.0, 0.0]);
+        let e = capsule_cylinder(0.1, 0.05, &c, 0.2, 0.1, &a);
+        assert!((e.distance - 0.25).abs() < 1e-13, "{e:?}");
     }
 
     #[test]

@@ -1,6 +1,8 @@
 //! Shared code of the cross-validation tests and benchmarks: FCL bindings, exact references, pair generators.
 //!
 //! * [`fcl`]: FCL 0.7 through a small C++ shim (`cpp/fcl_shim.cpp`, built by `build.rs`).
+//! * `coal`: Coal 3 through `cpp/coal_shim.cpp`, distance-bench's optional peer (only when
+//!   `build.rs` found Coal, `cfg(mgp_coal)`).
 //! * [`exact`]: references independent of mgp's code (brute force over polytope features,
 //!   golden-section searches of convex closed forms).
 //! * [`hull`]: convex hulls of random point sets, validated.
@@ -14,6 +16,8 @@
 pub mod alloc_count;
 pub mod cell;
 pub mod check;
+#[cfg(mgp_coal)]
+pub mod coal;
 pub mod exact;
 pub mod fcl;
 pub mod grasp;

@@ -31,6 +31,10 @@ pub enum Combo {
     SphereConvex,
     /// A cylinder and a box.
     CylinderBox,
+    /// Two cylinders.
+    CylinderCylinder,
+    /// A capsule and a cylinder.
+    CapsuleCylinder,
     /// Two convex polyhedra, at least one given by a degenerate point set (coplanar faces,
     /// collinear and duplicate points, thin slabs). Not one of the six issue-2 combinations.
     DegenerateConvex,
@@ -47,6 +51,18 @@ impl Combo {
         Combo::CylinderBox,
     ];
 
+    /// The combinations of `distance-bench`: the six, then the other cylinder pairs.
+    pub const BENCH: [Combo; 8] = [
+        Combo::ConvexConvex,
+        Combo::BoxBox,
+        Combo::CapsuleBox,
+        Combo::CapsuleCapsule,
+        Combo::SphereConvex,
+        Combo::CylinderBox,
+        Combo::CylinderCylinder,
+        Combo::CapsuleCylinder,
+    ];
+
     /// The name used in reports and in the benchmark's JSON.
     pub fn name(self) -> &'static str {
         match self {
@@ -56,6 +72,8 @@ impl Combo {
             Combo::CapsuleCapsule => "capsule-capsule",
             Combo::SphereConvex => "sphere-convex",
             Combo::CylinderBox => "cylinder-box",
+            Combo::CylinderCylinder => "cylinder-cylinder",
+            Combo::CapsuleCylinder => "capsule-cylinder",
             Combo::DegenerateConvex => "degenerate-convex",
         }
     }
@@ -257,6 +275,12 @@ impl Pair {
             }
             (Solid::Cylinder(hl, r), Solid::Cuboid(h)) => {
                 exact::cylinder_box(*hl, *r, &self.pose_a, h, &self.pose_b)
+            }
+            (Solid::Cylinder(hla, ra), Solid::Cylinder(hlb, rb)) => {
+                exact::cylinder_cylinder(*hla, *ra, &self.pose_a, *hlb, *rb, &self.pose_b)
+            }
+            (Solid::Capsule(hl, r), Solid::Cylinder(hlc, rc)) => {
+                exact::capsule_cylinder(*hl, *r, &self.pose_a, *hlc, *rc, &self.pose_b)
             }
             (a, b) => {
                 let pa = a.polytope(&self.pose_a).expect("polytope");
@@ -488,6 +512,8 @@ pub fn pair_and_fcl(combo: Combo, seed: u64, index: usize) -> (Pair, (FclObject,
         Combo::CapsuleCapsule => (b'c', b'c'),
         Combo::SphereConvex => (b's', b'v'),
         Combo::CylinderBox => (b'y', b'b'),
+        Combo::CylinderCylinder => (b'y', b'y'),
+        Combo::CapsuleCylinder => (b'c', b'y'),
         Combo::DegenerateConvex => (b'd', if rng.random_bool(0.5) { b'd' } else { b'v' }),
     };
     let a = random_solid(&mut rng, ka);

@@ -9,7 +9,9 @@ pub mod hierarchy;
 pub mod shape;
 
 pub use bounding::{Aabb, Obb};
-pub use distance::{Bounded, Closest, Separation, distance, distance_bounded};
+pub use distance::{
+    Bounded, Closest, Separation, WarmStart, distance, distance_bounded, distance_bounded_warm,
+};
 pub use shape::{Capsule, ConvexPolyhedron, Cuboid, Cylinder, Shape, Sphere};
 
 use core::fmt;

@@ -13,6 +13,23 @@
 //! `max_abs_err_m` (mgp) and `fcl_max_abs_err_m` (FCL) are the worst |d − d_exact| over all the
 //! benchmark pairs (a colliding answer counts as distance 0; an mgp error counts as colliding).
 //!
+//! **Warm** columns: the first `WARM_PAIRS` (500) pairs of the combination queried again and
+//! again, which is what a planner does between neighbouring nodes; the figure is the median pass
+//! over them divided by their number. mgp keeps one [`WarmStart`] per pair
+//! (`distance_bounded_warm`, threshold `+∞`); `mgp_warm_max_abs_err_m` is the worst error of its
+//! warm answers against the exact reference.
+//!
+//! **Coal** (3.x, the FCL successor; optional): when `build.rs` finds it (`pip install coal`,
+//! which ships Coal's headers and `libcoal.so` under `site-packages/cmeel.prefix`; or
+//! `MGP_COAL_PREFIX=<prefix>`), the bench also times Coal on the same pairs, geometry as FCL gets
+//! it, in Coal's fastest form: one reused `coal::ComputeDistance` functor per pair, signed
+//! distance off, GJK tolerance 1e-9, poses set before timing. Coal has nine settings (vanilla,
+//! Polyak or Nesterov GJK × default, cached or bounding-volume initial guess); `coal_cold_ns` is
+//! the best of the six without history (cached guesses forgotten) over all pairs, `coal_warm_ns`
+//! the best of all nine on the warm pairs (cached guesses kept between passes); the settings are
+//! named in `coal_cold_setting` / `coal_warm_setting`, and `coal_max_abs_err_m` is the best cold
+//! setting's worst error. Without Coal these columns are absent.
+//!
 //! The `c_abi_ns` column times the same pairs through the C ABI: each shape registered once
 //! (`mgp_shape_new`, a convex polyhedron by its hull vertices), then `mgp_shape_distance` by
 //! handle, poses as the C caller passes them; `c_abi_max_diff_m` is its largest difference from
@@ -28,8 +45,8 @@ use mgp::scene::{
     mgp_shape, mgp_shape_free, mgp_shape_handle, mgp_shape_new,
 };
 use mgp::{mgp_pose, mgp_quat, mgp_status, mgp_vec3};
-use mgp_core::geometry::{Separation, Shape, distance};
-use mgp_core::math::Iso3;
+use mgp_core::geometry::{Separation, Shape, WarmStart, distance, distance_bounded_warm};
+use mgp_core::math::{Iso3, Real};
 use mgp_tests::check::{Answer, error};
 use mgp_tests::exact::Exact;
 use mgp_tests::fcl::FclObject;
@@ -38,6 +55,19 @@ use mgp_tests::pairs::{Combo, Pair, Solid, pair_and_fcl};
 const SEED: u64 = 0x6265_6e63_6800_0001;
 const PAIRS: usize = 10_000;
 const REPS: usize = 7;
+/// Pairs of the warm columns, and their timed passes.
+const WARM_PAIRS: usize = 500;
+const WARM_REPS: usize = 21;
+
+/// Coal's figures for one combination.
+#[derive(Default)]
+struct CoalRow {
+    cold_ns: f64,
+    cold_setting: String,
+    warm_ns: f64,
+    warm_setting: String,
+    max_abs_err_m: f64,
+}
 
 struct Row {
     name: &'static str,
@@ -49,6 +79,75 @@ struct Row {
     max_abs_err_m: f64,
     fcl_max_abs_err_m: f64,
     mgp_failures: usize,
+    mgp_warm_ns: f64,
+    mgp_warm_max_abs_err_m: f64,
+    coal: Option<CoalRow>,
+}
+
+/// Coal on the same pairs (module docs): best cold setting over all pairs, best warm setting on
+/// the first `WARM_PAIRS`, and the best cold setting's worst error against `exact`.
+#[cfg(mgp_coal)]
+fn bench_coal(pairs: &[Pair], exact: &[Exact]) -> Option<CoalRow> {
+    use mgp_tests::coal::{CoalGeom, CoalPair, Setting};
+    let geoms: Vec<(CoalGeom, CoalGeom)> = pairs
+        .iter()
+        .map(|p| (CoalGeom::new(&p.a), CoalGeom::new(&p.b)))
+        .collect();
+    let make = |st: Setting, k: usize| -> Vec<CoalPair> {
+        pairs[..k]
+            .iter()
+            .zip(&geoms)
+            .map(|(p, (a, b))| CoalPair::new(a, &p.pose_a, b, &p.pose_b, st))
+            .collect()
+    };
+    let pass = |v: &mut [CoalPair], forget: bool| {
+        let t = Instant::now();
+        let mut acc = 0.0;
+        for q in v.iter_mut() {
+            if forget {
+                q.forget();
+            }
+            acc += black_box(q.distance()).distance;
+        }
+        black_box(acc);
+        t.elapsed().as_nanos() as f64 / v.len() as f64
+    };
+    let mut row = CoalRow {
+        cold_ns: f64::INFINITY,
+        warm_ns: f64::INFINITY,
+        ..CoalRow::default()
+    };
+    let mut best_cold = None;
+    for st in Setting::ALL {
+        if !st.warm() {
+            let mut v = make(st, pairs.len());
+            pass(&mut v, false);
+            let t = median((0..REPS).map(|_| pass(&mut v, false)).collect());
+            if t < row.cold_ns {
+                (row.cold_ns, row.cold_setting) = (t, st.name());
+                best_cold = Some(st);
+            }
+        }
+        let k = WARM_PAIRS.min(pairs.len());
+        let mut v = make(st, k);
+        pass(&mut v, false);
+        let t = median((0..WARM_REPS).map(|_| pass(&mut v, false)).collect());
+        if t < row.warm_ns {
+            (row.warm_ns, row.warm_setting) = (t, st.name());
+        }
+    }
+    let mut v = make(best_cold?, pairs.len());
+    for (q, e) in v.iter_mut().zip(exact) {
+        let d = q.distance().distance;
+        let a = Answer::coal(d);
+        row.max_abs_err_m = row.max_abs_err_m.max(error(a, Answer::exact(e)));
+    }
+    Some(row)
+}
+
+#[cfg(not(mgp_coal))]
+fn bench_coal(_pairs: &[Pair], _exact: &[Exact]) -> Option<CoalRow> {
+    None
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -209,7 +308,39 @@ fn bench(combo: Combo, n: usize) -> Row {
         }
     }
 
+    // Warm: the first WARM_PAIRS pairs again and again, one hint per pair.
+    let k = WARM_PAIRS.min(n);
+    let mut hints = vec![WarmStart::COLD; k];
+    let mut run_warm = || {
+        let t = Instant::now();
+        let mut acc = 0.0;
+        for ((a, pa, b, pb), h) in mgp_in[..k].iter().zip(hints.iter_mut()) {
+            let r = distance_bounded_warm(
+                black_box(a),
+                black_box(pa),
+                black_box(b),
+                black_box(pb),
+                Real::INFINITY,
+                h,
+            );
+            acc += black_box(r).map(|s| s.lower_bound()).unwrap_or(-1.0);
+        }
+        black_box(acc);
+        t.elapsed().as_nanos() as f64 / k as f64
+    };
+    run_warm();
+    let mgp_warm_ns = median((0..WARM_REPS).map(|_| run_warm()).collect());
+
     let exact = exact_all(&pairs);
+    let mut warm_err = 0.0f64;
+    for (((a, pa, b, pb), h), e) in mgp_in[..k].iter().zip(hints.iter_mut()).zip(&exact) {
+        let r = distance_bounded_warm(a, pa, b, pb, Real::INFINITY, h).map(|r| match r {
+            mgp_core::geometry::Bounded::Exact(s) => s,
+            mgp_core::geometry::Bounded::AtLeast(_) => Separation::Colliding,
+        });
+        warm_err = warm_err.max(error(Answer::mgp(&r), Answer::exact(e)));
+    }
+    let coal = bench_coal(&pairs, &exact);
     let (mut em, mut ef, mut failures) = (0.0f64, 0.0f64, 0);
     for (((a, pa, b, pb), (fa, fb)), e) in mgp_in.iter().zip(&fcl_in).zip(&exact) {
         let m: Result<Separation, _> = distance(a, pa, b, pb);
@@ -232,6 +363,9 @@ fn bench(combo: Combo, n: usize) -> Row {
         max_abs_err_m: em,
         fcl_max_abs_err_m: ef,
         mgp_failures: failures,
+        mgp_warm_ns,
+        mgp_warm_max_abs_err_m: warm_err,
+        coal,
     }
 }
 
@@ -245,16 +379,31 @@ fn main() {
         .and_then(|v| v.parse().ok())
         .unwrap_or(PAIRS);
 
-    let rows: Vec<Row> = Combo::ALL.iter().map(|&c| bench(c, n)).collect();
+    let rows: Vec<Row> = Combo::BENCH.iter().map(|&c| bench(c, n)).collect();
 
     if json {
         let combos: Vec<String> = rows
             .iter()
             .map(|r| {
+                let coal = r.coal.as_ref().map_or(String::new(), |c| {
+                    format!(
+                        ",\"coal_cold_ns\":{:.1},\"coal_cold_setting\":\"{}\",\"coal_warm_ns\":{:.1},\
+                         \"coal_warm_setting\":\"{}\",\"coal_max_abs_err_m\":{:e},\
+                         \"mgp_vs_coal_cold\":{:.4},\"mgp_vs_coal_warm\":{:.4}",
+                        c.cold_ns,
+                        c.cold_setting,
+                        c.warm_ns,
+                        c.warm_setting,
+                        c.max_abs_err_m,
+                        r.mgp_ns / c.cold_ns,
+                        r.mgp_warm_ns / c.warm_ns
+                    )
+                });
                 format!(
                     "{{\"name\":\"{}\",\"pairs\":{},\"mgp_ns\":{:.1},\"fcl_ns\":{:.1},\"ratio\":{:.4},\
                      \"c_abi_ns\":{:.1},\"c_abi_vs_core\":{:.4},\"c_abi_max_diff_m\":{:e},\
-                     \"max_abs_err_m\":{:e},\"fcl_max_abs_err_m\":{:e}}}",
+                     \"max_abs_err_m\":{:e},\"fcl_max_abs_err_m\":{:e},\"mgp_warm_ns\":{:.1},\
+                     \"mgp_warm_max_abs_err_m\":{:e}{coal}}}",
                     r.name,
                     r.pairs,
                     r.mgp_ns,
@@ -264,7 +413,9 @@ fn main() {
                     r.c_abi_ns / r.mgp_ns,
                     r.c_abi_max_diff_m,
                     r.max_abs_err_m,
-                    r.fcl_max_abs_err_m
+                    r.fcl_max_abs_err_m,
+                    r.mgp_warm_ns,
+                    r.mgp_warm_max_abs_err_m
                 )
             })
             .collect();
@@ -310,6 +461,48 @@ fn main() {
              C-ABI = mgp_shape_distance by handle, largest difference from the core {:.1e} m)",
             rows.iter().map(|r| r.c_abi_max_diff_m).fold(0.0, f64::max)
         );
+        println!(
+            "\n{:<18} {:>9} {:>9} {:>9} {:>11} {:>11} {:>9} {:>9} {:>14} {:>14} {:>18} {:>18}",
+            "combination",
+            "mgp cold",
+            "Coal cold",
+            "mgp/Coal",
+            "mgp warm",
+            "Coal warm",
+            "mgp/Coal",
+            "",
+            "mgp warm err",
+            "Coal max err",
+            "Coal cold setting",
+            "Coal warm setting"
+        );
+        for r in &rows {
+            let Some(c) = &r.coal else { continue };
+            println!(
+                "{:<18} {:>9.1} {:>9.1} {:>9.3} {:>11.1} {:>11.1} {:>9.3} {:>9} {:>14.3e} {:>14.3e} {:>18} {:>18}",
+                r.name,
+                r.mgp_ns,
+                c.cold_ns,
+                r.mgp_ns / c.cold_ns,
+                r.mgp_warm_ns,
+                c.warm_ns,
+                r.mgp_warm_ns / c.warm_ns,
+                "",
+                r.mgp_warm_max_abs_err_m,
+                c.max_abs_err_m,
+                c.cold_setting,
+                c.warm_setting
+            );
+        }
+        if rows.iter().all(|r| r.coal.is_none()) {
+            println!("\n(Coal not found at build time: no Coal columns; see the bench's docs)");
+        } else {
+            println!(
+                "(ns per query; cold = all pairs, Coal's best of six history-free settings; warm = \
+                 the first {WARM_PAIRS} pairs again and again, mgp with one WarmStart per pair, \
+                 Coal's best of nine settings)"
+            );
+        }
         let h = mgp_tests::cell::hierarchy_report();
         println!(
             "\nhierarchical distance, robot ({} parts) versus cell ({} obstacles), {} queries:\n  \

@@ -7,7 +7,7 @@
 //! cargo run --release -p mgp-tests --bin ptp-bench [-- --json] [--no-ablations] [--seeds N]
 //!                                                  [--time-limit S] [--cell NAME] [--builtin]
 //!                                                  [--json-out FILE] [--repeat N]
-//!                                                  [--task TEXT]
+//!                                                  [--task TEXT] [--no-warm]
 //! ```
 //!
 //! `--json` prints the results as one JSON object instead of the tables; `--json-out FILE`
@@ -15,7 +15,13 @@
 //! reports the median time (the planner is deterministic, so the runs differ only in noise;
 //! every run's path is the same and the last is re-checked); `--seeds 0` skips OMPL, which
 //! with `--repeat` makes a profile of mgp alone; `--task TEXT` keeps the tasks whose name
-//! contains `TEXT`.
+//! contains `TEXT`; `--no-warm` plans with the leaf-pair warm start of the free test off
+//! (`FreeTestOptions::warm_start`, issue 13), for a before/after of the distance time.
+//!
+//! `dist/exp` is the wall time the planner's free test spent in hierarchical distance queries
+//! (placements excluded), per expanded node, in µs (`FreeTestOptions::clock`: the time-stamp
+//! counter on x86-64, calibrated against `Instant`; thread CPU time costs a system call, ~2 µs).
+//! Preemption only adds ticks, so with `--repeat N` it is the least of the N runs.
 //!
 //! Times are the thread's CPU time (ms) for both planners — the machine is shared, so wall time
 //! would measure the neighbours. mgp's time covers planning, path extraction and shortcut
@@ -94,6 +100,35 @@ struct Args {
     json_out: Option<String>,
     repeat: u32,
     task: Option<String>,
+    warm: bool,
+}
+
+/// The free test's profiling clock: the time-stamp counter on x86-64 (a few ns to read, where
+/// `Instant::now` costs ~25 ns, a tenth of a leaf query), converted by [`ticks_per_ns`].
+#[cfg(target_arch = "x86_64")]
+fn clock_ticks() -> u64 {
+    // SAFETY: RDTSC has no preconditions on x86-64.
+    unsafe { core::arch::x86_64::_rdtsc() }
+}
+
+/// Nanoseconds since the first call, elsewhere.
+#[cfg(not(target_arch = "x86_64"))]
+fn clock_ticks() -> u64 {
+    static START: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLock::new();
+    START
+        .get_or_init(std::time::Instant::now)
+        .elapsed()
+        .as_nanos() as u64
+}
+
+/// [`clock_ticks`] per nanosecond, measured once against `Instant` over 20 ms.
+fn ticks_per_ns() -> f64 {
+    static K: std::sync::OnceLock<f64> = std::sync::OnceLock::new();
+    *K.get_or_init(|| {
+        let (t0, c0) = (std::time::Instant::now(), clock_ticks());
+        while t0.elapsed().as_millis() < 20 {}
+        (clock_ticks() - c0) as f64 / t0.elapsed().as_nanos() as f64
+    })
 }
 
 fn parse_args() -> Result<Args, String> {
@@ -107,6 +142,7 @@ fn parse_args() -> Result<Args, String> {
         json_out: None,
         repeat: 1,
         task: None,
+        warm: true,
     };
     let mut it = std::env::args().skip(1);
     while let Some(s) = it.next() {
@@ -135,6 +171,7 @@ fn parse_args() -> Result<Args, String> {
                     .ok_or("--repeat needs a positive number")?
             }
             "--builtin" => a.builtin = true,
+            "--no-warm" => a.warm = false,
             "--json-out" => a.json_out = Some(it.next().ok_or("--json-out needs a file name")?),
             "--cell" => a.cell = Some(it.next().ok_or("--cell needs a name")?),
             "--task" => a.task = Some(it.next().ok_or("--task needs a name")?),
@@ -243,6 +280,8 @@ struct MgpRun {
     plan_ms: f64,
     expanded: u64,
     distance_calls: u64,
+    /// µs of distance queries per expanded node (planning only).
+    dist_us_per_exp: f64,
     skipped: u64,
     placements: u64,
     nodes_tested: u64,
@@ -281,17 +320,21 @@ fn run_mgp_repeated(
     world: &mut FclWorld,
     repeat: u32,
 ) -> MgpRun {
-    let (mut ms, mut plan_ms) = (Vec::new(), Vec::new());
+    let (mut ms, mut plan_ms, mut dist) = (Vec::new(), Vec::new(), Vec::new());
     for _ in 1..repeat {
         let r = run_mgp(cell, class, task, opts, smooth, mem, out_path, world, false);
         ms.push(r.ms);
         plan_ms.push(r.plan_ms);
+        dist.push(r.dist_us_per_exp);
     }
     let mut r = run_mgp(cell, class, task, opts, smooth, mem, out_path, world, true);
     ms.push(r.ms);
     plan_ms.push(r.plan_ms);
+    dist.push(r.dist_us_per_exp);
     r.ms = median(&ms);
     r.plan_ms = median(&plan_ms);
+    // Wall-clock ticks only grow when the thread is preempted: the least is the least disturbed.
+    r.dist_us_per_exp = dist.iter().copied().fold(f64::INFINITY, f64::min);
     r
 }
 
@@ -341,6 +384,8 @@ fn run_mgp(
         plan_ms,
         expanded: p.stats.expanded,
         distance_calls: p.stats.collision.computed,
+        dist_us_per_exp: p.stats.collision.distance_ticks as f64 / ticks_per_ns() * 1e-3
+            / p.stats.expanded.max(1) as f64,
         skipped: p.stats.collision.skipped,
         placements: p.stats.collision.placements,
         nodes_tested: p.stats.collision.nodes_tested,
@@ -592,7 +637,7 @@ fn task_json(t: &TaskResult) -> String {
             "\"ompl_tcp_length_m\":{},\"ompl_solved\":{},\"ompl_runs\":{},",
             "\"ompl_colliding_paths\":{},\"ompl_validity_checks\":{},\"bytes\":{},",
             "\"placements\":{},\"nodes_tested\":{},\"recheck_samples\":{},\"long_steps\":{},\"connect_attempts\":{},\"connected\":{},\"via_attempts\":{},\"via\":{},",
-            "\"taut_length_rad\":{},\"taut_ms\":{}"
+            "\"taut_length_rad\":{},\"taut_ms\":{},\"distance_us_per_expansion\":{}"
         ),
         json_str(&t.cell),
         json_str(&t.task),
@@ -626,6 +671,7 @@ fn task_json(t: &TaskResult) -> String {
         m.via,
         num(m.taut_length),
         num(m.taut_ms),
+        num(m.dist_us_per_exp),
     );
     if !t.ablations.is_empty() {
         s.push_str(",\"ablations\":{");
@@ -829,6 +875,10 @@ fn main() -> ExitCode {
     let words = cells.iter().map(|c| c.memory_words).max().unwrap_or(0);
     let mut mem = vec![0u64; words];
     let mut out_path = vec![Joints::zeros(6); 1 << 20];
+    for c in &mut cells {
+        c.options.free_test.warm_start = args.warm;
+        c.options.free_test.clock = Some(mgp_core::collision::Clock(clock_ticks));
+    }
     let mut results: Vec<TaskResult> = Vec::new();
     for cell in &cells {
         let mut objs = cell.obstacles.clone();
@@ -887,7 +937,7 @@ fn main() -> ExitCode {
             }
             if !args.json {
                 println!(
-                    "{:<28} mgp {:<8} {:>9.2} ms  exp {:>7}  long {:>6}  conn {:>3}{} via {:>4}{} dist {:>8}  {:>6.3} rad {:>6.3} m  {:>9} B{}  | OMPL {}/{} {:>9.2} ms  {:>6.3} rad {:>6.3} m  colliding {}/{}",
+                    "{:<28} mgp {:<8} {:>9.2} ms  exp {:>7}  long {:>6}  conn {:>3}{} via {:>4}{} dist {:>8}  dist/exp {:>7.2} us  {:>6.3} rad {:>6.3} m  {:>9} B{}  | OMPL {}/{} {:>9.2} ms  {:>6.3} rad {:>6.3} m  colliding {}/{}",
                     task.name,
                     mgp.status,
                     mgp.ms,
@@ -898,6 +948,7 @@ fn main() -> ExitCode {
                     mgp.via_attempts,
                     if mgp.via { "+" } else { " " },
                     mgp.distance_calls,
+                    mgp.dist_us_per_exp,
                     mgp.length,
                     mgp.tcp_length,
                     mgp.bytes,
@@ -1031,9 +1082,10 @@ fn main() -> ExitCode {
         for cell in &cells {
             let rs: Vec<&TaskResult> = results.iter().filter(|r| r.cell == cell.name).collect();
             let (ms, oms, ratio, len, olen, exp, coll, osolved) = summarize(&rs);
+            let dist = median(&rs.iter().map(|r| r.mgp.dist_us_per_exp).collect::<Vec<_>>());
             println!(
-                "{:<12} mgp {:>8.2} ms  OMPL {:>8.2} ms  ratio {:>6.3}  length {:>6.3} vs {:>6.3} rad  expanded {:>7.0}  OMPL colliding {}/{}",
-                cell.name, ms, oms, ratio, len, olen, exp, coll, osolved
+                "{:<12} mgp {:>8.2} ms  OMPL {:>8.2} ms  ratio {:>6.3}  length {:>6.3} vs {:>6.3} rad  expanded {:>7.0}  dist/exp {:>7.2} us  OMPL colliding {}/{}",
+                cell.name, ms, oms, ratio, len, olen, exp, dist, coll, osolved
             );
         }
         println!(

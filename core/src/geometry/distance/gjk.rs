@@ -98,7 +98,25 @@ pub(crate) trait Core {
     fn support_in(&self, rel: &Rigid, d: &Vec3) -> Vec3 {
         rel.apply(&self.support(&rel.inv_rotate(d)))
     }
+    /// [`Core::support`] with the vertex's index for polytopes ([`NO_VERTEX`] otherwise).
+    #[inline]
+    fn support_id(&self, d: &Vec3) -> (Vec3, u32) {
+        (self.support(d), NO_VERTEX)
+    }
+    /// [`Core::support_in`] with the vertex's index, as [`Core::support_id`].
+    #[inline]
+    fn support_in_id(&self, rel: &Rigid, d: &Vec3) -> (Vec3, u32) {
+        (self.support_in(rel, d), NO_VERTEX)
+    }
+    /// Vertex `id` of a polytope (local frame); `None` for other sets or an index out of range.
+    #[inline]
+    fn vertex(&self, _id: u32) -> Option<Vec3> {
+        None
+    }
 }
+
+/// The vertex index of a support point that is not a polytope vertex.
+pub(crate) const NO_VERTEX: u32 = u32::MAX;
 
 /// The origin (a sphere's core).
 pub(crate) struct PointCore;
@@ -190,7 +208,25 @@ pub(crate) struct PolyCore<'s> {
 impl Core for PolyCore<'_> {
     #[inline]
     fn support(&self, d: &Vec3) -> Vec3 {
-        poly_support(self.vertices, d)
+        let i = poly_support(self.vertices, d);
+        self.vertices.get(i).map_or(Vec3::zeros(), |p| p.coords)
+    }
+    #[inline]
+    fn support_id(&self, d: &Vec3) -> (Vec3, u32) {
+        let i = poly_support(self.vertices, d);
+        (
+            self.vertices.get(i).map_or(Vec3::zeros(), |p| p.coords),
+            i as u32,
+        )
+    }
+    #[inline]
+    fn support_in_id(&self, rel: &Rigid, d: &Vec3) -> (Vec3, u32) {
+        let (p, i) = self.support_id(&rel.inv_rotate(d));
+        (rel.apply(&p), i)
+    }
+    #[inline]
+    fn vertex(&self, id: u32) -> Option<Vec3> {
+        self.vertices.get(id as usize).map(|p| p.coords)
     }
     #[inline]
     fn center(&self) -> Vec3 {
@@ -198,7 +234,8 @@ impl Core for PolyCore<'_> {
     }
 }
 
-/// A vertex with the largest `v·d` (the first vertex when every product is NaN). Ties go to the
+/// The index of a vertex with the largest `v·d` (the first vertex when every product is NaN;
+/// 0 for an empty set). Ties go to the
 /// first such vertex of the lowest lane (index mod 4): deterministic, which is all GJK needs.
 ///
 /// Small sets use a plain scan. Larger ones first take four interleaved running maxima (no index
@@ -206,23 +243,23 @@ impl Core for PolyCore<'_> {
 /// only in the lane that holds it; both passes evaluate the same expression, so the equality is
 /// exact. About 2× faster than the plain scan at 128 vertices.
 #[inline]
-fn poly_support(vertices: &[Point3], d: &Vec3) -> Vec3 {
+fn poly_support(vertices: &[Point3], d: &Vec3) -> usize {
     let (dx, dy, dz) = (d.x, d.y, d.z);
     let dot = |p: &Point3| p.x * dx + p.y * dy + p.z * dz;
     let Some(first) = vertices.first() else {
-        return Vec3::zeros();
+        return 0;
     };
     if vertices.len() <= 16 {
-        let mut best = first;
+        let mut best = 0;
         let mut best_dot = dot(first);
-        for p in &vertices[1..] {
+        for (i, p) in vertices.iter().enumerate().skip(1) {
             let x = dot(p);
             if x > best_dot {
                 best_dot = x;
-                best = p;
+                best = i;
             }
         }
-        return best.coords;
+        return best;
     }
     // Lane k holds the vertices with index ≡ k (mod 4), the remainder included.
     let mut m = [Real::NEG_INFINITY; 4];
@@ -249,11 +286,11 @@ fn poly_support(vertices: &[Point3], d: &Vec3) -> Vec3 {
     let mut i = lane;
     while let Some(p) = vertices.get(i) {
         if dot(p) >= best {
-            return p.coords;
+            return i;
         }
         i += 4;
     }
-    first.coords
+    0
 }
 
 /// What GJK found, in the first set's frame. Distances here are between the *cores*.
@@ -455,11 +492,16 @@ fn inf_norm(v: &Vec3) -> Real {
     v.x.abs().max(v.y.abs()).max(v.z.abs())
 }
 
-/// The simplex: support points of `D` and the points of `A` and `B` they came from.
+/// The simplex: support points of `D`, the points of `A` and `B` they came from, and the
+/// direction each was found in (`a`'s support direction; kept for a warm start).
 struct Simplex {
     w: [Vec3; 4],
     a: [Vec3; 4],
     b: [Vec3; 4],
+    d: [Vec3; 4],
+    /// Polytope vertex indices of `a[i]`, `b[i]` ([`NO_VERTEX`] for other sets).
+    ia: [u32; 4],
+    ib: [u32; 4],
     lambda: [Real; 4],
     n: usize,
 }
@@ -486,17 +528,67 @@ impl Simplex {
                 self.w[m] = self.w[i];
                 self.a[m] = self.a[i];
                 self.b[m] = self.b[i];
+                self.d[m] = self.d[i];
+                self.ia[m] = self.ia[i];
+                self.ib[m] = self.ib[i];
                 self.lambda[m] = sub.lambda[i];
                 m += 1;
             }
         }
         self.n = m;
     }
+
+    /// The hint for the next query of this pair: the simplex's support directions and vertex
+    /// indices.
+    #[inline]
+    fn save(&self, warm: &mut Warm) {
+        let n = self.n.min(4);
+        for i in 0..n {
+            let d = &self.d[i];
+            warm.dirs[i] = [d.x as f32, d.y as f32, d.z as f32];
+            warm.ia[i] = self.ia[i];
+            warm.ib[i] = self.ib[i];
+        }
+        warm.n = n as u8;
+    }
+}
+
+/// What GJK leaves for the next query of the same pair (a warm start): for each vertex of its
+/// last simplex, the support direction it was found in (first set's frame, rounded to `f32`)
+/// and, for polytopes, the vertex indices on both sides.
+///
+/// Never points: the next query takes each simplex vertex as `a.vertex(ia) − b.vertex(ib)` of
+/// the sets *as they are then* (or their supports in the stored direction where there is no
+/// valid index), so every vertex it starts from is a point of the current Minkowski
+/// difference, whatever the hint holds (stale, foreign or garbage). See the module docs of
+/// `distance` for why the result is then the same to the tolerance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Warm {
+    pub dirs: [[f32; 3]; 4],
+    pub ia: [u32; 4],
+    pub ib: [u32; 4],
+    /// Simplex vertices kept (0: no hint).
+    pub n: u8,
+}
+
+impl Warm {
+    pub const COLD: Warm = Warm {
+        dirs: [[0.0; 3]; 4],
+        ia: [NO_VERTEX; 4],
+        ib: [NO_VERTEX; 4],
+        n: 0,
+    };
+}
+
+#[inline]
+fn vec_of(x: &[f32; 3]) -> Vec3 {
+    Vec3::new(Real::from(x[0]), Real::from(x[1]), Real::from(x[2]))
 }
 
 /// GJK between `a` (in its own frame) and `b` (mapped into `a`'s frame by `rel`). `margin` is
 /// added to both cores together (sphere and capsule radii); `threshold` allows an early
 /// [`Outcome::AtLeast`] (pass `+∞` for an exact answer).
+#[cfg(test)]
 pub(crate) fn gjk<A: Core, B: Core>(
     a: &A,
     b: &B,
@@ -504,73 +596,179 @@ pub(crate) fn gjk<A: Core, B: Core>(
     margin: Real,
     threshold: Real,
 ) -> Result<Outcome, GeometryError> {
+    gjk_warm(a, b, rel, margin, threshold, None)
+}
+
+/// [`gjk`] started from `warm` (a hint of an earlier query, possibly of another pair) and
+/// leaving its own hint there. The hint only chooses where the iteration starts: every simplex
+/// vertex is a support point of the current sets, and the stopping tests are the same.
+pub(crate) fn gjk_warm<A: Core, B: Core>(
+    a: &A,
+    b: &B,
+    rel: &Rigid,
+    margin: Real,
+    threshold: Real,
+    mut warm: Option<&mut Warm>,
+) -> Result<Outcome, GeometryError> {
     let zero = Vec3::zeros();
     let mut s = Simplex {
         w: [zero; 4],
         a: [zero; 4],
         b: [zero; 4],
+        d: [zero; 4],
+        ia: [NO_VERTEX; 4],
+        ib: [NO_VERTEX; 4],
         lambda: [0.0; 4],
         n: 1,
     };
-
-    // Start from the support point of D towards the origin as seen from a point of D.
-    let c = a.center() - rel.apply(&b.center());
-    let d0 = if c.norm_squared() > 0.0 {
-        -c
-    } else {
-        Vec3::x()
-    };
-    let sa = a.support(&d0);
-    let sb = b.support_in(rel, &-d0);
-    s.w[0] = sa - sb;
-    s.a[0] = sa;
-    s.b[0] = sb;
-    s.lambda[0] = 1.0;
-    let mut v = s.w[0];
-    let mut scale = inf_norm(&sa) + inf_norm(&sb);
     let mut best_lb = Real::NEG_INFINITY;
+    let mut scale: Real = 0.0;
+    let mut v = zero;
+    let n_hint = warm.as_ref().map_or(0, |w| (w.n as usize).min(4));
+    let mut hinted = false;
+    if let (true, Some(warm)) = (n_hint > 0, warm.as_deref_mut()) {
+        // The hinted simplex, re-evaluated on the current sets: a polytope vertex by its index
+        // (no scan), any other set by its support in the stored direction.
+        for i in 0..n_hint {
+            let d = vec_of(&warm.dirs[i]);
+            let (sa, ia) = match a.vertex(warm.ia[i]) {
+                Some(p) => (p, warm.ia[i]),
+                None => a.support_id(&d),
+            };
+            let (sb, ib) = match b.vertex(warm.ib[i]) {
+                Some(p) => (rel.apply(&p), warm.ib[i]),
+                None => b.support_in_id(rel, &-d),
+            };
+            s.w[i] = sa - sb;
+            s.a[i] = sa;
+            s.b[i] = sb;
+            s.d[i] = d;
+            s.ia[i] = ia;
+            s.ib[i] = ib;
+            scale = scale.max(inf_norm(&sa) + inf_norm(&sb));
+        }
+        s.n = n_hint;
+        // A non-finite hint direction gives non-finite points: start cold instead.
+        if s.w[..n_hint]
+            .iter()
+            .all(|w| w.iter().all(|x| x.is_finite()))
+        {
+            match solve(&s.w, n_hint) {
+                None => {
+                    s.save(warm);
+                    return Ok(Outcome::Colliding);
+                }
+                Some(sub) => {
+                    s.reduce(&sub);
+                    v = sub.v;
+                    hinted = true;
+                }
+            }
+        }
+    }
+    if !hinted {
+        // Start from the support point of D towards the origin as seen from a point of D.
+        let c = a.center() - rel.apply(&b.center());
+        let d0 = if c.norm_squared() > 0.0 {
+            -c
+        } else {
+            Vec3::x()
+        };
+        let (sa, ia) = a.support_id(&d0);
+        let (sb, ib) = b.support_in_id(rel, &-d0);
+        s.w[0] = sa - sb;
+        s.a[0] = sa;
+        s.b[0] = sb;
+        s.d[0] = d0;
+        s.ia[0] = ia;
+        s.ib[0] = ib;
+        s.lambda[0] = 1.0;
+        s.n = 1;
+        v = s.w[0];
+        scale = inf_norm(&sa) + inf_norm(&sb);
+    }
     let mut gap = Real::INFINITY;
     // Consecutive sub-simplex steps that kept |v| (see the solver match below).
     let mut level = 0;
+    let out = gjk_loop(
+        a,
+        b,
+        rel,
+        margin,
+        threshold,
+        &mut s,
+        &mut v,
+        &mut scale,
+        &mut best_lb,
+        &mut gap,
+        &mut level,
+    );
+    if let Some(warm) = warm {
+        s.save(warm);
+    }
+    out
+}
 
+/// The GJK iteration from the simplex `s` with nearest point `v`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn gjk_loop<A: Core, B: Core>(
+    a: &A,
+    b: &B,
+    rel: &Rigid,
+    margin: Real,
+    threshold: Real,
+    s: &mut Simplex,
+    v: &mut Vec3,
+    scale: &mut Real,
+    best_lb: &mut Real,
+    gap: &mut Real,
+    level: &mut usize,
+) -> Result<Outcome, GeometryError> {
     for _ in 0..MAX_ITERATIONS {
         let vv = v.norm_squared();
         let vn = libm::sqrt(vv);
         if !vn.is_finite() {
             return Err(GeometryError::NoConvergence);
         }
-        let abs_tol = ABS_TOL_FACTOR * scale;
+        let abs_tol = ABS_TOL_FACTOR * *scale;
         if vn <= abs_tol || vn - margin <= CONTACT_TOL {
             return Ok(Outcome::Colliding);
         }
-        let sa = a.support(&-v);
-        let sb = b.support_in(rel, &v);
+        let (sa, ia) = a.support_id(&-*v);
+        let (sb, ib) = b.support_in_id(rel, v);
         let w = sa - sb;
-        scale = scale.max(inf_norm(&sa) + inf_norm(&sb));
+        *scale = scale.max(inf_norm(&sa) + inf_norm(&sb));
         // Dual bound: every point x of D has x·v/|v| ≥ w·v/|v|.
         let lb = v.dot(&w) / vn;
-        if lb > best_lb {
-            best_lb = lb;
+        if lb > *best_lb {
+            *best_lb = lb;
             if lb - margin >= threshold && lb - margin > CONTACT_TOL {
                 return Ok(Outcome::AtLeast(lb - margin));
             }
         }
-        gap = vn - best_lb;
-        if gap <= REL_TOL * vn || gap <= abs_tol || gap <= ABS_GAP || s.w[..s.n.min(4)].contains(&w)
+        *gap = vn - *best_lb;
+        if *gap <= REL_TOL * vn
+            || *gap <= abs_tol
+            || *gap <= ABS_GAP
+            || s.w[..s.n.min(4)].contains(&w)
         {
-            return finish(&s, vn, gap, margin, scale);
+            return finish(s, vn, *gap, margin, *scale);
         }
         let n = s.n.min(3);
         s.w[n] = w;
         s.a[n] = sa;
         s.b[n] = sb;
+        s.d[n] = -*v;
+        s.ia[n] = ia;
+        s.ib[n] = ib;
         s.n = n + 1;
         match solve(&s.w, s.n) {
             None => return Ok(Outcome::Colliding),
             Some(sub) if sub.v.norm_squared() < vv => {
                 s.reduce(&sub);
-                v = sub.v;
-                level = 0;
+                *v = sub.v;
+                *level = 0;
             }
             // A sub-simplex as near as v (to rounding) but in another direction: on a face whose
             // vertices are coplanar only to ~1e-10 m (hulls of meshes), v can have the right
@@ -579,35 +777,39 @@ pub(crate) fn gjk<A: Core, B: Core>(
             // steps at most.
             Some(sub)
                 if sub.v.norm_squared() <= vv * (1.0 + LEVEL_TOL)
-                    && sub.v != v
-                    && level < MAX_LEVEL_STEPS =>
+                    && sub.v != *v
+                    && *level < MAX_LEVEL_STEPS =>
             {
                 s.reduce(&sub);
-                v = sub.v;
-                level += 1;
+                *v = sub.v;
+                *level += 1;
             }
             Some(_) => {
                 // Rounding stalled the sub-solver (a sliver simplex near convergence, typical
                 // of curved shapes). Step from v towards w instead, which decreases |v| whenever
                 // the gap is real, and restart the simplex at that point of D.
                 s.n = n;
-                let u = w - v;
+                let u = w - *v;
                 let t = ((vv - v.dot(&w)) / u.norm_squared()).min(1.0);
-                let v2 = v + u * t;
+                let v2 = *v + u * t;
                 if !(t > 0.0 && v2.norm_squared() < vv) {
-                    return finish(&s, vn, gap, margin, scale);
+                    return finish(s, vn, *gap, margin, *scale);
                 }
                 let (pa, pb) = s.points();
                 s.w[0] = v2;
                 s.a[0] = pa + (sa - pa) * t;
                 s.b[0] = pb + (sb - pb) * t;
+                // A combination of points is no vertex: only its direction is a hint.
+                s.d[0] = -v2;
+                s.ia[0] = NO_VERTEX;
+                s.ib[0] = NO_VERTEX;
                 s.lambda[0] = 1.0;
                 s.n = 1;
-                v = v2;
+                *v = v2;
             }
         }
     }
-    finish(&s, v.norm(), gap, margin, scale)
+    finish(s, v.norm(), *gap, margin, *scale)
 }
 
 /// Accepts the current simplex when its duality gap is small enough, else reports failure.

@@ -34,6 +34,28 @@
 //! safe answer treats that as colliding. Not computed: penetration depth, closest points of
 //! colliding pairs.
 //!
+//! ## Warm start
+//! A planner asks the same pair again at a nearby pose. [`distance_bounded_warm`] takes a
+//! [`WarmStart`] the previous query of the pair left: for each vertex of GJK's last simplex, the
+//! support direction `d_k` it was found in and, for polyhedra, the vertex indices `i_k`, `j_k` on
+//! both sides. GJK then starts from that simplex re-evaluated on the shapes *as they are now*,
+//! `w_k = a_{i_k} − b_{j_k}` (the support `s_A(d_k) − s_B(−d_k)` where a side has no valid
+//! index), instead of from one support point: when the closest features have not changed, the
+//! first iteration already certifies the answer, and no vertex scan is needed to rebuild them.
+//!
+//! *Why a stale hint cannot change the answer beyond the tolerance.* GJK's answer rests on two
+//! facts only: (1) every simplex vertex is a point of `D = A − B`, so `|v|`, a point of their hull,
+//! is an upper bound of the distance; (2) for any direction `u`, `u·(s_A(−u) − s_B(u))/|u|` is a
+//! lower bound. The hint holds directions and indices, never points: an index is used only if
+//! it names a vertex of the current polyhedron, a direction is turned into a support point of the
+//! current shape, so (1) holds for any hint, stale, of another pair, or garbage (non-finite
+//! directions make the query start cold); (2) does not involve the hint at all. The stopping
+//! tests (duality gap, threshold, contact, iteration bound) are the cold query's, applied to
+//! these bounds, so a warm answer is certified exactly as a cold one: both lie in `[d, d + gap]`
+//! with the same gap tolerance and can differ only within it (~1e-10 relative). A hint that
+//! starts GJK far from the answer only costs iterations; reaching [`GJK_MAX_ITERATIONS`] is
+//! [`GeometryError::NoConvergence`], as it would be cold. Closed-form pairs ignore the hint.
+//!
 //! ## Cost
 //! No query allocates; GJK's simplex is a fixed array on the stack and each shape's support is
 //! evaluated in its own frame (only the direction is rotated). Polyhedron supports are linear
@@ -55,7 +77,7 @@ use core::cmp::Ordering;
 
 use super::{GeometryError, Shape};
 use crate::math::{Iso3, Point3, Real, Vec3, is_finite_iso};
-use gjk::{BoxCore, Core, CylinderCore, Outcome, PointCore, PolyCore, Rigid, SegmentCore};
+use gjk::{BoxCore, Core, CylinderCore, Outcome, PointCore, PolyCore, Rigid, SegmentCore, Warm};
 
 pub use gjk::{MAX_ITERATIONS as GJK_MAX_ITERATIONS, REL_TOL as GJK_RELATIVE_TOLERANCE};
 
@@ -134,7 +156,7 @@ pub fn distance(
     b: &Shape<'_>,
     pose_b: &Iso3,
 ) -> Result<Separation, GeometryError> {
-    let r = query(a, pose_a, b, pose_b, Real::INFINITY)?;
+    let r = query(a, pose_a, b, pose_b, Real::INFINITY, None)?;
     match r.kind {
         // Finite poses can still overflow (coordinates near 1e300): no distance to vouch for.
         _ if !r.distance.is_finite() => Err(GeometryError::NoConvergence),
@@ -156,7 +178,25 @@ pub fn distance_bounded(
     pose_b: &Iso3,
     threshold: Real,
 ) -> Result<Bounded, GeometryError> {
-    let r = query(a, pose_a, b, pose_b, threshold)?;
+    bounded(query(a, pose_a, b, pose_b, threshold, None)?)
+}
+
+/// [`distance_bounded`] started from what the previous query of the same pair left in `warm`
+/// (see [warm start](self#warm-start)), leaving its own hint there. The answer is the same to
+/// the iteration's tolerance whatever `warm` holds; only the work differs.
+pub fn distance_bounded_warm(
+    a: &Shape<'_>,
+    pose_a: &Iso3,
+    b: &Shape<'_>,
+    pose_b: &Iso3,
+    threshold: Real,
+    warm: &mut WarmStart,
+) -> Result<Bounded, GeometryError> {
+    bounded(query(a, pose_a, b, pose_b, threshold, Some(warm))?)
+}
+
+#[inline(always)]
+fn bounded(r: Raw) -> Result<Bounded, GeometryError> {
     if !r.distance.is_finite() {
         return Err(GeometryError::NoConvergence);
     }
@@ -165,6 +205,35 @@ pub fn distance_bounded(
         Kind::Colliding => Bounded::Exact(Separation::Colliding),
         Kind::AtLeast => Bounded::AtLeast(r.distance),
     })
+}
+
+/// What a query of one pair leaves for the next query of the same pair (a warm start): for
+/// GJK pairs, the support directions and polyhedron vertex indices of its last simplex (84
+/// bytes, no pointers). Closed-form pairs ignore it. Any value is safe to pass, a stale one
+/// or one of another pair included (see [warm start](self#warm-start)).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WarmStart {
+    gjk: Warm,
+    flipped: bool,
+}
+
+impl WarmStart {
+    /// No hint: the query starts as [`distance_bounded`] does.
+    pub const COLD: WarmStart = WarmStart {
+        gjk: Warm::COLD,
+        flipped: false,
+    };
+
+    /// Forgets the hint.
+    pub fn clear(&mut self) {
+        *self = WarmStart::COLD;
+    }
+}
+
+impl Default for WarmStart {
+    fn default() -> Self {
+        WarmStart::COLD
+    }
 }
 
 /// The internal answer: plain fields, turned into the public enums once at the end (moving
@@ -218,14 +287,25 @@ fn query(
     b: &Shape<'_>,
     pose_b: &Iso3,
     threshold: Real,
+    warm: Option<&mut WarmStart>,
 ) -> Result<Raw, GeometryError> {
     if !is_finite_iso(pose_a) || !is_finite_iso(pose_b) || threshold.is_nan() {
         return Err(GeometryError::NonFinite);
     }
-    if canonical_order(a, pose_a, b, pose_b) == Ordering::Greater {
-        ordered(b, pose_b, a, pose_a, threshold).map(swapped)
+    let flip = canonical_order(a, pose_a, b, pose_b) == Ordering::Greater;
+    // A hint left with the arguments the other way round is in the other shape's frame: still
+    // harmless (module docs), but useless.
+    let warm = warm.map(|w| {
+        if w.flipped != flip {
+            w.flipped = flip;
+            w.gjk.n = 0;
+        }
+        &mut w.gjk
+    });
+    if flip {
+        ordered(b, pose_b, a, pose_a, threshold, warm).map(swapped)
     } else {
-        ordered(a, pose_a, b, pose_b, threshold)
+        ordered(a, pose_a, b, pose_b, threshold, warm)
     }
 }
 
@@ -321,6 +401,7 @@ fn ordered(
     b: &Shape<'_>,
     pb: &Iso3,
     threshold: Real,
+    warm: Option<&mut Warm>,
 ) -> Result<Raw, GeometryError> {
     use Shape as S;
     Ok(match (a, b) {
@@ -365,6 +446,7 @@ fn ordered(
             pa,
             x.radius(),
             threshold,
+            warm,
         )?),
         (S::Capsule(x), S::Capsule(y)) => {
             let (ca, ea) = (pa.translation.vector, axis_z(pa) * x.half_length());
@@ -385,7 +467,16 @@ fn ordered(
         (S::Capsule(x), S::Cylinder(y)) => {
             let cyl = CylinderCore(y.half_length(), y.radius());
             let seg = SegmentCore(x.half_length());
-            swapped(gjk_pair(&cyl, pb, 0.0, &seg, pa, x.radius(), threshold)?)
+            swapped(gjk_pair(
+                &cyl,
+                pb,
+                0.0,
+                &seg,
+                pa,
+                x.radius(),
+                threshold,
+                warm,
+            )?)
         }
         (S::Capsule(x), S::Convex(y)) => {
             let seg = SegmentCore(x.half_length());
@@ -397,6 +488,7 @@ fn ordered(
                 pa,
                 x.radius(),
                 threshold,
+                warm,
             )?)
         }
         (S::Cuboid(x), S::Cuboid(y)) => gjk_pair(
@@ -407,6 +499,7 @@ fn ordered(
             pb,
             0.0,
             threshold,
+            warm,
         )?,
         (S::Cuboid(x), S::Cylinder(y)) => gjk_pair(
             &BoxCore(x.half_extents()),
@@ -416,6 +509,7 @@ fn ordered(
             pb,
             0.0,
             threshold,
+            warm,
         )?,
         (S::Cuboid(x), S::Convex(y)) => swapped(gjk_pair(
             &poly(y, b),
@@ -425,6 +519,7 @@ fn ordered(
             pa,
             0.0,
             threshold,
+            warm,
         )?),
         (S::Cylinder(x), S::Cylinder(y)) => gjk_pair(
             &CylinderCore(x.half_length(), x.radius()),
@@ -434,6 +529,7 @@ fn ordered(
             pb,
             0.0,
             threshold,
+            warm,
         )?,
         (S::Cylinder(x), S::Convex(y)) => swapped(gjk_pair(
             &poly(y, b),
@@ -443,9 +539,10 @@ fn ordered(
             pa,
             0.0,
             threshold,
+            warm,
         )?),
         (S::Convex(x), S::Convex(y)) => {
-            gjk_pair(&poly(x, a), pa, 0.0, &poly(y, b), pb, 0.0, threshold)?
+            gjk_pair(&poly(x, a), pa, 0.0, &poly(y, b), pb, 0.0, threshold, warm)?
         }
         // rank(a) > rank(b): `query` orders every pair by rank first, so this is unreachable;
         // an error rather than a panic keeps the function total.
@@ -507,6 +604,7 @@ fn closed(d: Real, pa: Vec3, pb: Vec3, threshold: Real) -> Raw {
 /// GJK on the cores `a` (placed by `pa`, radius `ma`) and `b` (placed by `pb`, radius `mb`),
 /// run in `a`'s frame: `a`'s supports need no transform, so put the costlier shape first.
 #[inline]
+#[allow(clippy::too_many_arguments)]
 fn gjk_pair<A: Core, B: Core>(
     a: &A,
     pa: &Iso3,
@@ -515,9 +613,10 @@ fn gjk_pair<A: Core, B: Core>(
     pb: &Iso3,
     mb: Real,
     threshold: Real,
+    warm: Option<&mut Warm>,
 ) -> Result<Raw, GeometryError> {
     let rel = Rigid::relative(pa, pb);
-    Ok(match gjk::gjk(a, b, &rel, ma + mb, threshold)? {
+    Ok(match gjk::gjk_warm(a, b, &rel, ma + mb, threshold, warm)? {
         Outcome::Colliding => Raw::COLLIDING,
         Outcome::AtLeast(lb) => Raw::at_least(lb),
         Outcome::Separated {

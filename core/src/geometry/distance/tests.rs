@@ -960,3 +960,71 @@ fn point_off_a_nearly_flat_mesh_cap() {
         assert!(d <= (p - on_edge).norm() + 1e-12, "{d} beyond the edge");
     }
 }
+
+/// Warm answers against cold ones: the same to the tolerance along a moving pair, with a
+/// foreign hint (another pair's) and with garbage hints, bounded and unbounded.
+#[test]
+fn warm_start_agrees_with_cold() {
+    let mut rng = ChaCha8Rng::seed_from_u64(41);
+    let mut buf_a = [Point3::origin(); 64];
+    let mut buf_b = [Point3::origin(); 64];
+    let mut foreign = WarmStart::COLD;
+    let mut hinted = 0;
+    for iter in 0..2_000 {
+        let a = random_shape(&mut rng, iter % 5, &mut buf_a);
+        let b = random_shape(&mut rng, (iter / 5) % 5, &mut buf_b);
+        let (pa, mut pb) = (random_pose(&mut rng, 0.7), random_pose(&mut rng, 0.7));
+        let step = unit_dir(&mut rng) * 0.01;
+        let mut warm = match iter % 4 {
+            0 => foreign,
+            1 => {
+                let mut w = WarmStart::COLD;
+                w.gjk.n = 4;
+                for k in 0..4 {
+                    w.gjk.dirs[k] = [rng.random(), -rng.random::<f32>(), 0.0];
+                    w.gjk.ia[k] = rng.random_range(0..80);
+                    w.gjk.ib[k] = if k == 0 { 0 } else { u32::MAX - 1 };
+                }
+                w.gjk.dirs[1] = [1e30, -3.0, 0.0];
+                w
+            }
+            2 => {
+                let mut w = WarmStart::COLD;
+                w.gjk.n = 3;
+                w.gjk.dirs[0] = [f32::NAN, 0.0, 1.0];
+                w
+            }
+            _ => WarmStart::COLD,
+        };
+        for _ in 0..8 {
+            pb.translation.vector += step;
+            let threshold = if rng.random::<bool>() {
+                Real::INFINITY
+            } else {
+                rng.random_range(0.0..1.0)
+            };
+            let cold = distance(&a, &pa, &b, &pb).unwrap();
+            let exact = cold.distance();
+            let tol = 1e-9 * (1.0 + exact);
+            hinted += usize::from(warm.gjk.n > 0);
+            match distance_bounded_warm(&a, &pa, &b, &pb, threshold, &mut warm).unwrap() {
+                Bounded::AtLeast(lb) => assert!(
+                    lb >= threshold && lb > 0.0 && lb <= exact + 1e-12,
+                    "{iter}: {lb} {threshold} {exact}"
+                ),
+                Bounded::Exact(s) => {
+                    assert!(
+                        (s.distance() - exact).abs() <= tol,
+                        "{iter}: {s:?} {cold:?}"
+                    );
+                    assert!(
+                        s.is_colliding() == cold.is_colliding() || exact < 1e-9,
+                        "{iter}: {s:?} {cold:?}"
+                    );
+                }
+            }
+        }
+        foreign = warm;
+    }
+    assert!(hinted > 5_000, "{hinted}");
+}

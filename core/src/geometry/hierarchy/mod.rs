@@ -87,8 +87,8 @@ mod query;
 mod tests;
 
 pub use query::{
-    ClassDistance, ClassNearest, HierarchyStats, STACK_CAPACITY, class_distance, group_distance,
-    group_pairs_distance, subtree_distance,
+    ClassDistance, ClassNearest, HierarchyStats, STACK_CAPACITY, WarmSlot, class_distance,
+    group_distance, group_pairs_distance, subtree_distance, subtree_distance_warm,
 };
 
 use super::{GeometryError, Shape, distance_bounded};

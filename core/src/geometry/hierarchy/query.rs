@@ -3,7 +3,7 @@
 //! shapes first and by the leaf shapes last.
 
 use super::{COARSE_MARGIN, Class, GeometryError, MAX_DEPTH, NodeId, Object, distance_bounded};
-use crate::geometry::{Bounded, Separation};
+use crate::geometry::{Bounded, Separation, WarmStart, distance_bounded_warm};
 use crate::math::{Point3, Real};
 
 /// The traversal stack's capacity (pairs). A depth-first descent that replaces one pair by at
@@ -93,7 +93,7 @@ pub fn class_distance(
     threshold: Real,
     stats: &mut HierarchyStats,
 ) -> Result<ClassDistance, GeometryError> {
-    let mut s = Search::new(threshold)?;
+    let mut s = Search::new(threshold, &mut [])?;
     if let (Some(ra), Some(rb)) = (a.root(), b.root()) {
         s.run(a, ra, b, rb, stats)?;
     }
@@ -113,7 +113,7 @@ pub fn group_distance(
     stats: &mut HierarchyStats,
 ) -> Result<ClassDistance, GeometryError> {
     let ra = a.group_root(group).ok_or(GeometryError::InvalidIndex)?;
-    let mut s = Search::new(threshold)?;
+    let mut s = Search::new(threshold, &mut [])?;
     if let Some(rb) = b.root() {
         s.run(a, ra, b, rb, stats)?;
     }
@@ -132,7 +132,7 @@ pub fn group_pairs_distance(
     threshold: Real,
     stats: &mut HierarchyStats,
 ) -> Result<ClassDistance, GeometryError> {
-    let mut s = Search::new(threshold)?;
+    let mut s = Search::new(threshold, &mut [])?;
     for &(ga, gb) in pairs {
         if ga == gb {
             return Err(GeometryError::InvalidIndex);
@@ -162,7 +162,52 @@ pub fn subtree_distance(
     if a.aabb(na).is_none() || b.aabb(nb).is_none() {
         return Err(GeometryError::InvalidIndex);
     }
-    let mut s = Search::new(threshold)?;
+    let mut s = Search::new(threshold, &mut [])?;
+    s.run(a, na, b, nb, stats)?;
+    Ok(s.answer())
+}
+
+/// One slot of a caller-owned warm-start cache ([`subtree_distance_warm`]): a leaf object pair
+/// and the hints its last coarse and leaf queries left.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WarmSlot {
+    key: (u32, u32),
+    coarse: WarmStart,
+    leaf: WarmStart,
+}
+
+impl WarmSlot {
+    /// An empty slot.
+    pub const EMPTY: WarmSlot = WarmSlot {
+        key: (u32::MAX, u32::MAX),
+        coarse: WarmStart::COLD,
+        leaf: WarmStart::COLD,
+    };
+}
+
+impl Default for WarmSlot {
+    fn default() -> Self {
+        WarmSlot::EMPTY
+    }
+}
+
+/// [`subtree_distance`] with leaf-pair warm starts: leaf pair `(i, j)` uses the slot
+/// `(31·i + j) mod len` of `cache` (direct-mapped; a slot holding another pair is reset and
+/// taken over). Same answers to GJK's tolerance for any cache content (see
+/// [`distance_bounded_warm`]); an empty `cache` is [`subtree_distance`]. No allocation.
+pub fn subtree_distance_warm(
+    a: &Class<'_, '_>,
+    na: NodeId,
+    b: &Class<'_, '_>,
+    nb: NodeId,
+    threshold: Real,
+    stats: &mut HierarchyStats,
+    cache: &mut [WarmSlot],
+) -> Result<ClassDistance, GeometryError> {
+    if a.aabb(na).is_none() || b.aabb(nb).is_none() {
+        return Err(GeometryError::InvalidIndex);
+    }
+    let mut s = Search::new(threshold, cache)?;
     s.run(a, na, b, nb, stats)?;
     Ok(s.answer())
 }
@@ -176,17 +221,19 @@ struct Pending {
 }
 
 /// The state shared by the traversals of one query.
-struct Search {
+struct Search<'w> {
     /// The pruning bound: `min(threshold, best distance found)`.
     best: Real,
     /// The smallest lower bound of everything pruned (the `AtLeast` answer).
     pruned: Real,
     nearest: Option<ClassNearest>,
     colliding: Option<(usize, usize)>,
+    /// Leaf-pair warm starts (empty: none).
+    warm: &'w mut [WarmSlot],
 }
 
-impl Search {
-    fn new(threshold: Real) -> Result<Self, GeometryError> {
+impl<'w> Search<'w> {
+    fn new(threshold: Real, warm: &'w mut [WarmSlot]) -> Result<Self, GeometryError> {
         if threshold.is_nan() {
             return Err(GeometryError::NonFinite);
         }
@@ -195,6 +242,7 @@ impl Search {
             pruned: Real::INFINITY,
             nearest: None,
             colliding: None,
+            warm,
         })
     }
 
@@ -315,11 +363,31 @@ impl Search {
         ob: &Object<'_>,
         stats: &mut HierarchyStats,
     ) -> Result<bool, GeometryError> {
+        // The pair's warm-start slot, if there is a cache (direct-mapped, module docs).
+        let mut slot = if self.warm.is_empty() {
+            None
+        } else {
+            let key = (ia as u32, ib as u32);
+            let k = (key.0.wrapping_mul(31).wrapping_add(key.1)) as usize % self.warm.len();
+            let slot = &mut self.warm[k];
+            if slot.key != key {
+                *slot = WarmSlot {
+                    key,
+                    ..WarmSlot::EMPTY
+                };
+            }
+            Some(slot)
+        };
         if oa.coarse.is_some() || ob.coarse.is_some() {
             let (sa, pa) = oa.coarse_or_leaf();
             let (sb, pb) = ob.coarse_or_leaf();
             stats.coarse_tests += 1;
-            let bound = match distance_bounded(sa, pa, sb, pb, self.best + COARSE_MARGIN)? {
+            let t = self.best + COARSE_MARGIN;
+            let r = match slot.as_deref_mut() {
+                Some(w) => distance_bounded_warm(sa, pa, sb, pb, t, &mut w.coarse)?,
+                None => distance_bounded(sa, pa, sb, pb, t)?,
+            };
+            let bound = match r {
                 Bounded::Exact(s) => s.distance(),
                 Bounded::AtLeast(d) => d,
             } - COARSE_MARGIN;
@@ -329,13 +397,12 @@ impl Search {
             }
         }
         stats.pair_tests += 1;
-        match distance_bounded(
-            &oa.shape,
-            &oa.shape_pose,
-            &ob.shape,
-            &ob.shape_pose,
-            self.best,
-        )? {
+        let (sa, pa, sb, pb) = (&oa.shape, &oa.shape_pose, &ob.shape, &ob.shape_pose);
+        let r = match slot {
+            Some(w) => distance_bounded_warm(sa, pa, sb, pb, self.best, &mut w.leaf)?,
+            None => distance_bounded(sa, pa, sb, pb, self.best)?,
+        };
+        match r {
             Bounded::Exact(Separation::Colliding) => {
                 self.colliding = Some((ia, ib));
                 Ok(true)
