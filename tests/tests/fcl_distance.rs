@@ -452,3 +452,15 @@ fn fcl_bindings_match_closed_forms() {
 fn degenerate_convex() {
     check_n(Combo::DegenerateConvex, PAIRS / 5);
 }
+
+// The other cylinder pairs (issue 13). Their references are slower (cylinder–cylinder nests three
+// golden-section searches), hence fewer pairs.
+#[test]
+fn capsule_cylinder() {
+    check_n(Combo::CapsuleCylinder, PAIRS / 5);
+}
+
+#[test]
+fn cylinder_cylinder() {
+    check_n(Combo::CylinderCylinder, (PAIRS / 50).max(400));
+}

@@ -191,9 +191,9 @@ impl Default for WarmSlot {
     }
 }
 
-/// [`subtree_distance`] with leaf-pair warm starts: leaf pair `(i, j)` uses the slot
-/// `(31·i + j) mod len` of `cache` (direct-mapped; a slot holding another pair is reset and
-/// taken over). Same answers to GJK's tolerance for any cache content (see
+/// [`subtree_distance`] with leaf-pair warm starts: leaf pair `(i, j)` uses one slot of
+/// `cache` chosen by a hash of the pair (direct-mapped; a slot holding another pair is reset
+/// and taken over). Same answers to GJK's tolerance for any cache content (see
 /// [`distance_bounded_warm`]); an empty `cache` is [`subtree_distance`]. No allocation.
 pub fn subtree_distance_warm(
     a: &Class<'_, '_>,
@@ -368,7 +368,7 @@ impl<'w> Search<'w> {
             None
         } else {
             let key = (ia as u32, ib as u32);
-            let k = (key.0.wrapping_mul(31).wrapping_add(key.1)) as usize % self.warm.len();
+            let k = slot_of(key, self.warm.len());
             let slot = &mut self.warm[k];
             if slot.key != key {
                 *slot = WarmSlot {
@@ -428,6 +428,13 @@ impl<'w> Search<'w> {
             }
         }
     }
+}
+
+/// The slot of a leaf pair in a cache of `len > 0` slots: Fibonacci hashing of the pair.
+#[inline]
+fn slot_of(key: (u32, u32), len: usize) -> usize {
+    let h = ((u64::from(key.0) << 32) | u64::from(key.1)).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    ((h >> 32) as usize) % len
 }
 
 #[inline]
