@@ -3,7 +3,10 @@
 //!
 //! ```text
 //! cargo run --release -p mgp-tests --bin distance-bench [-- --json] [-- --pairs N]
+//!                                                        [-- --combo NAME]
 //! ```
+//!
+//! `--combo NAME` runs only the combinations whose name contains `NAME`.
 //!
 //! Per combination: `PAIRS` seeded pairs (see `mgp_tests::pairs`), both libraries handed the same
 //! geometry (convex polyhedra as their hull vertices and triangles) and the same poses, set up
@@ -379,7 +382,16 @@ fn main() {
         .and_then(|v| v.parse().ok())
         .unwrap_or(PAIRS);
 
-    let rows: Vec<Row> = Combo::BENCH.iter().map(|&c| bench(c, n)).collect();
+    let only = args
+        .iter()
+        .position(|a| a == "--combo")
+        .and_then(|i| args.get(i + 1))
+        .cloned();
+    let rows: Vec<Row> = Combo::BENCH
+        .iter()
+        .filter(|c| only.as_ref().is_none_or(|o| c.name().contains(o.as_str())))
+        .map(|&c| bench(c, n))
+        .collect();
 
     if json {
         let combos: Vec<String> = rows
