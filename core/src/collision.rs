@@ -35,10 +35,11 @@
 //! pair's query starts from what its previous query left (GJK's last direction and simplex
 //! directions, [`WarmStart`](crate::geometry::WarmStart)), kept in [`WARM_SLOTS`] fixed slots
 //! of the free test (direct-mapped by object pair: no allocation, bounded memory). The
-//! distances are the same to GJK's tolerance whatever a slot holds (the proof is in
-//! [`crate::geometry::distance`]'s docs: a hint holds directions, each turned into a support
-//! point of the current shapes), so the free test decides as it would cold except for a
-//! distance within ~1e-10 relative of its threshold.
+//! distances are the same to GJK's tolerance whatever a slot holds (the proof is in the
+//! [`distance`](mod@crate::geometry::distance) module docs: a hint holds directions and vertex
+//! indices, each turned into a point of the current shapes), so the free test decides as it
+//! would cold except for a distance within ~1e-10 relative of its threshold. The distances may
+//! differ from the cold ones in the last bits, so plans may differ (each is verified as before).
 //!
 //! ## Check order
 //! Initially the paper's segment order 4-6-3-5-2-1 for a 6-axis arm (descending otherwise), the
