@@ -117,27 +117,21 @@ pub struct FreeTestOptions {
     pub buffer_steps: Real,
     /// Warm-start each leaf pair's GJK from its previous query (module docs).
     pub warm_start: bool,
-    /// A caller's tick counter (the caller owns time): when set, the ticks spent in the
-    /// hierarchical distance queries of the free test add up in
-    /// [`CollisionStats::distance_ticks`]. For profiling; `None` costs nothing.
-    pub clock: Option<Clock>,
 }
 
-/// A monotonic tick counter supplied by the caller (e.g. nanoseconds of a std clock).
-#[derive(Clone, Copy)]
-pub struct Clock(pub fn() -> u64);
+/// The profiling clock of [`set_profile_clock`] (one per process).
+#[cfg(feature = "std")]
+static PROFILE_CLOCK: std::sync::OnceLock<fn() -> u64> = std::sync::OnceLock::new();
 
-impl core::fmt::Debug for Clock {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        f.write_str("Clock")
-    }
-}
-
-impl PartialEq for Clock {
-    /// Clocks do not change what the free test decides: all compare equal.
-    fn eq(&self, _other: &Clock) -> bool {
-        true
-    }
+/// Installs a caller's tick counter (the caller owns time; e.g. a TSC read or nanoseconds of a
+/// std clock) for the whole process: from then on the ticks every free test spends in its
+/// hierarchical distance queries add up in [`CollisionStats::distance_ticks`]. For profiling
+/// (`ptp-bench`'s `dist/exp`); without it, or without `std`, nothing is timed. A process-wide
+/// hook rather than an option, so the options (and the C ABI's handle) keep their size. Returns
+/// `false` when a clock was installed already (it stays).
+#[cfg(feature = "std")]
+pub fn set_profile_clock(clock: fn() -> u64) -> bool {
+    PROFILE_CLOCK.set(clock).is_ok()
 }
 
 impl Default for FreeTestOptions {
@@ -149,7 +143,6 @@ impl Default for FreeTestOptions {
             paper_order: true,
             buffer_steps: 4.0,
             warm_start: true,
-            clock: None,
         }
     }
 }
@@ -173,7 +166,8 @@ pub struct CollisionStats {
     pub placements: u64,
     /// The hierarchy's own counters (leaf, coarse and box tests).
     pub hierarchy: HierarchyStats,
-    /// Ticks of [`FreeTestOptions::clock`] spent in the distance queries (0 without a clock).
+    /// Ticks of the profiling clock ([`set_profile_clock`], `std` only) spent in the distance
+    /// queries; 0 without a clock.
     pub distance_ticks: u64,
 }
 
@@ -776,12 +770,14 @@ impl FreeTest {
                 _ => GeometryError::NonFinite,
             });
         }
-        let t0 = self.options.clock.map(|c| (c.0)());
-        let r = self.query_placed(scene, i, threshold);
-        if let (Some(c), Some(t0)) = (self.options.clock, t0) {
-            self.stats.distance_ticks += (c.0)().wrapping_sub(t0);
+        #[cfg(feature = "std")]
+        if let Some(clock) = PROFILE_CLOCK.get() {
+            let t0 = clock();
+            let r = self.query_placed(scene, i, threshold);
+            self.stats.distance_ticks += clock().wrapping_sub(t0);
+            return r;
         }
-        r
+        self.query_placed(scene, i, threshold)
     }
 
     /// The hierarchical query of check `i`, its bodies placed.

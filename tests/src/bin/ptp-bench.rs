@@ -19,7 +19,7 @@
 //! (`FreeTestOptions::warm_start`, issue 13), for a before/after of the distance time.
 //!
 //! `dist/exp` is the wall time the planner's free test spent in hierarchical distance queries
-//! (placements excluded), per expanded node, in µs (`FreeTestOptions::clock`: the time-stamp
+//! (placements excluded), per expanded node, in µs (`collision::set_profile_clock`: the time-stamp
 //! counter on x86-64, calibrated against `Instant`; thread CPU time costs a system call, ~2 µs).
 //! Preemption only adds ticks, so with `--repeat N` it is the least of the N runs.
 //!
@@ -875,9 +875,9 @@ fn main() -> ExitCode {
     let words = cells.iter().map(|c| c.memory_words).max().unwrap_or(0);
     let mut mem = vec![0u64; words];
     let mut out_path = vec![Joints::zeros(6); 1 << 20];
+    mgp_core::collision::set_profile_clock(clock_ticks);
     for c in &mut cells {
         c.options.free_test.warm_start = args.warm;
-        c.options.free_test.clock = Some(mgp_core::collision::Clock(clock_ticks));
     }
     let mut results: Vec<TaskResult> = Vec::new();
     for cell in &cells {
