@@ -7,8 +7,9 @@
 //! and the peer benchmark must never pass by skipping.
 //!
 //! Compiles `cpp/coal_shim.cpp` against Coal 3 (the FCL successor; `pip install coal` ships its
-//! headers and libraries under `site-packages/cmeel.prefix`) **only when Coal is found**, and then
-//! sets `cfg(mgp_coal)`: Coal is an optional peer of `distance-bench`, not a reference of any test.
+//! headers and libraries under `site-packages/cmeel.prefix`) **only when Coal is found**, links it
+//! into the `distance-bench` binary alone and sets `cfg(mgp_coal)`: Coal is an optional peer of
+//! `distance-bench`, not a reference of any test.
 //! The prefix comes from `MGP_COAL_PREFIX` (a directory with `include/coal/distance.h` and
 //! `lib/libcoal.so`), else from `python3`'s site-packages (`cmeel.prefix`); `MGP_COAL_PREFIX=none`
 //! turns the peer off.
@@ -96,10 +97,20 @@ fn build_coal_shim(fcl_include: &[PathBuf]) {
     for inc in fcl_include {
         build.include(inc);
     }
+    // Linked into distance-bench only (the archive by path, then Coal, with its run path): a
+    // crate linking mgp-tests (the ffi tests do) must not need libcoal.so at run time.
+    build.cargo_metadata(false);
     build.compile("mgp_coal_shim");
-    println!("cargo:rustc-link-search=native={}", lib.display());
-    println!("cargo:rustc-link-lib=dylib=coal");
-    println!("cargo:rustc-link-arg=-Wl,-rpath,{}", lib.display());
+    let out = std::env::var("OUT_DIR").expect("OUT_DIR");
+    for arg in [
+        format!("{out}/libmgp_coal_shim.a"),
+        format!("-L{}", lib.display()),
+        "-lcoal".to_string(),
+        "-lstdc++".to_string(),
+        format!("-Wl,-rpath,{}", lib.display()),
+    ] {
+        println!("cargo:rustc-link-arg-bin=distance-bench={arg}");
+    }
     println!("cargo:rustc-cfg=mgp_coal");
 }
 

@@ -1,5 +1,6 @@
 //! Bindings to Coal 3 (the FCL successor used by Pinocchio) through `cpp/coal_shim.cpp`, the
-//! optional peer of `distance-bench`. Compiled only when `build.rs` found Coal (`cfg(mgp_coal)`).
+//! optional peer of `distance-bench`, and a module of that binary only (so nothing else links
+//! `libcoal.so`). Compiled only when `build.rs` found Coal (`cfg(mgp_coal)`).
 //!
 //! Coal's fastest way to query one pair again and again is one reused `coal::ComputeDistance`
 //! functor per pair, signed distance off; [`CoalPair`] is exactly that, at fixed poses, with one
@@ -9,8 +10,8 @@ use core::ffi::c_void;
 
 use mgp_core::math::{Iso3, Point3};
 
-use crate::fcl::pose_arrays;
-use crate::pairs::Solid;
+use mgp_tests::fcl::pose_arrays;
+use mgp_tests::pairs::Solid;
 
 unsafe extern "C" {
     fn mgp_coal_sphere(r: f64) -> *mut c_void;

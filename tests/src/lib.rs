@@ -1,8 +1,8 @@
 //! Shared code of the cross-validation tests and benchmarks: FCL bindings, exact references, pair generators.
 //!
 //! * [`fcl`]: FCL 0.7 through a small C++ shim (`cpp/fcl_shim.cpp`, built by `build.rs`).
-//! * `coal`: Coal 3 through `cpp/coal_shim.cpp`, distance-bench's optional peer (only when
-//!   `build.rs` found Coal, `cfg(mgp_coal)`).
+//! * `src/coal.rs` (a module of the `distance-bench` binary, not of this library): Coal 3
+//!   through `cpp/coal_shim.cpp`, that bench's optional peer (only when `build.rs` found Coal).
 //! * [`exact`]: references independent of mgp's code (brute force over polytope features,
 //!   golden-section searches of convex closed forms).
 //! * [`hull`]: convex hulls of random point sets, validated.
@@ -16,8 +16,6 @@
 pub mod alloc_count;
 pub mod cell;
 pub mod check;
-#[cfg(mgp_coal)]
-pub mod coal;
 pub mod exact;
 pub mod fcl;
 pub mod grasp;

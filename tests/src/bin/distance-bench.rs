@@ -38,6 +38,10 @@
 //! handle, poses as the C caller passes them; `c_abi_max_diff_m` is its largest difference from
 //! the core's answer.
 
+#[cfg(mgp_coal)]
+#[path = "../coal.rs"]
+mod coal;
+
 use core::hint::black_box;
 use std::thread;
 use std::time::Instant;
@@ -91,7 +95,7 @@ struct Row {
 /// the first `WARM_PAIRS`, and the best cold setting's worst error against `exact`.
 #[cfg(mgp_coal)]
 fn bench_coal(pairs: &[Pair], exact: &[Exact]) -> Option<CoalRow> {
-    use mgp_tests::coal::{CoalGeom, CoalPair, Setting};
+    use coal::{CoalGeom, CoalPair, Setting};
     let geoms: Vec<(CoalGeom, CoalGeom)> = pairs
         .iter()
         .map(|p| (CoalGeom::new(&p.a), CoalGeom::new(&p.b)))
