@@ -29,6 +29,18 @@
 //! `D_i(s) = D_i(p) − m_i(δ)` (still a lower bound; it decays along a chain until a computation
 //! refreshes it). Forward kinematics is only run when some check must be computed.
 //!
+//! ## Warm start
+//! Neighbouring nodes place the bodies at nearby poses, so each leaf shape pair the hierarchy
+//! reaches is asked nearly the same question again. With [`FreeTestOptions::warm_start`] each
+//! pair's query starts from what its previous query left (GJK's last direction and simplex
+//! directions, [`WarmStart`](crate::geometry::WarmStart)), kept in [`WARM_SLOTS`] fixed slots
+//! of the free test (direct-mapped by object pair: no allocation, bounded memory). The
+//! distances are the same to GJK's tolerance whatever a slot holds (the proof is in the
+//! [`distance`](mod@crate::geometry::distance) module docs: a hint holds directions and vertex
+//! indices, each turned into a point of the current shapes), so the free test decides as it
+//! would cold except for a distance within ~1e-10 relative of its threshold. The distances may
+//! differ from the cold ones in the last bits, so plans may differ (each is verified as before).
+//!
 //! ## Check order
 //! Initially the paper's segment order 4-6-3-5-2-1 for a 6-axis arm (descending otherwise), the
 //! tool after the last link, the self-collision pairs last; with
@@ -46,7 +58,8 @@
 
 use crate::geometry::GeometryError;
 use crate::geometry::hierarchy::{
-    ClassDistance, HierarchyStats, NodeId, group_distance, group_pairs_distance, subtree_distance,
+    ClassDistance, HierarchyStats, NodeId, WarmSlot, group_distance, group_pairs_distance,
+    subtree_distance_warm,
 };
 use crate::kinematics::MAX_DOF;
 use crate::math::Real;
@@ -59,6 +72,12 @@ pub const MAX_CHECKS: usize = MAX_BODIES + MAX_PAIRS;
 /// `ε` of the verified segment (m): every sample keeps a clearance above `2ε` and the motion
 /// between samples stays `ε` below the clearance.
 pub const SEGMENT_CLEARANCE: Real = 1e-6;
+
+/// Leaf-pair warm-start slots of a free test (about 80 bytes each): the first
+/// [`WARM_OBSTACLE_SLOTS`] serve body–obstacle checks, the rest self-collision pairs.
+pub const WARM_SLOTS: usize = 128;
+/// Slots of [`WARM_SLOTS`] for body–obstacle checks.
+pub const WARM_OBSTACLE_SLOTS: usize = 96;
 
 /// The most samples [`FreeTest::segment_free`] takes before it gives up (reports "not free").
 pub const SEGMENT_MAX_SAMPLES: u32 = 100_000;
@@ -96,6 +115,23 @@ pub struct FreeTestOptions {
     /// `B`: the query threshold reaches this many single-joint steps beyond `Δd_i`, so the exact
     /// distances it returns can be buffered for about `B` steps. 0 = threshold `Δd_i`.
     pub buffer_steps: Real,
+    /// Warm-start each leaf pair's GJK from its previous query (module docs).
+    pub warm_start: bool,
+}
+
+/// The profiling clock of [`set_profile_clock`] (one per process).
+#[cfg(feature = "std")]
+static PROFILE_CLOCK: std::sync::OnceLock<fn() -> u64> = std::sync::OnceLock::new();
+
+/// Installs a caller's tick counter (the caller owns time; e.g. a TSC read or nanoseconds of a
+/// std clock) for the whole process: from then on the ticks every free test spends in its
+/// hierarchical distance queries add up in [`CollisionStats::distance_ticks`]. For profiling
+/// (`ptp-bench`'s `dist/exp`); without it, or without `std`, nothing is timed. A process-wide
+/// hook rather than an option, so the options (and the C ABI's handle) keep their size. Returns
+/// `false` when a clock was installed already (it stays).
+#[cfg(feature = "std")]
+pub fn set_profile_clock(clock: fn() -> u64) -> bool {
+    PROFILE_CLOCK.set(clock).is_ok()
 }
 
 impl Default for FreeTestOptions {
@@ -106,6 +142,7 @@ impl Default for FreeTestOptions {
             reorder: true,
             paper_order: true,
             buffer_steps: 4.0,
+            warm_start: true,
         }
     }
 }
@@ -129,6 +166,9 @@ pub struct CollisionStats {
     pub placements: u64,
     /// The hierarchy's own counters (leaf, coarse and box tests).
     pub hierarchy: HierarchyStats,
+    /// Ticks of the profiling clock ([`set_profile_clock`], `std` only) spent in the distance
+    /// queries; 0 without a clock.
+    pub distance_ticks: u64,
 }
 
 impl Default for CollisionStats {
@@ -142,6 +182,7 @@ impl Default for CollisionStats {
             errors: 0,
             placements: 0,
             hierarchy: HierarchyStats::default(),
+            distance_ticks: 0,
         }
     }
 }
@@ -163,6 +204,8 @@ pub struct FreeTest {
     /// trees do not change while the scene lives); `None` leaves it to the group queries.
     roots: heapless::Vec<Option<(NodeId, NodeId)>, MAX_CHECKS>,
     options: FreeTestOptions,
+    /// Leaf-pair warm starts, in fixed storage (module docs).
+    warm: [WarmSlot; WARM_SLOTS],
     /// The statistics so far.
     pub stats: CollisionStats,
 }
@@ -220,6 +263,7 @@ impl FreeTest {
             order: heapless::Vec::new(),
             roots: heapless::Vec::new(),
             options,
+            warm: [WarmSlot::EMPTY; WARM_SLOTS],
             stats: CollisionStats::default(),
         };
         for c in scene.checks() {
@@ -826,16 +870,41 @@ impl FreeTest {
                 _ => GeometryError::NonFinite,
             });
         }
+        #[cfg(feature = "std")]
+        if let Some(clock) = PROFILE_CLOCK.get() {
+            let t0 = clock();
+            let r = self.query_placed(scene, i, threshold);
+            self.stats.distance_ticks += clock().wrapping_sub(t0);
+            return r;
+        }
+        self.query_placed(scene, i, threshold)
+    }
+
+    /// The hierarchical query of check `i`, its bodies placed.
+    fn query_placed(
+        &mut self,
+        scene: &Scene<'_, '_, '_>,
+        i: usize,
+        threshold: Real,
+    ) -> Result<ClassDistance, GeometryError> {
         let obstacles = scene.obstacles();
         let robot = scene.robot_class();
         let h = &mut self.stats.hierarchy;
+        // Leaf pairs of obstacle checks and of self pairs use their own slots; off: no slots.
+        let n_warm = if self.options.warm_start {
+            WARM_SLOTS
+        } else {
+            0
+        };
+        let (warm_obstacles, warm_pairs) =
+            self.warm[..n_warm].split_at_mut(n_warm.min(WARM_OBSTACLE_SLOTS));
         match (self.checks[i], self.roots[i]) {
             // The same search as the group queries below, without finding the roots again.
             (Check::Obstacles { .. }, Some((ra, rb))) => {
-                subtree_distance(robot, ra, obstacles, rb, threshold, h)
+                subtree_distance_warm(robot, ra, obstacles, rb, threshold, h, warm_obstacles)
             }
             (Check::SelfPair { .. }, Some((ra, rb))) => {
-                subtree_distance(robot, ra, robot, rb, threshold, h)
+                subtree_distance_warm(robot, ra, robot, rb, threshold, h, warm_pairs)
             }
             (Check::Obstacles { body }, None) => {
                 group_distance(robot, body as u32, obstacles, threshold, h)
