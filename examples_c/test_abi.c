@@ -19,20 +19,7 @@
 
 #include "mgp.h"
 
-static int passed = 0, failed = 0;
-
-#define EXPECT(name, cond)                                                        \
-    do {                                                                          \
-        if (cond) {                                                               \
-            passed++;                                                             \
-            printf("ok   %s\n", name);                                            \
-        } else {                                                                  \
-            failed++;                                                             \
-            printf("FAIL %s (%s:%d: %s)\n", name, __FILE__, __LINE__, #cond);     \
-        }                                                                         \
-    } while (0)
-
-#define EXPECT_STATUS(name, call, status) EXPECT(name, (call) == (status))
+#include "expect.h"
 
 /* Item 3: the constants are literals a C compiler can use in constant expressions. */
 typedef char max_terminals_is_a_constant[MGP_MAX_TERMINALS == 64 ? 1 : -1];

@@ -21,18 +21,7 @@
 #define THREADS 4
 #define MAX_VALUES (6 * 4096)
 
-static int passed = 0, failed = 0;
-
-#define EXPECT(name, cond)                                                        \
-    do {                                                                          \
-        if (cond) {                                                               \
-            passed++;                                                             \
-            printf("ok   %s\n", name);                                            \
-        } else {                                                                  \
-            failed++;                                                             \
-            printf("FAIL %s (%s:%d: %s)\n", name, __FILE__, __LINE__, #cond);     \
-        }                                                                         \
-    } while (0)
+#include "expect.h"
 
 static const mgp_robot *robot = NULL;
 static const mgp_scene *scene = NULL;

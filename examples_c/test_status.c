@@ -18,20 +18,7 @@
 
 #include "mgp.h"
 
-static int passed = 0, failed = 0;
-
-#define EXPECT(name, cond)                                            \
-    do {                                                              \
-        if (cond) {                                                   \
-            passed++;                                                 \
-            printf("ok   %s\n", name);                                \
-        } else {                                                      \
-            failed++;                                                 \
-            printf("FAIL %s (%s:%d: %s)\n", name, __FILE__, __LINE__, #cond); \
-        }                                                             \
-    } while (0)
-
-#define EXPECT_STATUS(name, call, status) EXPECT(name, (call) == (status))
+#include "expect.h"
 
 static const mgp_pose IDENTITY = {{0, 0, 0}, {1, 0, 0, 0}};
 
