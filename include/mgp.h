@@ -1256,10 +1256,10 @@ mgp_status mgp_planner_new(const struct mgp_robot *robot,
 
 // The size and alignment of the memory `mgp_planner_init` needs for `config` (NULL: the
 // defaults): the planner object (824 bytes), room for `max_obstacles` obstacles and their
-// tree (608 bytes each, less 64 in all), the robot's collision class (155,592 bytes),
+// tree (752 bytes each, less 64 in all), the robot's collision class (192,456 bytes),
 // `max_path_len` path configurations (72 bytes each) and the `memory_bytes` search block
-// (rounded down to 8 bytes). That is `156,416 + 608·max_obstacles − (max_obstacles > 0 ? 64 :
-// 0) + 72·max_path_len + memory_bytes` bytes, aligned to 8: 490,176 bytes besides the block
+// (rounded down to 8 bytes). That is `193,280 + 752·max_obstacles − (max_obstacles > 0 ? 64 :
+// 0) + 72·max_path_len + memory_bytes` bytes, aligned to 8: 536,256 bytes besides the block
 // at the defaults (64 obstacles, 4096 configurations; 294,912 of them for the path). These
 // figures are for 64-bit targets and checked by a test of the layout.
 //

@@ -1024,7 +1024,7 @@ mod tests {
             for i in 0..g.body(b).unwrap().parts.len() {
                 let (s, pose) = part(b, i);
                 for o in &obstacles {
-                    match distance(&s, &pose, o.shape(), o.shape_pose()) {
+                    match distance(&s, &pose, o.shape(), &o.shape_pose()) {
                         Ok(d) if !d.is_colliding() => {}
                         _ => return false,
                     }

@@ -85,7 +85,7 @@ impl fmt::Display for SceneError {
 impl core::error::Error for SceneError {}
 
 /// Fixed-capacity storage for the robot's collision class: its objects and tree nodes
-/// (`608·MAX_ROBOT_PARTS − 56` = 155,592 bytes on a 64-bit target with `alloc`, a 480-byte
+/// (`752·MAX_ROBOT_PARTS − 56` = 192,456 bytes on a 64-bit target with `alloc`, a 624-byte
 /// object and two 64-byte nodes per part: keep it in a `static`, a `Box` or on a generous
 /// stack).
 #[derive(Debug)]
@@ -343,9 +343,9 @@ mod tests {
     /// `alloc` a slice cannot own its storage and an object is 16 bytes smaller.
     #[test]
     fn robot_parts_size_is_as_documented() {
-        assert_eq!(size_of::<Object<'static>>(), 480);
+        assert_eq!(size_of::<Object<'static>>(), 624);
         assert_eq!(size_of::<Node>(), 64);
-        assert_eq!(size_of::<RobotParts<'static>>(), 608 * MAX_ROBOT_PARTS - 56);
-        assert_eq!(size_of::<RobotParts<'static>>(), 155_592);
+        assert_eq!(size_of::<RobotParts<'static>>(), 752 * MAX_ROBOT_PARTS - 56);
+        assert_eq!(size_of::<RobotParts<'static>>(), 192_456);
     }
 }

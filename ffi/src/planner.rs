@@ -688,10 +688,10 @@ pub unsafe extern "C" fn mgp_planner_new(
 
 /// The size and alignment of the memory `mgp_planner_init` needs for `config` (NULL: the
 /// defaults): the planner object (824 bytes), room for `max_obstacles` obstacles and their
-/// tree (608 bytes each, less 64 in all), the robot's collision class (155,592 bytes),
+/// tree (752 bytes each, less 64 in all), the robot's collision class (192,456 bytes),
 /// `max_path_len` path configurations (72 bytes each) and the `memory_bytes` search block
-/// (rounded down to 8 bytes). That is `156,416 + 608·max_obstacles − (max_obstacles > 0 ? 64 :
-/// 0) + 72·max_path_len + memory_bytes` bytes, aligned to 8: 490,176 bytes besides the block
+/// (rounded down to 8 bytes). That is `193,280 + 752·max_obstacles − (max_obstacles > 0 ? 64 :
+/// 0) + 72·max_path_len + memory_bytes` bytes, aligned to 8: 536,256 bytes besides the block
 /// at the defaults (64 obstacles, 4096 configurations; 294,912 of them for the path). These
 /// figures are for 64-bit targets and checked by a test of the layout.
 ///
@@ -1399,11 +1399,11 @@ mod tests {
     #[test]
     fn documented_memory_figures() {
         assert_eq!(size_of::<PlannerHandle>(), 824);
-        assert_eq!(size_of::<PartsSlot>(), 155_592);
+        assert_eq!(size_of::<PartsSlot>(), 192_456);
         assert_eq!(size_of::<Joints>(), 72);
-        assert_eq!(size_of::<ObjectSlot>() + 2 * size_of::<Node>(), 608);
+        assert_eq!(size_of::<ObjectSlot>() + 2 * size_of::<Node>(), 752);
         let formula = |obstacles: usize, path: usize, bytes: usize| {
-            156_416 + 608 * obstacles - if obstacles > 0 { 64 } else { 0 }
+            193_280 + 752 * obstacles - if obstacles > 0 { 64 } else { 0 }
                 + 72 * path
                 + bytes / 8 * 8
         };
@@ -1418,23 +1418,23 @@ mod tests {
         }
         let d = mgp_planner_config_default();
         let l = layout(d.memory_bytes / 8, d.max_obstacles, d.max_path_len).expect("fits");
-        assert_eq!(l.size - d.memory_bytes, 490_176);
+        assert_eq!(l.size - d.memory_bytes, 536_256);
         // The same through the ABI, and the header states these numbers.
         let (mut size, mut align) = (0, 0);
         // SAFETY: valid out-pointers; NULL config = the defaults.
         let st = unsafe { mgp_planner_mem_size(core::ptr::null(), &mut size, &mut align) };
         assert_eq!(
             (st, size - d.memory_bytes, align),
-            (mgp_status::Ok, 490_176, 8)
+            (mgp_status::Ok, 536_256, 8)
         );
         let header = include_str!("../../include/mgp.h");
         for figure in [
             "(824 bytes)",
-            "(608 bytes each, less 64 in all)",
-            "(155,592 bytes)",
+            "(752 bytes each, less 64 in all)",
+            "(192,456 bytes)",
             "(72 bytes each)",
-            "`156,416 + 608·max_obstacles − (max_obstacles > 0 ? 64 :",
-            "490,176 bytes besides the block",
+            "`193,280 + 752·max_obstacles − (max_obstacles > 0 ? 64 :",
+            "536,256 bytes besides the block",
             "294,912 of them for the path",
         ] {
             assert!(

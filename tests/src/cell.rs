@@ -378,7 +378,7 @@ fn flat_min(
     for (i, j) in pairs {
         *tests += 1;
         let (x, y) = (&a[i], &b[j]);
-        match distance(x.shape(), x.shape_pose(), y.shape(), y.shape_pose())? {
+        match distance(x.shape(), &x.shape_pose(), y.shape(), &y.shape_pose())? {
             Separation::Colliding => colliding = true,
             Separation::Separated(c) => best = best.min(c.distance),
         }

@@ -166,7 +166,7 @@ impl FclWorld {
         let mut obs = Vec::with_capacity(obstacles.len());
         for (i, o) in obstacles.iter().enumerate() {
             let mut f = fcl_object(o.shape(), i)?;
-            f.set_pose(o.shape_pose());
+            f.set_pose(&o.shape_pose());
             obs.push(f);
         }
         Ok(FclWorld {

@@ -93,7 +93,7 @@ pub use query::{
 
 use super::{GeometryError, Shape, distance_bounded};
 use crate::geometry::Aabb;
-use crate::math::{Iso3, Point3, Real, is_finite_iso};
+use crate::math::{Iso3, Mat3, Point3, Real, Vec3, is_finite_iso};
 use core::ops::{Deref, DerefMut};
 
 /// The deepest tree a class may have (edges from the root to a leaf). Median splitting keeps real
@@ -117,23 +117,104 @@ pub struct Object<'s> {
     coarse: Option<(Shape<'s>, Iso3)>,
     pose: Iso3,
     group: u32,
-    // Derived: world placements of the leaf and coarse shapes, and the object's leaf node.
-    shape_pose: Iso3,
-    coarse_pose: Iso3,
+    // Derived: how the leaf's and the coarse shape's world boxes follow from the pose, and the
+    // object's leaf node.
+    leaf_extent: Extent,
+    coarse_extent: Option<Extent>,
     leaf: u32,
+}
+
+/// How a shape's world box follows from its object's pose, in the object's frame: placing an
+/// object then costs one rotation of a box, no pose products (most placements are never queried).
+#[derive(Debug, Clone, Copy)]
+enum Extent {
+    /// The box around an oriented box: centre, axes (columns) and half-extents.
+    Oriented { c: Vec3, m: Mat3, h: Vec3 },
+    /// A sphere or capsule: its segment's ends, grown by the radius (exact).
+    Swept { a: Vec3, b: Vec3, r: Real },
+    /// A cylinder: centre, unit axis, half-length and radius (exact).
+    Cylinder { c: Vec3, w: Vec3, hl: Real, r: Real },
+}
+
+impl Extent {
+    fn of(shape: &Shape<'_>, offset: &Iso3) -> Extent {
+        match shape {
+            Shape::Sphere(s) => {
+                let c = offset.translation.vector;
+                Extent::Swept {
+                    a: c,
+                    b: c,
+                    r: s.radius(),
+                }
+            }
+            Shape::Capsule(c) => {
+                let (a, b) = c.segment();
+                Extent::Swept {
+                    a: (offset * a).coords,
+                    b: (offset * b).coords,
+                    r: c.radius(),
+                }
+            }
+            Shape::Cylinder(c) => Extent::Cylinder {
+                c: offset.translation.vector,
+                w: offset.rotation * Vec3::z(),
+                hl: c.half_length(),
+                r: c.radius(),
+            },
+            _ => {
+                let b = shape.local_aabb();
+                Extent::Oriented {
+                    c: (offset * b.center()).coords,
+                    m: offset.rotation.to_rotation_matrix().into_inner(),
+                    h: b.half_extents(),
+                }
+            }
+        }
+    }
+
+    /// The world box when the object's frame has rotation `rot` and translation `t`.
+    #[inline]
+    fn world(&self, rot: &Mat3, t: &Vec3) -> Aabb {
+        match self {
+            Extent::Oriented { c, m, h } => {
+                let r = rot * m;
+                let w = Vec3::new(
+                    r[(0, 0)].abs() * h.x + r[(0, 1)].abs() * h.y + r[(0, 2)].abs() * h.z,
+                    r[(1, 0)].abs() * h.x + r[(1, 1)].abs() * h.y + r[(1, 2)].abs() * h.z,
+                    r[(2, 0)].abs() * h.x + r[(2, 1)].abs() * h.y + r[(2, 2)].abs() * h.z,
+                );
+                Aabb::from_center_half(Point3::from(rot * c + t), w)
+            }
+            Extent::Swept { a, b, r } => {
+                let (pa, pb) = (rot * a + t, rot * b + t);
+                let g = Vec3::repeat(*r);
+                Aabb::new(Point3::from(pa.inf(&pb) - g), Point3::from(pa.sup(&pb) + g))
+            }
+            Extent::Cylinder { c, w, hl, r } => {
+                // Extent along world axis k: hl·|a_k| + r·sqrt(1 − a_k²), a the unit axis.
+                let a = rot * w;
+                let mut half = Vec3::zeros();
+                for k in 0..3 {
+                    let s = 1.0 - a[k] * a[k];
+                    half[k] = hl * a[k].abs() + r * libm::sqrt(if s > 0.0 { s } else { 0.0 });
+                }
+                Aabb::from_center_half(Point3::from(rot * c + t), half)
+            }
+        }
+    }
 }
 
 impl<'s> Object<'s> {
     /// An object made of `shape` at the origin of its frame, at the world origin, in group 0.
     pub fn new(shape: Shape<'s>) -> Self {
         Object {
+            leaf_extent: Extent::of(&shape, &Iso3::identity()),
             shape,
             offset: Iso3::identity(),
             coarse: None,
             pose: Iso3::identity(),
             group: 0,
-            shape_pose: Iso3::identity(),
-            coarse_pose: Iso3::identity(),
+            coarse_extent: None,
             leaf: NONE,
         }
     }
@@ -141,15 +222,15 @@ impl<'s> Object<'s> {
     /// Places the leaf shape at `offset` in the object's frame.
     pub fn with_offset(mut self, offset: Iso3) -> Self {
         self.offset = offset;
-        self.update_world();
+        self.leaf_extent = Extent::of(&self.shape, &offset);
         self
     }
 
     /// Adds a coarse bounding shape at `offset` in the object's frame. It must contain the leaf
     /// shape (checked by [`Class::new`]).
     pub fn with_coarse(mut self, coarse: Shape<'s>, offset: Iso3) -> Self {
+        self.coarse_extent = Some(Extent::of(&coarse, &offset));
         self.coarse = Some((coarse, offset));
-        self.update_world();
         self
     }
 
@@ -162,7 +243,6 @@ impl<'s> Object<'s> {
     /// Places the object's frame at `pose` in the world.
     pub fn at(mut self, pose: Iso3) -> Self {
         self.pose = pose;
-        self.update_world();
         self
     }
 
@@ -186,8 +266,8 @@ impl<'s> Object<'s> {
 
     /// The world pose of the leaf shape (`pose · offset`).
     #[inline]
-    pub fn shape_pose(&self) -> &Iso3 {
-        &self.shape_pose
+    pub fn shape_pose(&self) -> Iso3 {
+        self.pose * self.offset
     }
 
     /// The group id.
@@ -196,33 +276,33 @@ impl<'s> Object<'s> {
         self.group
     }
 
-    fn update_world(&mut self) {
-        self.shape_pose = self.pose * self.offset;
-        if let Some((_, off)) = &self.coarse {
-            self.coarse_pose = self.pose * off;
-        }
-    }
-
     /// The shape and world pose used at the coarse level: the coarse shape, or the leaf itself.
     #[inline]
-    fn coarse_or_leaf(&self) -> (&Shape<'s>, &Iso3) {
+    fn coarse_or_leaf(&self) -> (&Shape<'s>, Iso3) {
         match &self.coarse {
-            Some((c, _)) => (c, &self.coarse_pose),
-            None => (&self.shape, &self.shape_pose),
+            Some((c, off)) => (c, self.pose * off),
+            None => (&self.shape, self.shape_pose()),
         }
     }
 
-    /// The world box around the object: the coarse shape's exact box (cheap, two points for a
-    /// capsule) intersected with the leaf's transformed local box; both contain the leaf.
-    fn world_aabb(&self) -> Aabb {
-        let leaf = self.shape.world_aabb(&self.shape_pose);
-        match &self.coarse {
-            Some((c, _)) => {
-                let cb = c.world_aabb(&self.coarse_pose);
+    /// The world box around the object placed at `pose` (rotation `rot`, translation `t`): the
+    /// coarse shape's exact box (two points for a capsule) intersected with the leaf's box.
+    #[inline]
+    fn world_aabb(&self, rot: &Mat3, t: &Vec3) -> Aabb {
+        let leaf = self.leaf_extent.world(rot, t);
+        match &self.coarse_extent {
+            Some(c) => {
+                let cb = c.world(rot, t);
                 Aabb::new(leaf.min.sup(&cb.min), leaf.max.inf(&cb.max))
             }
             None => leaf,
         }
+    }
+
+    /// The world box at the object's own pose.
+    fn own_world_aabb(&self) -> Aabb {
+        let rot = self.pose.rotation.to_rotation_matrix().into_inner();
+        self.world_aabb(&rot, &self.pose.translation.vector)
     }
 
     fn validate(&self) -> Result<(), GeometryError> {
@@ -374,8 +454,7 @@ impl<'a, 's> Class<'a, 's> {
         }
         for (i, o) in objects.iter_mut().enumerate() {
             o.validate()?;
-            o.update_world();
-            nodes[i] = Node::leaf(i as u32, o.world_aabb(), o.group);
+            nodes[i] = Node::leaf(i as u32, o.own_world_aabb(), o.group);
         }
         let mut class = Class {
             objects,
@@ -474,9 +553,8 @@ impl<'a, 's> Class<'a, 's> {
         }
         let o = &mut self.objects[object];
         o.pose = pose;
-        o.update_world();
         let mut at = o.leaf as usize;
-        self.nodes[at].aabb = o.world_aabb();
+        self.nodes[at].aabb = o.own_world_aabb();
         loop {
             let p = self.nodes[at].parent;
             if p == NONE {
@@ -552,11 +630,12 @@ impl<'a, 's> Class<'a, 's> {
 
     /// Places the objects of leaves `[start, end)` at `pose` and updates the leaf boxes.
     fn place_run(&mut self, start: usize, end: usize, pose: &Iso3) {
+        let rot = pose.rotation.to_rotation_matrix().into_inner();
+        let t = pose.translation.vector;
         for leaf in start..end {
             let o = &mut self.objects[self.nodes[leaf].a as usize];
             o.pose = *pose;
-            o.update_world();
-            self.nodes[leaf].aabb = o.world_aabb();
+            self.nodes[leaf].aabb = o.world_aabb(&rot, &t);
         }
     }
 

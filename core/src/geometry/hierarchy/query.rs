@@ -384,8 +384,8 @@ impl<'w> Search<'w> {
             stats.coarse_tests += 1;
             let t = self.best + COARSE_MARGIN;
             let r = match slot.as_deref_mut() {
-                Some(w) => distance_bounded_warm(sa, pa, sb, pb, t, &mut w.coarse)?,
-                None => distance_bounded(sa, pa, sb, pb, t)?,
+                Some(w) => distance_bounded_warm(sa, &pa, sb, &pb, t, &mut w.coarse)?,
+                None => distance_bounded(sa, &pa, sb, &pb, t)?,
             };
             let bound = match r {
                 Bounded::Exact(s) => s.distance(),
@@ -397,10 +397,10 @@ impl<'w> Search<'w> {
             }
         }
         stats.pair_tests += 1;
-        let (sa, pa, sb, pb) = (&oa.shape, &oa.shape_pose, &ob.shape, &ob.shape_pose);
+        let (sa, pa, sb, pb) = (&oa.shape, oa.shape_pose(), &ob.shape, ob.shape_pose());
         let r = match slot {
-            Some(w) => distance_bounded_warm(sa, pa, sb, pb, self.best, &mut w.leaf)?,
-            None => distance_bounded(sa, pa, sb, pb, self.best)?,
+            Some(w) => distance_bounded_warm(sa, &pa, sb, &pb, self.best, &mut w.leaf)?,
+            None => distance_bounded(sa, &pa, sb, &pb, self.best)?,
         };
         match r {
             Bounded::Exact(Separation::Colliding) => {

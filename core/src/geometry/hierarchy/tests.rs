@@ -2,7 +2,7 @@
 //! reference for the traversal logic (pruning, refinement, thresholds, groups, poses).
 
 use super::*;
-use crate::geometry::{Capsule, ConvexPolyhedron, Cuboid, Separation, Sphere, distance};
+use crate::geometry::{Capsule, ConvexPolyhedron, Cuboid, Cylinder, Separation, Sphere, distance};
 use crate::math::{Rot3, Vec3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -48,15 +48,16 @@ fn random_pose(rng: &mut ChaCha8Rng, extent: Real) -> Iso3 {
     )
 }
 
-/// A random object: sphere, box, capsule or small polytope (4–12 vertices), with a coarse
-/// bounding sphere or capsule about half of the time.
+/// A random object: sphere, box, capsule, cylinder or small polytope (4–12 vertices), at a
+/// random offset in its frame half of the time, with a coarse bounding sphere or capsule about
+/// half of the time.
 fn random_object<'p>(
     rng: &mut ChaCha8Rng,
     pools: &'p Pools,
     extent: Real,
     groups: u32,
 ) -> Object<'p> {
-    let kind = rng.random_range(0..4);
+    let kind = rng.random_range(0..5);
     let (shape, bound): (Shape<'p>, Real) = match kind {
         0 => {
             let r = rng.random_range(0.01..0.2);
@@ -74,6 +75,10 @@ fn random_object<'p>(
             let (h, r) = (rng.random_range(0.0..0.2), rng.random_range(0.01..0.1));
             (Shape::Capsule(Capsule::new(h, r).unwrap()), h + r)
         }
+        3 => {
+            let (h, r) = (rng.random_range(0.01..0.2), rng.random_range(0.01..0.1));
+            (Shape::Cylinder(Cylinder::new(h, r).unwrap()), h.hypot(r))
+        }
         _ => {
             let pool = &pools.verts[rng.random_range(0..pools.verts.len())];
             let n = rng.random_range(4..=12);
@@ -82,27 +87,33 @@ fn random_object<'p>(
             (Shape::Convex(ConvexPolyhedron::new(v).unwrap()), r)
         }
     };
+    let leaf_off = if rng.random_bool(0.5) {
+        random_pose(rng, 0.1)
+    } else {
+        Iso3::identity()
+    };
     let mut o = Object::new(shape)
+        .with_offset(leaf_off)
         .at(random_pose(rng, extent))
         .in_group(rng.random_range(0..groups));
-    let slack = rng.random_range(0.0..0.05);
+    let slack = rng.random_range(0.001..0.05);
     match (rng.random_range(0..3), &o.shape) {
         (0, _) => {}
         // A capsule around a capsule, longer and fatter, slightly shifted along its axis.
         (1, Shape::Capsule(c)) => {
             let wider = Capsule::new(c.half_length() + slack, c.radius() + slack).unwrap();
-            let off = Iso3::translation(0.0, 0.0, 0.5 * slack);
+            let off = leaf_off * Iso3::translation(0.0, 0.0, 0.5 * slack);
             o = o.with_coarse(Shape::Capsule(wider), off);
         }
         // A capsule along x (rotated onto the object's x axis) through the bounding sphere.
         (1, _) => {
             let cap = Capsule::new(0.5 * slack, bound + slack).unwrap();
-            let off = Iso3::rotation(Vec3::y() * core::f64::consts::FRAC_PI_2);
+            let off = leaf_off * Iso3::rotation(Vec3::y() * core::f64::consts::FRAC_PI_2);
             o = o.with_coarse(Shape::Capsule(cap), off);
         }
         // A bounding sphere with some slack, slightly off-centre.
         _ => {
-            let off = Iso3::translation(slack * 0.5, 0.0, 0.0);
+            let off = leaf_off * Iso3::translation(slack * 0.5, 0.0, 0.0);
             o = o.with_coarse(Shape::Sphere(Sphere::new(bound + slack).unwrap()), off);
         }
     }
@@ -116,7 +127,7 @@ fn brute(a: &[Object<'_>], ia: &[usize], b: &[Object<'_>], ib: &[usize]) -> Opti
     for &i in ia {
         for &j in ib {
             let (x, y) = (&a[i], &b[j]);
-            match distance(x.shape(), x.shape_pose(), y.shape(), y.shape_pose()).unwrap() {
+            match distance(x.shape(), &x.shape_pose(), y.shape(), &y.shape_pose()).unwrap() {
                 Separation::Colliding => return None,
                 Separation::Separated(c) => best = best.min(c.distance),
             }
@@ -126,7 +137,7 @@ fn brute(a: &[Object<'_>], ia: &[usize], b: &[Object<'_>], ib: &[usize]) -> Opti
 }
 
 fn pair_distance(x: &Object<'_>, y: &Object<'_>) -> Separation {
-    distance(x.shape(), x.shape_pose(), y.shape(), y.shape_pose()).unwrap()
+    distance(x.shape(), &x.shape_pose(), y.shape(), &y.shape_pose()).unwrap()
 }
 
 /// Checks a hierarchical answer against the brute-force one.
@@ -173,7 +184,7 @@ fn check_tree(c: &Class<'_, '_>) {
             outer.contains_point(&inner.min) && outer.contains_point(&inner.max)
         };
         if n.is_leaf() {
-            assert!(inside(&c.objects()[n.a as usize].world_aabb()));
+            assert!(inside(&c.objects()[n.a as usize].own_world_aabb()));
             assert_eq!(c.objects()[n.a as usize].leaf as usize, i);
         } else {
             assert!(inside(&nodes[n.a as usize].aabb) && inside(&nodes[n.b as usize].aabb));
@@ -558,7 +569,7 @@ fn errors_of_pair_tests_propagate() {
     let a = Class::new(&mut oa, &mut na).unwrap();
     let b = Class::new(&mut ob, &mut nb).unwrap();
     let (x, y) = (&a.objects()[0], &b.objects()[0]);
-    let direct = distance(x.shape(), x.shape_pose(), y.shape(), y.shape_pose());
+    let direct = distance(x.shape(), &x.shape_pose(), y.shape(), &y.shape_pose());
     let mut stats = HierarchyStats::default();
     let got = class_distance(&a, &b, 1.0, &mut stats);
     match direct {
