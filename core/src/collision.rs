@@ -55,14 +55,29 @@
 //! ending there are computed again (a check far from everything is computed once). It fails
 //! when a clearance drops below `2ε` ([`SEGMENT_CLEARANCE`]) or after [`SEGMENT_MAX_SAMPLES`]
 //! samples.
+//!
+//! Two refinements make the steps longer and cheaper without changing what is proved:
+//! - **A local motion bound** ([`FreeTestOptions::local_motion`]). `M_i` uses the stretched-arm
+//!   reach `c_{j,i}`, valid in every configuration. At the sample `q(t₀)` a point `p` of the
+//!   moving body is within `ρ_j = dist(centre, axis_j) + R` of axis `j` (a sphere around the
+//!   body, [`Class::group_sphere`](crate::geometry::hierarchy::Class::group_sphere)), and that distance grows by at most
+//!   `G_j = Σ_{l>j} c_{l,i}·|δ_l|` per unit of `t` (joints before `j` move `p` and the axis
+//!   together, joint `j` keeps the distance, and distance to a line is 1-Lipschitz). Integrating
+//!   the speed `Σ_j |δ_j|·dist(p, axis_j)`, the motion within `|t − t₀| ≤ s` is at most
+//!   `s·Σ_j |δ_j|·min(ρ_j, c_{j,i}) + s²·½Σ_j |δ_j|·G_j` (prismatic joints: `s·|δ_j|`). A
+//!   distance `L` certifies the larger of the two radii, `(L − ε)/M_i` and the root of this
+//!   quadratic.
+//! - **Bounds, not exact distances.** A step needs only a lower bound of `L`, so its queries
+//!   stop refining pairs that cannot come below `0.8 ·` the nearest distance found
+//!   ([`subtree_lower_bound_warm`]); the step is at most 20 % shorter, the query much cheaper.
 
 use crate::geometry::GeometryError;
 use crate::geometry::hierarchy::{
     ClassDistance, HierarchyStats, NodeId, WarmSlot, group_distance, group_pairs_distance,
-    subtree_distance_warm,
+    subtree_distance_warm, subtree_lower_bound_warm,
 };
-use crate::kinematics::MAX_DOF;
-use crate::math::Real;
+use crate::kinematics::{JointKind, MAX_DOF};
+use crate::math::{Point3, Real};
 use crate::robot::{MAX_BODIES, MAX_PAIRS};
 use crate::scene::{Check, Scene, SceneError};
 
@@ -81,6 +96,15 @@ pub const WARM_OBSTACLE_SLOTS: usize = 96;
 
 /// The most samples [`FreeTest::segment_free`] takes before it gives up (reports "not free").
 pub const SEGMENT_MAX_SAMPLES: u32 = 100_000;
+
+/// A verified segment's step needs only a lower bound of each distance: its queries stop
+/// refining pairs that cannot come below this fraction of the nearest found (grasp-bench:
+/// 0.7–0.8 halve the advancement's query time for ~10 % more samples).
+const SEGMENT_KEEP: Real = 0.8;
+
+/// Checks a fast-rejection probe tests, in the current check order (the last failing first):
+/// the others rarely fail where these pass, and the advancement decides them anyway.
+const PROBE_CHECKS: usize = 2;
 
 /// Interior samples of [`FreeTest::segment_free`]'s fast rejection, in the order tested.
 const PROBE_T: [Real; 7] = [0.5, 0.25, 0.75, 0.125, 0.375, 0.625, 0.875];
@@ -117,6 +141,9 @@ pub struct FreeTestOptions {
     pub buffer_steps: Real,
     /// Warm-start each leaf pair's GJK from its previous query (module docs).
     pub warm_start: bool,
+    /// Verified segments also use the configuration-dependent motion bound at each sample
+    /// (module docs); off: the whole segment's bound `M_i` only, as the paper's free test.
+    pub local_motion: bool,
 }
 
 /// The profiling clock of [`set_profile_clock`] (one per process).
@@ -143,6 +170,7 @@ impl Default for FreeTestOptions {
             paper_order: true,
             buffer_steps: 4.0,
             warm_start: true,
+            local_motion: true,
         }
     }
 }
@@ -206,6 +234,11 @@ pub struct FreeTest {
     options: FreeTestOptions,
     /// Leaf-pair warm starts, in fixed storage (module docs).
     warm: [WarmSlot; WARM_SLOTS],
+    /// Per body, a sphere around its geometry in its frame, for the configuration-dependent
+    /// motion bound of verified segments (`None`: a body without geometry).
+    spheres: [Option<(Point3, Real)>; MAX_BODIES],
+    /// Per joint: revolute, so that its motion coefficient depends on the configuration.
+    revolute: [bool; MAX_DOF],
     /// The statistics so far.
     pub stats: CollisionStats,
 }
@@ -264,8 +297,16 @@ impl FreeTest {
             roots: heapless::Vec::new(),
             options,
             warm: [WarmSlot::EMPTY; WARM_SLOTS],
+            spheres: [None; MAX_BODIES],
+            revolute: [false; MAX_DOF],
             stats: CollisionStats::default(),
         };
+        for (b, s) in t.spheres.iter_mut().enumerate() {
+            *s = scene.robot_class().group_sphere(b as u32);
+        }
+        for (j, joint) in scene.robot().chain().joints().iter().enumerate() {
+            t.revolute[j] = joint.kind == JointKind::Revolute;
+        }
         for c in scene.checks() {
             let k = scene.motion_coefficients(c);
             // Δd_i = Σ_j c_{j,i}·φ_j with φ = 0.5·Δq (section 2.4, all joints at once).
@@ -608,7 +649,7 @@ impl FreeTest {
             for j in 0..n {
                 q[j] = a[j] + pt * delta[j];
             }
-            if !self.probe(scene, &q[..n], skip)? {
+            if !self.probe(scene, &q[..n], skip, PROBE_CHECKS)? {
                 return Ok(false);
             }
         }
@@ -626,7 +667,7 @@ impl FreeTest {
         if q.len() != self.dof || q.iter().any(|x| !x.is_finite()) {
             return Err(SceneError::BadConfiguration);
         }
-        self.probe(scene, q, &[false; MAX_CHECKS])
+        self.probe(scene, q, &[false; MAX_CHECKS], usize::MAX)
     }
 
     fn segment_delta(&self, a: &[Real], b: &[Real]) -> Result<[Real; MAX_DOF], SceneError> {
@@ -709,6 +750,7 @@ impl FreeTest {
         let mut look: Real = 0.0;
         let mut frac: Real = 0.9;
         let mut q = [0.0; MAX_DOF];
+        let mut local = LocalMotion::default();
         for _ in 0..SEGMENT_MAX_SAMPLES {
             let (lo, _) = least(&cov[..m]);
             if lo >= 1.0 {
@@ -721,26 +763,49 @@ impl FreeTest {
             }
             scene.stage_configuration(&q[..n])?;
             self.stats.placements += 1;
+            local.bodies = 0;
             let mut joined = true;
             for i in 0..m {
                 if cov[i] > t {
                     continue;
                 }
                 let from = cov[i].max(0.0);
-                let need = full[i] * (1.0 - t).max(t - from).max(0.0);
-                self.stats.computed += 1;
-                let l = match self.query(scene, i, need + 2.0 * SEGMENT_CLEARANCE) {
-                    Verdict::Bound(d) => d,
-                    Verdict::Colliding => return Ok(false),
-                };
-                if l <= 2.0 * SEGMENT_CLEARANCE {
-                    return Ok(false);
-                }
-                let r = if full[i] > 0.0 {
-                    (l - SEGMENT_CLEARANCE) / full[i]
+                let s = (1.0 - t).max(t - from).max(0.0);
+                let (lin, quad) = self.local_motion(scene, i, &delta[..n], &mut local);
+                // The motion over the rest, by the smaller of the two bounds.
+                let need_local = if lin.is_finite() {
+                    s * (lin + quad * s)
                 } else {
                     Real::INFINITY
                 };
+                let need = if need_local < full[i] * s {
+                    need_local
+                } else {
+                    full[i] * s
+                };
+                self.stats.computed += 1;
+                let l =
+                    match self.query_keep(scene, i, need + 2.0 * SEGMENT_CLEARANCE, SEGMENT_KEEP) {
+                        Verdict::Bound(d) => d,
+                        Verdict::Colliding => return Ok(false),
+                    };
+                if l <= 2.0 * SEGMENT_CLEARANCE {
+                    return Ok(false);
+                }
+                let c = l - SEGMENT_CLEARANCE;
+                let r = if full[i] > 0.0 {
+                    c / full[i]
+                } else {
+                    Real::INFINITY
+                };
+                // The largest s with lin·s + quad·s² ≤ c (the stable root form), if larger.
+                let root = libm::sqrt(lin * lin + 4.0 * quad * c);
+                let r_local = if lin + root > 0.0 {
+                    2.0 * c / (lin + root)
+                } else {
+                    Real::INFINITY
+                };
+                let r = if r_local > r { r_local } else { r };
                 if t - r <= from {
                     let end = t + r;
                     if end <= cov[i] {
@@ -764,6 +829,59 @@ impl FreeTest {
         Ok(false)
     }
 
+    /// The configuration-dependent motion bound of check `i` around the staged configuration
+    /// `q(t₀)` of a segment with joint move `delta` (module docs): within `|t − t₀| ≤ s` the
+    /// check's distance changes by at most `lin·s + quad·s²`. `(∞, 0)` when off, or when the
+    /// body has no sphere (the static bound then decides alone).
+    fn local_motion(
+        &self,
+        scene: &Scene<'_, '_, '_>,
+        i: usize,
+        delta: &[Real],
+        local: &mut LocalMotion,
+    ) -> (Real, Real) {
+        let b = match self.checks[i] {
+            Check::Obstacles { body } => body as usize,
+            Check::SelfPair { b, .. } => b as usize,
+        };
+        let (Some((centre, radius)), Some(frame)) = (self.spheres[b], scene.body_frame(b)) else {
+            return (Real::INFINITY, 0.0);
+        };
+        if !self.options.local_motion {
+            return (Real::INFINITY, 0.0);
+        }
+        let n = self.dof;
+        if local.bodies >> b & 1 == 0 {
+            // ρ_{b,j}: the sphere's distance from axis j now, plus its radius.
+            let c = frame * centre;
+            for j in 0..n {
+                local.rho[b][j] = match scene.joint_axis(j) {
+                    Some((p, w)) => (c - p).cross(&w).norm() + radius,
+                    None => Real::INFINITY,
+                };
+            }
+            local.bodies |= 1 << b;
+        }
+        let k = &self.coeff[i];
+        let (mut lin, mut quad) = (0.0, 0.0);
+        // Σ_{l>j} c_l·|δ_l|: how fast the distance of a body point from axis j can grow.
+        let mut growth = 0.0;
+        for j in (0..n).rev() {
+            let d = libm::fabs(delta[j]);
+            if k[j] > 0.0 {
+                if self.revolute[j] {
+                    let rho = local.rho[b][j];
+                    lin += d * if rho < k[j] { rho } else { k[j] };
+                    quad += 0.5 * d * growth;
+                } else {
+                    lin += d * k[j];
+                }
+            }
+            growth += d * k[j];
+        }
+        (lin, quad)
+    }
+
     /// `false` when some check touches or collides at `q` (a contact-only query, cheapest
     /// check order first; a failing check moves to the front).
     fn probe(
@@ -771,14 +889,20 @@ impl FreeTest {
         scene: &mut Scene<'_, '_, '_>,
         q: &[Real],
         skip: &[bool; MAX_CHECKS],
+        limit: usize,
     ) -> Result<bool, SceneError> {
         scene.stage_configuration(q)?;
         self.stats.placements += 1;
+        let mut tested = 0;
         for pos in 0..self.checks.len() {
             let i = self.order[pos] as usize;
             if skip[i] {
                 continue;
             }
+            if tested == limit {
+                break;
+            }
+            tested += 1;
             self.stats.computed += 1;
             match self.query(scene, i, 2.0 * SEGMENT_CLEARANCE) {
                 Verdict::Bound(d) if d > SEGMENT_CLEARANCE => {}
@@ -807,7 +931,7 @@ impl FreeTest {
         let mut best: Option<Nearest> = None;
         for i in 0..self.checks.len() {
             let threshold = best.map_or(cap, |b| b.distance.min(cap));
-            let (d, colliding, objects) = match self.query_class(scene, i, threshold) {
+            let (d, colliding, objects) = match self.query_class(scene, i, threshold, 1.0) {
                 Ok(ClassDistance::Colliding { object_a, object_b }) => {
                     (0.0, true, Some((object_a, object_b)))
                 }
@@ -846,7 +970,19 @@ impl FreeTest {
 
     /// One check at the scene's current (staged) configuration: its bodies are placed first.
     fn query(&mut self, scene: &mut Scene<'_, '_, '_>, i: usize, threshold: Real) -> Verdict {
-        match self.query_class(scene, i, threshold) {
+        self.query_keep(scene, i, threshold, 1.0)
+    }
+
+    /// [`FreeTest::query`] to a relative tolerance: the bound is at least `keep ·` the distance
+    /// (or the threshold), which is all a verified segment's step needs.
+    fn query_keep(
+        &mut self,
+        scene: &mut Scene<'_, '_, '_>,
+        i: usize,
+        threshold: Real,
+        keep: Real,
+    ) -> Verdict {
+        match self.query_class(scene, i, threshold, keep) {
             Ok(ClassDistance::Colliding { .. }) => Verdict::Colliding,
             Ok(d) => Verdict::Bound(d.distance()),
             Err(_) => {
@@ -862,6 +998,7 @@ impl FreeTest {
         scene: &mut Scene<'_, '_, '_>,
         i: usize,
         threshold: Real,
+        keep: Real,
     ) -> Result<ClassDistance, GeometryError> {
         if let Err(e) = scene.place_for(&self.checks[i]) {
             // A body that cannot be placed is not verified free.
@@ -873,11 +1010,11 @@ impl FreeTest {
         #[cfg(feature = "std")]
         if let Some(clock) = PROFILE_CLOCK.get() {
             let t0 = clock();
-            let r = self.query_placed(scene, i, threshold);
+            let r = self.query_placed(scene, i, threshold, keep);
             self.stats.distance_ticks += clock().wrapping_sub(t0);
             return r;
         }
-        self.query_placed(scene, i, threshold)
+        self.query_placed(scene, i, threshold, keep)
     }
 
     /// The hierarchical query of check `i`, its bodies placed.
@@ -886,6 +1023,7 @@ impl FreeTest {
         scene: &Scene<'_, '_, '_>,
         i: usize,
         threshold: Real,
+        keep: Real,
     ) -> Result<ClassDistance, GeometryError> {
         let obstacles = scene.obstacles();
         let robot = scene.robot_class();
@@ -900,6 +1038,19 @@ impl FreeTest {
             self.warm[..n_warm].split_at_mut(n_warm.min(WARM_OBSTACLE_SLOTS));
         match (self.checks[i], self.roots[i]) {
             // The same search as the group queries below, without finding the roots again.
+            (Check::Obstacles { .. }, Some((ra, rb))) if keep < 1.0 => subtree_lower_bound_warm(
+                robot,
+                ra,
+                obstacles,
+                rb,
+                threshold,
+                keep,
+                h,
+                warm_obstacles,
+            ),
+            (Check::SelfPair { .. }, Some((ra, rb))) if keep < 1.0 => {
+                subtree_lower_bound_warm(robot, ra, robot, rb, threshold, keep, h, warm_pairs)
+            }
             (Check::Obstacles { .. }, Some((ra, rb))) => {
                 subtree_distance_warm(robot, ra, obstacles, rb, threshold, h, warm_obstacles)
             }
@@ -953,6 +1104,14 @@ fn initial_order(checks: &[Check], n: usize, paper: bool) -> heapless::Vec<u8, M
 }
 
 /// The smallest entry of `v` (not empty) and its index (the first on ties).
+/// Per sample of a verified segment: `rho[b][j]`, the distance bound of body `b` from joint
+/// `j`'s axis, computed for the bodies whose bit is set in `bodies`.
+#[derive(Default)]
+struct LocalMotion {
+    bodies: u32,
+    rho: [[Real; MAX_DOF]; MAX_BODIES],
+}
+
 fn least(v: &[Real]) -> (Real, usize) {
     v.iter().enumerate().fold(
         (Real::INFINITY, 0),
@@ -1270,6 +1429,98 @@ mod tests {
         }
         assert!(free_segments > 20, "only {free_segments} free segments");
         assert!(saved > 0, "the bounds saved {saved} computations");
+    }
+
+    /// The configuration-dependent motion bound of a verified segment holds for every part
+    /// point, measured by forward kinematics (no distances): within `|t − t₀| ≤ s` of a staged
+    /// configuration, no point of a check's moving body moves (relative to the other body of a
+    /// pair) by more than `lin·s + quad·s²`, and the bound is tighter than the static one often.
+    #[test]
+    fn local_motion_bounds_every_part_point() {
+        for model in [Model::Puma260, Model::Ur5, Model::KukaKr120R2500Pro] {
+            let robot = builtin::robot_model(model).unwrap();
+            let mut objs = boxes();
+            let mut nodes = [Node::EMPTY; nodes_needed(3)];
+            let cell = Class::new(&mut objs, &mut nodes).unwrap();
+            let mut parts = RobotParts::new(&robot).unwrap();
+            let mut scene = Scene::new(&robot, &mut parts, &cell).unwrap();
+            let ft = FreeTest::new(&scene, &[0.05; 6], FreeTestOptions::default()).unwrap();
+            // Part points in their body's frame, per body.
+            let mut points: [heapless::Vec<Point3, 4096>; MAX_BODIES] = Default::default();
+            for o in scene.robot_class().objects() {
+                // Objects are built at the body origin, so this is the part's pose in its body.
+                let f = o.shape_pose();
+                let pts = &mut points[o.group() as usize];
+                match o.shape() {
+                    Shape::Convex(c) => c.vertices().iter().for_each(|v| {
+                        let _ = pts.push(f * v);
+                    }),
+                    Shape::Capsule(c) => {
+                        let (a, b) = c.segment();
+                        for e in [a, b] {
+                            for u in [Vec3::x(), -Vec3::x(), Vec3::y(), -Vec3::y(), Vec3::z()] {
+                                let _ = pts.push(f * (e + c.radius() * u));
+                            }
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            let mut rng = ChaCha8Rng::seed_from_u64(5);
+            let (mut tested, mut tighter) = (0, 0);
+            for _ in 0..40 {
+                let q0 = random_q(&mut rng, &robot);
+                let delta: [Real; 6] = core::array::from_fn(|_| rng.random_range(-1.0..1.0));
+                // Rest frames relative to the world are what the class holds; recompute them.
+                let frames = |q: &[Real; 6]| {
+                    let mut f = [Iso3::identity(); MAX_BODIES];
+                    robot.body_poses(q, &mut f).unwrap();
+                    f
+                };
+                scene.stage_configuration(&q0).unwrap();
+                let f0 = frames(&q0);
+                let mut local = LocalMotion::default();
+                for i in 0..ft.check_count() {
+                    let (a, b) = match ft.checks()[i] {
+                        Check::Obstacles { body } => (None, body as usize),
+                        Check::SelfPair { a, b } => (Some(a as usize), b as usize),
+                    };
+                    let (lin, quad) = ft.local_motion(&scene, i, &delta, &mut local);
+                    if !lin.is_finite() {
+                        continue;
+                    }
+                    for s in [0.01, 0.05, 0.2, 0.5, 1.0, 2.0] {
+                        let static_bound = ft.motion(i, &delta) * s;
+                        let bound = s * (lin + quad * s);
+                        if bound < static_bound {
+                            tighter += 1;
+                        }
+                        for sign in [-1.0, 1.0] {
+                            let q1: [Real; 6] =
+                                core::array::from_fn(|j| q0[j] + sign * s * delta[j]);
+                            let f1 = frames(&q1);
+                            let rel = |f: &[Iso3; MAX_BODIES]| match a {
+                                Some(a) => f[a].inverse() * f[b],
+                                None => f[b],
+                            };
+                            let (r0, r1) = (rel(&f0), rel(&f1));
+                            for p in &points[b] {
+                                let moved = (r1 * p - r0 * p).norm();
+                                assert!(
+                                    moved <= bound + 1e-12,
+                                    "{model:?} check {i}: {moved} > {bound} at s = {s}"
+                                );
+                                tested += 1;
+                            }
+                        }
+                    }
+                }
+            }
+            assert!(
+                tested > 10_000 && tighter > 100,
+                "{model:?}: {tested} {tighter}"
+            );
+        }
     }
 
     #[test]

@@ -22,7 +22,7 @@ use crate::discretization::Reach;
 use crate::geometry::hierarchy::{Class, Node, Object, nodes_needed};
 use crate::geometry::{GeometryError, Shape};
 use crate::kinematics::{KinematicsError, MAX_DOF};
-use crate::math::{Iso3, Real};
+use crate::math::{Iso3, Point3, Real, Vec3};
 use crate::robot::{MAX_BODIES, MAX_PAIRS, PartGeometry, Robot, RobotError};
 use core::fmt;
 
@@ -314,6 +314,20 @@ impl<'a, 'r, 'o> Scene<'a, 'r, 'o> {
         self.staged[..n].copy_from_slice(q);
         self.frames_valid = true;
         Ok(())
+    }
+
+    /// The world frame of body `b` (0 the base, `1..=n` the links, `n + 1` the tool) at the
+    /// staged (or set) configuration; `None` out of range.
+    pub fn body_frame(&self, b: usize) -> Option<&Iso3> {
+        self.poses.get(b).filter(|_| b <= self.dof() + 1)
+    }
+
+    /// Joint `j`'s axis (0-based) in the world at the staged (or set) configuration: a point
+    /// on it and its unit direction; `None` out of range.
+    pub fn joint_axis(&self, j: usize) -> Option<(Point3, Vec3)> {
+        let joint = self.robot.chain().joints().get(j)?;
+        let f = self.poses[j] * joint.origin;
+        Some((Point3::from(f.translation.vector), f.rotation * joint.axis))
     }
 
     /// Places the bodies check `c` queries at the staged (or set) configuration, if they are

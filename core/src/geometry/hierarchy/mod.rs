@@ -89,6 +89,7 @@ mod tests;
 pub use query::{
     ClassDistance, ClassNearest, HierarchyStats, STACK_CAPACITY, WarmSlot, class_distance,
     group_distance, group_pairs_distance, subtree_distance, subtree_distance_warm,
+    subtree_lower_bound_warm,
 };
 
 use super::{GeometryError, Shape, distance_bounded};
@@ -169,6 +170,15 @@ impl Extent {
                     h: b.half_extents(),
                 }
             }
+        }
+    }
+
+    /// An upper bound on the distance from `p` (object frame) to any point of the shape.
+    fn farthest_from(&self, p: &Vec3) -> Real {
+        match self {
+            Extent::Oriented { c, h, .. } => (c - p).norm() + h.norm(),
+            Extent::Swept { a, b, r } => (a - p).norm().max((b - p).norm()) + r,
+            Extent::Cylinder { c, hl, r, .. } => (c - p).norm() + libm::hypot(*hl, *r),
         }
     }
 
@@ -658,6 +668,26 @@ impl<'a, 's> Class<'a, 's> {
     #[inline]
     fn used_nodes(&self) -> &[Node] {
         &self.nodes[..nodes_needed(self.len())]
+    }
+
+    /// A sphere (centre in the objects' frame, radius) around every leaf shape of `group`,
+    /// whose objects share one frame (a robot body); `None` for an empty group. The centre is
+    /// that of the group's box in that frame, so the sphere is not the smallest one.
+    pub fn group_sphere(&self, group: u32) -> Option<(Point3, Real)> {
+        let (start, end) = self.group_run(group)?;
+        let objects = || (start..end).map(|l| &self.objects[self.nodes[l].a as usize]);
+        let (rot, t) = (Mat3::identity(), Vec3::zeros());
+        let mut b = Aabb::empty();
+        for o in objects() {
+            let e = o.leaf_extent.world(&rot, &t);
+            b.include_point(&e.min);
+            b.include_point(&e.max);
+        }
+        let c = b.center().coords;
+        let r = objects()
+            .map(|o| o.leaf_extent.farthest_from(&c))
+            .fold(0.0, |m: Real, x| if x > m { x } else { m });
+        Some((Point3::from(c), r))
     }
 
     /// The leaf range `[start, end)` of a group, if it has objects.

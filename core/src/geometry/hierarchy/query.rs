@@ -159,12 +159,7 @@ pub fn subtree_distance(
     threshold: Real,
     stats: &mut HierarchyStats,
 ) -> Result<ClassDistance, GeometryError> {
-    if a.aabb(na).is_none() || b.aabb(nb).is_none() {
-        return Err(GeometryError::InvalidIndex);
-    }
-    let mut s = Search::new(threshold, &mut [])?;
-    s.run(a, na, b, nb, stats)?;
-    Ok(s.answer())
+    subtree_query(a, na, b, nb, threshold, 1.0, stats, &mut [])
 }
 
 /// One slot of a caller-owned warm-start cache ([`subtree_distance_warm`]): a leaf object pair
@@ -204,10 +199,54 @@ pub fn subtree_distance_warm(
     stats: &mut HierarchyStats,
     cache: &mut [WarmSlot],
 ) -> Result<ClassDistance, GeometryError> {
+    subtree_query(a, na, b, nb, threshold, 1.0, stats, cache)
+}
+
+/// [`subtree_distance_warm`] to a relative tolerance: the answer is `Colliding` or `AtLeast(d)`
+/// with `d` not above the true minimum `m` and `d ≥ min(threshold, keep·m)`, `keep` in `(0, 1]`
+/// (1 is the exact query, answered as a bound). Pairs that cannot come below `keep ·` the
+/// nearest distance found are not refined, which is where an exact query spends its time when
+/// the minimum is far below the threshold. Errors as [`subtree_distance_warm`], and
+/// [`GeometryError::NonFinite`] for a `keep` outside `(0, 1]`.
+#[allow(clippy::too_many_arguments)]
+pub fn subtree_lower_bound_warm(
+    a: &Class<'_, '_>,
+    na: NodeId,
+    b: &Class<'_, '_>,
+    nb: NodeId,
+    threshold: Real,
+    keep: Real,
+    stats: &mut HierarchyStats,
+    cache: &mut [WarmSlot],
+) -> Result<ClassDistance, GeometryError> {
+    if !(keep > 0.0 && keep <= 1.0) {
+        return Err(GeometryError::NonFinite);
+    }
+    Ok(
+        match subtree_query(a, na, b, nb, threshold, keep, stats, cache)? {
+            ClassDistance::Separated(n) => ClassDistance::AtLeast(n.distance),
+            other => other,
+        },
+    )
+}
+
+/// The subtree queries' common body.
+#[allow(clippy::too_many_arguments)]
+fn subtree_query(
+    a: &Class<'_, '_>,
+    na: NodeId,
+    b: &Class<'_, '_>,
+    nb: NodeId,
+    threshold: Real,
+    keep: Real,
+    stats: &mut HierarchyStats,
+    cache: &mut [WarmSlot],
+) -> Result<ClassDistance, GeometryError> {
     if a.aabb(na).is_none() || b.aabb(nb).is_none() {
         return Err(GeometryError::InvalidIndex);
     }
     let mut s = Search::new(threshold, cache)?;
+    s.keep = keep;
     s.run(a, na, b, nb, stats)?;
     Ok(s.answer())
 }
@@ -222,8 +261,13 @@ struct Pending {
 
 /// The state shared by the traversals of one query.
 struct Search<'w> {
-    /// The pruning bound: `min(threshold, best distance found)`.
+    /// `min(threshold, best distance found)`.
     best: Real,
+    /// The pruning bound: the threshold, then `keep ·` the best distance found.
+    cut: Real,
+    /// 1 for an exact query; below 1, pairs that cannot undercut `keep ·` the best distance
+    /// found are pruned and the answer is a lower bound ([`subtree_lower_bound_warm`]).
+    keep: Real,
     /// The smallest lower bound of everything pruned (the `AtLeast` answer).
     pruned: Real,
     nearest: Option<ClassNearest>,
@@ -239,6 +283,8 @@ impl<'w> Search<'w> {
         }
         Ok(Search {
             best: threshold,
+            cut: threshold,
+            keep: 1.0,
             pruned: Real::INFINITY,
             nearest: None,
             colliding: None,
@@ -250,7 +296,16 @@ impl<'w> Search<'w> {
         if let Some((object_a, object_b)) = self.colliding {
             ClassDistance::Colliding { object_a, object_b }
         } else if let Some(n) = self.nearest {
-            ClassDistance::Separated(n)
+            if self.keep < 1.0 {
+                // Pairs between `keep·best` and `best` were pruned: only a bound is known.
+                ClassDistance::AtLeast(if self.pruned < n.distance {
+                    self.pruned
+                } else {
+                    n.distance
+                })
+            } else {
+                ClassDistance::Separated(n)
+            }
         } else {
             // Everything was pruned against the threshold itself, so this is ≥ it.
             ClassDistance::AtLeast(self.pruned.max(self.best))
@@ -277,7 +332,7 @@ impl<'w> Search<'w> {
         let mut stack: heapless::Vec<Pending, STACK_CAPACITY> = heapless::Vec::new();
         stats.box_tests += 1;
         let gap = na[ra.0 as usize].aabb.distance(&nb[rb.0 as usize].aabb);
-        if gap >= self.best {
+        if gap >= self.cut {
             self.prune(gap);
             return Ok(false);
         }
@@ -291,7 +346,7 @@ impl<'w> Search<'w> {
         )?;
         while let Some(p) = stack.pop() {
             // The best distance may have shrunk since the pair was pushed.
-            if p.gap >= self.best {
+            if p.gap >= self.cut {
                 self.prune(p.gap);
                 continue;
             }
@@ -344,7 +399,7 @@ impl<'w> Search<'w> {
                 kids.swap(0, 1);
             }
             for k in kids {
-                if k.gap >= self.best {
+                if k.gap >= self.cut {
                     self.prune(k.gap);
                 } else {
                     push(&mut stack, k)?;
@@ -382,7 +437,7 @@ impl<'w> Search<'w> {
             let (sa, pa) = oa.coarse_or_leaf();
             let (sb, pb) = ob.coarse_or_leaf();
             stats.coarse_tests += 1;
-            let t = self.best + COARSE_MARGIN;
+            let t = self.cut + COARSE_MARGIN;
             let r = match slot.as_deref_mut() {
                 Some(w) => distance_bounded_warm(sa, &pa, sb, &pb, t, &mut w.coarse)?,
                 None => distance_bounded(sa, &pa, sb, &pb, t)?,
@@ -391,7 +446,7 @@ impl<'w> Search<'w> {
                 Bounded::Exact(s) => s.distance(),
                 Bounded::AtLeast(d) => d,
             } - COARSE_MARGIN;
-            if bound >= self.best {
+            if bound >= self.cut {
                 self.prune(bound);
                 return Ok(false);
             }
@@ -399,8 +454,8 @@ impl<'w> Search<'w> {
         stats.pair_tests += 1;
         let (sa, pa, sb, pb) = (&oa.shape, oa.shape_pose(), &ob.shape, ob.shape_pose());
         let r = match slot {
-            Some(w) => distance_bounded_warm(sa, &pa, sb, &pb, self.best, &mut w.leaf)?,
-            None => distance_bounded(sa, &pa, sb, &pb, self.best)?,
+            Some(w) => distance_bounded_warm(sa, &pa, sb, &pb, self.cut, &mut w.leaf)?,
+            None => distance_bounded(sa, &pa, sb, &pb, self.cut)?,
         };
         match r {
             Bounded::Exact(Separation::Colliding) => {
@@ -409,6 +464,7 @@ impl<'w> Search<'w> {
             }
             Bounded::Exact(Separation::Separated(c)) if c.distance < self.best => {
                 self.best = c.distance;
+                self.cut = self.keep * c.distance;
                 self.nearest = Some(ClassNearest {
                     distance: c.distance,
                     object_a: ia,

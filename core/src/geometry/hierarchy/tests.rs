@@ -250,6 +250,72 @@ fn random_classes_match_brute_force() {
     assert!(total.pair_tests * 2 < flat, "{total:?} vs flat {flat}");
 }
 
+/// The tolerant query against brute force: its bound is never above the true minimum, at least
+/// `min(threshold, keep · minimum)`, it finds every collision, and it tests fewer pairs.
+#[test]
+fn lower_bounds_hold_to_their_tolerance() {
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let pools = Pools::new(&mut rng);
+    let (mut exact_tests, mut tolerant_tests, mut separated) = (0u64, 0u64, 0);
+    for _ in 0..300 {
+        let (na, nb) = (rng.random_range(1..24), rng.random_range(1..40));
+        let extent = rng.random_range(0.3..2.0);
+        let mut oa: [Object<'_>; 24] =
+            core::array::from_fn(|_| random_object(&mut rng, &pools, extent, 1));
+        let mut ob: [Object<'_>; 40] =
+            core::array::from_fn(|_| random_object(&mut rng, &pools, extent, 1));
+        let shift = Iso3::translation(rng.random_range(0.0..3.0) * extent, 0.0, 0.0);
+        for o in &mut ob {
+            *o = o.clone().at(shift * o.pose());
+        }
+        let mut nodes_a = [Node::EMPTY; nodes_needed(24)];
+        let mut nodes_b = [Node::EMPTY; nodes_needed(40)];
+        let a = Class::new(&mut oa[..na], &mut nodes_a).unwrap();
+        let b = Class::new(&mut ob[..nb], &mut nodes_b).unwrap();
+        let ia: [usize; 24] = core::array::from_fn(|i| i);
+        let ib: [usize; 40] = core::array::from_fn(|i| i);
+        let reference = brute(a.objects(), &ia[..na], b.objects(), &ib[..nb]);
+        let (ra, rb) = (a.root().unwrap(), b.root().unwrap());
+        for keep in [1.0, 0.8, 0.5] {
+            let threshold = rng.random_range(0.0..3.0);
+            let mut stats = HierarchyStats::default();
+            let got =
+                subtree_lower_bound_warm(&a, ra, &b, rb, threshold, keep, &mut stats, &mut [])
+                    .unwrap();
+            let mut exact = HierarchyStats::default();
+            subtree_distance(&a, ra, &b, rb, threshold, &mut exact).unwrap();
+            match (got, reference) {
+                (ClassDistance::Colliding { .. }, None) => {}
+                (ClassDistance::AtLeast(lb), Some(m)) => {
+                    assert!(lb <= m + TOL, "bound {lb} above the minimum {m}");
+                    let floor = threshold.min(keep * m);
+                    assert!(lb >= floor - TOL, "bound {lb} below {floor} (keep {keep})");
+                    separated += usize::from(m < threshold);
+                }
+                (got, r) => panic!("brute {r:?}, tolerant {got:?}"),
+            }
+            exact_tests += exact.pair_tests;
+            tolerant_tests += stats.pair_tests;
+        }
+    }
+    assert!(separated > 100, "{separated} bounds below the threshold");
+    assert!(
+        tolerant_tests < exact_tests,
+        "{tolerant_tests} vs {exact_tests}"
+    );
+    let mut stats = HierarchyStats::default();
+    let (mut oa, mut na) = (
+        [Object::new(Shape::Sphere(Sphere::new(0.1).unwrap()))],
+        [Node::EMPTY],
+    );
+    let c = Class::new(&mut oa, &mut na).unwrap();
+    let r = c.root().unwrap();
+    for keep in [0.0, 1.5, Real::NAN] {
+        let e = subtree_lower_bound_warm(&c, r, &c, r, 1.0, keep, &mut stats, &mut []);
+        assert_eq!(e, Err(GeometryError::NonFinite));
+    }
+}
+
 #[test]
 fn group_queries_match_brute_force_and_follow_poses() {
     let mut rng = ChaCha8Rng::seed_from_u64(2);
