@@ -796,3 +796,71 @@ fn mesh_scale_origin_and_package_maps_are_applied() {
     assert_eq!(e.kind, UrdfErrorKind::MissingMesh);
     assert!(e.message.contains("my_pkg"), "{e}");
 }
+
+/// The self-collision decision is cached in the cache directory, read back bit for bit, keyed
+/// by what it depends on (another sampling seed is another entry), and an entry is trusted only
+/// when intact: a re-signed edit is what the import reads, a corrupted one is recomputed.
+#[test]
+fn self_collision_decisions_are_cached_and_checked() {
+    use mgp_core::robot::self_collision::PairTable;
+    use mgp_core::urdf::cache::{decode_pairs, encode_pairs};
+    let c = &CASES[0];
+    let dir = std::env::temp_dir().join(format!("mgp-pairs-test-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let opts = ImportOptions {
+        cache_dir: Some(dir.clone()),
+        ..options(c, 300)
+    };
+    let path = robots().join(c.dir).join(c.urdf);
+    let entries = || {
+        let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "mgp-pairs"))
+            .collect();
+        v.sort();
+        v
+    };
+    let table = |r: &ImportedRobot| -> Vec<_> {
+        r.pairs
+            .pairs()
+            .map(|(i, j, s, d, n)| (i, j, s, d.to_bits(), n))
+            .collect()
+    };
+    let first = import_urdf(&path, &opts).unwrap();
+    let written = entries();
+    assert_eq!(written.len(), 1, "{written:?}");
+    assert_eq!(table(&first), table(&import_urdf(&path, &opts).unwrap()));
+    // A re-signed edit: one checked pair marked "never" comes back from the cache.
+    let key = u64::from_str_radix(written[0].file_stem().unwrap().to_str().unwrap(), 16).unwrap();
+    let text = std::fs::read_to_string(&written[0]).unwrap();
+    let cached = decode_pairs(&text, key).unwrap();
+    let mut rows: Vec<_> = cached.pairs().collect();
+    let edited = rows
+        .iter_mut()
+        .find(|r| r.2 == PairStatus::Check)
+        .expect("a checked pair");
+    edited.2 = PairStatus::Never;
+    let (ei, ej) = (edited.0, edited.1);
+    let t = PairTable::restored(cached.bodies(), cached.samples(), &rows).unwrap();
+    std::fs::write(&written[0], encode_pairs(key, &t)).unwrap();
+    let read = import_urdf(&path, &opts).unwrap();
+    assert_eq!(read.pairs.status(ei, ej), Some(PairStatus::Never));
+    assert!(!read.geometry.self_collision.contains(&[ei as u8, ej as u8]));
+    // A corrupted entry is not trusted: the decision is sampled again (and rewritten).
+    let bad = encode_pairs(key, &t).replace("sum ", "sum 1");
+    std::fs::write(&written[0], bad).unwrap();
+    assert_eq!(table(&first), table(&import_urdf(&path, &opts).unwrap()));
+    assert!(decode_pairs(&std::fs::read_to_string(&written[0]).unwrap(), key).is_some());
+    // Another seed is another decision, in another entry.
+    let reseeded = ImportOptions {
+        sampling: SamplingOptions {
+            seed: 7,
+            ..opts.sampling
+        },
+        ..opts.clone()
+    };
+    import_urdf(&path, &reseeded).unwrap();
+    assert_eq!(entries().len(), 2);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -122,6 +122,47 @@ impl PairTable {
     pub fn bodies(&self) -> usize {
         self.bodies
     }
+    /// Every pair `i < j`: its status, smallest sampled distance and collision count (what
+    /// [`PairTable::restored`] takes back).
+    pub fn pairs(&self) -> impl Iterator<Item = (usize, usize, PairStatus, Real, u32)> + '_ {
+        (0..self.bodies).flat_map(move |i| {
+            ((i + 1)..self.bodies).map(move |j| {
+                (
+                    i,
+                    j,
+                    self.status[i][j],
+                    self.min_distance[i][j],
+                    self.collisions[i][j],
+                )
+            })
+        })
+    }
+
+    /// The table [`PairTable::pairs`] listed (pairs not listed are checked, unsampled);
+    /// `None` for more than [`MAX_BODIES`] bodies or a pair out of range.
+    pub fn restored(
+        bodies: usize,
+        samples: u32,
+        pairs: &[(usize, usize, PairStatus, Real, u32)],
+    ) -> Option<PairTable> {
+        if bodies > MAX_BODIES {
+            return None;
+        }
+        let mut t = PairTable::unsampled(bodies);
+        t.samples = samples;
+        for &(i, j, status, d, c) in pairs {
+            if i == j || i >= bodies || j >= bodies {
+                return None;
+            }
+            for (a, b) in [(i, j), (j, i)] {
+                t.status[a][b] = status;
+                t.min_distance[a][b] = d;
+                t.collisions[a][b] = c;
+            }
+        }
+        Some(t)
+    }
+
     /// The pairs to check on-line, sorted.
     pub fn checked_pairs(&self) -> heapless::Vec<BodyPair, MAX_PAIRS> {
         let mut v = heapless::Vec::new();

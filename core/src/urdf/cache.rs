@@ -13,10 +13,15 @@
 //! inside one of its parts; anything else (a stale, truncated or edited file) is ignored and the
 //! decomposition recomputed (and the cache-directory entry rewritten). Numbers are stored as the
 //! hexadecimal bits of the `f64`, so a cached part is exactly the computed one.
+//!
+//! The self-collision decision of an imported robot (sampling thousands of configurations,
+//! most of an import's time) is cached the same way, in the cache directory only, as
+//! `KEY.mgp-pairs`, keyed by everything it depends on ([`pairs_key`]).
 
 use crate::math::{Point3, Real};
 use crate::robot::decompose::{DecomposeOptions, DecomposedPart, Decomposition};
 use crate::robot::quickhull::convex_hull;
+use crate::robot::self_collision::{PairStatus, PairTable};
 use alloc::format;
 use alloc::string::String;
 use alloc::vec::Vec;
@@ -51,6 +56,103 @@ pub fn key(mesh_bytes: &[u8], scale: [Real; 3], opts: &DecomposeOptions) -> u64 
     h = fnv(h, &opts.tolerance.to_bits().to_le_bytes());
     h = fnv(h, &(opts.max_parts as u64).to_le_bytes());
     fnv(h, &(opts.max_vertices as u64).to_le_bytes())
+}
+
+/// The suffix of self-collision pair entries.
+pub const PAIRS_SUFFIX: &str = "mgp-pairs";
+
+/// The version of the pair entries' format and of the sampling (bumped when either changes).
+const PAIRS_VERSION: u32 = 1;
+
+/// The cache key of a self-collision decision: a hash of everything it depends on, given as
+/// `inputs` (the importer passes the `Debug` text of the geometry, joints, disabled pairs and
+/// sampling options: `f64`s print so that they read back to the same bits).
+pub fn pairs_key(inputs: &str) -> u64 {
+    fnv(
+        fnv(FNV_START, &PAIRS_VERSION.to_le_bytes()),
+        inputs.as_bytes(),
+    )
+}
+
+/// The path of the pair entry with `key` in `dir`.
+pub fn pairs_path(dir: &Path, key: u64) -> PathBuf {
+    dir.join(format!("{key:016x}.{PAIRS_SUFFIX}"))
+}
+
+/// A pair table as text: a header line (version, key, bodies, samples), one line per pair
+/// (`i j status min_distance_bits collisions`) and a checksum line over what precedes it.
+pub fn encode_pairs(key: u64, t: &PairTable) -> String {
+    let mut s = format!(
+        "mgp-pairs {PAIRS_VERSION} {key:016x} {} {}\n",
+        t.bodies(),
+        t.samples()
+    );
+    for (i, j, status, d, c) in t.pairs() {
+        let _ = writeln!(
+            s,
+            "{i} {j} {} {:016x} {c}",
+            status_code(status),
+            d.to_bits()
+        );
+    }
+    let sum = fnv(FNV_START, s.as_bytes());
+    let _ = writeln!(s, "sum {sum:016x}");
+    s
+}
+
+/// The table of an [`encode_pairs`] text, if it is intact and has `key`.
+pub fn decode_pairs(text: &str, key: u64) -> Option<PairTable> {
+    let body_end = text.rfind("sum ")?;
+    let (body, tail) = text.split_at(body_end);
+    let sum = u64::from_str_radix(tail.strip_prefix("sum ")?.trim_end(), 16).ok()?;
+    if sum != fnv(FNV_START, body.as_bytes()) {
+        return None;
+    }
+    let mut lines = body.lines();
+    let head: Vec<&str> = lines.next()?.split(' ').collect();
+    if head.len() != 5 || head[0] != "mgp-pairs" || head[1].parse() != Ok(PAIRS_VERSION) {
+        return None;
+    }
+    if u64::from_str_radix(head[2], 16).ok()? != key {
+        return None;
+    }
+    let (bodies, samples) = (head[3].parse().ok()?, head[4].parse().ok()?);
+    let mut pairs = Vec::new();
+    for l in lines {
+        let f: Vec<&str> = l.split(' ').collect();
+        if f.len() != 5 {
+            return None;
+        }
+        let d = Real::from_bits(u64::from_str_radix(f[3], 16).ok()?);
+        if d.is_nan() {
+            return None;
+        }
+        pairs.push((
+            f[0].parse().ok()?,
+            f[1].parse().ok()?,
+            status_of(f[2].parse().ok()?)?,
+            d,
+            f[4].parse().ok()?,
+        ));
+    }
+    PairTable::restored(bodies, samples, &pairs)
+}
+
+const STATUSES: [PairStatus; 6] = [
+    PairStatus::Check,
+    PairStatus::NoGeometry,
+    PairStatus::Adjacent,
+    PairStatus::Disabled,
+    PairStatus::Never,
+    PairStatus::Always,
+];
+
+fn status_code(s: PairStatus) -> usize {
+    STATUSES.iter().position(|&x| x == s).unwrap_or(0)
+}
+
+fn status_of(code: usize) -> Option<PairStatus> {
+    STATUSES.get(code).copied()
 }
 
 /// The cache directory: `$MGP_CACHE_DIR`, else `$XDG_CACHE_HOME/mgp`, else `$HOME/.cache/mgp`

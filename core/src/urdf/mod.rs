@@ -977,6 +977,35 @@ fn sample_pairs(
     r: &ImportedRobot,
     disabled: &[BodyPair],
     s: &SamplingOptions,
+    cache_dir: Option<&Path>,
+) -> Result<PairTable, UrdfError> {
+    let entry = cache_dir.map(|dir| {
+        let key = cache::pairs_key(&format!(
+            "{:?}{:?}{:?}{:?}",
+            r.geometry, r.joints, disabled, s
+        ));
+        (cache::pairs_path(dir, key), key)
+    });
+    if let Some((path, key)) = &entry
+        && let Some(t) = std::fs::read_to_string(path)
+            .ok()
+            .and_then(|text| cache::decode_pairs(&text, *key))
+    {
+        return Ok(t);
+    }
+    let t = decide_sampled(ctx, r, disabled, s)?;
+    if let Some((path, key)) = &entry {
+        // A cache that cannot be written only costs the next import the sampling again.
+        let _ = cache::store(path, &cache::encode_pairs(*key, &t));
+    }
+    Ok(t)
+}
+
+fn decide_sampled(
+    ctx: &Ctx<'_>,
+    r: &ImportedRobot,
+    disabled: &[BodyPair],
+    s: &SamplingOptions,
 ) -> Result<PairTable, UrdfError> {
     let joints = &r.joints;
     let limits = r.limits();
@@ -1254,7 +1283,13 @@ pub fn import_urdf_str(
         Some(srdf) => srdf_disabled(srdf, &robot)?,
         None => Vec::new(),
     };
-    robot.pairs = sample_pairs(&ctx, &robot, &disabled, &options.sampling)?;
+    robot.pairs = sample_pairs(
+        &ctx,
+        &robot,
+        &disabled,
+        &options.sampling,
+        options.cache_dir.as_deref(),
+    )?;
     robot.geometry.self_collision = Slice::from(robot.pairs.checked_pairs().to_vec());
     Ok(robot)
 }
