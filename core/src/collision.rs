@@ -784,11 +784,15 @@ impl FreeTest {
                     full[i] * s
                 };
                 self.stats.computed += 1;
-                let l =
-                    match self.query_keep(scene, i, need + 2.0 * SEGMENT_CLEARANCE, SEGMENT_KEEP) {
-                        Verdict::Bound(d) => d,
-                        Verdict::Colliding => return Ok(false),
-                    };
+                let l = match self.query_bound(
+                    scene,
+                    i,
+                    need + 2.0 * SEGMENT_CLEARANCE,
+                    (SEGMENT_KEEP, 2.0 * SEGMENT_CLEARANCE),
+                ) {
+                    Verdict::Bound(d) => d,
+                    Verdict::Colliding => return Ok(false),
+                };
                 if l <= 2.0 * SEGMENT_CLEARANCE {
                     return Ok(false);
                 }
@@ -931,7 +935,7 @@ impl FreeTest {
         let mut best: Option<Nearest> = None;
         for i in 0..self.checks.len() {
             let threshold = best.map_or(cap, |b| b.distance.min(cap));
-            let (d, colliding, objects) = match self.query_class(scene, i, threshold, 1.0) {
+            let (d, colliding, objects) = match self.query_class(scene, i, threshold, (1.0, 0.0)) {
                 Ok(ClassDistance::Colliding { object_a, object_b }) => {
                     (0.0, true, Some((object_a, object_b)))
                 }
@@ -970,19 +974,21 @@ impl FreeTest {
 
     /// One check at the scene's current (staged) configuration: its bodies are placed first.
     fn query(&mut self, scene: &mut Scene<'_, '_, '_>, i: usize, threshold: Real) -> Verdict {
-        self.query_keep(scene, i, threshold, 1.0)
+        self.query_bound(scene, i, threshold, (1.0, 0.0))
     }
 
-    /// [`FreeTest::query`] to a relative tolerance: the bound is at least `keep ·` the distance
-    /// (or the threshold), which is all a verified segment's step needs.
-    fn query_keep(
+    /// [`FreeTest::query`] to a relative tolerance `(keep, floor)`
+    /// ([`subtree_lower_bound_warm`]): exact below `floor`, so a decision "distance above
+    /// `floor`" is unchanged, and above it a bound of at least `keep ·` the distance, which is
+    /// all a buffer or a segment's step needs.
+    fn query_bound(
         &mut self,
         scene: &mut Scene<'_, '_, '_>,
         i: usize,
         threshold: Real,
-        keep: Real,
+        tolerance: (Real, Real),
     ) -> Verdict {
-        match self.query_class(scene, i, threshold, keep) {
+        match self.query_class(scene, i, threshold, tolerance) {
             Ok(ClassDistance::Colliding { .. }) => Verdict::Colliding,
             Ok(d) => Verdict::Bound(d.distance()),
             Err(_) => {
@@ -998,7 +1004,7 @@ impl FreeTest {
         scene: &mut Scene<'_, '_, '_>,
         i: usize,
         threshold: Real,
-        keep: Real,
+        tolerance: (Real, Real),
     ) -> Result<ClassDistance, GeometryError> {
         if let Err(e) = scene.place_for(&self.checks[i]) {
             // A body that cannot be placed is not verified free.
@@ -1010,11 +1016,11 @@ impl FreeTest {
         #[cfg(feature = "std")]
         if let Some(clock) = PROFILE_CLOCK.get() {
             let t0 = clock();
-            let r = self.query_placed(scene, i, threshold, keep);
+            let r = self.query_placed(scene, i, threshold, tolerance);
             self.stats.distance_ticks += clock().wrapping_sub(t0);
             return r;
         }
-        self.query_placed(scene, i, threshold, keep)
+        self.query_placed(scene, i, threshold, tolerance)
     }
 
     /// The hierarchical query of check `i`, its bodies placed.
@@ -1023,7 +1029,7 @@ impl FreeTest {
         scene: &Scene<'_, '_, '_>,
         i: usize,
         threshold: Real,
-        keep: Real,
+        (keep, floor): (Real, Real),
     ) -> Result<ClassDistance, GeometryError> {
         let obstacles = scene.obstacles();
         let robot = scene.robot_class();
@@ -1045,12 +1051,13 @@ impl FreeTest {
                 rb,
                 threshold,
                 keep,
+                floor,
                 h,
                 warm_obstacles,
             ),
-            (Check::SelfPair { .. }, Some((ra, rb))) if keep < 1.0 => {
-                subtree_lower_bound_warm(robot, ra, robot, rb, threshold, keep, h, warm_pairs)
-            }
+            (Check::SelfPair { .. }, Some((ra, rb))) if keep < 1.0 => subtree_lower_bound_warm(
+                robot, ra, robot, rb, threshold, keep, floor, h, warm_pairs,
+            ),
             (Check::Obstacles { .. }, Some((ra, rb))) => {
                 subtree_distance_warm(robot, ra, obstacles, rb, threshold, h, warm_obstacles)
             }

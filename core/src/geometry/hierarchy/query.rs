@@ -159,7 +159,7 @@ pub fn subtree_distance(
     threshold: Real,
     stats: &mut HierarchyStats,
 ) -> Result<ClassDistance, GeometryError> {
-    subtree_query(a, na, b, nb, threshold, 1.0, stats, &mut [])
+    subtree_query(a, na, b, nb, threshold, (1.0, 0.0), stats, &mut [])
 }
 
 /// One slot of a caller-owned warm-start cache ([`subtree_distance_warm`]): a leaf object pair
@@ -199,15 +199,17 @@ pub fn subtree_distance_warm(
     stats: &mut HierarchyStats,
     cache: &mut [WarmSlot],
 ) -> Result<ClassDistance, GeometryError> {
-    subtree_query(a, na, b, nb, threshold, 1.0, stats, cache)
+    subtree_query(a, na, b, nb, threshold, (1.0, 0.0), stats, cache)
 }
 
 /// [`subtree_distance_warm`] to a relative tolerance: the answer is `Colliding` or `AtLeast(d)`
-/// with `d` not above the true minimum `m` and `d ≥ min(threshold, keep·m)`, `keep` in `(0, 1]`
-/// (1 is the exact query, answered as a bound). Pairs that cannot come below `keep ·` the
-/// nearest distance found are not refined, which is where an exact query spends its time when
-/// the minimum is far below the threshold. Errors as [`subtree_distance_warm`], and
-/// [`GeometryError::NonFinite`] for a `keep` outside `(0, 1]`.
+/// with `d` not above the true minimum `m`, `d = m` when `m < floor`, and
+/// `d ≥ min(threshold, max(floor, keep·m))` otherwise; `keep` in `(0, 1]` (1 is the exact
+/// query, answered as a bound). So a decision `m > floor` is the exact query's, while pairs that
+/// cannot come below `keep ·` the nearest distance found are not refined, which is where an
+/// exact query spends its time when the minimum is far below the threshold. Errors as
+/// [`subtree_distance_warm`], and [`GeometryError::NonFinite`] for a `keep` outside `(0, 1]` or
+/// a NaN `floor`.
 #[allow(clippy::too_many_arguments)]
 pub fn subtree_lower_bound_warm(
     a: &Class<'_, '_>,
@@ -216,14 +218,15 @@ pub fn subtree_lower_bound_warm(
     nb: NodeId,
     threshold: Real,
     keep: Real,
+    floor: Real,
     stats: &mut HierarchyStats,
     cache: &mut [WarmSlot],
 ) -> Result<ClassDistance, GeometryError> {
-    if !(keep > 0.0 && keep <= 1.0) {
+    if !(keep > 0.0 && keep <= 1.0) || floor.is_nan() {
         return Err(GeometryError::NonFinite);
     }
     Ok(
-        match subtree_query(a, na, b, nb, threshold, keep, stats, cache)? {
+        match subtree_query(a, na, b, nb, threshold, (keep, floor), stats, cache)? {
             ClassDistance::Separated(n) => ClassDistance::AtLeast(n.distance),
             other => other,
         },
@@ -238,7 +241,7 @@ fn subtree_query(
     b: &Class<'_, '_>,
     nb: NodeId,
     threshold: Real,
-    keep: Real,
+    (keep, floor): (Real, Real),
     stats: &mut HierarchyStats,
     cache: &mut [WarmSlot],
 ) -> Result<ClassDistance, GeometryError> {
@@ -247,6 +250,7 @@ fn subtree_query(
     }
     let mut s = Search::new(threshold, cache)?;
     s.keep = keep;
+    s.floor = floor;
     s.run(a, na, b, nb, stats)?;
     Ok(s.answer())
 }
@@ -266,8 +270,10 @@ struct Search<'w> {
     /// The pruning bound: the threshold, then `keep ·` the best distance found.
     cut: Real,
     /// 1 for an exact query; below 1, pairs that cannot undercut `keep ·` the best distance
-    /// found are pruned and the answer is a lower bound ([`subtree_lower_bound_warm`]).
+    /// found (nor `floor`) are pruned and the answer is a lower bound
+    /// ([`subtree_lower_bound_warm`]).
     keep: Real,
+    floor: Real,
     /// The smallest lower bound of everything pruned (the `AtLeast` answer).
     pruned: Real,
     nearest: Option<ClassNearest>,
@@ -285,6 +291,7 @@ impl<'w> Search<'w> {
             best: threshold,
             cut: threshold,
             keep: 1.0,
+            floor: 0.0,
             pruned: Real::INFINITY,
             nearest: None,
             colliding: None,
@@ -464,7 +471,14 @@ impl<'w> Search<'w> {
             }
             Bounded::Exact(Separation::Separated(c)) if c.distance < self.best => {
                 self.best = c.distance;
-                self.cut = self.keep * c.distance;
+                // Below `floor` the query stays exact; above it, `keep` of the best is enough.
+                let exact = if self.floor < c.distance {
+                    self.floor
+                } else {
+                    c.distance
+                };
+                let tolerant = self.keep * c.distance;
+                self.cut = if tolerant > exact { tolerant } else { exact };
                 self.nearest = Some(ClassNearest {
                     distance: c.distance,
                     object_a: ia,

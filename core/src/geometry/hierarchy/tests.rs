@@ -278,18 +278,36 @@ fn lower_bounds_hold_to_their_tolerance() {
         let (ra, rb) = (a.root().unwrap(), b.root().unwrap());
         for keep in [1.0, 0.8, 0.5] {
             let threshold = rng.random_range(0.0..3.0);
+            let floor = if rng.random_bool(0.5) {
+                0.0
+            } else {
+                rng.random_range(0.0..threshold)
+            };
             let mut stats = HierarchyStats::default();
-            let got =
-                subtree_lower_bound_warm(&a, ra, &b, rb, threshold, keep, &mut stats, &mut [])
-                    .unwrap();
+            let got = subtree_lower_bound_warm(
+                &a,
+                ra,
+                &b,
+                rb,
+                threshold,
+                keep,
+                floor,
+                &mut stats,
+                &mut [],
+            )
+            .unwrap();
             let mut exact = HierarchyStats::default();
             subtree_distance(&a, ra, &b, rb, threshold, &mut exact).unwrap();
             match (got, reference) {
                 (ClassDistance::Colliding { .. }, None) => {}
                 (ClassDistance::AtLeast(lb), Some(m)) => {
                     assert!(lb <= m + TOL, "bound {lb} above the minimum {m}");
-                    let floor = threshold.min(keep * m);
-                    assert!(lb >= floor - TOL, "bound {lb} below {floor} (keep {keep})");
+                    if m < floor {
+                        assert!((lb - m).abs() <= TOL, "{lb} not exact ({m} below {floor})");
+                    } else {
+                        let least = threshold.min(floor.max(keep * m));
+                        assert!(lb >= least - TOL, "bound {lb} below {least} (keep {keep})");
+                    }
                     separated += usize::from(m < threshold);
                 }
                 (got, r) => panic!("brute {r:?}, tolerant {got:?}"),
@@ -310,8 +328,8 @@ fn lower_bounds_hold_to_their_tolerance() {
     );
     let c = Class::new(&mut oa, &mut na).unwrap();
     let r = c.root().unwrap();
-    for keep in [0.0, 1.5, Real::NAN] {
-        let e = subtree_lower_bound_warm(&c, r, &c, r, 1.0, keep, &mut stats, &mut []);
+    for (keep, floor) in [(0.0, 0.0), (1.5, 0.0), (Real::NAN, 0.0), (0.8, Real::NAN)] {
+        let e = subtree_lower_bound_warm(&c, r, &c, r, 1.0, keep, floor, &mut stats, &mut []);
         assert_eq!(e, Err(GeometryError::NonFinite));
     }
 }
