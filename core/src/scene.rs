@@ -15,8 +15,9 @@
 //! The base never moves, so base–obstacle contact does not depend on the configuration and is
 //! not checked (a cell whose obstacles overlap the robot base is the caller's modelling choice).
 //!
-//! Storage: the robot's objects and tree nodes live in a [`RobotParts`] the caller keeps (on the
-//! stack: it is a fixed-capacity value), the obstacle class is borrowed.
+//! Storage: the robot's objects and tree nodes live in a [`RobotParts`] the caller keeps (a
+//! fixed-capacity value built in place: a `static`, a `Box` or a generous stack), the obstacle
+//! class is borrowed.
 
 use crate::discretization::Reach;
 use crate::geometry::hierarchy::{Class, Node, Object, nodes_needed};
@@ -86,8 +87,14 @@ impl core::error::Error for SceneError {}
 
 /// Fixed-capacity storage for the robot's collision class: its objects and tree nodes
 /// (`608·MAX_ROBOT_PARTS − 56` = 155,592 bytes on a 64-bit target with `alloc`, a 480-byte
-/// object and two 64-byte nodes per part: keep it in a `static`, a `Box` or on a generous
-/// stack).
+/// object and two 64-byte nodes per part; 35,784 bytes on `thumbv7em` without `alloc`).
+///
+/// Build it in place: [`RobotParts::empty`] is a `const fn` (a `static`, or a `Box` the
+/// compiler fills in place) and [`RobotParts::fill`] writes the robot's objects into it one at
+/// a time, so neither needs a stack frame larger than one object (measured on a Cortex-M4 at
+/// opt-level 3 by `examples_embedded/run.sh`: see the README's embedded section). The same
+/// storage can be filled again for the next scene. [`RobotParts::new`] returns the value and
+/// needs a frame of the value's size (and the caller's copy).
 #[derive(Debug)]
 pub struct RobotParts<'r> {
     objects: heapless::Vec<Object<'r>, MAX_ROBOT_PARTS>,
@@ -95,10 +102,21 @@ pub struct RobotParts<'r> {
 }
 
 impl<'r> RobotParts<'r> {
-    /// One object per part of every body of `robot` (base, links, tool), grouped by body index.
-    pub fn new(robot: &'r Robot<'r>) -> Result<Self, SceneError> {
+    /// Storage without objects (fill it with [`RobotParts::fill`]); `const`, so it can
+    /// initialise a `static`.
+    pub const fn empty() -> Self {
+        RobotParts {
+            objects: heapless::Vec::new(),
+            nodes: [Node::EMPTY; nodes_needed(MAX_ROBOT_PARTS)],
+        }
+    }
+
+    /// Replaces the objects by one per part of every body of `robot` (base, links, tool),
+    /// grouped by body index, in place. On an error the storage holds the parts before the
+    /// failing one (fill it again before use).
+    pub fn fill(&mut self, robot: &'r Robot<'r>) -> Result<(), SceneError> {
+        self.objects.clear();
         let g = robot.geometry();
-        let mut objects = heapless::Vec::new();
         for b in 0..g.body_count() {
             let Some(body) = g.body(b) else { continue };
             for part in body.parts.iter() {
@@ -109,13 +127,29 @@ impl<'r> RobotParts<'r> {
                     let (cap, pose) = part.capsule_shape()?;
                     o = o.with_coarse(Shape::Capsule(cap), pose);
                 }
-                objects.push(o).map_err(|_| SceneError::TooManyParts)?;
+                self.objects.push(o).map_err(|_| SceneError::TooManyParts)?;
             }
         }
-        Ok(RobotParts {
-            objects,
-            nodes: [Node::EMPTY; nodes_needed(MAX_ROBOT_PARTS)],
-        })
+        Ok(())
+    }
+
+    /// One object per part of every body of `robot` (base, links, tool), grouped by body index:
+    /// [`RobotParts::empty`] then [`RobotParts::fill`], returned by value (a stack frame of
+    /// the value's size; prefer those two where stack is short).
+    pub fn new(robot: &'r Robot<'r>) -> Result<Self, SceneError> {
+        let mut parts = RobotParts::empty();
+        parts.fill(robot)?;
+        Ok(parts)
+    }
+
+    /// The number of objects (robot parts) held.
+    pub fn len(&self) -> usize {
+        self.objects.len()
+    }
+
+    /// True when no object is held.
+    pub fn is_empty(&self) -> bool {
+        self.objects.is_empty()
     }
 }
 
