@@ -150,6 +150,51 @@ impl Part<'_> {
         self.capsule.to_shape()
     }
 
+    /// True when `other` is the same part bit for bit (every coordinate's bits equal, however
+    /// the vertices are stored): a cached result for one part holds for the other.
+    pub fn bit_eq(&self, other: &Part<'_>) -> bool {
+        let iso = |a: &Iso3, b: &Iso3| {
+            let (p, q) = (a.rotation.coords, b.rotation.coords);
+            let (s, t) = (a.translation.vector, b.translation.vector);
+            bits(p.iter(), q.iter()) && bits(s.iter(), t.iter())
+        };
+        let pt = |a: &Point3, b: &Point3| bits(a.coords.iter(), b.coords.iter());
+        let geometry = match (&self.geometry, &other.geometry) {
+            (PartGeometry::Convex(a), PartGeometry::Convex(b)) => {
+                a.len() == b.len() && a.iter().zip(b.iter()).all(|(p, q)| pt(p, q))
+            }
+            (PartGeometry::Cuboid(a), PartGeometry::Cuboid(b)) => bits(a.iter(), b.iter()),
+            (PartGeometry::Sphere(a), PartGeometry::Sphere(b)) => a.to_bits() == b.to_bits(),
+            (
+                PartGeometry::Cylinder {
+                    half_length: h,
+                    radius: r,
+                },
+                PartGeometry::Cylinder {
+                    half_length: g,
+                    radius: q,
+                },
+            )
+            | (
+                PartGeometry::Capsule {
+                    half_length: h,
+                    radius: r,
+                },
+                PartGeometry::Capsule {
+                    half_length: g,
+                    radius: q,
+                },
+            ) => h.to_bits() == g.to_bits() && r.to_bits() == q.to_bits(),
+            _ => false,
+        };
+        let (c, d) = (&self.capsule, &other.capsule);
+        geometry
+            && iso(&self.pose, &other.pose)
+            && pt(&c.a, &d.a)
+            && pt(&c.b, &d.b)
+            && c.radius.to_bits() == d.radius.to_bits()
+    }
+
     /// The number of vertices of a polyhedral part (0 for primitives).
     pub fn vertex_count(&self) -> usize {
         match &self.geometry {
@@ -197,6 +242,17 @@ pub struct Tool<'a> {
 }
 
 impl Tool<'_> {
+    /// True when `other` is the same tool bit for bit: the same parts ([`Part::bit_eq`]) in
+    /// the same order and the same TCP.
+    pub fn bit_eq(&self, other: &Tool<'_>) -> bool {
+        let (a, b) = (&self.geometry.parts, &other.geometry.parts);
+        let (s, t) = (&self.tcp, &other.tcp);
+        a.len() == b.len()
+            && a.iter().zip(b.iter()).all(|(p, q)| p.bit_eq(q))
+            && bits(s.rotation.coords.iter(), t.rotation.coords.iter())
+            && bits(s.translation.vector.iter(), t.translation.vector.iter())
+    }
+
     /// No tool: no geometry, TCP at the flange.
     pub fn none() -> Tool<'static> {
         Tool {
@@ -213,6 +269,11 @@ impl Tool<'_> {
             .outer_radius()
             .max(self.tcp.translation.vector.norm())
     }
+}
+
+/// True when the two sequences have the same length and the same bits.
+fn bits<'x>(a: impl Iterator<Item = &'x Real>, b: impl Iterator<Item = &'x Real>) -> bool {
+    a.map(|x| x.to_bits()).eq(b.map(|y| y.to_bits()))
 }
 
 /// Two bodies whose distance is checked on-line (indices as in the module doc, `0 < 1`).

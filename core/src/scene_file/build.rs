@@ -505,6 +505,16 @@ fn dress(d: &SceneDescription, plain: Robot<'static>) -> Result<Robot<'static>, 
         tcp: flange * d.tool.tcp,
     };
     let arm_pairs: Vec<[u8; 2]> = g.self_collision.iter().copied().collect();
+    // A built-in model's default tool carries its pairs, decided ahead by the same sampling
+    // (`builtin::default_tool`, checked by a test): no sampling at start-up.
+    if let RobotSpec::Builtin(m) = &d.robot
+        && let Some(t) = builtin::default_tool(*m)
+        && t.pairs.starts_with(&arm_pairs)
+        && t.tool.bit_eq(&tool)
+    {
+        let geometry = builtin::with_tool(g, tool, Slice::Borrowed(t.pairs));
+        return Robot::new(chain, geometry).map_err(|e| robot_err(e.to_string()));
+    }
     let with_tool = builtin::with_tool(g, tool.clone(), Slice::from(arm_pairs.clone()));
     let trial = Robot::new(chain, with_tool).map_err(|e| robot_err(e.to_string()))?;
     // Tool–arm pairs by sampling (adjacent and always-touching pairs drop out); the arm's own
