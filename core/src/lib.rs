@@ -10,7 +10,10 @@
 //!   that storage; nothing grows behind the caller's back.
 //! - **Exact or conservative, never wrong.** A distance is exact to ~1e-10 relative, or the query
 //!   says it could not decide ([`geometry::GeometryError::NoConvergence`]); a collision is never reported as free.
-//! - **Deterministic.** All math goes through `libm`, so results are bit-identical on every target.
+//! - **Deterministic.** All math goes through `libm`, and `min`/`max` through explicit forms
+//!   ([`math::MinMax`]: the sign of a `±0` tie is specified), so results are bit-identical on
+//!   every target (checked on a Cortex-M4 and a Cortex-M7 under QEMU by
+//!   `examples_embedded/run.sh`).
 //!
 //! ## The data path
 //! [`geometry`] holds the shapes ([`geometry::Shape`]), their bounding boxes
