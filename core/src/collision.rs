@@ -240,21 +240,23 @@ enum Verdict {
 }
 
 impl FreeTest {
-    /// The free test of `scene` for grid steps `steps` (`Δq`, one per joint).
+    /// The free test of `scene` for grid steps `steps` (`Δq`, one per joint):
+    /// [`FreeTest::empty`] then [`FreeTest::fill`], returned by value (a stack frame of about
+    /// twice the value's size, 33 KB on `thumbv7em`; prefer those two where stack is short).
     pub fn new(
         scene: &Scene<'_, '_, '_>,
         steps: &[Real],
         options: FreeTestOptions,
     ) -> Result<FreeTest, SceneError> {
-        let n = scene.dof();
-        if steps.len() != n
-            || steps.iter().any(|s| !s.is_finite() || *s <= 0.0)
-            || !(options.buffer_steps.is_finite() && options.buffer_steps >= 0.0)
-        {
-            return Err(SceneError::BadConfiguration);
-        }
-        let mut t = FreeTest {
-            dof: n,
+        let mut t = FreeTest::empty();
+        t.fill(scene, steps, options)?;
+        Ok(t)
+    }
+
+    /// A free test without checks, to [`FreeTest::fill`] in place.
+    pub fn empty() -> FreeTest {
+        FreeTest {
+            dof: 0,
             checks: heapless::Vec::new(),
             coeff: heapless::Vec::new(),
             inv_step_motion: heapless::Vec::new(),
@@ -262,10 +264,38 @@ impl FreeTest {
             threshold: heapless::Vec::new(),
             order: heapless::Vec::new(),
             roots: heapless::Vec::new(),
-            options,
+            options: FreeTestOptions::default(),
             warm: [WarmSlot::EMPTY; WARM_SLOTS],
             stats: CollisionStats::default(),
-        };
+        }
+    }
+
+    /// Makes this the free test [`FreeTest::new`] would return, in place (checks, bounds,
+    /// order, empty warm starts, zero statistics): no frame of the value's size.
+    pub fn fill(
+        &mut self,
+        scene: &Scene<'_, '_, '_>,
+        steps: &[Real],
+        options: FreeTestOptions,
+    ) -> Result<(), SceneError> {
+        let n = scene.dof();
+        if steps.len() != n
+            || steps.iter().any(|s| !s.is_finite() || *s <= 0.0)
+            || !(options.buffer_steps.is_finite() && options.buffer_steps >= 0.0)
+        {
+            return Err(SceneError::BadConfiguration);
+        }
+        let t = self;
+        t.dof = n;
+        t.checks.clear();
+        t.coeff.clear();
+        t.inv_step_motion.clear();
+        t.free_bound.clear();
+        t.threshold.clear();
+        t.roots.clear();
+        t.options = options;
+        t.warm.fill(WarmSlot::EMPTY);
+        t.stats = CollisionStats::default();
         for c in scene.checks() {
             let k = scene.motion_coefficients(c);
             // Δd_i = Σ_j c_{j,i}·φ_j with φ = 0.5·Δq (section 2.4, all joints at once).
@@ -299,7 +329,7 @@ impl FreeTest {
             let _ = t.roots.push(roots);
         }
         t.order = initial_order(&t.checks, n, options.paper_order);
-        Ok(t)
+        Ok(())
     }
 
     /// The number of checks (length of a node's distance buffer).

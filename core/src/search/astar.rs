@@ -103,9 +103,28 @@ struct Run {
 /// [`PlanOptions::deadline`] is asked at the same points, before the callback.
 ///
 /// Errors are what the caller must fix ([`PlanError`]); every search outcome, including a full
-/// block, is a [`Plan`] with a [`Status`]. No heap allocation.
+/// block, is a [`Plan`] with a [`Status`]. No heap allocation. The free test (33 KB on
+/// `thumbv7em`) is on this function's stack; [`plan_with`] takes it from the caller.
 pub fn plan<'m>(
     scene: &mut Scene<'_, '_, '_>,
+    disc: &Discretization,
+    starts: &[Joints],
+    goals: &[Joints],
+    options: &PlanOptions,
+    memory: &'m mut [u64],
+    cancel: Option<&mut dyn FnMut() -> bool>,
+) -> Result<Plan<'m>, PlanError> {
+    let mut ft = FreeTest::empty();
+    plan_with(scene, &mut ft, disc, starts, goals, options, memory, cancel)
+}
+
+/// [`plan`] with the free test in the caller's storage `ft`, which is refilled first
+/// ([`FreeTest::fill`]), so the result is the same bit for bit; afterwards it holds the
+/// search's free test (warm starts, statistics).
+#[allow(clippy::too_many_arguments)]
+pub fn plan_with<'m>(
+    scene: &mut Scene<'_, '_, '_>,
+    ft: &mut FreeTest,
     disc: &Discretization,
     starts: &[Joints],
     goals: &[Joints],
@@ -134,7 +153,7 @@ pub fn plan<'m>(
             validate(&grid, q, mk(i as u8))?;
         }
     }
-    let mut ft = FreeTest::new(scene, &disc.steps()[..n], options.free_test)?;
+    ft.fill(scene, &disc.steps()[..n], options.free_test)?;
     let m = ft.check_count();
     let mut buf = [0.0f32; MAX_CHECKS];
 
@@ -149,7 +168,7 @@ pub fn plan<'m>(
                 Terminal::Goal(i as u8)
             };
             (snapped[d][i], tight_root[d][i]) =
-                snap(scene, &mut ft, &grid, q, t, options.tight, &mut buf[..m])?;
+                snap(scene, ft, &grid, q, t, options.tight, &mut buf[..m])?;
         }
     }
     let mut stats = PlanStats {
@@ -176,7 +195,7 @@ pub fn plan<'m>(
     // path (no grid node at all). The cancel callback is asked once before it.
     let stop = options.direct && (out_of_time(options) || cancel.as_mut().is_some_and(|c| c()));
     let pair = if options.direct && !stop {
-        direct(scene, &mut ft, starts, goals, &mut stats)?
+        direct(scene, ft, starts, goals, &mut stats)?
     } else {
         None
     };
@@ -231,12 +250,12 @@ pub fn plan<'m>(
     };
     let max_step = u32::from(options.max_step.max(1));
     let mut run =
-        Search::new(scene, &mut ft, &cx, &mut *memory, max_step, &mut stats).run(&mut cancel)?;
+        Search::new(scene, ft, &cx, &mut *memory, max_step, &mut stats).run(&mut cancel)?;
     if run.status == Status::NoPath && max_step > 1 {
         // Long steps skip grid nodes, so their exhaustion proves nothing: search again with
         // the paper's unit steps, whose exhaustion is the proof that no path exists.
         stats.unit_rerun = true;
-        run = Search::new(scene, &mut ft, &cx, &mut *memory, 1, &mut stats).run(&mut cancel)?;
+        run = Search::new(scene, ft, &cx, &mut *memory, 1, &mut stats).run(&mut cancel)?;
     }
     stats.collision = ft.stats;
     let arena = Arena::restore(memory, n, m, run.saved);

@@ -128,7 +128,7 @@ mod tight;
 mod via;
 
 pub use arena::GridNode;
-pub use astar::{MAX_DIRECT, plan};
+pub use astar::{MAX_DIRECT, plan, plan_with};
 pub use smooth::{path_length, shortcut, tighten};
 
 use crate::collision::{CollisionStats, FreeTestOptions};
