@@ -12,9 +12,7 @@ use mgp_core::math::{Iso3, Real, Rot3, Vec3};
 use mgp_core::models::Model;
 use mgp_core::robot::{Robot, builtin};
 use mgp_core::scene::{RobotParts, Scene};
-use mgp_core::search::{
-    MAX_TERMINALS, OpenLists, PlanOptions, SearchMode, Status, plan, shortcut, tighten,
-};
+use mgp_core::search::{OpenLists, PlanOptions, SearchMode, Status, plan_with, shortcut, tighten};
 
 /// The scene file's angle unit: degrees (`x * (π / 180)`, as the reader converts).
 const DEG: Real = core::f64::consts::PI / 180.0;
@@ -31,11 +29,11 @@ pub enum Entry {
     PartsFill,
     /// `Scene::new`.
     SceneNew,
-    /// `FreeTest::new`.
-    FreeTestNew,
+    /// `FreeTest::fill` (a fresh free test in the caller's storage).
+    FreeTestFill,
     /// `Arm::ik` of a pose goal and the clearance of its solutions.
     PoseGoal,
-    /// `search::plan` and `Plan::path`.
+    /// `search::plan_with` and `Plan::path`.
     Plan,
     /// `search::shortcut` then `search::tighten`.
     Smooth,
@@ -51,7 +49,7 @@ impl Entry {
         Entry::Cell,
         Entry::PartsFill,
         Entry::SceneNew,
-        Entry::FreeTestNew,
+        Entry::FreeTestFill,
         Entry::PoseGoal,
         Entry::Plan,
         Entry::Smooth,
@@ -64,9 +62,9 @@ impl Entry {
             Entry::Cell => "cell (robot, obstacles, discretization)",
             Entry::PartsFill => "RobotParts::fill",
             Entry::SceneNew => "Scene::new",
-            Entry::FreeTestNew => "FreeTest::new",
+            Entry::FreeTestFill => "FreeTest::fill",
             Entry::PoseGoal => "pose goal (Arm::ik, FreeTest::clearance)",
-            Entry::Plan => "search::plan + Plan::path",
+            Entry::Plan => "search::plan_with + Plan::path",
             Entry::Smooth => "search::shortcut + tighten",
             Entry::Sampling => "builtin::decide_tool_pairs (sampling, custom tools)",
         }
@@ -81,7 +79,8 @@ pub trait Board {
     fn measure<R>(&mut self, e: Entry, f: impl FnOnce() -> R) -> R;
 }
 
-/// Caller memory: the search block, the path buffers and the robot's collision storage.
+/// Caller memory: the search block, the path buffers, the robot's collision storage and the
+/// free test.
 pub struct Memory<'m, 'r> {
     /// The planner's block (`search::plan`'s `memory`).
     pub block: &'m mut [u64],
@@ -91,7 +90,12 @@ pub struct Memory<'m, 'r> {
     pub smoothed: &'m mut [Joints],
     /// The robot's objects and tree nodes, filled in place for every scene.
     pub parts: &'m mut RobotParts<'r>,
+    /// The free test, filled in place for every scene.
+    pub test: &'m mut FreeTest,
 }
+
+/// Room for the IK solutions of a pose goal (at most 8 without `all_turns`).
+const MAX_IK: usize = 8;
 
 /// A task: start and goal (joint values or a TCP pose), in the scene file's degrees.
 struct Task {
@@ -194,6 +198,7 @@ pub fn run<'r>(
         path,
         smoothed,
         parts,
+        test,
     } = mem;
     let (mut objects, disc) = board.measure(Entry::Cell, || {
         let disc =
@@ -225,25 +230,25 @@ pub fn run<'r>(
         ..PlanOptions::default()
     };
 
-    // One scene per use, as the scene-file planner builds one per task.
+    // One scene and free test per use, as the scene-file planner builds them per task.
     macro_rules! with_scene {
-        (|$scene:ident, $test:ident| $body:expr) => {{
+        (|$scene:ident| $body:expr) => {{
             board
                 .measure(Entry::PartsFill, || parts.fill(robot))
                 .map_err(|_| "parts")?;
             let mut $scene = board
                 .measure(Entry::SceneNew, || Scene::new(robot, parts, &cell))
                 .map_err(|_| "scene")?;
-            let mut $test = board
-                .measure(Entry::FreeTestNew, || {
-                    FreeTest::new(&$scene, disc.steps(), options.free_test)
+            board
+                .measure(Entry::FreeTestFill, || {
+                    test.fill(&$scene, disc.steps(), options.free_test)
                 })
                 .map_err(|_| "free test")?;
             $body
         }};
     }
 
-    let mut goals = [[Joints::zeros(6); MAX_TERMINALS]; 3];
+    let mut goals = [[Joints::zeros(6); MAX_IK]; 3];
     let mut goal_count = [0usize; 3];
     // Pose goals: every IK solution within the limits that is clear of collision.
     for (i, t) in TASKS.iter().enumerate() {
@@ -257,7 +262,7 @@ pub fn run<'r>(
     }
     let pose_goals = TASKS.iter().any(|t| matches!(t.goal, Goal::Pose { .. }));
     if pose_goals {
-        with_scene!(|scene, test| {
+        with_scene!(|scene| {
             for (i, t) in TASKS.iter().enumerate() {
                 let Goal::Pose { xyz, rpy } = &t.goal else {
                     continue;
@@ -268,7 +273,7 @@ pub fn run<'r>(
                         .with_base(*robot.chain().base())
                         .and_then(|a| a.with_tool(*robot.chain().tool()))
                         .map_err(|_| "arm")?;
-                    let mut out = [Joints::zeros(6); MAX_TERMINALS];
+                    let mut out = [Joints::zeros(6); MAX_IK];
                     let opts = IkOptions {
                         reference: Some(joints(robot, &t.start)),
                         all_turns: false,
@@ -302,10 +307,12 @@ pub fn run<'r>(
     for (i, t) in TASKS.iter().enumerate() {
         let start = [joints(robot, &t.start)];
         let goals = &goals[i][..goal_count[i]];
-        with_scene!(|scene, test| {
+        with_scene!(|scene| {
             let planned = board.measure(Entry::Plan, || {
-                let p = plan(&mut scene, &disc, &start, goals, &options, block, None)
-                    .map_err(|_| "plan")?;
+                let p = plan_with(
+                    &mut scene, test, &disc, &start, goals, &options, block, None,
+                )
+                .map_err(|_| "plan")?;
                 if p.path_len() > path.len() {
                     return Err("path buffer too short");
                 }
@@ -321,9 +328,15 @@ pub fn run<'r>(
                 return Err("smoothed buffer too short");
             }
             smoothed[..len].copy_from_slice(&path[..len]);
+            // Smoothing starts from a fresh free test, as in the scene-file planner.
+            board
+                .measure(Entry::FreeTestFill, || {
+                    test.fill(&scene, disc.steps(), options.free_test)
+                })
+                .map_err(|_| "free test")?;
             let m = board.measure(Entry::Smooth, || {
-                let m = shortcut(&mut scene, &mut test, &mut smoothed[..len], SHORTCUT_CHECKS)?;
-                tighten(&mut scene, &mut test, &mut smoothed[..m], SHORTCUT_CHECKS)
+                let m = shortcut(&mut scene, test, &mut smoothed[..len], SHORTCUT_CHECKS)?;
+                tighten(&mut scene, test, &mut smoothed[..m], SHORTCUT_CHECKS)
             });
             let m = m.map_err(|_| "smooth")?;
             board.line(format_args!(

@@ -14,6 +14,7 @@
 
 mod cell;
 
+use mgp_core::collision::FreeTest;
 use mgp_core::kinematics::Joints;
 use mgp_core::scene::RobotParts;
 
@@ -52,6 +53,8 @@ mod firmware {
     static PARTS: Static<MaybeUninit<RobotParts<'static>>> =
         Static(UnsafeCell::new(MaybeUninit::zeroed()));
     static ROBOT: Static<Option<mgp_core::robot::Robot<'static>>> = Static(UnsafeCell::new(None));
+    /// The free test (33 KB), made once and filled in place for every scene.
+    static TEST: Static<MaybeUninit<FreeTest>> = Static(UnsafeCell::new(MaybeUninit::uninit()));
 
     /// SysTick wraps (every 2^24 ticks).
     static WRAPS: AtomicU32 = AtomicU32::new(0);
@@ -124,6 +127,10 @@ mod firmware {
     struct Qemu {
         out: hio::HostStream,
         figures: [Figure; Entry::ALL.len()],
+        /// The top of the stack (the reset value of the stack pointer).
+        top: usize,
+        /// The deepest stack seen in any entry, from the top.
+        peak: usize,
     }
 
     impl Board for Qemu {
@@ -145,6 +152,7 @@ mod firmware {
             fig.calls += 1;
             fig.insns += t * INSNS_PER_TICK;
             fig.stack = fig.stack.max(sp - low);
+            self.peak = self.peak.max(self.top - low);
             r
         }
     }
@@ -159,6 +167,7 @@ mod firmware {
         static __edata: u32;
         static __sbss: u32;
         static __ebss: u32;
+        static _stack_start: u32;
     }
 
     #[entry]
@@ -176,12 +185,15 @@ mod firmware {
         let mut board = Qemu {
             out,
             figures: [Figure::default(); Entry::ALL.len()],
+            top: (&raw const _stack_start) as usize,
+            peak: 0,
         };
         let t0 = ticks();
         // SAFETY: each static is borrowed once, here, for the rest of the program.
-        let (robot, parts, block, path, smoothed) = unsafe {
+        let (robot, test, parts, block, path, smoothed) = unsafe {
             (
                 &mut *ROBOT.0.get(),
+                &mut *TEST.0.get(),
                 (*PARTS.0.get()).assume_init_mut(),
                 &mut *BLOCK.0.get(),
                 (*PATH.0.get()).assume_init_mut(),
@@ -193,11 +205,13 @@ mod firmware {
             Ok(r) => robot.insert(r),
             Err(e) => fail(&mut board, e),
         };
+        let test = board.measure(Entry::Cell, || empty_test(test));
         let mem = Memory {
             block: &mut block[..],
             path: &mut path[..],
             smoothed: &mut smoothed[..],
             parts,
+            test,
         };
         let r = cell::run(&mut board, robot, mem);
         let total = (ticks() - t0) * INSNS_PER_TICK;
@@ -244,15 +258,16 @@ mod firmware {
         let startup = f[Entry::Cell as usize].insns
             + f[Entry::PartsFill as usize].first_insns
             + f[Entry::SceneNew as usize].first_insns
-            + f[Entry::FreeTestNew as usize].first_insns;
+            + f[Entry::FreeTestFill as usize].first_insns;
         board.line(format_args!(
             "# start-up {startup} instructions (robot, cell, discretization, first scene and free test)"
         ));
         board.line(format_args!("# total {total} instructions"));
-        let mut peak = 0;
         for e in Entry::ALL {
             let x = f[e as usize];
-            peak = peak.max(x.stack);
+            if x.calls == 0 {
+                continue;
+            }
             board.line(format_args!(
                 "# entry {}: stack {} B, {} calls, {} instructions (first {})",
                 e.name(),
@@ -262,9 +277,18 @@ mod firmware {
                 x.first_insns
             ));
         }
-        board.line(format_args!("# peak stack {peak} B"));
+        let peak = board.peak;
+        board.line(format_args!(
+            "# peak stack {peak} B (the whole program, from the top of RAM)"
+        ));
         debug::exit(debug::EXIT_SUCCESS);
         loop {}
+    }
+
+    /// An empty free test in `slot` (out of line: its temporaries stay out of `main`'s frame).
+    #[inline(never)]
+    fn empty_test(slot: &'static mut MaybeUninit<FreeTest>) -> &'static mut FreeTest {
+        slot.write(FreeTest::empty())
     }
 
     fn fail(board: &mut Qemu, e: &str) -> ! {
@@ -303,11 +327,13 @@ fn main() -> std::process::ExitCode {
         let mut block = vec![0u64; BLOCK_WORDS];
         let mut path = vec![Joints::zeros(6); PATH_LEN];
         let mut smoothed = vec![Joints::zeros(6); PATH_LEN];
+        let mut test = Box::new(FreeTest::empty());
         let mem = Memory {
             block: &mut block,
             path: &mut path,
             smoothed: &mut smoothed,
             parts: &mut parts,
+            test: &mut test,
         };
         let (found, used) = cell::run(&mut Host, &robot, mem)?;
         println!("# found {found} of 3");
