@@ -75,7 +75,7 @@ echo "$same of $tasks tasks bit-identical (host x86-64, Cortex-M4, Cortex-M7)"
 echo "Cortex-M4 (mps2-an386), opt-level 3:"
 grep '^#' "$OUT/m4.out" | sed 's/^# /  /'
 echo "Cortex-M7 (mps2-an500), opt-level 3, target-cpu=cortex-m7:"
-grep -E '^# (flash|peak stack|start-up|total)' "$OUT/m7.out" | sed 's/^# /  /'
+grep -E '^# (flash|peak stack|start-up|total|entry search::plan)' "$OUT/m7.out" | sed 's/^# /  /'
 size=$(command -v arm-none-eabi-size || true)
 [ -n "$size" ] && "$size" "target/$TARGET/release/mgp-embedded"
 if [ "$same" != "$tasks" ] || [ "$tasks" = 0 ]; then

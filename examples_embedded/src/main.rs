@@ -6,7 +6,8 @@
 //! then the figures (lines starting with `#`): per entry point the peak stack (measured by
 //! painting the stack before the call and finding the lowest word overwritten) and the
 //! instructions (QEMU's `-icount shift=0` makes one instruction one nanosecond of virtual
-//! time, which the SysTick counts at the boards' 25 MHz: 40 instructions a tick). Built for
+//! time, which the SysTick counts; the instructions per tick are calibrated on a loop of known
+//! length, 40 at the boards' 25 MHz). Built for
 //! the host it prints the same configuration lines; `run.sh` compares the two.
 
 #![cfg_attr(target_os = "none", no_std)]
@@ -75,8 +76,29 @@ mod firmware {
         }
     }
 
-    /// Instructions per SysTick tick at `-icount shift=0` (1 ns each) and 25 MHz.
-    const INSNS_PER_TICK: u64 = 40;
+    /// Instructions per SysTick tick, calibrated at start ([`calibrate`]): 40 at
+    /// `-icount shift=0` (1 ns each) and the boards' 25 MHz.
+    static INSNS_PER_TICK: AtomicU32 = AtomicU32::new(40);
+
+    /// Times a loop of a known number of instructions (`subs`, `bne`: two per turn) and sets
+    /// [`INSNS_PER_TICK`] from it, so the counts hold whatever the board's SysTick clock.
+    fn calibrate() {
+        const TURNS: u32 = 1 << 21;
+        let t0 = ticks();
+        // SAFETY: a register countdown, no memory touched.
+        unsafe {
+            core::arch::asm!("1:", "subs {0}, {0}, #1", "bne 1b", inout(reg) TURNS => _,
+                options(nomem, nostack));
+        }
+        let t = (ticks() - t0).max(1);
+        let rate = (2 * u64::from(TURNS) + t / 2) / t;
+        INSNS_PER_TICK.store(rate as u32, Ordering::Relaxed);
+    }
+
+    /// Instructions in `t` ticks.
+    fn insns(t: u64) -> u64 {
+        t * u64::from(INSNS_PER_TICK.load(Ordering::Relaxed))
+    }
     /// The stack paint.
     const PAINT: u32 = 0x5AA5_C33C;
     /// How far below the current stack pointer the paint reaches.
@@ -147,10 +169,10 @@ mod firmware {
             let low = lowest_touched(lo, sp);
             let fig = &mut self.figures[e as usize];
             if fig.calls == 0 {
-                fig.first_insns = t * INSNS_PER_TICK;
+                fig.first_insns = insns(t);
             }
             fig.calls += 1;
-            fig.insns += t * INSNS_PER_TICK;
+            fig.insns += insns(t);
             fig.stack = fig.stack.max(sp - low);
             self.peak = self.peak.max(self.top - low);
             r
@@ -180,7 +202,9 @@ mod firmware {
         cp.SYST.enable_counter();
         let Ok(out) = hio::hstdout() else {
             debug::exit(debug::EXIT_FAILURE);
-            loop {}
+            loop {
+                cortex_m::asm::wfi();
+            }
         };
         let mut board = Qemu {
             out,
@@ -188,6 +212,7 @@ mod firmware {
             top: (&raw const _stack_start) as usize,
             peak: 0,
         };
+        calibrate();
         let t0 = ticks();
         // SAFETY: each static is borrowed once, here, for the rest of the program.
         let (robot, test, parts, block, path, smoothed) = unsafe {
@@ -214,7 +239,7 @@ mod firmware {
             test,
         };
         let r = cell::run(&mut board, robot, mem);
-        let total = (ticks() - t0) * INSNS_PER_TICK;
+        let total = insns(ticks() - t0);
         let (found, used) = match r {
             Ok(x) => x,
             Err(e) => fail(&mut board, e),
@@ -262,7 +287,10 @@ mod firmware {
         board.line(format_args!(
             "# start-up {startup} instructions (robot, cell, discretization, first scene and free test)"
         ));
-        board.line(format_args!("# total {total} instructions"));
+        board.line(format_args!(
+            "# total {total} instructions ({} per SysTick tick)",
+            INSNS_PER_TICK.load(Ordering::Relaxed)
+        ));
         for e in Entry::ALL {
             let x = f[e as usize];
             if x.calls == 0 {
@@ -282,7 +310,9 @@ mod firmware {
             "# peak stack {peak} B (the whole program, from the top of RAM)"
         ));
         debug::exit(debug::EXIT_SUCCESS);
-        loop {}
+        loop {
+            cortex_m::asm::wfi();
+        }
     }
 
     /// An empty free test in `slot` (out of line: its temporaries stay out of `main`'s frame).
@@ -294,7 +324,9 @@ mod firmware {
     fn fail(board: &mut Qemu, e: &str) -> ! {
         board.line(format_args!("error: {e}"));
         debug::exit(debug::EXIT_FAILURE);
-        loop {}
+        loop {
+            cortex_m::asm::wfi();
+        }
     }
 
     #[panic_handler]
@@ -303,7 +335,9 @@ mod firmware {
             let _ = writeln!(out, "panic: {info}");
         }
         debug::exit(debug::EXIT_FAILURE);
-        loop {}
+        loop {
+            cortex_m::asm::wfi();
+        }
     }
 }
 
