@@ -62,6 +62,7 @@ use crate::geometry::hierarchy::{
     subtree_distance_warm,
 };
 use crate::kinematics::MAX_DOF;
+use crate::math::MinMax;
 use crate::math::Real;
 use crate::robot::{MAX_BODIES, MAX_PAIRS};
 use crate::scene::{Check, Scene, SceneError};
@@ -301,9 +302,11 @@ impl FreeTest {
             // Δd_i = Σ_j c_{j,i}·φ_j with φ = 0.5·Δq (section 2.4, all joints at once).
             let dd: Real = match options.region {
                 FreeRegion::Box => (0..n).map(|j| k[j] * 0.5 * steps[j]).sum(),
-                FreeRegion::Cross => (0..n).map(|j| k[j] * 0.5 * steps[j]).fold(0.0, Real::max),
+                FreeRegion::Cross => (0..n)
+                    .map(|j| k[j] * 0.5 * steps[j])
+                    .fold(0.0, Real::det_max),
             };
-            let one: Real = (0..n).map(|j| k[j] * steps[j]).fold(0.0, Real::max);
+            let one: Real = (0..n).map(|j| k[j] * steps[j]).fold(0.0, Real::det_max);
             // The capacities match Scene's, so these pushes cannot fail.
             let _ = t.checks.push(*c);
             let _ = t.coeff.push(k);
@@ -495,7 +498,7 @@ impl FreeTest {
             }
             if per_step > 0.0 {
                 // Strict: D_i − k·c·Δq > Δd_i.
-                k = k.min(below(margin / per_step));
+                k = k.det_min(below(margin / per_step));
             }
         }
         if k < 0.0 { 0 } else { k as u32 }
@@ -524,7 +527,7 @@ impl FreeTest {
             for j in 0..n {
                 // inv = 0 for a joint that does not move the body: no limit.
                 if inv[j] > 0.0 {
-                    k[j] = k[j].min(margin * inv[j]);
+                    k[j] = k[j].det_min(margin * inv[j]);
                 }
             }
         }
@@ -598,8 +601,8 @@ impl FreeTest {
         let mut best = Real::INFINITY;
         for i in 0..self.checks.len() {
             self.stats.computed += 1;
-            match self.query(scene, i, threshold.min(best)) {
-                Verdict::Bound(d) => best = best.min(d),
+            match self.query(scene, i, threshold.det_min(best)) {
+                Verdict::Bound(d) => best = best.det_min(d),
                 Verdict::Colliding => return Ok(0.0),
             }
         }
@@ -631,7 +634,7 @@ impl FreeTest {
         let longest = (0..self.checks.len())
             .filter(|&i| !skip[i])
             .map(|i| self.motion(i, &delta[..n]))
-            .fold(0.0, Real::max);
+            .fold(0.0, Real::det_max);
         let probes = PROBE_T.len().min((longest / PROBE_SPACING) as usize);
         let mut q = [0.0; MAX_DOF];
         for &pt in &PROBE_T[..probes] {
@@ -717,7 +720,7 @@ impl FreeTest {
         for i in 0..m {
             full[i] = self.motion(i, &delta[..n]);
             let bound = |d: Option<&[f32]>| d.map_or(0.0, |d| d[i] as Real);
-            let end = bound(at_a).max(bound(at_b));
+            let end = bound(at_a).det_max(bound(at_b));
             if end - full[i] > 2.0 * SEGMENT_CLEARANCE {
                 known[i] = true;
                 // Beyond the end, so no sample computes it.
@@ -744,8 +747,8 @@ impl FreeTest {
             if lo >= 1.0 {
                 return Ok(true);
             }
-            let lo = lo.max(0.0);
-            let t = (lo + look).min(1.0);
+            let lo = lo.det_max(0.0);
+            let t = (lo + look).det_min(1.0);
             for j in 0..n {
                 q[j] = if t >= 1.0 { b[j] } else { a[j] + t * delta[j] };
             }
@@ -756,8 +759,8 @@ impl FreeTest {
                 if cov[i] > t {
                     continue;
                 }
-                let from = cov[i].max(0.0);
-                let need = full[i] * (1.0 - t).max(t - from).max(0.0);
+                let from = cov[i].det_max(0.0);
+                let need = full[i] * (1.0 - t).det_max(t - from).det_max(0.0);
                 self.stats.computed += 1;
                 let l = match self.query(scene, i, need + 2.0 * SEGMENT_CLEARANCE) {
                     Verdict::Bound(d) => d,
@@ -784,7 +787,7 @@ impl FreeTest {
                 }
             }
             if joined {
-                frac = (frac * 1.25).min(0.9);
+                frac = (frac * 1.25).det_min(0.9);
                 look = frac * rad[least(&cov[..m]).1];
             } else {
                 frac *= 0.5;
@@ -836,7 +839,7 @@ impl FreeTest {
         self.stats.placements += 1;
         let mut best: Option<Nearest> = None;
         for i in 0..self.checks.len() {
-            let threshold = best.map_or(cap, |b| b.distance.min(cap));
+            let threshold = best.map_or(cap, |b| b.distance.det_min(cap));
             let (d, colliding, objects) = match self.query_class(scene, i, threshold) {
                 Ok(ClassDistance::Colliding { object_a, object_b }) => {
                     (0.0, true, Some((object_a, object_b)))

@@ -54,6 +54,7 @@
 //! itself, `2·l_i·sin(Δq_i/2) = Δx_max`, which is exact for one joint.
 
 use crate::kinematics::{Chain, JointKind, KinematicsError, MAX_DOF};
+use crate::math::MinMax;
 use crate::math::{Real, Vec3};
 use core::f64::consts::PI;
 
@@ -97,7 +98,7 @@ impl Reach {
             return Err(KinematicsError::InvalidParameter);
         }
         let joints = chain.joints();
-        let r_tool = tool_radius.max(chain.tool().translation.vector.norm());
+        let r_tool = tool_radius.det_max(chain.tool().translation.vector.norm());
         // h[j]: distance of p_{j+1} from axis j; len[j]: bound on |p_{j+1} − p_j|.
         let mut h = [0.0; MAX_DOF];
         let mut len = [0.0; MAX_DOF];
@@ -117,7 +118,7 @@ impl Reach {
                 let (lo, hi) = (joints[j].min, joints[j].max);
                 let travel = (joints[j].sign * lo + joints[j].offset)
                     .abs()
-                    .max((joints[j].sign * hi + joints[j].offset).abs());
+                    .det_max((joints[j].sign * hi + joints[j].offset).abs());
                 if !travel.is_finite() {
                     return Err(KinematicsError::InvalidParameter);
                 }
@@ -136,7 +137,7 @@ impl Reach {
                 let rho = segment_radii.get(k).copied().unwrap_or(0.0);
                 let mut r = b + rho;
                 if k + 1 == n {
-                    r = r.max(b + r_tool);
+                    r = r.det_max(b + r_tool);
                     reach[j] = r;
                 }
                 coeff[j][k] = if prismatic[j] { 1.0 } else { r };
@@ -265,7 +266,7 @@ impl Discretization {
         let l = (0..reach.dof())
             .filter(|&i| !reach.prismatic[i])
             .map(|i| reach.reach[i])
-            .fold(0.0, Real::max);
+            .fold(0.0, Real::det_max);
         revolute_step(l, dx_max)
     }
 
@@ -292,7 +293,7 @@ impl Discretization {
                     let s = revolute_step(reach.reach[i], dx_max)?;
                     // A step longer than the range means "one interval"; keep N_i = 1 even
                     // for a zero range.
-                    if s >= PI { s.max(j.max - j.min) } else { s }
+                    if s >= PI { s.det_max(j.max - j.min) } else { s }
                 }
             };
         }
@@ -505,7 +506,7 @@ mod tests {
                         moved.norm()
                     );
                     if bound > 0.0 {
-                        worst = worst.max(moved.norm() / bound);
+                        worst = worst.det_max(moved.norm() / bound);
                     }
                 }
             }

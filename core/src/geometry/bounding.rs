@@ -2,6 +2,7 @@
 //! local frame. Box–box gaps are lower bounds on the distance of what the boxes contain, which is
 //! what the hierarchy needs to prune pairs.
 
+use crate::math::MinMax;
 use crate::math::{Iso3, Point3, Real, Vec3};
 
 /// An axis-aligned box `[min, max]`.
@@ -85,7 +86,7 @@ impl Aabb {
     pub fn distance(&self, other: &Aabb) -> Real {
         let mut s = 0.0;
         for i in 0..3 {
-            let gap = (other.min[i] - self.max[i]).max(self.min[i] - other.max[i]);
+            let gap = (other.min[i] - self.max[i]).det_max(self.min[i] - other.max[i]);
             if gap > 0.0 {
                 s += gap * gap;
             }

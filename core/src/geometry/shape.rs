@@ -15,6 +15,7 @@
 
 use super::GeometryError;
 use super::bounding::{Aabb, Obb};
+use crate::math::MinMax;
 use crate::math::{Iso3, Point3, Real, Vec3};
 use crate::storage::Slice;
 
@@ -310,7 +311,7 @@ impl Shape<'_> {
                 let a = pose.rotation * Vec3::z();
                 let mut half = Vec3::zeros();
                 for k in 0..3 {
-                    let s = libm::sqrt((1.0 - a[k] * a[k]).max(0.0));
+                    let s = libm::sqrt((1.0 - a[k] * a[k]).det_max(0.0));
                     half[k] = c.half_length * a[k].abs() + c.radius * s;
                 }
                 Aabb::from_center_half(Point3::from(pose.translation.vector), half)

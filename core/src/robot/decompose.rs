@@ -25,6 +25,7 @@
 
 use super::hull::bounded_hull;
 use super::quickhull::{Hull, V3, contain, convex_hull, cross, dot, norm, p3, sub};
+use crate::math::MinMax;
 use crate::math::{Point3, Real, Vec3};
 use alloc::collections::BinaryHeap;
 use alloc::vec::Vec;
@@ -84,7 +85,10 @@ pub struct Decomposition {
 impl Decomposition {
     /// The largest [`DecomposedPart::hausdorff`] (the union's bound).
     pub fn hausdorff(&self) -> Real {
-        self.parts.iter().map(|p| p.hausdorff).fold(0.0, Real::max)
+        self.parts
+            .iter()
+            .map(|p| p.hausdorff)
+            .fold(0.0, Real::det_max)
     }
 }
 
@@ -137,8 +141,8 @@ fn tri_box(t: &[V3; 3]) -> (V3, V3) {
     let mut hi = t[0];
     for p in &t[1..] {
         for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
+            lo[k] = lo[k].det_min(p[k]);
+            hi[k] = hi[k].det_max(p[k]);
         }
     }
     (lo, hi)
@@ -188,8 +192,8 @@ impl MeshQuery {
         for &t in &self.order[s..s + c] {
             let (a, b) = tri_box(&self.tris[t as usize]);
             for k in 0..3 {
-                lo[k] = lo[k].min(a[k]);
-                hi[k] = hi[k].max(b[k]);
+                lo[k] = lo[k].det_min(a[k]);
+                hi[k] = hi[k].det_max(b[k]);
             }
         }
         self.nodes[node].lo = lo;
@@ -332,7 +336,7 @@ impl MeshQuery {
 fn box_dist2(lo: &V3, hi: &V3, p: &V3) -> Real {
     let mut s = 0.0;
     for k in 0..3 {
-        let d = (lo[k] - p[k]).max(0.0).max(p[k] - hi[k]);
+        let d = (lo[k] - p[k]).det_max(0.0).det_max(p[k] - hi[k]);
         s += d * d;
     }
     s
@@ -343,8 +347,8 @@ fn ray_hits_box(p: &V3, inv: &V3, lo: &V3, hi: &V3) -> bool {
     for k in 0..3 {
         let a = (lo[k] - p[k]) * inv[k];
         let b = (hi[k] - p[k]) * inv[k];
-        t0 = t0.max(a.min(b));
-        t1 = t1.min(a.max(b));
+        t0 = t0.det_max(a.det_min(b));
+        t1 = t1.det_min(a.det_max(b));
     }
     t0 <= t1
 }
@@ -420,7 +424,7 @@ fn point_triangle(p: &V3, t: &[V3; 3]) -> (Real, bool) {
                                 let m = [a, b, c]
                                     .iter()
                                     .map(|v| dot(&sub(p, v), &sub(p, v)))
-                                    .fold(Real::INFINITY, Real::min);
+                                    .fold(Real::INFINITY, Real::det_min);
                                 return (m, false);
                             }
                             interior = true;
@@ -469,11 +473,11 @@ impl Ord for Cell {
 /// at a corner, and it bounds the distance to the mesh).
 fn cell(q: &MeshQuery, t: [V3; 3]) -> Cell {
     let c = mul(&add(&add(&t[0], &t[1]), &t[2]), 1.0 / 3.0);
-    let r = t.iter().map(|v| norm(&sub(v, &c))).fold(0.0, Real::max);
+    let r = t.iter().map(|v| norm(&sub(v, &c))).fold(0.0, Real::det_max);
     let (s, m, f) = q.nearest_face(&c);
     if s > 0.0 && q.inside_near(&c, m, f) {
         return Cell {
-            ub: (r - s).max(0.0),
+            ub: (r - s).det_max(0.0),
             d: 0.0,
             t,
         };
@@ -482,9 +486,9 @@ fn cell(q: &MeshQuery, t: [V3; 3]) -> Cell {
     let corner = t
         .iter()
         .map(|v| libm::sqrt(point_triangle_dist2(v, tri)))
-        .fold(0.0, Real::max);
+        .fold(0.0, Real::det_max);
     Cell {
-        ub: (s + r).min(corner),
+        ub: (s + r).det_min(corner),
         d: s,
         t,
     }
@@ -518,7 +522,7 @@ fn part_error(
             lb = top.d;
             witness = mul(&add(&add(&top.t[0], &top.t[1]), &top.t[2]), 1.0 / 3.0);
         }
-        let ub = top.ub.max(lb);
+        let ub = top.ub.det_max(lb);
         if ub <= accept || lb > reject || ub <= lb + precision || evals >= budget {
             return (lb, ub, witness);
         }
@@ -608,8 +612,8 @@ fn thicken(pts: &[Point3], hull: &Hull) -> Vec<Point3> {
     let size = pts
         .iter()
         .map(|p| p.coords.norm())
-        .fold(0.0, Real::max)
-        .max(1e-6);
+        .fold(0.0, Real::det_max)
+        .det_max(1e-6);
     let e = 1e-6 * size;
     let mut n = Vec3::zeros();
     for i in 1..v.len().saturating_sub(1) {
@@ -643,7 +647,7 @@ pub(crate) fn fit(pts: &[Point3], max_vertices: usize) -> Option<(Vec<Point3>, H
         h = convex_hull(pts);
     }
     // Whether the hull's vertices carry every point (the check passed with nothing outside).
-    let size = pts.iter().map(|p| p.coords.norm()).fold(0.0, Real::max);
+    let size = pts.iter().map(|p| p.coords.norm()).fold(0.0, Real::det_max);
     let exact = h.check(pts).is_some_and(|w| w <= 1e-9 * size);
     let verts = if h.vertices.len() <= max_vertices && exact {
         h.vertices.clone()
@@ -737,8 +741,8 @@ fn candidates(pts: &[Point3], witness: &V3) -> Vec<(V3, Real)> {
         let (mut lo, mut hi) = (Real::INFINITY, Real::NEG_INFINITY);
         for p in pts {
             let s = dot(d, &p3(p));
-            lo = lo.min(s);
-            hi = hi.max(s);
+            lo = lo.det_min(s);
+            hi = hi.det_max(s);
         }
         if (hi - lo).is_nan() || hi - lo <= 1e-9 {
             continue;
@@ -843,8 +847,8 @@ pub fn decompose(
             let (lb, ub, _) = part_error(&q, &p.hull, 0.0, Real::INFINITY, precision, 100_000);
             DecomposedPart {
                 vertices: p.verts,
-                hausdorff: ub.min(p.ub),
-                hausdorff_lower: lb.max(p.lb),
+                hausdorff: ub.det_min(p.ub),
+                hausdorff_lower: lb.det_max(p.lb),
             }
         })
         .collect();

@@ -12,6 +12,7 @@
 
 use crate::geometry::distance::segment;
 use crate::geometry::{Capsule, GeometryError};
+use crate::math::MinMax;
 use crate::math::{Iso3, Point3, Real, Rot3, Vec3};
 
 /// A capsule given by its two describing points and radius, in link coordinates: all points
@@ -72,7 +73,7 @@ impl LinkCapsule {
     /// touch or overlap.
     pub fn distance(&self, other: &LinkCapsule) -> Real {
         let d = segment_segment_distance(&self.a, &self.b, &other.a, &other.b);
-        (d - self.radius - other.radius).max(0.0)
+        (d - self.radius - other.radius).det_max(0.0)
     }
 }
 
@@ -129,7 +130,7 @@ pub fn min_enclosing_circle(
         }
     }
     // The exact covering radius about the chosen centre.
-    let r = (0..n).map(|i| d(c, pts(i))).fold(0.0, Real::max);
+    let r = (0..n).map(|i| d(c, pts(i))).fold(0.0, Real::det_max);
     Some((c, r))
 }
 
@@ -180,8 +181,8 @@ fn fit_along(points: &[Point3], axis: &Vec3) -> Option<LinkCapsule> {
     let (mut tmin, mut tmax) = (Real::INFINITY, Real::NEG_INFINITY);
     for p in points {
         let t = p.coords.dot(axis);
-        tmin = tmin.min(t);
-        tmax = tmax.max(t);
+        tmin = tmin.det_min(t);
+        tmax = tmax.det_max(t);
     }
     // Each point's axial and radial coordinate, computed once for the ~100 radii tried (the
     // same values as computed inline, so the result does not depend on the buffer's size).
@@ -197,9 +198,9 @@ fn fit_along(points: &[Point3], axis: &Vec3) -> Option<LinkCapsule> {
     let seg = |r: Real| -> (Real, Real) {
         let (mut lo, mut hi) = (Real::INFINITY, Real::NEG_INFINITY);
         let mut add = |(t, rho): (Real, Real)| {
-            let s = libm::sqrt((r * r - rho * rho).max(0.0));
-            hi = hi.max(t - s);
-            lo = lo.min(t + s);
+            let s = libm::sqrt((r * r - rho * rho).det_max(0.0));
+            hi = hi.det_max(t - s);
+            lo = lo.det_min(t + s);
         };
         if coords.is_empty() {
             points.iter().map(axial_radial).for_each(&mut add);
@@ -261,10 +262,10 @@ fn cover(points: &[Point3], c: LinkCapsule) -> LinkCapsule {
     let d = points
         .iter()
         .map(|p| point_segment_distance(p, &c.a, &c.b))
-        .fold(0.0, Real::max);
-    let scale = c.a.coords.norm().max(c.b.coords.norm()) + d;
+        .fold(0.0, Real::det_max);
+    let scale = c.a.coords.norm().det_max(c.b.coords.norm()) + d;
     LinkCapsule {
-        radius: d.max(c.radius) + 1e-12 * scale,
+        radius: d.det_max(c.radius) + 1e-12 * scale,
         ..c
     }
 }
@@ -423,7 +424,7 @@ mod tests {
                 let phi = 2.399_963_229_728_653 * i as Real;
                 let a = Vec3::new(r * libm::cos(phi), r * libm::sin(phi), z);
                 if let Some(b) = fit_along(&pts, &a).map(|b| cover(&pts, b)) {
-                    best = best.min(b.volume());
+                    best = best.det_min(b.volume());
                 }
             }
             assert!(
@@ -460,7 +461,7 @@ mod tests {
             let mut brute = Real::INFINITY;
             for i in 0..=200 {
                 let a = p1 + (q1 - p1) * (i as Real / 200.0);
-                brute = brute.min(point_segment_distance(&a, &p2, &q2));
+                brute = brute.det_min(point_segment_distance(&a, &p2, &q2));
             }
             assert!(d <= brute + 1e-12 && d > brute - 1e-4, "{d} {brute}");
         }

@@ -34,6 +34,7 @@
 //! with 128 vertices (unpolished) it is at most 4 mm, and 11 mm on the KR 120.
 
 use super::quickhull::{V3, cross, dot, norm, sub};
+use crate::math::MinMax;
 use crate::math::{Point3, Real, Vec3};
 use alloc::collections::BTreeSet;
 use alloc::vec::Vec;
@@ -89,7 +90,7 @@ fn sphere_directions(k: usize, out: &mut Vec<V3>) {
     let golden = core::f64::consts::PI * (3.0 - libm::sqrt(5.0));
     for i in 0..k {
         let z = 1.0 - 2.0 * (i as Real + 0.5) / k as Real;
-        let r = libm::sqrt((1.0 - z * z).max(0.0));
+        let r = libm::sqrt((1.0 - z * z).det_max(0.0));
         let phi = golden * i as Real;
         out.push([r * libm::cos(phi), r * libm::sin(phi), z]);
     }
@@ -178,11 +179,14 @@ pub fn bounded_hull_polished(
     // mesh's points and normals, which cuts the cutting-plane loop's work by the mesh size.
     // Containment of the original points is checked again at the end.
     let exact = super::quickhull::convex_hull(points);
-    let size = points.iter().map(|p| p.coords.norm()).fold(0.0, Real::max);
+    let size = points
+        .iter()
+        .map(|p| p.coords.norm())
+        .fold(0.0, Real::det_max);
     if !exact.flat
         && exact
             .check(points)
-            .is_some_and(|w| w <= 1e-12 * size.max(1e-9))
+            .is_some_and(|w| w <= 1e-12 * size.det_max(1e-9))
     {
         let normals: Vec<Vec3> = exact
             .planes()
@@ -285,17 +289,17 @@ impl Builder {
                 h: pts
                     .iter()
                     .map(|p| dot(n, p))
-                    .fold(Real::NEG_INFINITY, Real::max),
+                    .fold(Real::NEG_INFINITY, Real::det_max),
             })
             .collect();
         let (mut lo, mut hi) = (pts[0], pts[0]);
         for p in &pts {
             for k in 0..3 {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
+                lo[k] = lo[k].det_min(p[k]);
+                hi[k] = hi[k].det_max(p[k]);
             }
         }
-        let size = dist(&lo, &hi).max(1e-9);
+        let size = dist(&lo, &hi).det_max(1e-9);
         Builder {
             pts,
             cand,
@@ -375,7 +379,7 @@ impl Builder {
             for v in verts.iter() {
                 for (c, pl) in self.cand.iter().enumerate() {
                     let e = dot(&pl.n, v) - pl.h;
-                    max_excess = max_excess.max(e);
+                    max_excess = max_excess.det_max(e);
                     if !banned[c] && e > best.0 {
                         best = (e, c);
                     }
@@ -421,9 +425,9 @@ impl Builder {
                 .map(|p| {
                     nrm[0] * (p[0] - c[0]) + nrm[1] * (p[1] - c[1]) + nrm[2] * (p[2] - c[2]) - h
                 })
-                .fold(0.0, Real::max);
+                .fold(0.0, Real::det_max);
             if e > 0.0 {
-                scale = scale.max(1.0 + 1e-9 + (e + 1e-12 * size) / h.max(1e-12 * size));
+                scale = scale.det_max(1.0 + 1e-9 + (e + 1e-12 * size) / h.det_max(1e-12 * size));
             }
         }
         rel.iter()
@@ -445,8 +449,8 @@ fn facets_of(v: &[V3]) -> Vec<(V3, Real)> {
     let scale = v
         .iter()
         .map(|p| libm::sqrt(dot(p, p)))
-        .fold(0.0, Real::max)
-        .max(1e-9);
+        .fold(0.0, Real::det_max)
+        .det_max(1e-9);
     let eps = 1e-10 * scale;
     let mut out: Vec<(V3, Real)> = Vec::new();
     for i in 0..n {
@@ -542,7 +546,7 @@ mod tests {
                 .map(|_| {
                     // An ellipsoid-ish cloud.
                     let v = Vec3::new(lcg(&mut s) - 0.5, lcg(&mut s) - 0.5, lcg(&mut s) - 0.5);
-                    Point3::from(Vec3::new(v.x * 1.0, v.y * 0.3, v.z * 0.2) / v.norm().max(0.3))
+                    Point3::from(Vec3::new(v.x * 1.0, v.y * 0.3, v.z * 0.2) / v.norm().det_max(0.3))
                 })
                 .collect();
             let h = bounded_hull(&pts, &[], budget).unwrap();

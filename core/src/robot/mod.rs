@@ -33,6 +33,7 @@ pub use geometry::{LinkCapsule, fit_capsule, fit_capsule_coarse};
 use crate::geometry::hierarchy::Object;
 use crate::geometry::{Capsule, ConvexPolyhedron, Cuboid, Cylinder, GeometryError, Shape, Sphere};
 use crate::kinematics::Chain;
+use crate::math::MinMax;
 use crate::math::{Iso3, Point3, Real, Vec3, is_finite_iso};
 use crate::storage::Slice;
 use core::fmt;
@@ -227,8 +228,10 @@ impl<'a> LinkGeometry<'a> {
     pub fn outer_radius(&self) -> Real {
         self.parts
             .iter()
-            .map(|p| p.capsule.a.coords.norm().max(p.capsule.b.coords.norm()) + p.capsule.radius)
-            .fold(0.0, Real::max)
+            .map(|p| {
+                p.capsule.a.coords.norm().det_max(p.capsule.b.coords.norm()) + p.capsule.radius
+            })
+            .fold(0.0, Real::det_max)
     }
 }
 
@@ -267,7 +270,7 @@ impl Tool<'_> {
     pub fn outer_radius(&self) -> Real {
         self.geometry
             .outer_radius()
-            .max(self.tcp.translation.vector.norm())
+            .det_max(self.tcp.translation.vector.norm())
     }
 }
 
@@ -482,7 +485,7 @@ impl<'a> Robot<'a> {
             let mut rho: Real = 0.0;
             self.bounding_points(k, |p, r| {
                 for s in &starts {
-                    rho = rho.max(geometry::point_segment_distance(&p, s, &end) + r);
+                    rho = rho.det_max(geometry::point_segment_distance(&p, s, &end) + r);
                 }
             });
             if starts
@@ -504,11 +507,11 @@ impl<'a> Robot<'a> {
         let f = self.chain.flange() * Point3::origin();
         let mut r = self.chain.tool().translation.vector.norm();
         self.bounding_points(self.geometry.tool_body(), |p, rad| {
-            r = r.max((p - f).norm() + rad)
+            r = r.det_max((p - f).norm() + rad)
         });
         // The geometry's own TCP, if it differs from the chain's tool.
         let tcp = self.geometry.tool.tcp * Point3::origin();
-        r.max((tcp - f).norm())
+        r.det_max((tcp - f).norm())
     }
 
     /// Decides the self-collision pairs by sampling the chain's joint ranges (see

@@ -9,6 +9,7 @@
 //! reported. [`contain`] scales the vertices about their
 //! centroid by enough to cover that amount, so that the hull truly contains every input point.
 
+use crate::math::MinMax;
 use crate::math::{Point3, Real};
 use alloc::collections::BTreeMap;
 use alloc::vec::Vec;
@@ -121,7 +122,7 @@ impl Hull {
         for p in points {
             let q = p3(p);
             for (n, h) in &planes {
-                worst = worst.max(dot(n, &q) - h);
+                worst = worst.det_max(dot(n, &q) - h);
             }
         }
         Some(worst)
@@ -139,15 +140,15 @@ fn extent(points: &[Point3]) -> Real {
     let mut m: Real = 0.0;
     for p in points {
         for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-            m = m.max(p[k].abs());
+            lo[k] = lo[k].det_min(p[k]);
+            hi[k] = hi[k].det_max(p[k]);
+            m = m.det_max(p[k].abs());
         }
     }
     if points.is_empty() {
         return 1e-9;
     }
-    (m + norm(&sub(&hi, &lo))).max(1e-9)
+    (m + norm(&sub(&hi, &lo))).det_max(1e-9)
 }
 
 struct Face {
@@ -443,11 +444,11 @@ pub fn contain(hull: &Hull, points: &[Point3]) -> Option<Vec<Point3>> {
         .planes()
         .iter()
         .map(|(n, h)| h - dot(n, &cc))
-        .fold(Real::INFINITY, Real::min);
+        .fold(Real::INFINITY, Real::det_min);
     if hmin.is_nan() || hmin <= 1e-12 * size {
         return None;
     }
-    let scale = 1.0 + 1e-9 + (worst.max(0.0) + 1e-12 * size) / hmin;
+    let scale = 1.0 + 1e-9 + (worst.det_max(0.0) + 1e-12 * size) / hmin;
     Some(
         v.iter()
             .map(|p| Point3::from(c + (p.coords - c) * scale))

@@ -35,6 +35,7 @@
 
 use super::{BodyPair, MAX_BODIES, MAX_JOINTS, MAX_PAIRS, Part, RobotError, RobotGeometry};
 use crate::geometry::{Separation, distance};
+use crate::math::MinMax;
 use crate::math::{Iso3, Real};
 
 /// Why a pair is or is not checked.
@@ -318,16 +319,16 @@ fn pair_distance(
             let cj = pj.capsule.transformed(pose_j);
             let dc = ci.distance(&cj);
             if dc >= margin {
-                best = best.min(dc);
+                best = best.det_min(dc);
                 continue;
             }
             let (si, sj) = (pi.shape()?, pj.shape()?);
             match distance(&si, &(pose_i * pi.pose), &sj, &(pose_j * pj.pose)) {
-                Ok(Separation::Separated(c)) => best = best.min(c.distance),
+                Ok(Separation::Separated(c)) => best = best.det_min(c.distance),
                 // One contact decides the sample: the distance is 0.
                 Ok(Separation::Colliding) => return Ok((0.0, true)),
                 // Undecided: closer than the margin as far as we know, not a collision.
-                Err(_) => best = best.min(dc),
+                Err(_) => best = best.det_min(dc),
             }
         }
     }

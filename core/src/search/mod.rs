@@ -133,6 +133,7 @@ pub use smooth::{path_length, shortcut, tighten};
 
 use crate::collision::{CollisionStats, FreeTestOptions};
 use crate::kinematics::{Joints, MAX_DOF};
+use crate::math::MinMax;
 use crate::math::Real;
 use crate::scene::SceneError;
 use arena::Arena;
@@ -451,7 +452,7 @@ impl Grid {
     pub fn config(&self, k: &GridNode) -> Joints {
         let mut q = Joints::zeros(self.n);
         for j in 0..self.n {
-            q[j] = (self.min[j] + k[j] as Real * self.step[j]).min(self.max[j]);
+            q[j] = (self.min[j] + k[j] as Real * self.step[j]).det_min(self.max[j]);
         }
         q
     }

@@ -6,6 +6,7 @@ use super::Grid;
 use super::arena::State;
 use super::astar::{Search, h_min};
 use crate::kinematics::Joints;
+use crate::math::MinMax;
 use crate::math::Real;
 use crate::search::{Direction, PlanError};
 
@@ -39,7 +40,7 @@ impl Rng {
 fn via_point(rng: &mut Rng, grid: &Grid, a: &Joints, b: &Joints) -> Joints {
     let n = grid.n;
     let len = libm::sqrt((0..n).map(|j| (b[j] - a[j]) * (b[j] - a[j])).sum::<Real>());
-    let spread = (0.5 * len).max(0.2);
+    let spread = (0.5 * len).det_max(0.2);
     let t = 0.25 + 0.5 * rng.next();
     let mut q = *a;
     for j in 0..n {

@@ -32,6 +32,7 @@
 use super::SequenceError;
 use super::gtsp::{Mode, Problem};
 use super::rng::Rng;
+use crate::math::MinMax;
 
 /// GA settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -285,7 +286,7 @@ impl<'a> Ga<'a> {
             lo,
             hi,
             pin,
-            eps: 1e-9 * maxd.max(f64::MIN_POSITIVE),
+            eps: 1e-9 * maxd.det_max(f64::MIN_POSITIVE),
             filled: 0,
             best: 0,
             offspring: 0,
@@ -988,7 +989,7 @@ mod tests {
 
     fn choose(p: &Problem<'_>, order: &[u32], nodes: &mut [u32], k: usize, best: &mut f64) {
         if k == order.len() {
-            *best = best.min(p.length(nodes));
+            *best = best.det_min(p.length(nodes));
             return;
         }
         for v in p.cluster(order[k] as usize) {

@@ -79,6 +79,7 @@ use crate::collision::FreeTest;
 use crate::discretization::Discretization;
 use crate::kinematics::ik::{Arm, IkOptions};
 use crate::kinematics::{Joints, KinematicsError};
+use crate::math::MinMax;
 use crate::math::{Iso3, Real};
 use crate::scene::{Scene, SceneError};
 use crate::search::{
@@ -2028,7 +2029,7 @@ impl<'m> MtpPlanner<'m> {
                         let d = sel.starts[..sel.ns]
                             .iter()
                             .map(|&s| self.cs(s, v))
-                            .fold(Real::INFINITY, Real::min);
+                            .fold(Real::INFINITY, Real::det_min);
                         if best.is_none_or(|(b, _)| d < b) {
                             best = Some((d, v));
                         }
@@ -2050,7 +2051,7 @@ impl<'m> MtpPlanner<'m> {
                         let d = sel.goals[..sel.ng]
                             .iter()
                             .map(|&t| self.cs(u, t))
-                            .fold(Real::INFINITY, Real::min);
+                            .fold(Real::INFINITY, Real::det_min);
                         if best.is_none_or(|(b, _)| d < b) {
                             best = Some((d, u));
                         }

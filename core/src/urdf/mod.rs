@@ -35,6 +35,7 @@ pub mod cache;
 pub mod stl;
 
 use crate::kinematics::{Chain, Joint, KinematicsError};
+use crate::math::MinMax;
 use crate::math::{Iso3, Point3, Real, Rot3, Vec3};
 use crate::robot::decompose::{DecomposeOptions, Decomposition, decompose};
 use crate::robot::hull::{HullError, bounded_hull_polished};
@@ -312,8 +313,8 @@ impl ImportedRobot {
             };
             let l = &mut out[i];
             l.parts += 1;
-            l.bound = l.bound.max(p.hull_excess);
-            l.found = l.found.max(p.hausdorff_lower);
+            l.bound = l.bound.det_max(p.hull_excess);
+            l.found = l.found.det_max(p.hausdorff_lower);
         }
         out
     }

@@ -26,6 +26,7 @@
 
 use super::CONTACT_TOL;
 use crate::geometry::GeometryError;
+use crate::math::MinMax;
 use crate::math::{Iso3, Mat3, Point3, Real, Vec3};
 
 /// Relative duality-gap tolerance: `|v| − v·w/|v| ≤ REL_TOL·|v|` ends the iteration.
@@ -378,7 +379,7 @@ fn triangle(w: &[Vec3; 4], i: usize, j: usize, k: usize) -> Sub {
         ac.cross(&bc)
     };
     let nn = n.norm_squared();
-    let l2 = lab.max(lac).max(lbc);
+    let l2 = lab.det_max(lac).det_max(lbc);
     if !(nn > DEGEN2 * l2 * l2) {
         // Collinear or coincident: the nearest point is on an edge.
         return better(better(segment(w, i, j), segment(w, i, k)), segment(w, j, k));
@@ -442,8 +443,8 @@ fn tetrahedron(w: &[Vec3; 4]) -> Option<Sub> {
     // The longest edge from a (the others are at most twice as long: only a scale is needed).
     let l2 = e1
         .norm_squared()
-        .max(e2.norm_squared())
-        .max(e3.norm_squared());
+        .det_max(e2.norm_squared())
+        .det_max(e3.norm_squared());
     let faces = [(1, 2, 3), (0, 2, 3), (0, 1, 3), (0, 1, 2)];
     if !(det.abs() > DEGEN3 * l2 * libm::sqrt(l2)) {
         // Flat: the nearest point is on a face.
@@ -489,7 +490,7 @@ fn solve(w: &[Vec3; 4], n: usize) -> Option<Sub> {
 
 #[inline]
 fn inf_norm(v: &Vec3) -> Real {
-    v.x.abs().max(v.y.abs()).max(v.z.abs())
+    v.x.abs().det_max(v.y.abs()).det_max(v.z.abs())
 }
 
 /// The simplex: support points of `D`, the points of `A` and `B` they came from, and the
@@ -645,7 +646,7 @@ pub(crate) fn gjk_warm<A: Core, B: Core>(
             s.d[i] = d;
             s.ia[i] = ia;
             s.ib[i] = ib;
-            scale = scale.max(inf_norm(&sa) + inf_norm(&sb));
+            scale = scale.det_max(inf_norm(&sa) + inf_norm(&sb));
         }
         s.n = n_hint;
         // A non-finite hint direction gives non-finite points: start cold instead.
@@ -738,7 +739,7 @@ fn gjk_loop<A: Core, B: Core>(
         let (sa, ia) = a.support_id(&-*v);
         let (sb, ib) = b.support_in_id(rel, v);
         let w = sa - sb;
-        *scale = scale.max(inf_norm(&sa) + inf_norm(&sb));
+        *scale = scale.det_max(inf_norm(&sa) + inf_norm(&sb));
         // Dual bound: every point x of D has x·v/|v| ≥ w·v/|v|.
         let lb = v.dot(&w) / vn;
         if lb > *best_lb {
@@ -790,7 +791,7 @@ fn gjk_loop<A: Core, B: Core>(
                 // the gap is real, and restart the simplex at that point of D.
                 s.n = n;
                 let u = w - *v;
-                let t = ((vv - v.dot(&w)) / u.norm_squared()).min(1.0);
+                let t = ((vv - v.dot(&w)) / u.norm_squared()).det_min(1.0);
                 let v2 = *v + u * t;
                 if !(t > 0.0 && v2.norm_squared() < vv) {
                     return finish(s, vn, *gap, margin, *scale);

@@ -4,6 +4,7 @@
 
 use super::*;
 use crate::geometry::{Capsule, ConvexPolyhedron, Cuboid, Cylinder, Sphere};
+use crate::math::MinMax;
 use crate::math::Rot3;
 use core::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 use rand::{Rng, SeedableRng};
@@ -379,7 +380,7 @@ fn randomized_certificates_for_every_pair() {
                 let n = (q - p) / (q - p).norm();
                 let ha = world_support(&a, &pa, &n).dot(&n) - p.dot(&n);
                 let hb = world_support(&b, &pb, &-n).dot(&-n) + q.dot(&n);
-                worst_cert[ka][kb] = worst_cert[ka][kb].max(ha.max(hb));
+                worst_cert[ka][kb] = worst_cert[ka][kb].det_max(ha.det_max(hb));
                 assert!(
                     ha <= 5e-9 && hb <= 5e-9,
                     "not optimal: {ha:e} {hb:e} {a:?} {b:?}"
@@ -394,7 +395,7 @@ fn randomized_certificates_for_every_pair() {
                 {
                     Separation::Separated(c2) => {
                         let err = (c2.distance - delta).abs();
-                        worst_near[ka][kb] = worst_near[ka][kb].max(err);
+                        worst_near[ka][kb] = worst_near[ka][kb].det_max(err);
                         assert!(err < 1e-9, "near contact: {} vs {delta:e}", c2.distance);
                     }
                     Separation::Colliding => panic!("gap {delta:e} reported colliding {a:?} {b:?}"),
@@ -642,7 +643,7 @@ fn extreme_shapes_certificates() {
         {
             Separation::Separated(c2) => {
                 let err = (c2.distance - delta).abs();
-                worst = worst.max(err);
+                worst = worst.det_max(err);
                 assert!(
                     err < 1e-9,
                     "near contact: {} vs {delta:e} {a:?} {b:?}",
@@ -953,7 +954,7 @@ fn point_off_a_nearly_flat_mesh_cap() {
         let d = distance(&hull, &Iso3::identity(), &point, &at)
             .expect("certified")
             .distance();
-        let max_x = v.iter().map(|q| q.x).fold(f64::MIN, f64::max);
+        let max_x = v.iter().map(|q| q.x).fold(f64::MIN, f64::det_max);
         let (e0, e1) = (v[0].coords, v[2].coords); // the cap's edge at x = max x
         let on_edge = segment::point_segment(&e0, &e1, &p);
         assert!(d >= p.x - max_x - 1e-12, "{d} below the plane bound");

@@ -8,6 +8,7 @@
 //! coarse shape: exact for spheres, capsules, boxes and polyhedra, conservative for cylinder leaves.
 
 use crate::geometry::Shape;
+use crate::math::MinMax;
 use crate::math::{Iso3, Point3, Real, Vec3};
 
 /// How far (m) a leaf may stick out of its coarse shape and still count as contained: rounding
@@ -58,7 +59,7 @@ fn cylinder_in_capsule(
     let ok = [-y.half_length(), y.half_length()].iter().all(|&z| {
         let p = rel * Point3::new(0.0, 0.0, z);
         let d = libm::sqrt(p.x * p.x + p.y * p.y);
-        let e = (p.z.abs() - c.half_length()).max(0.0);
+        let e = (p.z.abs() - c.half_length()).det_max(0.0);
         libm::sqrt((d + y.radius()) * (d + y.radius()) + e * e) <= c.radius() + CONTAIN_TOL
     });
     Some(ok)

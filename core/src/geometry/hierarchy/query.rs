@@ -4,6 +4,7 @@
 
 use super::{COARSE_MARGIN, Class, GeometryError, MAX_DEPTH, NodeId, Object, distance_bounded};
 use crate::geometry::{Bounded, Separation, WarmStart, distance_bounded_warm};
+use crate::math::MinMax;
 use crate::math::{Point3, Real};
 
 /// The traversal stack's capacity (pairs). A depth-first descent that replaces one pair by at
@@ -253,7 +254,7 @@ impl<'w> Search<'w> {
             ClassDistance::Separated(n)
         } else {
             // Everything was pruned against the threshold itself, so this is ≥ it.
-            ClassDistance::AtLeast(self.pruned.max(self.best))
+            ClassDistance::AtLeast(self.pruned.det_max(self.best))
         }
     }
 

@@ -3,6 +3,7 @@
 
 use super::*;
 use crate::geometry::{Capsule, ConvexPolyhedron, Cuboid, Separation, Sphere, distance};
+use crate::math::MinMax;
 use crate::math::{Rot3, Vec3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -78,7 +79,7 @@ fn random_object<'p>(
             let pool = &pools.verts[rng.random_range(0..pools.verts.len())];
             let n = rng.random_range(4..=12);
             let v = &pool[..n];
-            let r = v.iter().map(|p| p.coords.norm()).fold(0.0, Real::max);
+            let r = v.iter().map(|p| p.coords.norm()).fold(0.0, Real::det_max);
             (Shape::Convex(ConvexPolyhedron::new(v).unwrap()), r)
         }
     };
@@ -118,7 +119,7 @@ fn brute(a: &[Object<'_>], ia: &[usize], b: &[Object<'_>], ib: &[usize]) -> Opti
             let (x, y) = (&a[i], &b[j]);
             match distance(x.shape(), x.shape_pose(), y.shape(), y.shape_pose()).unwrap() {
                 Separation::Colliding => return None,
-                Separation::Separated(c) => best = best.min(c.distance),
+                Separation::Separated(c) => best = best.det_min(c.distance),
             }
         }
     }
@@ -353,7 +354,7 @@ fn self_collision_pairs_match_brute_force() {
                 reference,
                 brute(a.objects(), &x[..kx], a.objects(), &y[..ky]),
             ) {
-                (Some(r), Some(d)) => Some(r.min(d)),
+                (Some(r), Some(d)) => Some(r.det_min(d)),
                 _ => None,
             };
         }
@@ -603,7 +604,7 @@ fn sphere_classes_match_the_closed_form() {
             for (_, cb, rb) in &b {
                 let d = (ca - cb).norm() - ra - rb;
                 reference = match reference {
-                    Some(m) if d > 0.0 => Some(m.min(d)),
+                    Some(m) if d > 0.0 => Some(m.det_min(d)),
                     _ => None,
                 };
             }

@@ -16,6 +16,7 @@
 use super::{Base, JointMap, MAX_BASE, Window, acos_clamped, check_map};
 use crate::kinematics::KinematicsError;
 use crate::kinematics::chain::axis_angle;
+use crate::math::MinMax;
 use crate::math::{Iso3, Mat3, Real, Vec3};
 use core::f64::consts::PI;
 use nalgebra::Translation3;
@@ -146,7 +147,7 @@ impl OpwParameters {
         if n2 < -1e-12 * (1.0 + rho2) {
             return 0; // inside the cylinder of radius |b| about joint 1: unreachable
         }
-        let n = libm::sqrt(n2.max(0.0));
+        let n = libm::sqrt(n2.det_max(0.0));
         let rho = libm::sqrt(rho2);
         // (cos, sin) of atan2(cy, cx); at the shoulder singularity (b = 0, wrist centre on the
         // axis of joint 1) q1 is free and keeps its reference.
@@ -208,7 +209,7 @@ impl OpwParameters {
                 continue; // wrist centre on joint 2: a continuum of q2 (measure zero), skipped
             }
             let cphi = cphi.clamp(-1.0, 1.0);
-            let sphi_abs = libm::sqrt((1.0 - cphi * cphi).max(0.0));
+            let sphi_abs = libm::sqrt((1.0 - cphi * cphi).det_max(0.0));
             // (cos, sin) of α = atan2(x, z), the direction of the wrist centre seen from joint 2.
             let (ca, sa) = (z / s, x / s);
             let n_elbows = if sphi_abs == 0.0 { 1 } else { 2 };

@@ -15,6 +15,7 @@
 use super::{Base, JointMap, MAX_BASE, Window, acos_clamped, check_map};
 use crate::kinematics::KinematicsError;
 use crate::kinematics::chain::axis_angle;
+use crate::math::MinMax;
 use crate::math::{Iso3, Real, Vec3};
 use core::f64::consts::FRAC_PI_2;
 use nalgebra::Translation3;
@@ -121,7 +122,7 @@ impl UrParameters {
             return 0; // wrist inside the cylinder of radius |d4| about joint 1 (or ρ = 0)
         }
         let sa = sa.clamp(-1.0, 1.0);
-        let ca = libm::sqrt((1.0 - sa * sa).max(0.0));
+        let ca = libm::sqrt((1.0 - sa * sa).det_max(0.0));
         let (cpsi, spsi) = (px / rho, py / rho);
         let n_shoulders = if ca == 0.0 { 1 } else { 2 };
         // Columns n, o, a of R.
@@ -188,7 +189,7 @@ impl UrParameters {
                 }
                 let (cal, sal) = (x / rr, y / rr);
                 let c3 = d.clamp(-1.0, 1.0);
-                let s3_abs = libm::sqrt((1.0 - c3 * c3).max(0.0));
+                let s3_abs = libm::sqrt((1.0 - c3 * c3).det_max(0.0));
                 let n_elbows = if s3_abs == 0.0 { 1 } else { 2 };
                 for (q3, s3) in [(e, s3_abs), (-e, -s3_abs)].into_iter().take(n_elbows) {
                     // (x, y) = Rz(θ2)·(a2 + a3 cos θ3, a3 sin θ3): θ2 = α − β, |β vector| = r.
