@@ -77,6 +77,7 @@ use crate::geometry::hierarchy::{
     subtree_distance_warm, subtree_lower_bound_warm,
 };
 use crate::kinematics::{JointKind, MAX_DOF};
+use crate::math::MinMax;
 use crate::math::{Point3, Real};
 use crate::robot::{MAX_BODIES, MAX_PAIRS};
 use crate::scene::{Check, Scene, SceneError};
@@ -273,21 +274,23 @@ enum Verdict {
 }
 
 impl FreeTest {
-    /// The free test of `scene` for grid steps `steps` (`Δq`, one per joint).
+    /// The free test of `scene` for grid steps `steps` (`Δq`, one per joint):
+    /// [`FreeTest::empty`] then [`FreeTest::fill`], returned by value (a stack frame of about
+    /// twice the value's size, 33 KB on `thumbv7em`; prefer those two where stack is short).
     pub fn new(
         scene: &Scene<'_, '_, '_>,
         steps: &[Real],
         options: FreeTestOptions,
     ) -> Result<FreeTest, SceneError> {
-        let n = scene.dof();
-        if steps.len() != n
-            || steps.iter().any(|s| !s.is_finite() || *s <= 0.0)
-            || !(options.buffer_steps.is_finite() && options.buffer_steps >= 0.0)
-        {
-            return Err(SceneError::BadConfiguration);
-        }
-        let mut t = FreeTest {
-            dof: n,
+        let mut t = FreeTest::empty();
+        t.fill(scene, steps, options)?;
+        Ok(t)
+    }
+
+    /// A free test without checks, to [`FreeTest::fill`] in place.
+    pub fn empty() -> FreeTest {
+        FreeTest {
+            dof: 0,
             checks: heapless::Vec::new(),
             coeff: heapless::Vec::new(),
             inv_step_motion: heapless::Vec::new(),
@@ -295,15 +298,44 @@ impl FreeTest {
             threshold: heapless::Vec::new(),
             order: heapless::Vec::new(),
             roots: heapless::Vec::new(),
-            options,
+            options: FreeTestOptions::default(),
             warm: [WarmSlot::EMPTY; WARM_SLOTS],
             spheres: [None; MAX_BODIES],
             revolute: [false; MAX_DOF],
             stats: CollisionStats::default(),
-        };
+        }
+    }
+
+    /// Makes this the free test [`FreeTest::new`] would return, in place (checks, bounds,
+    /// order, empty warm starts, zero statistics): no frame of the value's size.
+    pub fn fill(
+        &mut self,
+        scene: &Scene<'_, '_, '_>,
+        steps: &[Real],
+        options: FreeTestOptions,
+    ) -> Result<(), SceneError> {
+        let n = scene.dof();
+        if steps.len() != n
+            || steps.iter().any(|s| !s.is_finite() || *s <= 0.0)
+            || !(options.buffer_steps.is_finite() && options.buffer_steps >= 0.0)
+        {
+            return Err(SceneError::BadConfiguration);
+        }
+        let t = self;
+        t.dof = n;
+        t.checks.clear();
+        t.coeff.clear();
+        t.inv_step_motion.clear();
+        t.free_bound.clear();
+        t.threshold.clear();
+        t.roots.clear();
+        t.options = options;
+        t.warm.fill(WarmSlot::EMPTY);
+        t.stats = CollisionStats::default();
         for (b, s) in t.spheres.iter_mut().enumerate() {
             *s = scene.robot_class().group_sphere(b as u32);
         }
+        t.revolute = [false; MAX_DOF];
         for (j, joint) in scene.robot().chain().joints().iter().enumerate() {
             t.revolute[j] = joint.kind == JointKind::Revolute;
         }
@@ -312,9 +344,11 @@ impl FreeTest {
             // Δd_i = Σ_j c_{j,i}·φ_j with φ = 0.5·Δq (section 2.4, all joints at once).
             let dd: Real = match options.region {
                 FreeRegion::Box => (0..n).map(|j| k[j] * 0.5 * steps[j]).sum(),
-                FreeRegion::Cross => (0..n).map(|j| k[j] * 0.5 * steps[j]).fold(0.0, Real::max),
+                FreeRegion::Cross => (0..n)
+                    .map(|j| k[j] * 0.5 * steps[j])
+                    .fold(0.0, Real::det_max),
             };
-            let one: Real = (0..n).map(|j| k[j] * steps[j]).fold(0.0, Real::max);
+            let one: Real = (0..n).map(|j| k[j] * steps[j]).fold(0.0, Real::det_max);
             // The capacities match Scene's, so these pushes cannot fail.
             let _ = t.checks.push(*c);
             let _ = t.coeff.push(k);
@@ -340,7 +374,7 @@ impl FreeTest {
             let _ = t.roots.push(roots);
         }
         t.order = initial_order(&t.checks, n, options.paper_order);
-        Ok(t)
+        Ok(())
     }
 
     /// The number of checks (length of a node's distance buffer).
@@ -506,7 +540,7 @@ impl FreeTest {
             }
             if per_step > 0.0 {
                 // Strict: D_i − k·c·Δq > Δd_i.
-                k = k.min(below(margin / per_step));
+                k = k.det_min(below(margin / per_step));
             }
         }
         if k < 0.0 { 0 } else { k as u32 }
@@ -535,7 +569,7 @@ impl FreeTest {
             for j in 0..n {
                 // inv = 0 for a joint that does not move the body: no limit.
                 if inv[j] > 0.0 {
-                    k[j] = k[j].min(margin * inv[j]);
+                    k[j] = k[j].det_min(margin * inv[j]);
                 }
             }
         }
@@ -609,8 +643,8 @@ impl FreeTest {
         let mut best = Real::INFINITY;
         for i in 0..self.checks.len() {
             self.stats.computed += 1;
-            match self.query(scene, i, threshold.min(best)) {
-                Verdict::Bound(d) => best = best.min(d),
+            match self.query(scene, i, threshold.det_min(best)) {
+                Verdict::Bound(d) => best = best.det_min(d),
                 Verdict::Colliding => return Ok(0.0),
             }
         }
@@ -642,7 +676,7 @@ impl FreeTest {
         let longest = (0..self.checks.len())
             .filter(|&i| !skip[i])
             .map(|i| self.motion(i, &delta[..n]))
-            .fold(0.0, Real::max);
+            .fold(0.0, Real::det_max);
         let probes = PROBE_T.len().min((longest / PROBE_SPACING) as usize);
         let mut q = [0.0; MAX_DOF];
         for &pt in &PROBE_T[..probes] {
@@ -728,7 +762,7 @@ impl FreeTest {
         for i in 0..m {
             full[i] = self.motion(i, &delta[..n]);
             let bound = |d: Option<&[f32]>| d.map_or(0.0, |d| d[i] as Real);
-            let end = bound(at_a).max(bound(at_b));
+            let end = bound(at_a).det_max(bound(at_b));
             if end - full[i] > 2.0 * SEGMENT_CLEARANCE {
                 known[i] = true;
                 // Beyond the end, so no sample computes it.
@@ -756,8 +790,8 @@ impl FreeTest {
             if lo >= 1.0 {
                 return Ok(true);
             }
-            let lo = lo.max(0.0);
-            let t = (lo + look).min(1.0);
+            let lo = lo.det_max(0.0);
+            let t = (lo + look).det_min(1.0);
             for j in 0..n {
                 q[j] = if t >= 1.0 { b[j] } else { a[j] + t * delta[j] };
             }
@@ -769,8 +803,8 @@ impl FreeTest {
                 if cov[i] > t {
                     continue;
                 }
-                let from = cov[i].max(0.0);
-                let s = (1.0 - t).max(t - from).max(0.0);
+                let from = cov[i].det_max(0.0);
+                let s = (1.0 - t).det_max(t - from).det_max(0.0);
                 let (lin, quad) = self.local_motion(scene, i, &delta[..n], &mut local);
                 // The motion over the rest, by the smaller of the two bounds.
                 let need_local = if lin.is_finite() {
@@ -823,7 +857,7 @@ impl FreeTest {
                 }
             }
             if joined {
-                frac = (frac * 1.25).min(0.9);
+                frac = (frac * 1.25).det_min(0.9);
                 look = frac * rad[least(&cov[..m]).1];
             } else {
                 frac *= 0.5;
@@ -934,7 +968,7 @@ impl FreeTest {
         self.stats.placements += 1;
         let mut best: Option<Nearest> = None;
         for i in 0..self.checks.len() {
-            let threshold = best.map_or(cap, |b| b.distance.min(cap));
+            let threshold = best.map_or(cap, |b| b.distance.det_min(cap));
             let (d, colliding, objects) = match self.query_class(scene, i, threshold, (1.0, 0.0)) {
                 Ok(ClassDistance::Colliding { object_a, object_b }) => {
                     (0.0, true, Some((object_a, object_b)))

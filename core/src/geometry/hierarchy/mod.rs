@@ -94,7 +94,7 @@ pub use query::{
 
 use super::{GeometryError, Shape, distance_bounded};
 use crate::geometry::Aabb;
-use crate::math::{Iso3, Mat3, Point3, Real, Vec3, is_finite_iso};
+use crate::math::{Iso3, Mat3, MinMax, Point3, Real, Vec3, is_finite_iso};
 use core::ops::{Deref, DerefMut};
 
 /// The deepest tree a class may have (edges from the root to a leaf). Median splitting keeps real
@@ -177,7 +177,7 @@ impl Extent {
     fn farthest_from(&self, p: &Vec3) -> Real {
         match self {
             Extent::Oriented { c, h, .. } => (c - p).norm() + h.norm(),
-            Extent::Swept { a, b, r } => (a - p).norm().max((b - p).norm()) + r,
+            Extent::Swept { a, b, r } => (a - p).norm().det_max((b - p).norm()) + r,
             Extent::Cylinder { c, hl, r, .. } => (c - p).norm() + libm::hypot(*hl, *r),
         }
     }
