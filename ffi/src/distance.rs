@@ -14,6 +14,7 @@ use crate::scene::{
 };
 use crate::status::mgp_status;
 use crate::{mgp_pose, mgp_vec3};
+use core::ptr::null;
 use mgp_core::geometry::{Separation, Shape, distance};
 use mgp_core::math::{Iso3, Real};
 
@@ -23,7 +24,7 @@ use mgp_core::math::{Iso3, Real};
 /// body and the obstacle id (scene queries), the two bodies (self distance), 0 and 0 (two
 /// shapes). With nothing to compare, `distance` is infinite and both are `MGP_NO_ID`.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct mgp_distance_result {
     /// The minimum distance (m); 0 when colliding, +infinity when there is no pair.
     pub distance: f64,
@@ -178,19 +179,13 @@ pub unsafe extern "C" fn mgp_shape_distance(
     pose_b: *const mgp_pose,
     out: *mut mgp_distance_result,
 ) -> mgp_status {
-    // The fast path does the checks safety needs and builds no message; any failure (or
-    // panic) re-runs the call on the checked path, which finds the same failure and reports
-    // it with its details. Both take no lock.
-    let fast = || {
-        if !guard::out_ok(out) {
-            return None;
-        }
-        // SAFETY: caller contract.
-        unsafe { shape_distance_fast(a, pose_a, b, pose_b) }
-    };
-    if let Ok(Some((sa, r))) = std::panic::catch_unwind(fast) {
-        // SAFETY: checked by `out_ok`; writable by the caller's contract.
-        unsafe { out.write(r) };
+    // The fast path does the checks safety needs, builds no message and writes the answer
+    // straight into `out` (no copy of it crosses the panic boundary); any failure (or panic)
+    // re-runs the call on the checked path, which finds the same failure and reports it with
+    // its details. Both take no lock.
+    // SAFETY: caller contract.
+    let fast = || unsafe { shape_distance_into(a, pose_a, b, pose_b, out) };
+    if let Ok(Some(sa)) = std::panic::catch_unwind(fast) {
         guard::succeeded(sa.header());
         return mgp_status::Ok;
     }
@@ -198,25 +193,46 @@ pub unsafe extern "C" fn mgp_shape_distance(
     unsafe { shape_distance_checked(a, pose_a, b, pose_b, out) }
 }
 
-/// The distance by handle, or `None` when anything is wrong (see `mgp_shape_distance`).
+/// The distance by handle written to `*out`, and the first shape; `None` (nothing written)
+/// when anything is wrong (see `mgp_shape_distance`).
 ///
 /// # Safety
-/// `pose_a`, `pose_b` NULL or valid for reading.
+/// `pose_a`, `pose_b` NULL or valid for reading; `out` NULL or valid for writing.
 #[inline(always)]
-unsafe fn shape_distance_fast<'a>(
+unsafe fn shape_distance_into<'a>(
     a: *const mgp_shape_handle,
     pose_a: *const mgp_pose,
     b: *const mgp_shape_handle,
     pose_b: *const mgp_pose,
-) -> Option<(&'a ShapeHandle, mgp_distance_result)> {
-    let sa = guard::peek(a.cast::<ShapeHandle>())?;
-    let sb = guard::peek(b.cast::<ShapeHandle>())?;
+    out: *mut mgp_distance_result,
+) -> Option<&'a ShapeHandle> {
+    if !guard::out_ok(out) {
+        return None;
+    }
     // SAFETY: caller contract.
     let pa = unsafe { guard::peek_read(pose_a) }?.try_iso()?;
     // SAFETY: caller contract.
     let pb = unsafe { guard::peek_read(pose_b) }?.try_iso()?;
-    let s = distance(&sa.shape, &pa, &sb.shape, &pb).ok()?;
-    Some((sa, mgp_distance_result::from_separation(&s, 0, 0)))
+    let mut poses = [pa, pb];
+    settle(&mut poses);
+    let sa = guard::peek(a.cast::<ShapeHandle>())?;
+    let sb = guard::peek(b.cast::<ShapeHandle>())?;
+    let s = distance(&sa.shape, &poses[0], &sb.shape, &poses[1]).ok()?;
+    // SAFETY: non-NULL and aligned (`out_ok`); writable by the caller's contract.
+    unsafe { out.write(mgp_distance_result::from_separation(&s, 0, 0)) };
+    Some(sa)
+}
+
+/// Makes `isos` be stored to memory here rather than just before the call that reads them.
+///
+/// Why: the core reads a pose with 16-byte loads that straddle the stores that wrote it;
+/// such a load waits until the stores reach the cache (a store-forwarding stall, about a
+/// dozen cycles, 5 ns a pose measured). Stored first, the poses reach the cache while the
+/// handle lookups run. `black_box` only pins where the stores happen; nothing depends on it
+/// for correctness.
+#[inline(always)]
+fn settle<T>(isos: &mut T) {
+    core::hint::black_box(isos);
 }
 
 /// One pair of `mgp_shape_distance_many`: two registered shapes and their poses.
@@ -272,21 +288,64 @@ pub unsafe extern "C" fn mgp_shape_distance_many(
         }
         let mut n = 0;
         let r = loop {
+            // The pairs from `n` on the fast path, one panic boundary for all of them; it
+            // stops at the first pair it cannot answer (or that panics), which the checked
+            // path then names (or answers, after a panic that does not happen again).
+            let fast = std::panic::AssertUnwindSafe(|| {
+                // A shape repeated from the pair before (a robot part against every
+                // obstacle, say) is not looked up again.
+                let mut last: [(*const mgp_shape_handle, Option<&ShapeHandle>); 2] =
+                    [(null(), None); 2];
+                while n < count {
+                    // A block of pairs resolved and converted first (lookups of distinct
+                    // handles overlap, poses reach the cache before the core reads them:
+                    // see `settle`), then their distances.
+                    let block = &pairs[n..count.min(n + BLOCK)];
+                    let mut ready: [Option<(&ShapeHandle, Iso3, &ShapeHandle, Iso3)>; BLOCK] =
+                        [None; BLOCK];
+                    let mut k = 0;
+                    for (p, r) in block.iter().zip(&mut ready) {
+                        let (Some(pa), Some(pb)) = (p.pose_a.try_iso(), p.pose_b.try_iso()) else {
+                            break;
+                        };
+                        let mut get = |i: usize, t: *const mgp_shape_handle| match last[i] {
+                            (u, Some(h)) if u == t => Some(h),
+                            _ => {
+                                let h = guard::peek(t.cast::<ShapeHandle>())?;
+                                last[i] = (t, Some(h));
+                                Some(h)
+                            }
+                        };
+                        let (Some(sa), Some(sb)) = (get(0, p.a), get(1, p.b)) else {
+                            break;
+                        };
+                        *r = Some((sa, pa, sb, pb));
+                        k += 1;
+                    }
+                    settle(&mut ready);
+                    for (r, o) in ready[..k].iter().zip(&mut out[n..]) {
+                        let Some((sa, pa, sb, pb)) = r else {
+                            return;
+                        };
+                        let Ok(s) = distance(&sa.shape, pa, &sb.shape, pb) else {
+                            return;
+                        };
+                        *o = mgp_distance_result::from_separation(&s, 0, 0);
+                        n += 1;
+                    }
+                    if k < block.len() {
+                        return;
+                    }
+                }
+            });
+            let _ = std::panic::catch_unwind(fast);
             let (Some(p), Some(o)) = (pairs.get(n), out.get_mut(n)) else {
                 break Ok(());
             };
-            // SAFETY: the poses are inside the caller's `pairs` (valid by contract).
-            let fast =
-                || unsafe { shape_distance_fast(p.a, &p.pose_a, p.b, &p.pose_b) }.map(|x| x.1);
-            *o = match std::panic::catch_unwind(fast) {
-                Ok(Some(d)) => d,
-                // The checked path names the failure (or answers, after a panic that does not
-                // happen again).
-                _ => match std::panic::catch_unwind(|| pair_checked(p)) {
-                    Ok(Ok(d)) => d,
-                    Ok(Err(e)) => break Err(e),
-                    Err(_) => break Err(guard::Error::new(mgp_status::ErrPanic, "internal panic")),
-                },
+            *o = match std::panic::catch_unwind(|| pair_checked(p)) {
+                Ok(Ok(d)) => d,
+                Ok(Err(e)) => break Err(e),
+                Err(_) => break Err(guard::Error::new(mgp_status::ErrPanic, "internal panic")),
             };
             n += 1;
         };
@@ -297,6 +356,9 @@ pub unsafe extern "C" fn mgp_shape_distance_many(
         r.map_err(|e| guard::Error::new(e.status, format_args!("pair {n}: {}", e.message)))
     })
 }
+
+/// Pairs `mgp_shape_distance_many` resolves before it computes their distances.
+const BLOCK: usize = 8;
 
 /// One pair with every check named (the failing pairs of `mgp_shape_distance_many`).
 #[cold]

@@ -92,24 +92,25 @@ pub(crate) enum Kind {
 /// reference count. All of it can be updated through a shared reference, so calls that only
 /// read a handle may run on several threads at once.
 ///
-/// `repr(C)` with the message first: the fields every call reads (`poisoned`, `has_error`)
-/// share the header's last cache line, next to the handle's own data.
+/// `repr(C)` with the message last: the fields every call reads (`poisoned`, `has_error`)
+/// come first, so a handle that puts its hot data just before its header (shapes) reads
+/// both from one cache line and never touches the 256-byte message on success.
 #[derive(Debug)]
 #[repr(C)]
 pub(crate) struct Header {
-    /// A mutex without allocation (futex based): held only to copy a message in or out.
-    last_error: Mutex<Message>,
-    /// Bumped by every change a planner must notice (robot base/tool, scene obstacles): a
-    /// multi-goal problem refuses to run on a robot or scene changed since it was created.
-    generation: AtomicU64,
-    /// References to the object: its handle (until freed) and every [`Shared`] hold on it
-    /// (the planners and problems built on a robot or scene). The last one frees it. 32 bits
-    /// fit the header's padding; 2^32 holds would need terabytes of planners.
-    refs: AtomicU32,
     poisoned: AtomicBool,
     /// Whether `last_error` is not empty: a success on a clean handle (the common case) then
     /// clears nothing and takes no lock.
     has_error: AtomicBool,
+    /// References to the object: its handle (until freed) and every [`Shared`] hold on it
+    /// (the planners and problems built on a robot or scene). The last one frees it. 32 bits
+    /// fit beside the flags; 2^32 holds would need terabytes of planners.
+    refs: AtomicU32,
+    /// Bumped by every change a planner must notice (robot base/tool, scene obstacles): a
+    /// multi-goal problem refuses to run on a robot or scene changed since it was created.
+    generation: AtomicU64,
+    /// A mutex without allocation (futex based): held only to copy a message in or out.
+    last_error: Mutex<Message>,
 }
 
 impl Default for Header {
@@ -235,6 +236,7 @@ fn token(index: usize, generation: usize) -> usize {
 }
 
 /// Chunk and offset of slot `index`.
+#[inline(always)]
 fn locate(index: usize) -> (usize, usize) {
     let j = index + (1 << FIRST_CHUNK_BITS);
     let high = usize::BITS - 1 - j.leading_zeros();
@@ -256,7 +258,7 @@ impl Registry {
     }
 
     /// Slot `index`, if its chunk exists.
-    #[inline]
+    #[inline(always)]
     fn slot(&self, index: usize) -> Option<&Slot> {
         let (k, offset) = locate(index);
         let chunk = self.chunks.get(k)?.load(Ordering::Acquire);
@@ -287,6 +289,18 @@ impl Registry {
                     .map_or(0, |s| s.addr.load(Ordering::Relaxed)),
             )
         })
+    }
+
+    /// The address of the live `token` of type `kind`, as [`Registry::find`] but with one
+    /// comparison: the slot's state must equal the token's generation and the type's code.
+    /// The fast paths' lookup.
+    #[inline(always)]
+    fn find_live(&self, token: usize, kind: Kind) -> Option<usize> {
+        let index = (token & MAX_SLOTS).checked_sub(1)?;
+        let slot = self.slot(index)?;
+        let want = (token >> INDEX_BITS) << KIND_BITS | kind.code();
+        // Relaxed for the address: as in `find`.
+        (slot.state.load(Ordering::Acquire) == want).then(|| slot.addr.load(Ordering::Relaxed))
     }
 
     /// Makes sure slot `index` exists (allocating its chunk); false when out of memory.
@@ -565,12 +579,12 @@ fn lookup<T: Handle>(p: *const T, what: &str) -> Res<*mut T> {
 /// The live, unpoisoned handle `p` of type `T` for reading, or `None` (NULL, unknown or
 /// poisoned): the fast paths' lookup, which builds no message (a `None` sends the call down
 /// its checked path, which says what is wrong). Takes no lock.
-#[inline]
+#[inline(always)]
 pub(crate) fn peek<'a, T: Handle>(p: *const T) -> Option<&'a T> {
     if p.is_null() {
         return None;
     }
-    let (_, addr) = REGISTRY.find(p as usize, Some(T::KIND))?;
+    let addr = REGISTRY.find_live(p as usize, T::KIND)?;
     // SAFETY: as in `lookup`: a live object of type `T`, only read (see `resolve_ref`).
     let h = unsafe { &*(addr as *const T) };
     (!h.header().poisoned.load(Ordering::Acquire)).then_some(h)

@@ -149,7 +149,7 @@ impl mgp_pose {
     }
 
     /// [`mgp_pose::to_iso`] without the message (`None` when it would fail), for fast paths.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn try_iso(self) -> Option<Iso3> {
         let (p, q) = (self.position, self.orientation);
         // Summed in nalgebra's order (`norm_squared` of `[i, j, k, w]`), for identical bits.

@@ -333,9 +333,12 @@ pub struct mgp_shape_handle {
 }
 
 /// What an `mgp_shape_handle *` points to.
+/// `repr(C)`, the shape first: the shape and the header's flags (the only fields a
+/// successful query reads) are adjacent, the header's message last.
+#[repr(C)]
 pub(crate) struct ShapeHandle {
-    header: Header,
     pub shape: Shape<'static>,
+    header: Header,
 }
 
 impl Handle for ShapeHandle {

@@ -202,9 +202,13 @@ fn c_distance_paths_against_the_core() {
         assert_eq!(a.distance.to_bits(), s.distance().to_bits());
         agree += 1;
     }
+    // The core's best call takes poses it already holds (as distance-bench times it): built
+    // once, not in the timed loop.
+    let isos: Vec<(Iso3, Iso3)> = pairs.iter().map(|(_, _, a, b)| (iso(a), iso(b))).collect();
     let mut core = |k: usize| {
-        let (i, j, pa, pb) = &pairs[k];
-        let s = distance(core_of(*i), &iso(pa), core_of(*j), &iso(pb));
+        let (i, j, _, _) = &pairs[k];
+        let (pa, pb) = &isos[k];
+        let s = distance(core_of(*i), pa, core_of(*j), pb);
         std::hint::black_box(s.ok());
     };
     let mut by_handle = |k: usize| {

@@ -14,6 +14,7 @@
 //! * [`stats`]: the benchmarks' summary statistics.
 
 pub mod alloc_count;
+pub mod cabi;
 pub mod cell;
 pub mod check;
 pub mod exact;

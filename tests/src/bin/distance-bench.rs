@@ -33,11 +33,10 @@
 //! named in `coal_cold_setting` / `coal_warm_setting`, and `coal_max_abs_err_m` is the best cold
 //! setting's worst error. Without Coal these columns are absent.
 //!
-//! The `c_abi_ns` column times the same pairs through the C ABI: each shape registered once
-//! (`mgp_shape_new`, a convex polyhedron by its hull vertices), then `mgp_shape_distance` by
-//! handle, poses as the C caller passes them; `c_abi_max_diff_m` is its largest difference from
-//! the core's answer. `c_abi_many_ns` times the same pairs in one `mgp_shape_distance_many`
-//! call per pass (an array of handle pairs and poses).
+//! The `c_abi_*` columns time the same pairs through the C ABI (`mgp_shape_distance` on shapes
+//! registered once, and one `mgp_shape_distance_many` call per pass), each ratio against the
+//! core timed in the same loop and the same warm state (`c_abi_core_ns`); see
+//! `mgp_tests::cabi`. `c_abi_max_diff_m` is the C answers' largest difference from the core's.
 
 #[cfg(mgp_coal)]
 #[path = "../coal.rs"]
@@ -47,20 +46,12 @@ use core::hint::black_box;
 use std::thread;
 use std::time::Instant;
 
-use mgp::distance::{
-    mgp_distance_result, mgp_shape_distance, mgp_shape_distance_many, mgp_shape_pair,
-};
-use mgp::scene::{
-    MGP_SHAPE_BOX, MGP_SHAPE_CAPSULE, MGP_SHAPE_CONVEX, MGP_SHAPE_CYLINDER, MGP_SHAPE_SPHERE,
-    mgp_shape, mgp_shape_free, mgp_shape_handle, mgp_shape_new,
-};
-use mgp::{mgp_pose, mgp_quat, mgp_status, mgp_vec3};
 use mgp_core::geometry::{Separation, Shape, WarmStart, distance, distance_bounded_warm};
 use mgp_core::math::{Iso3, Real};
 use mgp_tests::check::{Answer, error};
 use mgp_tests::exact::Exact;
 use mgp_tests::fcl::FclObject;
-use mgp_tests::pairs::{Combo, Pair, Solid, pair_and_fcl};
+use mgp_tests::pairs::{Combo, Pair, pair_and_fcl};
 
 const SEED: u64 = 0x6265_6e63_6800_0001;
 const PAIRS: usize = 10_000;
@@ -84,9 +75,7 @@ struct Row {
     pairs: usize,
     mgp_ns: f64,
     fcl_ns: f64,
-    c_abi_ns: f64,
-    c_abi_many_ns: f64,
-    c_abi_max_diff_m: f64,
+    c_abi: mgp_tests::cabi::Columns,
     max_abs_err_m: f64,
     fcl_max_abs_err_m: f64,
     mgp_failures: usize,
@@ -178,56 +167,6 @@ fn exact_all(pairs: &[Pair]) -> Vec<Exact> {
     })
 }
 
-/// A shape registered once through the C ABI (a polyhedron by its hull vertices).
-fn c_shape(s: &Solid) -> *mut mgp_shape_handle {
-    let v3 = |x: f64, y: f64, z: f64| mgp_vec3 { x, y, z };
-    let mut d = mgp_shape {
-        kind: 0,
-        radius: 0.0,
-        half_length: 0.0,
-        half_extents: v3(0.0, 0.0, 0.0),
-        vertices: core::ptr::null(),
-        vertex_count: 0,
-    };
-    let mut verts = Vec::new();
-    match s {
-        Solid::Sphere(r) => (d.kind, d.radius) = (MGP_SHAPE_SPHERE, *r),
-        Solid::Cuboid(h) => (d.kind, d.half_extents) = (MGP_SHAPE_BOX, v3(h.x, h.y, h.z)),
-        Solid::Capsule(hl, r) => (d.kind, d.half_length, d.radius) = (MGP_SHAPE_CAPSULE, *hl, *r),
-        Solid::Cylinder(hl, r) => (d.kind, d.half_length, d.radius) = (MGP_SHAPE_CYLINDER, *hl, *r),
-        Solid::Convex(c) => {
-            verts = c.hull.vertices.iter().map(|p| v3(p.x, p.y, p.z)).collect();
-            (d.kind, d.vertices, d.vertex_count) = (MGP_SHAPE_CONVEX, verts.as_ptr(), verts.len());
-        }
-    }
-    let mut h = core::ptr::null_mut();
-    // SAFETY: a valid description (its vertices live in `verts`, copied by the call) and
-    // out-pointer.
-    let st = unsafe { mgp_shape_new(&d, &mut h) };
-    assert_eq!(st, mgp_status::Ok, "mgp_shape_new");
-    drop(verts);
-    h
-}
-
-/// A pose as the C caller passes it.
-fn c_pose(p: &Iso3) -> mgp_pose {
-    let t = p.translation.vector;
-    let q = p.rotation.quaternion();
-    mgp_pose {
-        position: mgp_vec3 {
-            x: t.x,
-            y: t.y,
-            z: t.z,
-        },
-        orientation: mgp_quat {
-            w: q.w,
-            x: q.i,
-            y: q.j,
-            z: q.k,
-        },
-    }
-}
-
 fn bench(combo: Combo, n: usize) -> Row {
     let (pairs, fcl_in): (Vec<Pair>, Vec<(FclObject, FclObject)>) =
         (0..n).map(|i| pair_and_fcl(combo, SEED, i)).unzip();
@@ -255,108 +194,14 @@ fn bench(combo: Combo, n: usize) -> Row {
         black_box(acc);
         t.elapsed().as_nanos() as f64 / n as f64
     };
-    let c_in: Vec<_> = pairs
-        .iter()
-        .map(|p| {
-            (
-                c_shape(&p.a),
-                c_pose(&p.pose_a),
-                c_shape(&p.b),
-                c_pose(&p.pose_b),
-            )
-        })
-        .collect();
-    let mut res = mgp_distance_result {
-        distance: 0.0,
-        point_a: mgp_vec3::default(),
-        point_b: mgp_vec3::default(),
-        colliding: 0,
-        body: 0,
-        other: 0,
-    };
-    let mut run_c = || {
-        let t = Instant::now();
-        let mut acc = 0.0;
-        for (a, pa, b, pb) in &c_in {
-            // SAFETY: live handles, valid poses and result.
-            let st = unsafe { mgp_shape_distance(black_box(*a), pa, black_box(*b), pb, &mut res) };
-            acc += if st == mgp_status::Ok {
-                res.distance
-            } else {
-                -1.0
-            };
-        }
-        black_box(acc);
-        t.elapsed().as_nanos() as f64 / n as f64
-    };
-    let c_pairs: Vec<mgp_shape_pair> = c_in
-        .iter()
-        .map(|&(a, pose_a, b, pose_b)| mgp_shape_pair {
-            a,
-            pose_a,
-            b,
-            pose_b,
-        })
-        .collect();
-    let mut c_out = vec![
-        mgp_distance_result {
-            distance: 0.0,
-            point_a: mgp_vec3::default(),
-            point_b: mgp_vec3::default(),
-            colliding: 0,
-            body: 0,
-            other: 0,
-        };
-        n
-    ];
-    let mut run_c_many = || {
-        let t = Instant::now();
-        // SAFETY: live handles, valid poses, `n` results.
-        let st = unsafe {
-            mgp_shape_distance_many(
-                black_box(c_pairs.as_ptr()),
-                n,
-                c_out.as_mut_ptr(),
-                n,
-                core::ptr::null_mut(),
-            )
-        };
-        let acc: f64 = c_out.iter().map(|r| r.distance).sum();
-        black_box((st, acc));
-        t.elapsed().as_nanos() as f64 / n as f64
-    };
     run_mgp();
     run_fcl();
-    run_c();
-    run_c_many();
-    let (mut tm, mut tf, mut tc, mut tcm) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut tm, mut tf) = (Vec::new(), Vec::new());
     for _ in 0..REPS {
         tm.push(run_mgp());
         tf.push(run_fcl());
-        tc.push(run_c());
-        tcm.push(run_c_many());
     }
-    // The C answers against the core's on the same pairs (same shapes, same poses).
-    let mut c_diff = 0.0f64;
-    for ((a, pa, b, pb), (ca, cpa, cb, cpb)) in mgp_in.iter().zip(&c_in) {
-        // SAFETY: as above.
-        let st = unsafe { mgp_shape_distance(*ca, cpa, *cb, cpb, &mut res) };
-        let core = distance(a, pa, b, pb).map(|s| s.distance()).unwrap_or(-1.0);
-        let c = if st == mgp_status::Ok {
-            res.distance
-        } else {
-            -1.0
-        };
-        c_diff = c_diff.max((c - core).abs());
-    }
-    for (a, _, b, _) in c_in {
-        // SAFETY: live handles, each freed once.
-        unsafe {
-            mgp_shape_free(a);
-            mgp_shape_free(b);
-        }
-    }
-
+    let c_abi = mgp_tests::cabi::bench(&pairs);
     // Warm: the first WARM_PAIRS pairs again and again, one hint per pair.
     let k = WARM_PAIRS.min(n);
     let mut hints = vec![WarmStart::COLD; k];
@@ -407,9 +252,7 @@ fn bench(combo: Combo, n: usize) -> Row {
         pairs: n,
         mgp_ns,
         fcl_ns,
-        c_abi_ns: median(tc),
-        c_abi_many_ns: median(tcm),
-        c_abi_max_diff_m: c_diff,
+        c_abi,
         max_abs_err_m: em,
         fcl_max_abs_err_m: ef,
         mgp_failures: failures,
@@ -460,8 +303,8 @@ fn main() {
                 });
                 format!(
                     "{{\"name\":\"{}\",\"pairs\":{},\"mgp_ns\":{:.1},\"fcl_ns\":{:.1},\"ratio\":{:.4},\
-                     \"c_abi_ns\":{:.1},\"c_abi_vs_core\":{:.4},\"c_abi_many_ns\":{:.1},\
-                     \"c_abi_many_vs_core\":{:.4},\"c_abi_max_diff_m\":{:e},\
+                     \"c_abi_core_ns\":{:.1},\"c_abi_ns\":{:.1},\"c_abi_vs_core\":{:.4},\
+                     \"c_abi_many_ns\":{:.1},\"c_abi_many_vs_core\":{:.4},\"c_abi_max_diff_m\":{:e},\
                      \"max_abs_err_m\":{:e},\"fcl_max_abs_err_m\":{:e},\"mgp_warm_ns\":{:.1},\
                      \"mgp_warm_max_abs_err_m\":{:e}{coal}}}",
                     r.name,
@@ -469,11 +312,12 @@ fn main() {
                     r.mgp_ns,
                     r.fcl_ns,
                     r.mgp_ns / r.fcl_ns,
-                    r.c_abi_ns,
-                    r.c_abi_ns / r.mgp_ns,
-                    r.c_abi_many_ns,
-                    r.c_abi_many_ns / r.mgp_ns,
-                    r.c_abi_max_diff_m,
+                    r.c_abi.core_ns,
+                    r.c_abi.c_ns,
+                    r.c_abi.c_ns / r.c_abi.core_ns,
+                    r.c_abi.c_many_ns,
+                    r.c_abi.c_many_ns / r.c_abi.core_ns,
+                    r.c_abi.max_diff_m,
                     r.max_abs_err_m,
                     r.fcl_max_abs_err_m,
                     r.mgp_warm_ns,
@@ -512,10 +356,10 @@ fn main() {
                 r.mgp_ns,
                 r.fcl_ns,
                 r.mgp_ns / r.fcl_ns,
-                r.c_abi_ns,
-                r.c_abi_ns / r.mgp_ns,
-                r.c_abi_many_ns,
-                r.c_abi_many_ns / r.mgp_ns,
+                r.c_abi.c_ns,
+                r.c_abi.c_ns / r.c_abi.core_ns,
+                r.c_abi.c_many_ns,
+                r.c_abi.c_many_ns / r.c_abi.core_ns,
                 r.max_abs_err_m,
                 r.fcl_max_abs_err_m,
                 r.mgp_failures
@@ -525,8 +369,13 @@ fn main() {
             "(median of {REPS} passes over the same pairs; errors against the exact reference \
              over all pairs; \"mgp wrong\" = pairs outside the 1e-6 m / 1e-9 m-contact tolerance; \
              C-ABI = mgp_shape_distance by handle, C-many = one mgp_shape_distance_many call per pass, \
-             largest difference from the core {:.1e} m)",
-            rows.iter().map(|r| r.c_abi_max_diff_m).fold(0.0, f64::max)
+             both against the core timed beside them, fastest of {} passes each ({}), largest difference from the core {:.1e} m)",
+            mgp_tests::cabi::ROUNDS,
+            rows.iter()
+                .map(|r| format!("{} {:.1} ns", r.name, r.c_abi.core_ns))
+                .collect::<Vec<_>>()
+                .join(", "),
+            rows.iter().map(|r| r.c_abi.max_diff_m).fold(0.0, f64::max)
         );
         println!(
             "\n{:<18} {:>9} {:>9} {:>9} {:>11} {:>11} {:>9} {:>9} {:>14} {:>14} {:>18} {:>18}",
