@@ -1067,7 +1067,7 @@ struct mgp_mtp_config mgp_mtp_config_default(void);
 // than 64 configurations in a goal, a non-unit quaternion), `MGP_STATUS_ERR_NO_IK_SOLVER`
 // (pose goals for a robot without analytic IK), `MGP_STATUS_ERR_INVALID_CONFIG` (the planner
 // fields as for `mgp_planner_new`; strategy, flags, `max_configurations` outside 1..64,
-// population, `raw_path`), `MGP_STATUS_ERR_CAPACITY`.
+// population, `raw_path`), `MGP_STATUS_ERR_CAPACITY`, `MGP_STATUS_OUT_OF_MEMORY` (no room for another handle).
 //
 // # Safety
 // `config` and `problem` NULL or valid, with their arrays valid for their lengths; `out` NULL
@@ -1393,11 +1393,12 @@ const char *mgp_builtin_robot_name(size_t index);
 // world origin.
 //
 // Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_NOT_FOUND` (unknown name),
-// `MGP_STATUS_ERR_INVALID_ARGUMENT` (not UTF-8).
+// `MGP_STATUS_ERR_INVALID_ARGUMENT` (not UTF-8), `MGP_STATUS_OUT_OF_MEMORY` (no room for another handle).
 //
 // # Safety
 // `name` NULL or a NUL-terminated string; `out` NULL or valid for writing a pointer.
-mgp_status mgp_robot_new_builtin(const char *name, struct mgp_robot **out);
+mgp_status mgp_robot_new_builtin(const char *name,
+                                 struct mgp_robot **out);
 
 // Imports the robot described by the URDF file `urdf_path`: the serial chain of its movable
 // joints, their limits, every `<collision>` element as a convex part (meshes become
@@ -1406,7 +1407,7 @@ mgp_status mgp_robot_new_builtin(const char *name, struct mgp_robot **out);
 //
 // Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_IO` (unreadable file or mesh),
 // `MGP_STATUS_ERR_URDF` (malformed or unsupported; the message names file and element),
-// `MGP_STATUS_ERR_INVALID_ARGUMENT` (not UTF-8).
+// `MGP_STATUS_ERR_INVALID_ARGUMENT` (not UTF-8), `MGP_STATUS_OUT_OF_MEMORY` (no room for another handle).
 //
 // # Safety
 // `urdf_path` NULL or a NUL-terminated string; `package_root` NULL or a NUL-terminated string;
@@ -1495,7 +1496,8 @@ mgp_status mgp_robot_desc_init(struct mgp_robot_desc *desc);
 // convention or joint kind, no joints, a sign other than ±1, `min > max`, a part's body out
 // of range, OPW parameters that do not reproduce the chain), `MGP_STATUS_ERR_DOF_MISMATCH`
 // (more than 8 joints),
-// `MGP_STATUS_ERR_NON_FINITE`, `MGP_STATUS_ERR_INVALID_SHAPE`.
+// `MGP_STATUS_ERR_NON_FINITE`, `MGP_STATUS_ERR_INVALID_SHAPE`,
+// `MGP_STATUS_OUT_OF_MEMORY` (no room for another handle).
 //
 // # Safety
 // `desc` NULL or valid; its arrays valid for their counts (and each convex part's vertices);
@@ -1503,6 +1505,8 @@ mgp_status mgp_robot_desc_init(struct mgp_robot_desc *desc);
 mgp_status mgp_robot_new_desc(const struct mgp_robot_desc *desc, struct mgp_robot **out);
 
 // Creates an empty scene.
+//
+// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_OUT_OF_MEMORY` (no room for another handle).
 //
 // # Safety
 // `out` NULL or valid for writing a pointer.
@@ -1638,12 +1642,18 @@ mgp_status mgp_scene_file_info(struct mgp_scene_file *file, struct mgp_scene_fil
 // file's base and TCP, its geometry with the tool's parts, its self-collision pairs, and for a
 // built-in model its analytic IK.
 //
+// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_OUT_OF_MEMORY` (no room for another
+// handle).
+//
 // # Safety
 // `out` NULL or valid for writing a pointer.
 mgp_status mgp_scene_file_robot(struct mgp_scene_file *file, struct mgp_robot **out);
 
 // A new scene handle with the file's obstacles in file order (ids 1, 2, ...; free it with
 // `mgp_scene_free`).
+//
+// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_OUT_OF_MEMORY` (no room for another
+// handle).
 //
 // # Safety
 // `out` NULL or valid for writing a pointer.

@@ -322,6 +322,9 @@ impl Registry {
 
     /// A new token for the object at `addr`; `None` when no slot can be had.
     fn insert(&self, addr: usize, kind: Kind) -> Option<usize> {
+        if FAIL_REGISTRATIONS.with(Cell::get) {
+            return None;
+        }
         let mut a = self.lock();
         let index = if a.free != NONE {
             let i = a.free;
@@ -390,6 +393,31 @@ thread_local! {
     // The length apart from the bytes, so that a success reads one word and writes nothing.
     static THREAD_ERROR_LEN: Cell<usize> = const { Cell::new(0) };
     static THREAD_ERROR: Cell<[u8; MESSAGE_CAPACITY]> = const { Cell::new([0; MESSAGE_CAPACITY]) };
+}
+
+thread_local! {
+    /// Test hook ([`test_fail_registrations`]): the thread's registrations fail as if the
+    /// registry could not allocate.
+    static FAIL_REGISTRATIONS: Cell<bool> = const { Cell::new(false) };
+}
+
+/// Test hook, not part of the C ABI: while `on`, every handle the calling thread creates
+/// fails to register as if the registry's allocation had failed, so a test can drive each
+/// constructor's `MGP_STATUS_OUT_OF_MEMORY` (other threads are unaffected). Read only when a
+/// handle is created, never by a call on a live handle.
+#[doc(hidden)]
+pub fn test_fail_registrations(on: bool) {
+    FAIL_REGISTRATIONS.with(|f| f.set(on));
+}
+
+/// Test hook, not part of the C ABI: poisons the live handle `handle` (of any type) as an
+/// internal panic in a call on it would, so a test can drive `MGP_STATUS_ERR_POISONED` on
+/// handles without a `_test_panic` aid (shapes). Unknown handles are ignored.
+#[doc(hidden)]
+pub fn test_poison(handle: *const c_void) {
+    if let Some(h) = any_header(handle) {
+        h.poisoned.store(true, Ordering::Release);
+    }
 }
 
 fn set_thread_error(m: Option<&Message>) {

@@ -961,7 +961,7 @@ unsafe fn prepare<'a>(
 /// than 64 configurations in a goal, a non-unit quaternion), `MGP_STATUS_ERR_NO_IK_SOLVER`
 /// (pose goals for a robot without analytic IK), `MGP_STATUS_ERR_INVALID_CONFIG` (the planner
 /// fields as for `mgp_planner_new`; strategy, flags, `max_configurations` outside 1..64,
-/// population, `raw_path`), `MGP_STATUS_ERR_CAPACITY`.
+/// population, `raw_path`), `MGP_STATUS_ERR_CAPACITY`, `MGP_STATUS_OUT_OF_MEMORY` (no room for another handle).
 ///
 /// # Safety
 /// `config` and `problem` NULL or valid, with their arrays valid for their lengths; `out` NULL

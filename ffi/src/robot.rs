@@ -135,7 +135,7 @@ pub extern "C" fn mgp_builtin_robot_name(index: usize) -> *const c_char {
 /// world origin.
 ///
 /// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_NOT_FOUND` (unknown name),
-/// `MGP_STATUS_ERR_INVALID_ARGUMENT` (not UTF-8).
+/// `MGP_STATUS_ERR_INVALID_ARGUMENT` (not UTF-8), `MGP_STATUS_OUT_OF_MEMORY` (no room for another handle).
 ///
 /// # Safety
 /// `name` NULL or a NUL-terminated string; `out` NULL or valid for writing a pointer.
@@ -177,7 +177,7 @@ pub unsafe extern "C" fn mgp_robot_new_builtin(
 ///
 /// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_IO` (unreadable file or mesh),
 /// `MGP_STATUS_ERR_URDF` (malformed or unsupported; the message names file and element),
-/// `MGP_STATUS_ERR_INVALID_ARGUMENT` (not UTF-8).
+/// `MGP_STATUS_ERR_INVALID_ARGUMENT` (not UTF-8), `MGP_STATUS_OUT_OF_MEMORY` (no room for another handle).
 ///
 /// # Safety
 /// `urdf_path` NULL or a NUL-terminated string; `package_root` NULL or a NUL-terminated string;
@@ -572,7 +572,8 @@ fn part_capsule(
 /// convention or joint kind, no joints, a sign other than ±1, `min > max`, a part's body out
 /// of range, OPW parameters that do not reproduce the chain), `MGP_STATUS_ERR_DOF_MISMATCH`
 /// (more than 8 joints),
-/// `MGP_STATUS_ERR_NON_FINITE`, `MGP_STATUS_ERR_INVALID_SHAPE`.
+/// `MGP_STATUS_ERR_NON_FINITE`, `MGP_STATUS_ERR_INVALID_SHAPE`,
+/// `MGP_STATUS_OUT_OF_MEMORY` (no room for another handle).
 ///
 /// # Safety
 /// `desc` NULL or valid; its arrays valid for their counts (and each convex part's vertices);

@@ -149,6 +149,8 @@ impl SceneHandle {
 
 /// Creates an empty scene.
 ///
+/// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_OUT_OF_MEMORY` (no room for another handle).
+///
 /// # Safety
 /// `out` NULL or valid for writing a pointer.
 #[unsafe(no_mangle)]
@@ -319,6 +321,20 @@ pub unsafe extern "C" fn mgp_scene_obstacle_pose(
         // SAFETY: caller contract.
         unsafe { guard::write(pose, p, "pose") }
     })
+}
+
+/// Test hook, not part of the C ABI: the next obstacle id `scene` hands out is `id`, so a
+/// test can exhaust the ids (`MGP_STATUS_ERR_CAPACITY` of `mgp_scene_add_obstacle`) without
+/// adding 2^32 - 1 obstacles. Ids are never reused, so a long-running program that adds and
+/// removes obstacles reaches the same state. Not a live scene: ignored.
+///
+/// # Safety
+/// No other thread may be using `scene`.
+#[doc(hidden)]
+pub unsafe fn test_set_next_obstacle_id(scene: *mut mgp_scene, id: u32) {
+    if let Ok(s) = guard::resolve(scene.cast::<SceneHandle>(), "scene") {
+        s.next_id = id;
+    }
 }
 
 // ------------------------------------------------------------------------------------------

@@ -323,6 +323,9 @@ pub unsafe extern "C" fn mgp_scene_file_info(
 /// file's base and TCP, its geometry with the tool's parts, its self-collision pairs, and for a
 /// built-in model its analytic IK.
 ///
+/// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_OUT_OF_MEMORY` (no room for another
+/// handle).
+///
 /// # Safety
 /// `out` NULL or valid for writing a pointer.
 #[unsafe(no_mangle)]
@@ -353,6 +356,9 @@ pub unsafe extern "C" fn mgp_scene_file_robot(
 
 /// A new scene handle with the file's obstacles in file order (ids 1, 2, ...; free it with
 /// `mgp_scene_free`).
+///
+/// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_OUT_OF_MEMORY` (no room for another
+/// handle).
 ///
 /// # Safety
 /// `out` NULL or valid for writing a pointer.

@@ -137,85 +137,31 @@ fn universal(decl: &str) -> BTreeSet<String> {
 /// The documented statuses that no call here can produce, with the reason.
 const NOT_DRIVEN: &[(&str, &str, &str)] = &[
     (
-        "mgp_shape_new",
-        "OUT_OF_MEMORY",
-        "needs the handle registry's allocation to fail",
-    ),
-    (
-        "mgp_scene_file_load",
-        "OUT_OF_MEMORY",
-        "needs the handle registry's allocation to fail",
-    ),
-    (
-        "mgp_scene_file_load_str",
-        "OUT_OF_MEMORY",
-        "needs the handle registry's allocation to fail",
-    ),
-    (
-        "mgp_planner_init",
-        "OUT_OF_MEMORY",
-        "needs the handle registry's allocation to fail",
-    ),
-    (
-        "mgp_scene_add_obstacle",
-        "ERR_CAPACITY",
-        "needs 2^32 - 1 obstacle ids",
-    ),
-    (
-        "mgp_distance_shapes",
-        "ERR_NO_CONVERGENCE",
-        "no known pair fails to converge (issue 12 item 7 fixed)",
-    ),
-    (
-        "mgp_shape_distance",
-        "ERR_NO_CONVERGENCE",
-        "as mgp_distance_shapes",
-    ),
-    (
-        "mgp_scene_distance",
-        "ERR_NO_CONVERGENCE",
-        "as mgp_distance_shapes",
-    ),
-    (
-        "mgp_robot_self_distance",
-        "ERR_NO_CONVERGENCE",
-        "as mgp_distance_shapes",
-    ),
-    (
-        "mgp_shape_distance",
-        "ERR_POISONED",
-        "shapes have no panic test aid",
-    ),
-    (
-        "mgp_shape_distance_many",
-        "ERR_NO_CONVERGENCE",
-        "as mgp_distance_shapes",
-    ),
-    (
-        "mgp_mtp_new",
-        "ERR_CAPACITY",
-        "needs more obstacles than the problem's planner storage holds (not yet driven)",
-    ),
-    ("mgp_mtp_init", "ERR_CAPACITY", "as mgp_mtp_new"),
-    (
-        "mgp_mtp_run",
-        "ERR_CAPACITY",
-        "needs the path store or raw-path scratch to fill (not yet driven)",
-    ),
-    (
         "mgp_mtp_full_path",
         "ERR_CAPACITY",
-        "needs a sequence longer than planner.max_path_len (not yet driven)",
+        "planner.max_path_len small enough to overflow (2) leaves the spot-welding problem \
+         without a sequence (NO_SEQUENCE), so there is no full path to overflow; needs a \
+         problem whose legs fit while the joined path does not (not yet driven)",
     ),
     (
         "mgp_mtp_new",
         "ERR_NO_IK_SOLVER",
-        "needs a URDF robot of the problem's dof with pose goals (not yet driven)",
+        "the spot-welding problem's goals are configurations; needs a problem with pose goals \
+         on a URDF robot (not yet driven)",
     ),
     (
         "mgp_mtp_new",
         "START_IN_COLLISION",
-        "a start inside an obstacle is not yet driven here (test_status.c covers the planner)",
+        "doubtful: a start inside a 10 m box is accepted by mgp_mtp_new, and mgp_mtp_run then \
+         returns NO_GOALS (every goal collides); see the issue 12 report",
+    ),
+    (
+        "mgp_robot_self_distance",
+        "ERR_NO_CONVERGENCE",
+        "no accepted robot is known to reach it: robot creation refuses parts whose \
+         coordinates overflow (what drives the other distance calls there), a base far away \
+         moves both bodies of a pair alike, and no known convex pair fails GJK (issue 12 \
+         item 7 fixed); the core can still return it, so the status stays documented",
     ),
 ];
 
@@ -231,6 +177,18 @@ fn status_name(s: mgp_status) -> String {
     }
     out
 }
+
+/// A revolute joint of 0.1 m, limits ±1 rad.
+const JOINT: mgp_dh_joint = mgp_dh_joint {
+    kind: MGP_JOINT_REVOLUTE,
+    a: 0.1,
+    alpha: 0.0,
+    d: 0.0,
+    theta: 0.0,
+    sign: 1.0,
+    min: -1.0,
+    max: 1.0,
+};
 
 const IDENTITY: mgp_pose = mgp_pose {
     position: mgp_vec3 {
@@ -1419,6 +1377,230 @@ fn every_errors_list_matches_the_behaviour() {
             "mgp_scene_remove_obstacle",
             mgp_scene_remove_obstacle(null_mut(), oid),
         );
+        // Coordinates whose squares overflow (finite, near 1e300): the core cannot vouch for
+        // a distance there, a real ERR_NO_CONVERGENCE.
+        let huge = mgp_pose {
+            position: mgp_vec3 {
+                x: 1e300,
+                y: -1e300,
+                z: 1e300,
+            },
+            ..IDENTITY
+        };
+        let cube = shape(
+            MGP_SHAPE_BOX,
+            0.0,
+            mgp_vec3 {
+                x: 0.005,
+                y: 0.005,
+                z: 0.005,
+            },
+            null(),
+            0,
+        );
+        let mut dd = core::mem::zeroed::<mgp_distance_result>();
+        saw(
+            "mgp_distance_shapes",
+            mgp_distance_shapes(&cube, &huge, &cube, &IDENTITY, &mut dd),
+        );
+        let mut ch = null_mut();
+        assert_eq!(mgp_shape_new(&cube, &mut ch), mgp_status::Ok);
+        saw(
+            "mgp_shape_distance",
+            mgp_shape_distance(ch, &huge, ch, &IDENTITY, &mut dd),
+        );
+        let huge_pair = [mgp_shape_pair {
+            a: ch,
+            pose_a: huge,
+            b: ch,
+            pose_b: IDENTITY,
+        }];
+        saw(
+            "mgp_shape_distance_many",
+            mgp_shape_distance_many(huge_pair.as_ptr(), 1, &mut dd, 1, null_mut()),
+        );
+        // A shape poisoned (as a panic in a query would leave it): ERR_POISONED.
+        mgp::guard::test_poison(ch.cast());
+        saw(
+            "mgp_shape_distance",
+            mgp_shape_distance(ch, &IDENTITY, ch, &IDENTITY, &mut dd),
+        );
+        saw(
+            "mgp_shape_distance_many",
+            mgp_shape_distance_many(huge_pair.as_ptr(), 1, &mut dd, 1, null_mut()),
+        );
+        mgp_shape_free(ch);
+        // A robot whose base is that far: its bodies and an obstacle near the origin, and
+        // its own bodies against each other.
+        let (mut fr, mut fs) = (null_mut(), null_mut());
+        assert_eq!(
+            mgp_robot_new_builtin(c"puma560".as_ptr(), &mut fr),
+            mgp_status::Ok
+        );
+        assert_eq!(mgp_robot_set_base(fr, &huge), mgp_status::Ok);
+        assert_eq!(mgp_scene_new(&mut fs), mgp_status::Ok);
+        let mut oid = 0u32;
+        assert_eq!(
+            mgp_scene_add_obstacle(fs, &cube, &IDENTITY, &mut oid),
+            mgp_status::Ok
+        );
+        saw(
+            "mgp_scene_distance",
+            mgp_scene_distance(fs, fr, q0.as_ptr(), 6, &mut dd),
+        );
+        // (No self pair is driven into ERR_NO_CONVERGENCE: see NOT_DRIVEN.)
+        saw(
+            "mgp_robot_self_distance",
+            mgp_robot_self_distance(fr, q0.as_ptr(), 6, &mut dd),
+        );
+        // Obstacle ids exhausted (ids are never reused; the hook starts the counter at the
+        // last one instead of adding 2^32 - 2 obstacles first).
+        mgp::scene::test_set_next_obstacle_id(fs, u32::MAX - 1);
+        saw(
+            "mgp_scene_add_obstacle",
+            mgp_scene_add_obstacle(fs, &cube, &IDENTITY, &mut oid),
+        );
+        assert_eq!(oid, u32::MAX - 1, "the last id is handed out");
+        saw(
+            "mgp_scene_add_obstacle",
+            mgp_scene_add_obstacle(fs, &cube, &IDENTITY, &mut oid),
+        );
+        mgp_robot_free(fr);
+        // Multi-goal capacities. More obstacles than the planner settings hold:
+        let mut few = mc;
+        few.planner.max_obstacles = 1;
+        let mut mx = null_mut();
+        // (A heap problem sizes its obstacle storage from the scene: only `_init` is bound
+        // by max_obstacles.)
+        let (mut fsize, mut falign) = (0usize, 0usize);
+        assert_eq!(
+            mgp_mtp_mem_size(&few, &problem, &mut fsize, &mut falign),
+            mgp_status::Ok
+        );
+        let mut fmem = vec![0u64; fsize.div_ceil(8) + 1];
+        let st = mgp_mtp_init(
+            fmem.as_mut_ptr().cast(),
+            fsize,
+            wr,
+            ws,
+            &few,
+            &problem,
+            &mut mx,
+        );
+        assert_eq!(st, mgp_status::ErrCapacity, "the scene has more obstacles");
+        saw("mgp_mtp_init", st);
+        let run1 = mgp_mtp_run_options {
+            strategy: mc.strategy,
+            flags: mc.flags,
+            max_runs: 1,
+            progress: None,
+            userdata: null_mut(),
+        };
+        // A path store of one waypoint, a raw-path scratch of two configurations:
+        for (waypoints, raw) in [(1usize, 0usize), (0, 2)] {
+            let mut tight = mc;
+            tight.path_waypoints = waypoints;
+            if raw != 0 {
+                tight.raw_path = raw;
+            }
+            let mut mt = null_mut();
+            if mgp_mtp_new(wr, ws, &tight, &problem, &mut mt) == mgp_status::Ok {
+                saw("mgp_mtp_run", mgp_mtp_run(mt, &run1));
+                mgp_mtp_free(mt);
+            }
+        }
+        // A block the library cannot allocate (ERR_CAPACITY, where mgp_planner_new says
+        // OUT_OF_MEMORY):
+        let mut huge_cfg = mc;
+        huge_cfg.path_waypoints = 1 << 42;
+        saw(
+            "mgp_mtp_new",
+            mgp_mtp_new(wr, ws, &huge_cfg, &problem, &mut mx),
+        );
+        // The handle registry unable to allocate (the hook fails this thread's
+        // registrations): every constructor returns OUT_OF_MEMORY and leaves `*out` alone.
+        let text = std::fs::read_to_string(&simple[..simple.len() - 1]).expect("simple.toml");
+        let (mut psize, mut palign) = (0usize, 0usize);
+        assert_eq!(
+            mgp_planner_mem_size(&c, &mut psize, &mut palign),
+            mgp_status::Ok
+        );
+        let mut pmem = vec![0u64; psize.div_ceil(8) + 1];
+        let (mut msize, mut malign) = (0usize, 0usize);
+        assert_eq!(
+            mgp_mtp_mem_size(&mc, &problem, &mut msize, &mut malign),
+            mgp_status::Ok
+        );
+        let mut mmem = vec![0u64; msize.div_ceil(8) + 1];
+        let two_joints = [JOINT; 2];
+        let mut two_desc = core::mem::zeroed::<mgp_robot_desc>();
+        assert_eq!(mgp_robot_desc_init(&mut two_desc), mgp_status::Ok);
+        two_desc.joints = two_joints.as_ptr();
+        two_desc.joint_count = 2;
+        mgp::guard::test_fail_registrations(true);
+        let mut oom: Vec<(&'static str, mgp_status, *mut c_void)> = Vec::new();
+        let mut o = |name: &'static str, f: &mut dyn FnMut(*mut *mut c_void) -> mgp_status| {
+            let mut h: *mut c_void = null_mut();
+            let st = f(&mut h);
+            oom.push((name, st, h));
+        };
+        o("mgp_robot_new_builtin", &mut |h| {
+            mgp_robot_new_builtin(c"puma560".as_ptr(), h.cast())
+        });
+        o("mgp_robot_new_urdf", &mut |h| {
+            mgp_robot_new_urdf(urdf.as_ptr().cast(), null(), h.cast())
+        });
+        o("mgp_robot_new_desc", &mut |h| {
+            mgp_robot_new_desc(&two_desc, h.cast())
+        });
+        o("mgp_scene_new", &mut |h| mgp_scene_new(h.cast()));
+        o("mgp_shape_new", &mut |h| mgp_shape_new(&cube, h.cast()));
+        o("mgp_scene_file_load", &mut |h| {
+            mgp_scene_file_load(simple.as_ptr().cast(), h.cast())
+        });
+        o("mgp_scene_file_load_str", &mut |h| {
+            mgp_scene_file_load_str(text.as_ptr().cast(), text.len(), null(), h.cast())
+        });
+        o("mgp_scene_file_robot", &mut |h| {
+            mgp_scene_file_robot(f, h.cast())
+        });
+        o("mgp_scene_file_scene", &mut |h| {
+            mgp_scene_file_scene(f, h.cast())
+        });
+        o("mgp_planner_new", &mut |h| {
+            mgp_planner_new(r, s, &c, h.cast())
+        });
+        o("mgp_planner_init", &mut |h| {
+            mgp_planner_init(pmem.as_mut_ptr().cast(), psize, r, s, &c, h.cast())
+        });
+        o("mgp_mtp_new", &mut |h| {
+            mgp_mtp_new(wr, ws, &mc, &problem, h.cast())
+        });
+        o("mgp_mtp_init", &mut |h| {
+            mgp_mtp_init(
+                mmem.as_mut_ptr().cast(),
+                msize,
+                wr,
+                ws,
+                &mc,
+                &problem,
+                h.cast(),
+            )
+        });
+        mgp::guard::test_fail_registrations(false);
+        for (name, st, h) in oom {
+            assert_eq!(st, mgp_status::OutOfMemory, "{name}");
+            assert!(h.is_null(), "{name} wrote its out-parameter");
+            saw(name, st);
+        }
+        // And the memory is usable again: a planner in the same block initializes.
+        let mut again = null_mut();
+        assert_eq!(
+            mgp_planner_init(pmem.as_mut_ptr().cast(), psize, r, s, &c, &mut again),
+            mgp_status::Ok
+        );
+        mgp_planner_deinit(again);
+        mgp_scene_free(fs);
         // The panic aids: a panic, then the handle is poisoned.
         saw("mgp_mtp_test_panic", mgp_mtp_test_panic(m));
         saw("mgp_mtp_test_panic", mgp_mtp_test_panic(m));
@@ -1444,16 +1626,7 @@ fn every_errors_list_matches_the_behaviour() {
         saw("mgp_robot_desc_init", mgp_robot_desc_init(null_mut()));
         saw("mgp_robot_new_desc", mgp_robot_new_desc(&desc, &mut junk));
         saw("mgp_robot_new_desc", mgp_robot_new_desc(null(), &mut junk));
-        let joint = mgp_dh_joint {
-            kind: MGP_JOINT_REVOLUTE,
-            a: 0.1,
-            alpha: 0.0,
-            d: 0.0,
-            theta: 0.0,
-            sign: 1.0,
-            min: -1.0,
-            max: 1.0,
-        };
+        let joint = JOINT;
         let joints = [joint; 9];
         let nine = mgp_robot_desc {
             joints: joints.as_ptr(),
