@@ -139,21 +139,9 @@ const NOT_DRIVEN: &[(&str, &str, &str)] = &[
     (
         "mgp_mtp_full_path",
         "ERR_CAPACITY",
-        "planner.max_path_len small enough to overflow (2) leaves the spot-welding problem \
-         without a sequence (NO_SEQUENCE), so there is no full path to overflow; needs a \
+        "a planner.max_path_len from 2 to 64 leaves the spot-welding problem without a \
+         sequence after a run (NO_SEQUENCE), so there is no full path to overflow; needs a \
          problem whose legs fit while the joined path does not (not yet driven)",
-    ),
-    (
-        "mgp_mtp_new",
-        "ERR_NO_IK_SOLVER",
-        "the spot-welding problem's goals are configurations; needs a problem with pose goals \
-         on a URDF robot (not yet driven)",
-    ),
-    (
-        "mgp_mtp_new",
-        "START_IN_COLLISION",
-        "doubtful: a start inside a 10 m box is accepted by mgp_mtp_new, and mgp_mtp_run then \
-         returns NO_GOALS (every goal collides); see the issue 12 report",
     ),
     (
         "mgp_robot_self_distance",
@@ -1509,6 +1497,44 @@ fn every_errors_list_matches_the_behaviour() {
                 mgp_mtp_free(mt);
             }
         }
+        // A start in collision, the goals not all: a ball at the start's tool.
+        let mut at_start = IDENTITY;
+        assert_eq!(
+            mgp_robot_fk(wr, problem.start, problem.start_len, &mut at_start),
+            mgp_status::Ok
+        );
+        let mut blocked = null_mut();
+        assert_eq!(mgp_scene_new(&mut blocked), mgp_status::Ok);
+        let blocker = shape(MGP_SHAPE_SPHERE, 0.05, v0, null(), 0);
+        assert_eq!(
+            mgp_scene_add_obstacle(blocked, &blocker, &at_start, &mut oid),
+            mgp_status::Ok
+        );
+        let st = mgp_mtp_new(wr, blocked, &mc, &problem, &mut mx);
+        if st == mgp_status::Ok {
+            mgp_mtp_free(mx);
+        }
+        saw("mgp_mtp_new", st);
+        mgp_scene_free(blocked);
+        // Pose goals for a robot without analytic IK (the URDF import of an arm):
+        let pose_goal = [mgp_mtp_goal {
+            kind: MGP_GOAL_POSE,
+            pose: at_start,
+            configurations: null(),
+            configurations_len: 0,
+            name: null(),
+        }];
+        let by_pose = mgp_mtp_problem {
+            goals: pose_goal.as_ptr(),
+            goals_len: 1,
+            final_goal: null(),
+            ..problem
+        };
+        let st = mgp_mtp_new(u, ws, &mc, &by_pose, &mut mx);
+        if st == mgp_status::Ok {
+            mgp_mtp_free(mx);
+        }
+        saw("mgp_mtp_new", st);
         // A block the library cannot allocate (ERR_CAPACITY, where mgp_planner_new says
         // OUT_OF_MEMORY):
         let mut huge_cfg = mc;
