@@ -2,7 +2,9 @@
  * examples_c/data/urdf_cell.toml (a URDF import: its hulls and self-collision pairs are built
  * once) and the cell's obstacles are shared by four threads, each with its own planner, that
  * plan the file's task while also reading the shared handles (FK, distances, limits, names,
- * a failing FK whose message lands in the shared robot). Every thread's path must equal the
+ * a failing FK whose message lands in the shared robot) and querying shared shapes
+ * (mgp_shape_distance and _many on the same handles, a failing query whose message lands in
+ * the shared first shape; answers bit for bit as on the main thread). Every thread's path must equal the
  * one a single thread plans beforehand, value for value. Then four planners made on the
  * main thread plan on four threads while the main thread frees the robot and the scene:
  * each planner holds them, so the paths are unchanged and nothing is used after it is
@@ -37,6 +39,37 @@ typedef struct {
 
 static job reference, jobs[THREADS];
 
+/* Shapes registered once on the main thread and queried by every thread. */
+#define PAIRS 3
+static mgp_shape_handle *shapes[PAIRS + 1];
+static mgp_shape_pair pairs[PAIRS];
+static mgp_distance_result expected[PAIRS];
+
+static int same_result(const mgp_distance_result *a, const mgp_distance_result *b) {
+    return memcmp(&a->distance, &b->distance, sizeof a->distance) == 0 &&
+           a->colliding == b->colliding && a->point_a.x == b->point_a.x &&
+           a->point_b.z == b->point_b.z;
+}
+
+/* The shared shapes' distances, one pair at a time and in one batch, and a failing query. */
+static int shape_reads(void) {
+    const mgp_pose nan_pose = {{NAN, 0, 0}, {1, 0, 0, 0}};
+    mgp_distance_result d, many[PAIRS];
+    size_t done = 0;
+    int ok = 1, i;
+    for (i = 0; i < PAIRS; i++) {
+        ok &= mgp_shape_distance(pairs[i].a, &pairs[i].pose_a, pairs[i].b, &pairs[i].pose_b,
+                                 &d) == MGP_STATUS_OK &&
+              same_result(&d, &expected[i]);
+    }
+    ok &= mgp_shape_distance_many(pairs, PAIRS, many, PAIRS, &done) == MGP_STATUS_OK &&
+          done == PAIRS;
+    for (i = 0; i < PAIRS; i++) ok &= same_result(&many[i], &expected[i]);
+    ok &= mgp_shape_distance(shapes[0], &nan_pose, shapes[1], &pairs[0].pose_b, &d) ==
+          MGP_STATUS_ERR_NON_FINITE;
+    return ok;
+}
+
 /* Plans the task with a planner of this thread's own over the shared robot and scene. */
 static void plan(job *j) {
     mgp_planner *p = NULL;
@@ -65,6 +98,7 @@ static int reads(void) {
         ok &= mgp_scene_obstacle_count(scene, &n) == MGP_STATUS_OK;
         ok &= mgp_robot_fk(robot, nan_q, 6, &tcp) == MGP_STATUS_ERR_NON_FINITE;
         ok &= mgp_last_error_message(robot, msg, sizeof msg, NULL) == MGP_STATUS_OK;
+        ok &= shape_reads();
     }
     return ok;
 }
@@ -116,6 +150,30 @@ int main(int argc, char **argv) {
     }
     robot = r;
     scene = s;
+    {
+        const mgp_vec3 hull[4] = {{0, 0, 0}, {0.1, 0, 0}, {0, 0.1, 0}, {0, 0, 0.1}};
+        const mgp_shape descs[PAIRS + 1] = {
+            {MGP_SHAPE_BOX, 0, 0, {0.05, 0.03, 0.02}, NULL, 0},
+            {MGP_SHAPE_CAPSULE, 0.03, 0.1, {0, 0, 0}, NULL, 0},
+            {MGP_SHAPE_CONVEX, 0, 0, {0, 0, 0}, hull, 4},
+            {MGP_SHAPE_SPHERE, 0.04, 0, {0, 0, 0}, NULL, 0},
+        };
+        int made = 1;
+        for (i = 0; i <= PAIRS; i++) made &= mgp_shape_new(&descs[i], &shapes[i]) == MGP_STATUS_OK;
+        for (i = 0; i < PAIRS; i++) {
+            const mgp_pose at = {{0.3 + 0.1 * i, 0.05, -0.02}, {0.8, 0.6, 0, 0}};
+            pairs[i].a = shapes[i];
+            pairs[i].pose_a = (mgp_pose){{0, 0, 0}, {1, 0, 0, 0}};
+            pairs[i].b = shapes[i + 1];
+            pairs[i].pose_b = at;
+            made &= mgp_shape_distance(pairs[i].a, &pairs[i].pose_a, pairs[i].b,
+                                       &pairs[i].pose_b, &expected[i]) == MGP_STATUS_OK;
+        }
+        if (!made) {
+            EXPECT("register the shared shapes", 0);
+            return 1;
+        }
+    }
     plan(&reference);
     EXPECT("one thread plans the task", reference.status == MGP_STATUS_OK && reference.len >= 12);
     for (i = 0; i < THREADS; i++) {
@@ -165,6 +223,7 @@ int main(int argc, char **argv) {
                mgp_robot_dof(robot, &dof) == MGP_STATUS_ERR_INVALID_HANDLE);
         for (i = 0; i < THREADS; i++) mgp_planner_free(held[i]); /* the last frees both */
     }
+    for (i = 0; i <= PAIRS; i++) mgp_shape_free(shapes[i]);
     mgp_scene_file_free(file);
     printf("%d passed, %d failed\n", passed, failed);
     return failed == 0 ? 0 : 1;

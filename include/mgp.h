@@ -907,7 +907,8 @@ mgp_status mgp_shape_distance(const struct mgp_shape_handle *a,
 
 // The distances of `count` pairs of registered shapes, `out[i]` for `pairs[i]`: as
 // `count` calls of `mgp_shape_distance`, with the per-call cost (the boundary, the thread's
-// error state) paid once. Stops at the first pair that fails: its status is returned,
+// error state) paid once, a shape repeated from the pair before not looked up again, and the
+// handles and poses of a few pairs resolved together (the cheapest way to query many pairs). Stops at the first pair that fails: its status is returned,
 // `out[0..i]` hold the pairs before it and `*done` (if not NULL) receives `i`, the failing
 // pair's index (the one exception to "out parameters are written only on success"); on
 // success `*done = count`. Only reads the shapes: any number of threads may query the same
