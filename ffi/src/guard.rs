@@ -92,24 +92,25 @@ pub(crate) enum Kind {
 /// reference count. All of it can be updated through a shared reference, so calls that only
 /// read a handle may run on several threads at once.
 ///
-/// `repr(C)` with the message first: the fields every call reads (`poisoned`, `has_error`)
-/// share the header's last cache line, next to the handle's own data.
+/// `repr(C)` with the message last: the fields every call reads (`poisoned`, `has_error`)
+/// come first, so a handle that puts its hot data just before its header (shapes) reads
+/// both from one cache line and never touches the 256-byte message on success.
 #[derive(Debug)]
 #[repr(C)]
 pub(crate) struct Header {
-    /// A mutex without allocation (futex based): held only to copy a message in or out.
-    last_error: Mutex<Message>,
-    /// Bumped by every change a planner must notice (robot base/tool, scene obstacles): a
-    /// multi-goal problem refuses to run on a robot or scene changed since it was created.
-    generation: AtomicU64,
-    /// References to the object: its handle (until freed) and every [`Shared`] hold on it
-    /// (the planners and problems built on a robot or scene). The last one frees it. 32 bits
-    /// fit the header's padding; 2^32 holds would need terabytes of planners.
-    refs: AtomicU32,
     poisoned: AtomicBool,
     /// Whether `last_error` is not empty: a success on a clean handle (the common case) then
     /// clears nothing and takes no lock.
     has_error: AtomicBool,
+    /// References to the object: its handle (until freed) and every [`Shared`] hold on it
+    /// (the planners and problems built on a robot or scene). The last one frees it. 32 bits
+    /// fit beside the flags; 2^32 holds would need terabytes of planners.
+    refs: AtomicU32,
+    /// Bumped by every change a planner must notice (robot base/tool, scene obstacles): a
+    /// multi-goal problem refuses to run on a robot or scene changed since it was created.
+    generation: AtomicU64,
+    /// A mutex without allocation (futex based): held only to copy a message in or out.
+    last_error: Mutex<Message>,
 }
 
 impl Default for Header {
@@ -235,6 +236,7 @@ fn token(index: usize, generation: usize) -> usize {
 }
 
 /// Chunk and offset of slot `index`.
+#[inline(always)]
 fn locate(index: usize) -> (usize, usize) {
     let j = index + (1 << FIRST_CHUNK_BITS);
     let high = usize::BITS - 1 - j.leading_zeros();
@@ -256,7 +258,7 @@ impl Registry {
     }
 
     /// Slot `index`, if its chunk exists.
-    #[inline]
+    #[inline(always)]
     fn slot(&self, index: usize) -> Option<&Slot> {
         let (k, offset) = locate(index);
         let chunk = self.chunks.get(k)?.load(Ordering::Acquire);
@@ -289,6 +291,18 @@ impl Registry {
         })
     }
 
+    /// The address of the live `token` of type `kind`, as [`Registry::find`] but with one
+    /// comparison: the slot's state must equal the token's generation and the type's code.
+    /// The fast paths' lookup.
+    #[inline(always)]
+    fn find_live(&self, token: usize, kind: Kind) -> Option<usize> {
+        let index = (token & MAX_SLOTS).checked_sub(1)?;
+        let slot = self.slot(index)?;
+        let want = (token >> INDEX_BITS) << KIND_BITS | kind.code();
+        // Relaxed for the address: as in `find`.
+        (slot.state.load(Ordering::Acquire) == want).then(|| slot.addr.load(Ordering::Relaxed))
+    }
+
     /// Makes sure slot `index` exists (allocating its chunk); false when out of memory.
     fn grow_to(&self, index: usize) -> bool {
         let (k, _) = locate(index);
@@ -308,6 +322,9 @@ impl Registry {
 
     /// A new token for the object at `addr`; `None` when no slot can be had.
     fn insert(&self, addr: usize, kind: Kind) -> Option<usize> {
+        if FAIL_REGISTRATIONS.with(Cell::get) {
+            return None;
+        }
         let mut a = self.lock();
         let index = if a.free != NONE {
             let i = a.free;
@@ -376,6 +393,31 @@ thread_local! {
     // The length apart from the bytes, so that a success reads one word and writes nothing.
     static THREAD_ERROR_LEN: Cell<usize> = const { Cell::new(0) };
     static THREAD_ERROR: Cell<[u8; MESSAGE_CAPACITY]> = const { Cell::new([0; MESSAGE_CAPACITY]) };
+}
+
+thread_local! {
+    /// Test hook ([`test_fail_registrations`]): the thread's registrations fail as if the
+    /// registry could not allocate.
+    static FAIL_REGISTRATIONS: Cell<bool> = const { Cell::new(false) };
+}
+
+/// Test hook, not part of the C ABI: while `on`, every handle the calling thread creates
+/// fails to register as if the registry's allocation had failed, so a test can drive each
+/// constructor's `MGP_STATUS_OUT_OF_MEMORY` (other threads are unaffected). Read only when a
+/// handle is created, never by a call on a live handle.
+#[doc(hidden)]
+pub fn test_fail_registrations(on: bool) {
+    FAIL_REGISTRATIONS.with(|f| f.set(on));
+}
+
+/// Test hook, not part of the C ABI: poisons the live handle `handle` (of any type) as an
+/// internal panic in a call on it would, so a test can drive `MGP_STATUS_ERR_POISONED` on
+/// handles without a `_test_panic` aid (shapes). Unknown handles are ignored.
+#[doc(hidden)]
+pub fn test_poison(handle: *const c_void) {
+    if let Some(h) = any_header(handle) {
+        h.poisoned.store(true, Ordering::Release);
+    }
 }
 
 fn set_thread_error(m: Option<&Message>) {
@@ -565,12 +607,12 @@ fn lookup<T: Handle>(p: *const T, what: &str) -> Res<*mut T> {
 /// The live, unpoisoned handle `p` of type `T` for reading, or `None` (NULL, unknown or
 /// poisoned): the fast paths' lookup, which builds no message (a `None` sends the call down
 /// its checked path, which says what is wrong). Takes no lock.
-#[inline]
+#[inline(always)]
 pub(crate) fn peek<'a, T: Handle>(p: *const T) -> Option<&'a T> {
     if p.is_null() {
         return None;
     }
-    let (_, addr) = REGISTRY.find(p as usize, Some(T::KIND))?;
+    let addr = REGISTRY.find_live(p as usize, T::KIND)?;
     // SAFETY: as in `lookup`: a live object of type `T`, only read (see `resolve_ref`).
     let h = unsafe { &*(addr as *const T) };
     (!h.header().poisoned.load(Ordering::Acquire)).then_some(h)
