@@ -75,8 +75,11 @@
 //! ## Memory
 //! Everything lives in the caller's block of `u64` words (layout: nodes, then the OPEN heap
 //! slots, then the CLOSED hash table); [`bytes_per_node`] helps size it. Planning makes no heap
-//! allocation; the planner's own stack use is about 19 KiB, 9.2 KiB of it the free test (fixed
-//! capacities for the most checks: motion coefficients, their reciprocals, bounds, roots).
+//! allocation. The free test (about 33 KB with its warm-start slots) is a value of its own:
+//! [`plan`] builds one on its stack (a Cortex-M4 measured 126 KB of stack for it), while
+//! [`plan_with`] takes one the caller filled in place ([`FreeTest::fill`](crate::collision::FreeTest::fill)),
+//! and then a plan and its path need about 19 KB of stack (measured by painting on the M4 at
+//! opt-level 3, `examples_embedded/run.sh`).
 //!
 //! ## Limits
 //! At most 65,535 grid intervals per joint, [`MAX_TERMINALS`] starts and goals, `2³² − 2` nodes;
