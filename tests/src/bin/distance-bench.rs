@@ -3,10 +3,11 @@
 //!
 //! ```text
 //! cargo run --release -p mgp-tests --bin distance-bench [-- --json] [-- --pairs N]
-//!                                                        [-- --combo NAME]
+//!                                                        [-- --combo NAME] [-- --repeat K]
 //! ```
 //!
-//! `--combo NAME` runs only the combinations whose name contains `NAME`.
+//! `--combo NAME` runs only the combinations whose name contains `NAME`; `--repeat K` times
+//! `K` times as many passes (steadier medians on a loaded machine).
 //!
 //! Per combination: `PAIRS` seeded pairs (see `mgp_tests::pairs`), both libraries handed the same
 //! geometry (convex polyhedra as their hull vertices and triangles) and the same poses, set up
@@ -65,6 +66,14 @@ use mgp_tests::pairs::{Combo, Pair, Solid, pair_and_fcl};
 const SEED: u64 = 0x6265_6e63_6800_0001;
 const PAIRS: usize = 10_000;
 const REPS: usize = 7;
+/// `--repeat K` multiplies the timed passes (`REPS`, `WARM_REPS`) by `K`: on a loaded machine the
+/// median of more passes is steadier.
+static REPEAT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(1);
+
+/// `n` timed passes scaled by `--repeat`.
+fn reps(n: usize) -> usize {
+    n * REPEAT.load(std::sync::atomic::Ordering::Relaxed)
+}
 /// Pairs of the warm columns, and their timed passes.
 const WARM_PAIRS: usize = 500;
 const WARM_REPS: usize = 21;
@@ -133,7 +142,7 @@ fn bench_coal(pairs: &[Pair], exact: &[Exact]) -> Option<CoalRow> {
         if !st.warm() {
             let mut v = make(st, pairs.len());
             pass(&mut v, false);
-            let t = median((0..REPS).map(|_| pass(&mut v, false)).collect());
+            let t = median((0..reps(REPS)).map(|_| pass(&mut v, false)).collect());
             if t < row.cold_ns {
                 (row.cold_ns, row.cold_setting) = (t, st.name());
                 best_cold = Some(st);
@@ -142,7 +151,7 @@ fn bench_coal(pairs: &[Pair], exact: &[Exact]) -> Option<CoalRow> {
         let k = WARM_PAIRS.min(pairs.len());
         let mut v = make(st, k);
         pass(&mut v, false);
-        let t = median((0..WARM_REPS).map(|_| pass(&mut v, false)).collect());
+        let t = median((0..reps(WARM_REPS)).map(|_| pass(&mut v, false)).collect());
         if t < row.warm_ns {
             (row.warm_ns, row.warm_setting) = (t, st.name());
         }
@@ -330,7 +339,7 @@ fn bench(combo: Combo, n: usize) -> Row {
     run_c();
     run_c_many();
     let (mut tm, mut tf, mut tc, mut tcm) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    for _ in 0..REPS {
+    for _ in 0..reps(REPS) {
         tm.push(run_mgp());
         tf.push(run_fcl());
         tc.push(run_c());
@@ -378,7 +387,7 @@ fn bench(combo: Combo, n: usize) -> Row {
         t.elapsed().as_nanos() as f64 / k as f64
     };
     run_warm();
-    let mgp_warm_ns = median((0..WARM_REPS).map(|_| run_warm()).collect());
+    let mgp_warm_ns = median((0..reps(WARM_REPS)).map(|_| run_warm()).collect());
 
     let exact = exact_all(&pairs);
     let mut warm_err = 0.0f64;
@@ -429,6 +438,14 @@ fn main() {
         .and_then(|v| v.parse().ok())
         .unwrap_or(PAIRS);
 
+    if let Some(k) = args
+        .iter()
+        .position(|a| a == "--repeat")
+        .and_then(|i| args.get(i + 1))
+        .and_then(|v| v.parse::<usize>().ok())
+    {
+        REPEAT.store(k.max(1), std::sync::atomic::Ordering::Relaxed);
+    }
     let only = args
         .iter()
         .position(|a| a == "--combo")
@@ -522,10 +539,11 @@ fn main() {
             );
         }
         println!(
-            "(median of {REPS} passes over the same pairs; errors against the exact reference \
+            "(median of {} passes over the same pairs; errors against the exact reference \
              over all pairs; \"mgp wrong\" = pairs outside the 1e-6 m / 1e-9 m-contact tolerance; \
              C-ABI = mgp_shape_distance by handle, C-many = one mgp_shape_distance_many call per pass, \
              largest difference from the core {:.1e} m)",
+            reps(REPS),
             rows.iter().map(|r| r.c_abi_max_diff_m).fold(0.0, f64::max)
         );
         println!(

@@ -76,7 +76,7 @@ mod tests;
 use core::cmp::Ordering;
 
 use super::{GeometryError, Shape};
-use crate::math::{Iso3, Point3, Real, Vec3, is_finite_iso};
+use crate::math::{Iso3, Point3, Real, Vec3};
 use gjk::{BoxCore, Core, CylinderCore, Outcome, PointCore, PolyCore, Rigid, SegmentCore, Warm};
 
 pub use gjk::{MAX_ITERATIONS as GJK_MAX_ITERATIONS, REL_TOL as GJK_RELATIVE_TOLERANCE};
@@ -289,9 +289,70 @@ fn query(
     threshold: Real,
     warm: Option<&mut WarmStart>,
 ) -> Result<Raw, GeometryError> {
-    if !is_finite_iso(pose_a) || !is_finite_iso(pose_b) || threshold.is_nan() {
+    if !finite_poses(pose_a, pose_b) || threshold.is_nan() {
         return Err(GeometryError::NonFinite);
     }
+    // The cheapest pair, and the most frequent in robot models, skips the general dispatch.
+    if let (Shape::Capsule(x), Shape::Capsule(y)) = (a, b) {
+        return Ok(capsule_capsule(x, pose_a, y, pose_b, threshold));
+    }
+    general(a, pose_a, b, pose_b, threshold, warm)
+}
+
+/// True when both poses are finite: `x − x` is 0 for a finite `x` and NaN otherwise, so one
+/// comparison of the sum checks all fourteen components without a branch each.
+#[inline(always)]
+fn finite_poses(pa: &Iso3, pb: &Iso3) -> bool {
+    let z = |p: &Iso3| {
+        let (t, q) = (p.translation.vector, p.rotation.coords);
+        ((t.x - t.x) + (t.y - t.y))
+            + ((t.z - t.z) + (q.x - q.x))
+            + ((q.y - q.y) + (q.z - q.z))
+            + (q.w - q.w)
+    };
+    z(pa) + z(pb) == 0.0
+}
+
+/// Capsule–capsule: Ericson's segment–segment on the core axes, then the radii. The argument
+/// order is chosen without a branch (the pose comparison is a coin toss for random pairs) so
+/// that swapping the capsules runs the same arithmetic.
+#[inline(always)]
+fn capsule_capsule(
+    x: &super::Capsule,
+    pa: &Iso3,
+    y: &super::Capsule,
+    pb: &Iso3,
+    threshold: Real,
+) -> Raw {
+    let (ax, bx) = (pa.translation.vector.x, pb.translation.vector.x);
+    let flip = if ax != bx {
+        ax > bx
+    } else {
+        canonical_order_same_rank(&Shape::Capsule(*x), pa, &Shape::Capsule(*y), pb)
+            == Ordering::Greater
+    };
+    let (x, pa, y, pb) = if flip { (y, pb, x, pa) } else { (x, pa, y, pb) };
+    let (ca, za) = (pa.translation.vector, axis_z(pa));
+    let (cb, zb) = (pb.translation.vector, axis_z(pb));
+    let (s, t) =
+        segment::centred_segment_segment(&ca, &za, x.half_length(), &cb, &zb, y.half_length());
+    // cb − ca from the centres' difference: fewer roundings, and a shorter dependency chain.
+    let diff = zb * t - za * s - (ca - cb);
+    let (d, p, q) = with_margins_of(ca + za * s, cb + zb * t, diff, x.radius(), y.radius());
+    let (p, q) = if flip { (q, p) } else { (p, q) };
+    closed(d, p, q, threshold)
+}
+
+/// Every pair but capsule–capsule: canonical order, then the pair's method.
+#[inline(never)]
+fn general(
+    a: &Shape<'_>,
+    pose_a: &Iso3,
+    b: &Shape<'_>,
+    pose_b: &Iso3,
+    threshold: Real,
+    warm: Option<&mut WarmStart>,
+) -> Result<Raw, GeometryError> {
     let flip = canonical_order(a, pose_a, b, pose_b) == Ordering::Greater;
     // A hint left with the arguments the other way round is in the other shape's frame: still
     // harmless (module docs), but useless.
@@ -351,6 +412,12 @@ fn canonical_order(a: &Shape<'_>, pa: &Iso3, b: &Shape<'_>, pb: &Iso3) -> Orderi
     if o != Ordering::Equal {
         return o;
     }
+    canonical_order_same_rank(a, pa, b, pb)
+}
+
+/// [`canonical_order`] of two shapes of the same kind: pose, then dimensions.
+#[inline(never)]
+fn canonical_order_same_rank(a: &Shape<'_>, pa: &Iso3, b: &Shape<'_>, pb: &Iso3) -> Ordering {
     let ta = pa.translation.vector;
     let tb = pb.translation.vector;
     let qa = pa.rotation.coords;
@@ -448,13 +515,7 @@ fn ordered(
             threshold,
             warm,
         )?),
-        (S::Capsule(x), S::Capsule(y)) => {
-            let (ca, ea) = (pa.translation.vector, axis_z(pa) * x.half_length());
-            let (cb, eb) = (pb.translation.vector, axis_z(pb) * y.half_length());
-            let (p, q) = segment::segment_segment(&(ca - ea), &(ca + ea), &(cb - eb), &(cb + eb));
-            let (d, p, q) = with_margins(p, q, x.radius(), y.radius());
-            closed(d, p, q, threshold)
-        }
+        (S::Capsule(x), S::Capsule(y)) => capsule_capsule(x, pa, y, pb, threshold),
         (S::Capsule(x), S::Cuboid(y)) => {
             let rb = pb.rotation.to_rotation_matrix().into_inner();
             let tb = pb.translation.vector;
@@ -574,10 +635,17 @@ fn axis_z(pose: &Iso3) -> Vec3 {
 /// Core closest points `ca`, `cb` grown by the radii `ra`, `rb`: (distance, point a, point b).
 #[inline(always)]
 fn with_margins(ca: Vec3, cb: Vec3, ra: Real, rb: Real) -> (Real, Vec3, Vec3) {
-    let diff = cb - ca;
-    let dc = libm::sqrt(diff.norm_squared());
+    with_margins_of(ca, cb, cb - ca, ra, rb)
+}
+
+/// [`with_margins`] given `diff = cb − ca` (a caller may have it with fewer roundings).
+#[inline(always)]
+fn with_margins_of(ca: Vec3, cb: Vec3, diff: Vec3, ra: Real, rb: Real) -> (Real, Vec3, Vec3) {
+    let n2 = diff.norm_squared();
+    let dc = libm::sqrt(n2);
     if dc > 0.0 {
-        let u = diff * (1.0 / dc);
+        // 1/dc = dc·(1/n2): the division runs beside the square root instead of after it.
+        let u = diff * (dc * (1.0 / n2));
         (dc - ra - rb, ca + u * ra, cb - u * rb)
     } else {
         (-(ra + rb), ca, cb)
@@ -587,17 +655,21 @@ fn with_margins(ca: Vec3, cb: Vec3, ra: Real, rb: Real) -> (Real, Vec3, Vec3) {
 /// The answer of a closed form: exact distance `d` and world closest points.
 #[inline(always)]
 fn closed(d: Real, pa: Vec3, pb: Vec3, threshold: Real) -> Raw {
-    if !(d > CONTACT_TOL) {
-        Raw::COLLIDING
+    // Selects rather than early returns: whether a random pair touches is a coin toss, and the
+    // points of a non-separated answer are never read.
+    let colliding = !(d > CONTACT_TOL);
+    let kind = if colliding {
+        Kind::Colliding
     } else if d >= threshold {
-        Raw::at_least(d)
+        Kind::AtLeast
     } else {
-        Raw {
-            kind: Kind::Separated,
-            distance: d,
-            pa,
-            pb,
-        }
+        Kind::Separated
+    };
+    Raw {
+        kind,
+        distance: if colliding { 0.0 } else { d },
+        pa,
+        pb,
     }
 }
 

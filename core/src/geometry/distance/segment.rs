@@ -96,6 +96,54 @@ pub(crate) fn segment_segment(p0: &Vec3, p1: &Vec3, q0: &Vec3, q1: &Vec3) -> (Ve
     }
 }
 
+/// `x` clamped to `[lo, hi]` by explicit comparisons (no `f64::min`/`max`, whose ±0 ties are
+/// unspecified, and no `clamp` assertion on the bounds).
+#[inline(always)]
+fn clamp(x: Real, lo: Real, hi: Real) -> Real {
+    let x = if x < lo { lo } else { x };
+    if x > hi { hi } else { x }
+}
+
+/// The closest points of the segments `ca + s·za`, `s ∈ [−ha, ha]`, and `cb + t·zb`,
+/// `t ∈ [−hb, hb]`, for unit axes `za`, `zb`: the core segments of two capsules, returned as the
+/// parameters `(s, t)`.
+///
+/// Ericson's clamped solution (*Real-Time Collision Detection*, §5.1.9) of
+/// `min |r + s·za − t·zb|²`, `r = ca − cb`, with `|za| = |zb| = 1`: `s` is the unconstrained
+/// minimiser `(b·f − c)/(1 − b²)` clamped, `t = b·s + f` is the best `t` for it, clamped, and
+/// `s = b·t − c` the best `s` for that, clamped (exact for a convex quadratic on a rectangle:
+/// once `t` has to be clamped, some minimum lies on that edge). `1 − b²` is taken as
+/// `|za × zb|²` and the numerator `b·f − c` as `−(za × zb)·(r × zb)` (no cancellation); for
+/// parallel axes `s` starts at 0, and any start is optimal there. Centred parameters keep the rounding relative to the segments' sizes, not their
+/// distance from the origin. One division; no branch but the parallel guard.
+#[inline(always)]
+pub(crate) fn centred_segment_segment(
+    ca: &Vec3,
+    za: &Vec3,
+    ha: Real,
+    cb: &Vec3,
+    zb: &Vec3,
+    hb: Real,
+) -> (Real, Real) {
+    let r = ca - cb;
+    let b = za.dot(zb);
+    let c = za.dot(&r);
+    let f = zb.dot(&r);
+    let n = za.cross(zb);
+    let nn = n.norm_squared();
+    // b·f − c = −n·(r×zb) (Lagrange), but the cross product drops r's large component along
+    // zb before it can cancel: near-parallel axes keep ~1e-15 m instead of ~1e-11 m.
+    let s = if nn > 0.0 {
+        -n.dot(&r.cross(zb)) / nn
+    } else {
+        0.0
+    };
+    let s = clamp(s, -ha, ha);
+    let t = clamp(b * s + f, -hb, hb);
+    let s = clamp(b * t - c, -ha, ha);
+    (s, t)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -233,5 +281,92 @@ mod tests {
         let y = dist(c, d, a, b);
         let z = dist(b, a, d, c);
         assert!((x - y).abs() < 1e-15 && (x - z).abs() < 1e-15);
+    }
+
+    /// `min_s |P(s) − Q|` by golden section over `s` (the distance to a segment is convex along
+    /// a line): an independent reference for the closed form.
+    fn golden_reference(ca: Vec3, za: Vec3, ha: Real, cb: Vec3, zb: Vec3, hb: Real) -> Real {
+        let f = |s: Real| {
+            let p = ca + za * s;
+            (p - point_segment(&(cb - zb * hb), &(cb + zb * hb), &p)).norm()
+        };
+        let (mut lo, mut hi) = (-ha, ha);
+        let g = 0.618_033_988_749_894_8;
+        let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+        let (mut f1, mut f2) = (f(x1), f(x2));
+        for _ in 0..200 {
+            if f1 <= f2 {
+                hi = x2;
+                (x2, f2) = (x1, f1);
+                x1 = hi - g * (hi - lo);
+                f1 = f(x1);
+            } else {
+                lo = x1;
+                (x1, f1) = (x2, f2);
+                x2 = lo + g * (hi - lo);
+                f2 = f(x2);
+            }
+        }
+        f1.min(f2).min(f(-ha)).min(f(ha))
+    }
+
+    #[test]
+    fn centred_matches_golden_section_reference() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x5e95);
+        let unit = |rng: &mut rand_chacha::ChaCha8Rng| loop {
+            let u = v(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            );
+            let n = u.norm();
+            if n > 0.1 && n < 1.0 {
+                return u / n;
+            }
+        };
+        let mut worst: Real = 0.0;
+        for i in 0..4000 {
+            let za = unit(&mut rng);
+            // Every fourth pair nearly parallel (angle 1e-12..1e-2 rad), some exactly.
+            let zb = match i % 4 {
+                0 => {
+                    let w = unit(&mut rng);
+                    let ang = libm::pow(10.0, rng.random_range(-12.0..-2.0));
+                    let perp = (w - za * w.dot(&za)).normalize();
+                    let sign = if i % 8 == 0 { -1.0 } else { 1.0 };
+                    (za * libm::cos(ang) + perp * libm::sin(ang)) * sign
+                }
+                1 if i % 16 == 1 => za,
+                _ => unit(&mut rng),
+            };
+            let ha = if i % 97 == 0 {
+                0.0
+            } else {
+                rng.random_range(0.0..1.0)
+            };
+            let hb = if i % 89 == 0 {
+                0.0
+            } else {
+                rng.random_range(0.0..1.0)
+            };
+            let ca = v(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            );
+            // b near a: a random offset of 1e-9..1 m from a random point of a.
+            let off = unit(&mut rng) * libm::pow(10.0, rng.random_range(-9.0..0.0));
+            let cb = ca + za * rng.random_range(-ha..=ha) + off + zb * rng.random_range(-hb..=hb);
+            let (s, t) = centred_segment_segment(&ca, &za, ha, &cb, &zb, hb);
+            assert!(s.abs() <= ha && t.abs() <= hb);
+            let d = ((ca + za * s) - (cb + zb * t)).norm();
+            let r = golden_reference(ca, za, ha, cb, zb, hb);
+            // The closed form's points are real points of the segments: never below the minimum
+            // by more than rounding, and above it only by rounding.
+            assert!(d <= r + 1e-14 && d >= r - 1e-14, "pair {i}: {d} vs {r}");
+            worst = worst.max((d - r).abs());
+        }
+        assert!(worst < 1e-14, "{worst}");
     }
 }
