@@ -14,6 +14,7 @@
 //! | sphere–sphere, sphere–capsule, capsule–capsule | point/segment closed forms | `segment.rs` |
 //! | sphere–box, capsule–box | exact point/segment–box (kink walk) | `segment_box.rs` |
 //! | sphere–cylinder | closed form | `point_cylinder.rs` |
+//! | cylinder–box, –cylinder, –capsule | side or cap contact in closed form, else GJK | `cylinder.rs` |
 //! | everything else | GJK on the cores, signed-volumes sub-solver | `gjk.rs` |
 //!
 //! Arguments are put into a canonical order before dispatch (by shape kind, then pose, then
@@ -66,6 +67,7 @@
 // `!(x > y)` is deliberate: a NaN must take the conservative branch.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+mod cylinder;
 mod gjk;
 mod point_cylinder;
 pub(crate) mod segment;
@@ -299,16 +301,13 @@ fn query(
     general(a, pose_a, b, pose_b, threshold, warm)
 }
 
-/// True when both poses are finite: `x − x` is 0 for a finite `x` and NaN otherwise, so one
+/// True when both poses are finite: `x·0` is ±0 for a finite `x` and NaN otherwise, so one
 /// comparison of the sum checks all fourteen components without a branch each.
 #[inline(always)]
 fn finite_poses(pa: &Iso3, pb: &Iso3) -> bool {
     let z = |p: &Iso3| {
         let (t, q) = (p.translation.vector, p.rotation.coords);
-        ((t.x - t.x) + (t.y - t.y))
-            + ((t.z - t.z) + (q.x - q.x))
-            + ((q.y - q.y) + (q.z - q.z))
-            + (q.w - q.w)
+        (t.x * 0.0 + t.y * 0.0) + (t.z * 0.0 + q.x * 0.0) + (q.y * 0.0 + q.z * 0.0) + q.w * 0.0
     };
     z(pa) + z(pb) == 0.0
 }
@@ -526,7 +525,14 @@ fn ordered(
             closed(d, rb * p + tb, rb * q + tb, threshold)
         }
         (S::Capsule(x), S::Cylinder(y)) => {
-            let cyl = CylinderCore(y.half_length(), y.radius());
+            let rel = Rigid::relative(pb, pa);
+            let (h, r) = (y.half_length(), y.radius());
+            if let Some((d, c, k)) =
+                cylinder::cylinder_capsule(h, r, x.half_length(), x.radius(), &rel)
+            {
+                return Ok(closed(d, world(pb, &k), world(pb, &c), threshold));
+            }
+            let cyl = CylinderCore(h, r);
             let seg = SegmentCore(x.half_length());
             swapped(gjk_pair(
                 &cyl,
@@ -562,16 +568,23 @@ fn ordered(
             threshold,
             warm,
         )?,
-        (S::Cuboid(x), S::Cylinder(y)) => gjk_pair(
-            &BoxCore(x.half_extents()),
-            pa,
-            0.0,
-            &CylinderCore(y.half_length(), y.radius()),
-            pb,
-            0.0,
-            threshold,
-            warm,
-        )?,
+        (S::Cuboid(x), S::Cylinder(y)) => {
+            let rel = Rigid::relative(pa, pb);
+            let hit = cylinder::cylinder_box(y.half_length(), y.radius(), &rel, &x.half_extents());
+            if let Some((d, c, k)) = hit {
+                return Ok(closed(d, world(pa, &k), world(pa, &c), threshold));
+            }
+            gjk_pair(
+                &BoxCore(x.half_extents()),
+                pa,
+                0.0,
+                &CylinderCore(y.half_length(), y.radius()),
+                pb,
+                0.0,
+                threshold,
+                warm,
+            )?
+        }
         (S::Cuboid(x), S::Convex(y)) => swapped(gjk_pair(
             &poly(y, b),
             pb,
@@ -582,16 +595,23 @@ fn ordered(
             threshold,
             warm,
         )?),
-        (S::Cylinder(x), S::Cylinder(y)) => gjk_pair(
-            &CylinderCore(x.half_length(), x.radius()),
-            pa,
-            0.0,
-            &CylinderCore(y.half_length(), y.radius()),
-            pb,
-            0.0,
-            threshold,
-            warm,
-        )?,
+        (S::Cylinder(x), S::Cylinder(y)) => {
+            let rel = Rigid::relative(pa, pb);
+            let (ha, ra, hb, rb) = (x.half_length(), x.radius(), y.half_length(), y.radius());
+            if let Some((d, p, q)) = cylinder::cylinder_cylinder(ha, ra, hb, rb, &rel) {
+                return Ok(closed(d, world(pa, &p), world(pa, &q), threshold));
+            }
+            gjk_pair(
+                &CylinderCore(ha, ra),
+                pa,
+                0.0,
+                &CylinderCore(hb, rb),
+                pb,
+                0.0,
+                threshold,
+                warm,
+            )?
+        }
         (S::Cylinder(x), S::Convex(y)) => swapped(gjk_pair(
             &poly(y, b),
             pb,
@@ -618,6 +638,12 @@ fn poly<'s>(p: &'s crate::geometry::ConvexPolyhedron<'_>, s: &Shape<'_>) -> Poly
         vertices: p.vertices(),
         center: s.local_aabb().center().coords,
     }
+}
+
+/// A point of `pose`'s local frame in the world.
+#[inline(always)]
+fn world(pose: &Iso3, p: &Vec3) -> Vec3 {
+    pose.transform_point(&Point3::from(*p)).coords
 }
 
 /// The local `z` axis of `pose` in the world (third column of its rotation).

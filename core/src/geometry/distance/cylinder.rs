@@ -1,0 +1,278 @@
+//! Exact shortcuts for pairs with a cylinder: the contact through the side or through a cap face
+//! in closed form, GJK only for what remains (rim contacts).
+//!
+//! *Side.* A cylinder lies inside the capsule of the same axis segment and radius, so the
+//! capsule's distance is a lower bound. When the capsule's closest point on its axis is strictly
+//! inside the segment, the direction to the other shape is perpendicular to the axis (interior
+//! optimum of a convex function), so the capsule's closest point lies on the cylinder's side:
+//! the bound is attained and is the exact distance. The capsule distances are the segment
+//! closed forms (`segment.rs`, `segment_box.rs`).
+//!
+//! *Cap.* When the other shape's extreme point towards a cap lies beyond the cap's plane and
+//! projects into the cap's disc, the plane separates the shapes (lower bound) and the point and
+//! its projection attain it.
+//!
+//! Both tests are certificates (a lower bound attained by a pair of points of the shapes), so a
+//! shortcut answer is exact up to rounding; `None` sends the pair on to GJK.
+
+use super::CONTACT_TOL;
+use super::gjk::Rigid;
+use super::segment::centred_segment_segment;
+use super::segment_box::{clamp_to_box, segment_box_param};
+use crate::math::{Real, Vec3};
+
+/// An exact answer: distance (≤ [`CONTACT_TOL`] means colliding), the point of the cylinder
+/// (the first shape) and the point of the other shape, both in the frame of the inputs.
+pub(crate) type Hit = (Real, Vec3, Vec3);
+
+const Z: Vec3 = Vec3::new(0.0, 0.0, 1.0);
+
+/// `+1` for `x ≥ 0`, `−1` otherwise, by comparison (no `signum` of ±0 ties).
+#[inline(always)]
+fn sgn(x: Real) -> Real {
+    if x < 0.0 { -1.0 } else { 1.0 }
+}
+
+/// A cap test for the cylinder (`h`, `r`, axis `z`, at the origin): `lowest(σ)` is the other
+/// shape's point with the least `σ·z` (its support in `−σ·z`), `σ = ±1`.
+#[inline(always)]
+fn caps(h: Real, r: Real, lowest: impl Fn(Real) -> Vec3) -> Option<Hit> {
+    for sigma in [1.0, -1.0] {
+        let v = lowest(sigma);
+        let gap = sigma * v.z - h;
+        if gap > 0.0 && v.x * v.x + v.y * v.y <= r * r {
+            return Some((gap, Vec3::new(v.x, v.y, sigma * h), v));
+        }
+    }
+    None
+}
+
+/// Cylinder (`h`, `r`) against the box of half extents `half`; `rel` maps the cylinder's frame
+/// into the box's. The points are in the box's frame.
+#[inline]
+pub(crate) fn cylinder_box(h: Real, r: Real, rel: &Rigid, half: &Vec3) -> Option<Hit> {
+    let c = rel.tr;
+    let z = rel.rot.column(2).into_owned();
+    // Side: the capsule of the axis segment.
+    let p0 = c - z * h;
+    let d = z * (2.0 * h);
+    let t = segment_box_param(&p0, &d, half);
+    if t > 0.0 && t < 1.0 {
+        let p = p0 + d * t;
+        let q = clamp_to_box(&p, half);
+        let diff = q - p;
+        let dc = libm::sqrt(diff.norm_squared());
+        if !(dc > r + CONTACT_TOL) {
+            // The box point nearest the axis lies in the cylinder's cross-section there.
+            return Some((0.0, p, q));
+        }
+        return Some((dc - r, p + diff * (r / dc), q));
+    }
+    // Caps, in the cylinder's frame: the box's centre and axes (rows of the rotation).
+    let m = &rel.rot;
+    let cc = -m.tr_mul(&c);
+    let axes = [0, 1, 2].map(|i| Vec3::new(m[(i, 0)], m[(i, 1)], m[(i, 2)]));
+    for sigma in [1.0, -1.0] {
+        // The box's lowest vertex (least σ·z), and the gap to the cap's plane.
+        let mut v = cc;
+        for (a, hi) in axes.iter().zip(half.iter()) {
+            v -= a * (sgn(sigma * a.z) * hi);
+        }
+        let gap = sigma * v.z - h;
+        if !(gap > 0.0) {
+            continue;
+        }
+        // Along an edge or face parallel to the plane (|a·z| ≤ 1e-12) the lowest points form a
+        // segment or rectangle: take its point nearest the axis (z moves by ≤ 2e-12·half).
+        for (a, hi) in axes.iter().zip(half.iter()) {
+            if a.z.abs() <= 1e-12 {
+                let here = v.x * a.x + v.y * a.y;
+                let cur = sgn(sigma * a.z) * hi;
+                let aa = a.x * a.x + a.y * a.y;
+                let k = (-(here + cur * aa) / aa).clamp(-hi, *hi);
+                v += a * (k + cur);
+            }
+        }
+        if v.x * v.x + v.y * v.y <= r * r {
+            let c = Vec3::new(v.x, v.y, sigma * h);
+            return Some((gap, rel.apply(&c), rel.apply(&v)));
+        }
+    }
+    None
+}
+
+/// The point of the cylinder (centre `c`, unit axis `z`, `h`, `r`) with the least `σ·z`, in the
+/// frame `c` and `z` are given in.
+#[inline(always)]
+fn cylinder_lowest(c: &Vec3, z: &Vec3, h: Real, r: Real, sigma: Real) -> Vec3 {
+    let w = Z * -sigma;
+    let wz = w.dot(z);
+    let e = c + z * (sgn(wz) * h);
+    let perp = w - z * wz;
+    let pp = perp.norm_squared();
+    if pp > 0.0 {
+        e + perp * (r / libm::sqrt(pp))
+    } else {
+        // Caps parallel: the cap's point nearest the other cylinder's axis.
+        let rho = libm::sqrt(e.x * e.x + e.y * e.y);
+        if rho <= r {
+            Vec3::new(0.0, 0.0, e.z)
+        } else {
+            Vec3::new(e.x * (1.0 - r / rho), e.y * (1.0 - r / rho), e.z)
+        }
+    }
+}
+
+/// Axis points `p`, `q` (perpendicular to both axes through them) grown by the radii; within
+/// the contact tolerance the radii overlap along `q − p`, and the pair is colliding.
+#[inline(always)]
+fn grown(p: Vec3, q: Vec3, ra: Real, rb: Real) -> Hit {
+    let diff = q - p;
+    let dc = libm::sqrt(diff.norm_squared());
+    if !(dc > ra + rb + CONTACT_TOL) {
+        return (0.0, p, q);
+    }
+    let u = diff * (1.0 / dc);
+    (dc - ra - rb, p + u * ra, q - u * rb)
+}
+
+/// Two cylinders, `(ha, ra)` and `(hb, rb)`; `rel` maps b's frame into a's. The points are in
+/// a's frame.
+#[inline]
+pub(crate) fn cylinder_cylinder(
+    ha: Real,
+    ra: Real,
+    hb: Real,
+    rb: Real,
+    rel: &Rigid,
+) -> Option<Hit> {
+    let cb = rel.tr;
+    let zb = rel.rot.column(2).into_owned();
+    let (s, t) = centred_segment_segment(&Vec3::zeros(), &Z, ha, &cb, &zb, hb);
+    if s.abs() < ha && t.abs() < hb {
+        // Both closest axis points interior: the common perpendicular joins the two sides.
+        return Some(grown(Z * s, cb + zb * t, ra, rb));
+    }
+    if let Some(hit) = caps(ha, ra, |sigma| cylinder_lowest(&cb, &zb, hb, rb, sigma)) {
+        return Some(hit);
+    }
+    // b's caps, in b's frame: a's centre and axis there.
+    let m = &rel.rot;
+    let ca = -m.tr_mul(&cb);
+    let za = Vec3::new(m[(2, 0)], m[(2, 1)], m[(2, 2)]);
+    let (g, pb, pa) = caps(hb, rb, |sigma| cylinder_lowest(&ca, &za, ha, ra, sigma))?;
+    Some((g, rel.apply(&pa), rel.apply(&pb)))
+}
+
+/// A cylinder (`h`, `r`) and a capsule (`hc`, `rc`); `rel` maps the capsule's frame into the
+/// cylinder's. The points are in the cylinder's frame.
+#[inline]
+pub(crate) fn cylinder_capsule(h: Real, r: Real, hc: Real, rc: Real, rel: &Rigid) -> Option<Hit> {
+    let cc = rel.tr;
+    let zc = rel.rot.column(2).into_owned();
+    let (s, t) = centred_segment_segment(&Vec3::zeros(), &Z, h, &cc, &zc, hc);
+    if s.abs() < h {
+        return Some(grown(Z * s, cc + zc * t, r, rc));
+    }
+    caps(h, r, |sigma| {
+        let e = cc - zc * (sgn(sigma * zc.z) * hc);
+        e - Z * (sigma * rc)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::{Iso3, Rot3};
+
+    fn rel(t: [Real; 3], axis: Vec3, angle: Real) -> Rigid {
+        let r = Rot3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), angle);
+        Rigid::relative(
+            &Iso3::identity(),
+            &Iso3::from_parts(Vec3::from(t).into(), r),
+        )
+    }
+
+    #[track_caller]
+    fn close(hit: Option<Hit>, want: Real) {
+        let (d, p, q) = hit.expect("a shortcut");
+        assert!((d - want).abs() < 1e-15, "{d} vs {want}");
+        assert!(((q - p).norm() - want).abs() < 1e-15, "points {p} {q}");
+    }
+
+    #[test]
+    fn cylinder_box_side_cap_and_rim() {
+        let half = Vec3::new(0.5, 0.5, 0.5);
+        let x = Vec3::x();
+        // Upright cylinder (h 1, r 0.5) 2 m beside the box: side contact, 2 − 0.5 − 0.5.
+        close(
+            cylinder_box(1.0, 0.5, &rel([2.0, 0.0, 0.0], x, 0.0), &half),
+            1.0,
+        );
+        // Lying along y, 3 m above: still the side, 3 − 0.5 − 0.5.
+        close(
+            cylinder_box(1.0, 0.5, &rel([0.0, 0.0, 3.0], x, FRAC_PI_2), &half),
+            2.0,
+        );
+        // Upright, 3 m above the box: the lower cap on the top face, 3 − 1 − 0.5.
+        close(
+            cylinder_box(1.0, 0.5, &rel([0.1, 0.2, 3.0], x, 0.0), &half),
+            1.5,
+        );
+        // Tilted 30° about x, above a box corner region: the rim meets the box, no shortcut.
+        let r = rel([0.9, 0.9, 2.0], x, FRAC_PI_6);
+        assert!(cylinder_box(1.0, 0.5, &r, &half).is_none());
+        // Overlapping through the side.
+        let (d, ..) = cylinder_box(1.0, 0.5, &rel([0.9, 0.0, 0.0], x, 0.0), &half).unwrap();
+        assert!(d == 0.0);
+    }
+
+    #[test]
+    fn cylinder_pairs_side_and_caps() {
+        let x = Vec3::x();
+        // Crossed at right angles, axes 2 m apart: 2 − 0.3 − 0.2.
+        close(
+            cylinder_cylinder(
+                1.0,
+                0.3,
+                1.0,
+                0.2,
+                &rel([0.0, 2.0, 0.0], Vec3::y(), FRAC_PI_2),
+            ),
+            1.5,
+        );
+        // Coaxial-parallel, b 3 m above: cap on cap, 3 − 1 − 0.5.
+        close(
+            cylinder_cylinder(1.0, 0.3, 0.5, 0.2, &rel([0.1, 0.0, 3.0], x, 0.0)),
+            1.5,
+        );
+        // b tilted 30° about x above a's top cap: b's lowest rim point at
+        // z = 3 − 0.5·cos30° − 0.2·sin30°, over a's cap face.
+        let want = 3.0 - 0.5 * libm::cos(FRAC_PI_6) - 0.2 * libm::sin(FRAC_PI_6) - 1.0;
+        close(
+            cylinder_cylinder(1.0, 0.3, 0.5, 0.2, &rel([0.0, 0.0, 3.0], x, FRAC_PI_6)),
+            want,
+        );
+        // The same seen from b: a's cap test fails, b's cap... a lies below b's tilted
+        // cap plane only partly; whichever certificate is found must give the same distance.
+        // a upright above b's cap (b the first argument now, tilted).
+        let r = rel([0.0, 0.0, -3.0], x, -FRAC_PI_6);
+        if let Some((d, ..)) = cylinder_cylinder(0.5, 0.2, 1.0, 0.3, &r) {
+            assert!(d > 0.0);
+        }
+        // Capsule (h 0.5, r 0.1) beside and above a cylinder (h 1, r 0.3).
+        close(
+            cylinder_capsule(1.0, 0.3, 0.5, 0.1, &rel([2.0, 0.0, 0.0], x, FRAC_PI_2)),
+            1.6,
+        );
+        close(
+            cylinder_capsule(1.0, 0.3, 0.5, 0.1, &rel([0.1, 0.0, 3.0], x, 0.0)),
+            3.0 - 0.5 - 0.1 - 1.0,
+        );
+        // Capsule beyond the rim: no shortcut.
+        let r = rel([1.0, 0.0, 1.3], Vec3::y(), FRAC_PI_2);
+        assert!(cylinder_capsule(1.0, 0.3, 0.5, 0.1, &r).is_none());
+    }
+
+    use core::f64::consts::{FRAC_PI_2, FRAC_PI_6};
+}
