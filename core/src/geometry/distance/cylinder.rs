@@ -10,7 +10,8 @@
 //!
 //! *Cap.* When the other shape's extreme point towards a cap lies beyond the cap's plane and
 //! projects into the cap's disc, the plane separates the shapes (lower bound) and the point and
-//! its projection attain it.
+//! its projection attain it. The same with a box's face plane and the cylinder's extreme point
+//! towards it (rim-to-face contacts).
 //!
 //! Both tests are certificates (a lower bound attained by a pair of points of the shapes), so a
 //! shortcut answer is exact up to rounding; `None` sends the pair on to GJK.
@@ -96,6 +97,43 @@ pub(crate) fn cylinder_box(h: Real, r: Real, rel: &Rigid, half: &Vec3) -> Option
         if v.x * v.x + v.y * v.y <= r * r {
             let c = Vec3::new(v.x, v.y, sigma * h);
             return Some((gap, rel.apply(&c), rel.apply(&v)));
+        }
+    }
+    box_faces(h, r, &c, &z, half)
+}
+
+/// The box's face planes as certificates (box frame): the cylinder's extreme point towards a
+/// face beyond the face's plane and over the face. Covers rim-to-face contacts.
+#[inline(always)]
+fn box_faces(h: Real, r: Real, c: &Vec3, z: &Vec3, half: &Vec3) -> Option<Hit> {
+    for i in 0..3 {
+        let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+        for sign in [1.0, -1.0] {
+            // Support of the cylinder in −sign·eᵢ: cap end, then the rim direction.
+            let wz = -sign * z[i];
+            let e = c + z * (sgn(wz) * h);
+            let mut perp = z * -wz;
+            perp[i] -= sign;
+            let pp = perp.norm_squared();
+            let mut v = e;
+            if pp > 0.0 {
+                v += perp * (r / libm::sqrt(pp));
+            } else {
+                // The cap is parallel to the face: its point over the face nearest the cap's
+                // centre, if the disc reaches the face at all.
+                let (cj, ck) = (e[j].clamp(-half[j], half[j]), e[k].clamp(-half[k], half[k]));
+                let (dj, dk) = (cj - e[j], ck - e[k]);
+                if dj * dj + dk * dk > r * r {
+                    continue;
+                }
+                (v[j], v[k]) = (cj, ck);
+            }
+            let gap = sign * v[i] - half[i];
+            if gap > 0.0 && v[j].abs() <= half[j] && v[k].abs() <= half[k] {
+                let mut q = v;
+                q[i] = sign * half[i];
+                return Some((gap, v, q));
+            }
         }
     }
     None
@@ -221,6 +259,17 @@ mod tests {
         );
         // Tilted 30° about x, above a box corner region: the rim meets the box, no shortcut.
         let r = rel([0.9, 0.9, 2.0], x, FRAC_PI_6);
+        assert!(cylinder_box(1.0, 0.5, &r, &half).is_none());
+        // Tilted 30° about x over the top face: the lowest rim point, at
+        // z = 3 − cos30° − 0.5·sin30°, on the face.
+        let want = 3.0 - libm::cos(FRAC_PI_6) - 0.5 * libm::sin(FRAC_PI_6) - 0.5;
+        close(
+            cylinder_box(1.0, 0.5, &rel([0.0, 0.0, 3.0], x, FRAC_PI_6), &half),
+            want,
+        );
+        // Upright beside the box but 3 m up: the lower rim over the face x = 0.5? No: the rim
+        // is beyond the face's edge, no certificate.
+        let r = rel([2.0, 0.0, 3.0], x, 0.0);
         assert!(cylinder_box(1.0, 0.5, &r, &half).is_none());
         // Overlapping through the side.
         let (d, ..) = cylinder_box(1.0, 0.5, &rel([0.9, 0.0, 0.0], x, 0.0), &half).unwrap();

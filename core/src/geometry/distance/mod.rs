@@ -62,7 +62,9 @@
 //! evaluated in its own frame (only the direction is rotated). Polyhedron supports are linear
 //! scans (no adjacency is stored), about 0.7 ns per vertex. Measured on the cross-validation
 //! pairs: capsule–box ~60 ns, capsule–capsule ~50 ns, box–box ~300 ns, convex–convex
-//! (4–64 vertices, near contact included) ~1 µs.
+//! (4–64 vertices, near contact included) ~1 µs. Cylinder pairs cost a closed form where the
+//! contact is through a side, a cap or a box face, and GJK's linear convergence (a few µs at
+//! 1e-10 relative) where it is through a rim.
 
 // `!(x > y)` is deliberate: a NaN must take the conservative branch.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -338,8 +340,14 @@ fn capsule_capsule(
     // cb − ca from the centres' difference: fewer roundings, and a shorter dependency chain.
     let diff = zb * t - za * s - (ca - cb);
     let (d, p, q) = with_margins_of(ca + za * s, cb + zb * t, diff, x.radius(), y.radius());
-    let (p, q) = if flip { (q, p) } else { (p, q) };
-    closed(d, p, q, threshold)
+    // By index, not by branch: `flip` is a coin toss for random pairs.
+    let points = [p, q];
+    closed(
+        d,
+        points[usize::from(flip)],
+        points[usize::from(!flip)],
+        threshold,
+    )
 }
 
 /// Every pair but capsule–capsule: canonical order, then the pair's method.
