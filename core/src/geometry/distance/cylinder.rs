@@ -14,7 +14,10 @@
 //! towards it (rim-to-face contacts).
 //!
 //! Both tests are certificates (a lower bound attained by a pair of points of the shapes), so a
-//! shortcut answer is exact up to rounding; `None` sends the pair on to GJK.
+//! shortcut answer is exact up to rounding. Otherwise the pair goes on to GJK with the axis
+//! segments' closest direction (cylinder towards the other shape) as its start: a hint only
+//! chooses where GJK starts (see the warm start in the module above), and it starts near the
+//! answer instead of from the centres.
 
 use super::CONTACT_TOL;
 use super::gjk::Rigid;
@@ -51,23 +54,23 @@ fn caps(h: Real, r: Real, lowest: impl Fn(Real) -> Vec3) -> Option<Hit> {
 /// Cylinder (`h`, `r`) against the box of half extents `half`; `rel` maps the cylinder's frame
 /// into the box's. The points are in the box's frame.
 #[inline]
-pub(crate) fn cylinder_box(h: Real, r: Real, rel: &Rigid, half: &Vec3) -> Option<Hit> {
+pub(crate) fn cylinder_box(h: Real, r: Real, rel: &Rigid, half: &Vec3) -> Result<Hit, Vec3> {
     let c = rel.tr;
     let z = rel.rot.column(2).into_owned();
     // Side: the capsule of the axis segment.
     let p0 = c - z * h;
     let d = z * (2.0 * h);
     let t = segment_box_param(&p0, &d, half);
+    let p = p0 + d * t;
+    let q = clamp_to_box(&p, half);
+    let diff = q - p;
     if t > 0.0 && t < 1.0 {
-        let p = p0 + d * t;
-        let q = clamp_to_box(&p, half);
-        let diff = q - p;
         let dc = libm::sqrt(diff.norm_squared());
         if !(dc > r + CONTACT_TOL) {
             // The box point nearest the axis lies in the cylinder's cross-section there.
-            return Some((0.0, p, q));
+            return Ok((0.0, p, q));
         }
-        return Some((dc - r, p + diff * (r / dc), q));
+        return Ok((dc - r, p + diff * (r / dc), q));
     }
     // Caps, in the cylinder's frame: the box's centre and axes (rows of the rotation).
     let m = &rel.rot;
@@ -96,10 +99,10 @@ pub(crate) fn cylinder_box(h: Real, r: Real, rel: &Rigid, half: &Vec3) -> Option
         }
         if v.x * v.x + v.y * v.y <= r * r {
             let c = Vec3::new(v.x, v.y, sigma * h);
-            return Some((gap, rel.apply(&c), rel.apply(&v)));
+            return Ok((gap, rel.apply(&c), rel.apply(&v)));
         }
     }
-    box_faces(h, r, &c, &z, half)
+    box_faces(h, r, &c, &z, half).ok_or(diff)
 }
 
 /// The box's face planes as certificates (box frame): the cylinder's extreme point towards a
@@ -183,39 +186,49 @@ pub(crate) fn cylinder_cylinder(
     hb: Real,
     rb: Real,
     rel: &Rigid,
-) -> Option<Hit> {
+) -> Result<Hit, Vec3> {
     let cb = rel.tr;
     let zb = rel.rot.column(2).into_owned();
     let (s, t) = centred_segment_segment(&Vec3::zeros(), &Z, ha, &cb, &zb, hb);
+    let (p, q) = (Z * s, cb + zb * t);
     if s.abs() < ha && t.abs() < hb {
         // Both closest axis points interior: the common perpendicular joins the two sides.
-        return Some(grown(Z * s, cb + zb * t, ra, rb));
+        return Ok(grown(p, q, ra, rb));
     }
     if let Some(hit) = caps(ha, ra, |sigma| cylinder_lowest(&cb, &zb, hb, rb, sigma)) {
-        return Some(hit);
+        return Ok(hit);
     }
     // b's caps, in b's frame: a's centre and axis there.
     let m = &rel.rot;
     let ca = -m.tr_mul(&cb);
     let za = Vec3::new(m[(2, 0)], m[(2, 1)], m[(2, 2)]);
-    let (g, pb, pa) = caps(hb, rb, |sigma| cylinder_lowest(&ca, &za, ha, ra, sigma))?;
-    Some((g, rel.apply(&pa), rel.apply(&pb)))
+    let (g, pb, pa) =
+        caps(hb, rb, |sigma| cylinder_lowest(&ca, &za, ha, ra, sigma)).ok_or(q - p)?;
+    Ok((g, rel.apply(&pa), rel.apply(&pb)))
 }
 
 /// A cylinder (`h`, `r`) and a capsule (`hc`, `rc`); `rel` maps the capsule's frame into the
 /// cylinder's. The points are in the cylinder's frame.
 #[inline]
-pub(crate) fn cylinder_capsule(h: Real, r: Real, hc: Real, rc: Real, rel: &Rigid) -> Option<Hit> {
+pub(crate) fn cylinder_capsule(
+    h: Real,
+    r: Real,
+    hc: Real,
+    rc: Real,
+    rel: &Rigid,
+) -> Result<Hit, Vec3> {
     let cc = rel.tr;
     let zc = rel.rot.column(2).into_owned();
     let (s, t) = centred_segment_segment(&Vec3::zeros(), &Z, h, &cc, &zc, hc);
+    let (p, q) = (Z * s, cc + zc * t);
     if s.abs() < h {
-        return Some(grown(Z * s, cc + zc * t, r, rc));
+        return Ok(grown(p, q, r, rc));
     }
     caps(h, r, |sigma| {
         let e = cc - zc * (sgn(sigma * zc.z) * hc);
         e - Z * (sigma * rc)
     })
+    .ok_or(q - p)
 }
 
 #[cfg(test)]
@@ -232,7 +245,7 @@ mod tests {
     }
 
     #[track_caller]
-    fn close(hit: Option<Hit>, want: Real) {
+    fn close(hit: Result<Hit, Vec3>, want: Real) {
         let (d, p, q) = hit.expect("a shortcut");
         assert!((d - want).abs() < 1e-15, "{d} vs {want}");
         assert!(((q - p).norm() - want).abs() < 1e-15, "points {p} {q}");
@@ -259,7 +272,7 @@ mod tests {
         );
         // Tilted 30° about x, above a box corner region: the rim meets the box, no shortcut.
         let r = rel([0.9, 0.9, 2.0], x, FRAC_PI_6);
-        assert!(cylinder_box(1.0, 0.5, &r, &half).is_none());
+        assert!(cylinder_box(1.0, 0.5, &r, &half).is_err());
         // Tilted 30° about x over the top face: the lowest rim point, at
         // z = 3 − cos30° − 0.5·sin30°, on the face.
         let want = 3.0 - libm::cos(FRAC_PI_6) - 0.5 * libm::sin(FRAC_PI_6) - 0.5;
@@ -270,7 +283,7 @@ mod tests {
         // Upright beside the box but 3 m up: the lower rim over the face x = 0.5? No: the rim
         // is beyond the face's edge, no certificate.
         let r = rel([2.0, 0.0, 3.0], x, 0.0);
-        assert!(cylinder_box(1.0, 0.5, &r, &half).is_none());
+        assert!(cylinder_box(1.0, 0.5, &r, &half).is_err());
         // Overlapping through the side.
         let (d, ..) = cylinder_box(1.0, 0.5, &rel([0.9, 0.0, 0.0], x, 0.0), &half).unwrap();
         assert!(d == 0.0);
@@ -306,7 +319,7 @@ mod tests {
         // cap plane only partly; whichever certificate is found must give the same distance.
         // a upright above b's cap (b the first argument now, tilted).
         let r = rel([0.0, 0.0, -3.0], x, -FRAC_PI_6);
-        if let Some((d, ..)) = cylinder_cylinder(0.5, 0.2, 1.0, 0.3, &r) {
+        if let Ok((d, ..)) = cylinder_cylinder(0.5, 0.2, 1.0, 0.3, &r) {
             assert!(d > 0.0);
         }
         // Capsule (h 0.5, r 0.1) beside and above a cylinder (h 1, r 0.3).
@@ -320,7 +333,7 @@ mod tests {
         );
         // Capsule beyond the rim: no shortcut.
         let r = rel([1.0, 0.0, 1.3], Vec3::y(), FRAC_PI_2);
-        assert!(cylinder_capsule(1.0, 0.3, 0.5, 0.1, &r).is_none());
+        assert!(cylinder_capsule(1.0, 0.3, 0.5, 0.1, &r).is_err());
     }
 
     use core::f64::consts::{FRAC_PI_2, FRAC_PI_6};

@@ -535,11 +535,12 @@ fn ordered(
         (S::Capsule(x), S::Cylinder(y)) => {
             let rel = Rigid::relative(pb, pa);
             let (h, r) = (y.half_length(), y.radius());
-            if let Some((d, c, k)) =
-                cylinder::cylinder_capsule(h, r, x.half_length(), x.radius(), &rel)
-            {
-                return Ok(closed(d, world(pb, &k), world(pb, &c), threshold));
-            }
+            let dir = match cylinder::cylinder_capsule(h, r, x.half_length(), x.radius(), &rel) {
+                Ok((d, c, k)) => return Ok(closed(d, world(pb, &k), world(pb, &c), threshold)),
+                Err(dir) => dir,
+            };
+            let mut local = Warm::COLD;
+            let warm = Some(start_towards(warm, &mut local, &dir));
             let cyl = CylinderCore(h, r);
             let seg = SegmentCore(x.half_length());
             swapped(gjk_pair(
@@ -579,9 +580,13 @@ fn ordered(
         (S::Cuboid(x), S::Cylinder(y)) => {
             let rel = Rigid::relative(pa, pb);
             let hit = cylinder::cylinder_box(y.half_length(), y.radius(), &rel, &x.half_extents());
-            if let Some((d, c, k)) = hit {
-                return Ok(closed(d, world(pa, &k), world(pa, &c), threshold));
-            }
+            let dir = match hit {
+                Ok((d, c, k)) => return Ok(closed(d, world(pa, &k), world(pa, &c), threshold)),
+                // GJK runs in the box's frame, from the box towards the cylinder.
+                Err(dir) => -dir,
+            };
+            let mut local = Warm::COLD;
+            let warm = Some(start_towards(warm, &mut local, &dir));
             gjk_pair(
                 &BoxCore(x.half_extents()),
                 pa,
@@ -606,9 +611,12 @@ fn ordered(
         (S::Cylinder(x), S::Cylinder(y)) => {
             let rel = Rigid::relative(pa, pb);
             let (ha, ra, hb, rb) = (x.half_length(), x.radius(), y.half_length(), y.radius());
-            if let Some((d, p, q)) = cylinder::cylinder_cylinder(ha, ra, hb, rb, &rel) {
-                return Ok(closed(d, world(pa, &p), world(pa, &q), threshold));
-            }
+            let dir = match cylinder::cylinder_cylinder(ha, ra, hb, rb, &rel) {
+                Ok((d, p, q)) => return Ok(closed(d, world(pa, &p), world(pa, &q), threshold)),
+                Err(dir) => dir,
+            };
+            let mut local = Warm::COLD;
+            let warm = Some(start_towards(warm, &mut local, &dir));
             gjk_pair(
                 &CylinderCore(ha, ra),
                 pa,
@@ -646,6 +654,23 @@ fn poly<'s>(p: &'s crate::geometry::ConvexPolyhedron<'_>, s: &Shape<'_>) -> Poly
         vertices: p.vertices(),
         center: s.local_aabb().center().coords,
     }
+}
+
+/// The caller's hint, or `local` when there is none; when it holds no simplex, a start in
+/// direction `dir` (from GJK's first shape towards its second, in the first's frame). Any hint
+/// is safe (module docs); a zero or non-finite `dir` leaves the cold start.
+#[inline(always)]
+fn start_towards<'w>(warm: Option<&'w mut Warm>, local: &'w mut Warm, dir: &Vec3) -> &'w mut Warm {
+    let w = warm.unwrap_or(local);
+    let n2 = dir.norm_squared();
+    if w.n == 0 && n2 > 0.0 && n2.is_finite() {
+        let u = dir * (1.0 / libm::sqrt(n2));
+        w.dirs[0] = [u.x as f32, u.y as f32, u.z as f32];
+        w.ia[0] = gjk::NO_VERTEX;
+        w.ib[0] = gjk::NO_VERTEX;
+        w.n = 1;
+    }
+    w
 }
 
 /// A point of `pose`'s local frame in the world.
