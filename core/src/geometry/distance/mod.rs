@@ -14,6 +14,7 @@
 //! | sphere–sphere, sphere–capsule, capsule–capsule | point/segment closed forms | `segment.rs` |
 //! | sphere–box, capsule–box | exact point/segment–box (kink walk) | `segment_box.rs` |
 //! | sphere–cylinder | closed form | `point_cylinder.rs` |
+//! | cylinder–box, –cylinder, –capsule | side or cap contact in closed form, else GJK | `cylinder.rs` |
 //! | everything else | GJK on the cores, signed-volumes sub-solver | `gjk.rs` |
 //!
 //! Arguments are put into a canonical order before dispatch (by shape kind, then pose, then
@@ -61,11 +62,14 @@
 //! evaluated in its own frame (only the direction is rotated). Polyhedron supports are linear
 //! scans (no adjacency is stored), about 0.7 ns per vertex. Measured on the cross-validation
 //! pairs: capsule–box ~60 ns, capsule–capsule ~50 ns, box–box ~300 ns, convex–convex
-//! (4–64 vertices, near contact included) ~1 µs.
+//! (4–64 vertices, near contact included) ~1 µs. Cylinder pairs cost a closed form where the
+//! contact is through a side, a cap or a box face, and GJK's linear convergence (a few µs at
+//! 1e-10 relative) where it is through a rim.
 
 // `!(x > y)` is deliberate: a NaN must take the conservative branch.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+mod cylinder;
 mod gjk;
 mod point_cylinder;
 pub(crate) mod segment;
@@ -76,7 +80,7 @@ mod tests;
 use core::cmp::Ordering;
 
 use super::{GeometryError, Shape};
-use crate::math::{Iso3, Point3, Real, Vec3, is_finite_iso};
+use crate::math::{Iso3, Point3, Real, Vec3};
 use gjk::{BoxCore, Core, CylinderCore, Outcome, PointCore, PolyCore, Rigid, SegmentCore, Warm};
 
 pub use gjk::{MAX_ITERATIONS as GJK_MAX_ITERATIONS, REL_TOL as GJK_RELATIVE_TOLERANCE};
@@ -289,9 +293,73 @@ fn query(
     threshold: Real,
     warm: Option<&mut WarmStart>,
 ) -> Result<Raw, GeometryError> {
-    if !is_finite_iso(pose_a) || !is_finite_iso(pose_b) || threshold.is_nan() {
+    if !finite_poses(pose_a, pose_b) || threshold.is_nan() {
         return Err(GeometryError::NonFinite);
     }
+    // The cheapest pair, and the most frequent in robot models, skips the general dispatch.
+    if let (Shape::Capsule(x), Shape::Capsule(y)) = (a, b) {
+        return Ok(capsule_capsule(x, pose_a, y, pose_b, threshold));
+    }
+    general(a, pose_a, b, pose_b, threshold, warm)
+}
+
+/// True when both poses are finite: `x·0` is ±0 for a finite `x` and NaN otherwise, so one
+/// comparison of the sum checks all fourteen components without a branch each.
+#[inline(always)]
+fn finite_poses(pa: &Iso3, pb: &Iso3) -> bool {
+    let z = |p: &Iso3| {
+        let (t, q) = (p.translation.vector, p.rotation.coords);
+        (t.x * 0.0 + t.y * 0.0) + (t.z * 0.0 + q.x * 0.0) + (q.y * 0.0 + q.z * 0.0) + q.w * 0.0
+    };
+    z(pa) + z(pb) == 0.0
+}
+
+/// Capsule–capsule: Ericson's segment–segment on the core axes, then the radii. The argument
+/// order is chosen without a branch (the pose comparison is a coin toss for random pairs) so
+/// that swapping the capsules runs the same arithmetic.
+#[inline(always)]
+fn capsule_capsule(
+    x: &super::Capsule,
+    pa: &Iso3,
+    y: &super::Capsule,
+    pb: &Iso3,
+    threshold: Real,
+) -> Raw {
+    let (ax, bx) = (pa.translation.vector.x, pb.translation.vector.x);
+    let flip = if ax != bx {
+        ax > bx
+    } else {
+        canonical_order_same_rank(&Shape::Capsule(*x), pa, &Shape::Capsule(*y), pb)
+            == Ordering::Greater
+    };
+    let (x, pa, y, pb) = if flip { (y, pb, x, pa) } else { (x, pa, y, pb) };
+    let (ca, za) = (pa.translation.vector, axis_z(pa));
+    let (cb, zb) = (pb.translation.vector, axis_z(pb));
+    let (s, t) =
+        segment::centred_segment_segment(&ca, &za, x.half_length(), &cb, &zb, y.half_length());
+    // cb − ca from the centres' difference: fewer roundings, and a shorter dependency chain.
+    let diff = zb * t - za * s - (ca - cb);
+    let (d, p, q) = with_margins_of(ca + za * s, cb + zb * t, diff, x.radius(), y.radius());
+    // By index, not by branch: `flip` is a coin toss for random pairs.
+    let points = [p, q];
+    closed(
+        d,
+        points[usize::from(flip)],
+        points[usize::from(!flip)],
+        threshold,
+    )
+}
+
+/// Every pair but capsule–capsule: canonical order, then the pair's method.
+#[inline(never)]
+fn general(
+    a: &Shape<'_>,
+    pose_a: &Iso3,
+    b: &Shape<'_>,
+    pose_b: &Iso3,
+    threshold: Real,
+    warm: Option<&mut WarmStart>,
+) -> Result<Raw, GeometryError> {
     let flip = canonical_order(a, pose_a, b, pose_b) == Ordering::Greater;
     // A hint left with the arguments the other way round is in the other shape's frame: still
     // harmless (module docs), but useless.
@@ -351,6 +419,12 @@ fn canonical_order(a: &Shape<'_>, pa: &Iso3, b: &Shape<'_>, pb: &Iso3) -> Orderi
     if o != Ordering::Equal {
         return o;
     }
+    canonical_order_same_rank(a, pa, b, pb)
+}
+
+/// [`canonical_order`] of two shapes of the same kind: pose, then dimensions.
+#[inline(never)]
+fn canonical_order_same_rank(a: &Shape<'_>, pa: &Iso3, b: &Shape<'_>, pb: &Iso3) -> Ordering {
     let ta = pa.translation.vector;
     let tb = pb.translation.vector;
     let qa = pa.rotation.coords;
@@ -448,13 +522,7 @@ fn ordered(
             threshold,
             warm,
         )?),
-        (S::Capsule(x), S::Capsule(y)) => {
-            let (ca, ea) = (pa.translation.vector, axis_z(pa) * x.half_length());
-            let (cb, eb) = (pb.translation.vector, axis_z(pb) * y.half_length());
-            let (p, q) = segment::segment_segment(&(ca - ea), &(ca + ea), &(cb - eb), &(cb + eb));
-            let (d, p, q) = with_margins(p, q, x.radius(), y.radius());
-            closed(d, p, q, threshold)
-        }
+        (S::Capsule(x), S::Capsule(y)) => capsule_capsule(x, pa, y, pb, threshold),
         (S::Capsule(x), S::Cuboid(y)) => {
             let rb = pb.rotation.to_rotation_matrix().into_inner();
             let tb = pb.translation.vector;
@@ -465,7 +533,15 @@ fn ordered(
             closed(d, rb * p + tb, rb * q + tb, threshold)
         }
         (S::Capsule(x), S::Cylinder(y)) => {
-            let cyl = CylinderCore(y.half_length(), y.radius());
+            let rel = Rigid::relative(pb, pa);
+            let (h, r) = (y.half_length(), y.radius());
+            let dir = match cylinder::cylinder_capsule(h, r, x.half_length(), x.radius(), &rel) {
+                Ok((d, c, k)) => return Ok(closed(d, world(pb, &k), world(pb, &c), threshold)),
+                Err(dir) => dir,
+            };
+            let mut local = Warm::COLD;
+            let warm = Some(start_towards(warm, &mut local, &dir));
+            let cyl = CylinderCore(h, r);
             let seg = SegmentCore(x.half_length());
             swapped(gjk_pair(
                 &cyl,
@@ -501,16 +577,27 @@ fn ordered(
             threshold,
             warm,
         )?,
-        (S::Cuboid(x), S::Cylinder(y)) => gjk_pair(
-            &BoxCore(x.half_extents()),
-            pa,
-            0.0,
-            &CylinderCore(y.half_length(), y.radius()),
-            pb,
-            0.0,
-            threshold,
-            warm,
-        )?,
+        (S::Cuboid(x), S::Cylinder(y)) => {
+            let rel = Rigid::relative(pa, pb);
+            let hit = cylinder::cylinder_box(y.half_length(), y.radius(), &rel, &x.half_extents());
+            let dir = match hit {
+                Ok((d, c, k)) => return Ok(closed(d, world(pa, &k), world(pa, &c), threshold)),
+                // GJK runs in the box's frame, from the box towards the cylinder.
+                Err(dir) => -dir,
+            };
+            let mut local = Warm::COLD;
+            let warm = Some(start_towards(warm, &mut local, &dir));
+            gjk_pair(
+                &BoxCore(x.half_extents()),
+                pa,
+                0.0,
+                &CylinderCore(y.half_length(), y.radius()),
+                pb,
+                0.0,
+                threshold,
+                warm,
+            )?
+        }
         (S::Cuboid(x), S::Convex(y)) => swapped(gjk_pair(
             &poly(y, b),
             pb,
@@ -521,16 +608,26 @@ fn ordered(
             threshold,
             warm,
         )?),
-        (S::Cylinder(x), S::Cylinder(y)) => gjk_pair(
-            &CylinderCore(x.half_length(), x.radius()),
-            pa,
-            0.0,
-            &CylinderCore(y.half_length(), y.radius()),
-            pb,
-            0.0,
-            threshold,
-            warm,
-        )?,
+        (S::Cylinder(x), S::Cylinder(y)) => {
+            let rel = Rigid::relative(pa, pb);
+            let (ha, ra, hb, rb) = (x.half_length(), x.radius(), y.half_length(), y.radius());
+            let dir = match cylinder::cylinder_cylinder(ha, ra, hb, rb, &rel) {
+                Ok((d, p, q)) => return Ok(closed(d, world(pa, &p), world(pa, &q), threshold)),
+                Err(dir) => dir,
+            };
+            let mut local = Warm::COLD;
+            let warm = Some(start_towards(warm, &mut local, &dir));
+            gjk_pair(
+                &CylinderCore(ha, ra),
+                pa,
+                0.0,
+                &CylinderCore(hb, rb),
+                pb,
+                0.0,
+                threshold,
+                warm,
+            )?
+        }
         (S::Cylinder(x), S::Convex(y)) => swapped(gjk_pair(
             &poly(y, b),
             pb,
@@ -559,6 +656,29 @@ fn poly<'s>(p: &'s crate::geometry::ConvexPolyhedron<'_>, s: &Shape<'_>) -> Poly
     }
 }
 
+/// The caller's hint, or `local` when there is none; when it holds no simplex, a start in
+/// direction `dir` (from GJK's first shape towards its second, in the first's frame). Any hint
+/// is safe (module docs); a zero or non-finite `dir` leaves the cold start.
+#[inline(always)]
+fn start_towards<'w>(warm: Option<&'w mut Warm>, local: &'w mut Warm, dir: &Vec3) -> &'w mut Warm {
+    let w = warm.unwrap_or(local);
+    let n2 = dir.norm_squared();
+    if w.n == 0 && n2 > 0.0 && n2.is_finite() {
+        let u = dir * (1.0 / libm::sqrt(n2));
+        w.dirs[0] = [u.x as f32, u.y as f32, u.z as f32];
+        w.ia[0] = gjk::NO_VERTEX;
+        w.ib[0] = gjk::NO_VERTEX;
+        w.n = 1;
+    }
+    w
+}
+
+/// A point of `pose`'s local frame in the world.
+#[inline(always)]
+fn world(pose: &Iso3, p: &Vec3) -> Vec3 {
+    pose.transform_point(&Point3::from(*p)).coords
+}
+
 /// The local `z` axis of `pose` in the world (third column of its rotation).
 #[inline(always)]
 fn axis_z(pose: &Iso3) -> Vec3 {
@@ -574,10 +694,17 @@ fn axis_z(pose: &Iso3) -> Vec3 {
 /// Core closest points `ca`, `cb` grown by the radii `ra`, `rb`: (distance, point a, point b).
 #[inline(always)]
 fn with_margins(ca: Vec3, cb: Vec3, ra: Real, rb: Real) -> (Real, Vec3, Vec3) {
-    let diff = cb - ca;
-    let dc = libm::sqrt(diff.norm_squared());
+    with_margins_of(ca, cb, cb - ca, ra, rb)
+}
+
+/// [`with_margins`] given `diff = cb − ca` (a caller may have it with fewer roundings).
+#[inline(always)]
+fn with_margins_of(ca: Vec3, cb: Vec3, diff: Vec3, ra: Real, rb: Real) -> (Real, Vec3, Vec3) {
+    let n2 = diff.norm_squared();
+    let dc = libm::sqrt(n2);
     if dc > 0.0 {
-        let u = diff * (1.0 / dc);
+        // 1/dc = dc·(1/n2): the division runs beside the square root instead of after it.
+        let u = diff * (dc * (1.0 / n2));
         (dc - ra - rb, ca + u * ra, cb - u * rb)
     } else {
         (-(ra + rb), ca, cb)
@@ -587,17 +714,21 @@ fn with_margins(ca: Vec3, cb: Vec3, ra: Real, rb: Real) -> (Real, Vec3, Vec3) {
 /// The answer of a closed form: exact distance `d` and world closest points.
 #[inline(always)]
 fn closed(d: Real, pa: Vec3, pb: Vec3, threshold: Real) -> Raw {
-    if !(d > CONTACT_TOL) {
-        Raw::COLLIDING
+    // Selects rather than early returns: whether a random pair touches is a coin toss, and the
+    // points of a non-separated answer are never read.
+    let colliding = !(d > CONTACT_TOL);
+    let kind = if colliding {
+        Kind::Colliding
     } else if d >= threshold {
-        Raw::at_least(d)
+        Kind::AtLeast
     } else {
-        Raw {
-            kind: Kind::Separated,
-            distance: d,
-            pa,
-            pb,
-        }
+        Kind::Separated
+    };
+    Raw {
+        kind,
+        distance: if colliding { 0.0 } else { d },
+        pa,
+        pb,
     }
 }
 
