@@ -162,17 +162,22 @@ pub fn set_profile_clock(clock: fn() -> u64) -> bool {
     PROFILE_CLOCK.set(clock).is_ok()
 }
 
+impl FreeTestOptions {
+    /// The defaults, usable in constants.
+    pub const DEFAULT: FreeTestOptions = FreeTestOptions {
+        region: FreeRegion::Box,
+        buffering: true,
+        reorder: true,
+        paper_order: true,
+        buffer_steps: 4.0,
+        warm_start: true,
+        local_motion: true,
+    };
+}
+
 impl Default for FreeTestOptions {
     fn default() -> Self {
-        FreeTestOptions {
-            region: FreeRegion::Box,
-            buffering: true,
-            reorder: true,
-            paper_order: true,
-            buffer_steps: 4.0,
-            warm_start: true,
-            local_motion: true,
-        }
+        FreeTestOptions::DEFAULT
     }
 }
 
@@ -200,19 +205,24 @@ pub struct CollisionStats {
     pub distance_ticks: u64,
 }
 
+impl CollisionStats {
+    /// Nothing counted yet (the `Default`, usable in constants).
+    pub const ZERO: CollisionStats = CollisionStats {
+        nodes_tested: 0,
+        nodes_free: 0,
+        computed: 0,
+        skipped: 0,
+        hits: [0; MAX_CHECKS],
+        errors: 0,
+        placements: 0,
+        hierarchy: HierarchyStats::ZERO,
+        distance_ticks: 0,
+    };
+}
+
 impl Default for CollisionStats {
     fn default() -> Self {
-        CollisionStats {
-            nodes_tested: 0,
-            nodes_free: 0,
-            computed: 0,
-            skipped: 0,
-            hits: [0; MAX_CHECKS],
-            errors: 0,
-            placements: 0,
-            hierarchy: HierarchyStats::default(),
-            distance_ticks: 0,
-        }
+        CollisionStats::ZERO
     }
 }
 
@@ -287,8 +297,9 @@ impl FreeTest {
         Ok(t)
     }
 
-    /// A free test without checks, to [`FreeTest::fill`] in place.
-    pub fn empty() -> FreeTest {
+    /// A free test without checks, to [`FreeTest::fill`] in place. A `const fn`, so a `static`
+    /// holds one without any stack frame (in `.data`: the warm-start slots are not zeros).
+    pub const fn empty() -> FreeTest {
         FreeTest {
             dof: 0,
             checks: heapless::Vec::new(),
@@ -298,11 +309,11 @@ impl FreeTest {
             threshold: heapless::Vec::new(),
             order: heapless::Vec::new(),
             roots: heapless::Vec::new(),
-            options: FreeTestOptions::default(),
+            options: FreeTestOptions::DEFAULT,
             warm: [WarmSlot::EMPTY; WARM_SLOTS],
             spheres: [None; MAX_BODIES],
             revolute: [false; MAX_DOF],
-            stats: CollisionStats::default(),
+            stats: CollisionStats::ZERO,
         }
     }
 

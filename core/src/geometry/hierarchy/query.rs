@@ -76,6 +76,13 @@ pub struct HierarchyStats {
 }
 
 impl HierarchyStats {
+    /// Nothing counted yet (the `Default`, usable in constants).
+    pub const ZERO: HierarchyStats = HierarchyStats {
+        pair_tests: 0,
+        coarse_tests: 0,
+        box_tests: 0,
+    };
+
     /// All distance evaluations: pair tests plus coarse tests.
     #[inline]
     pub fn shape_tests(&self) -> u64 {
