@@ -747,7 +747,8 @@ impl FreeTest {
     /// the segment is within motion `M_i` of both ends, so a check whose bound at an end
     /// exceeds `M_i + 2ε` holds on the whole segment and is not computed; the others are
     /// decided as in `segment_free`, with the same answer for any valid bounds (a bound only
-    /// removes work whose outcome it proves).
+    /// removes work whose outcome it proves). Without [`FreeTestOptions::buffering`] the
+    /// bounds are ignored.
     pub fn segment_free_between(
         &mut self,
         scene: &mut Scene<'_, '_, '_>,
@@ -774,7 +775,8 @@ impl FreeTest {
             full[i] = self.motion(i, &delta[..n]);
             let bound = |d: Option<&[f32]>| d.map_or(0.0, |d| d[i] as Real);
             let end = bound(at_a).det_max(bound(at_b));
-            if end - full[i] > 2.0 * SEGMENT_CLEARANCE {
+            // Known bounds are buffered distances: without buffering, every check is computed.
+            if self.options.buffering && end - full[i] > 2.0 * SEGMENT_CLEARANCE {
                 known[i] = true;
                 // Beyond the end, so no sample computes it.
                 cov[i] = 2.0;

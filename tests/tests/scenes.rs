@@ -597,9 +597,9 @@ fn spot_welding_welds_beyond_the_cell_corners_join() {
     }
 }
 
+/// Every weld at the part, B-pillar 2 and 3 (3 mm clearance, no grid node near them reached by
+/// a verified move) by a verified retreat of the gun.
 #[test]
-#[ignore = "issue 11: the planner joins no IK solution of B-pillar 2 and 3 (3 mm clearance) \
-            to its grid (NotConnectable); scenes/README.md"]
 fn spot_welding_at_the_part() {
     check_mtp_cell("spot_welding", "welds");
 }

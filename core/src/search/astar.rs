@@ -16,8 +16,8 @@ use super::front::Fronts;
 use super::terminal::{direct, snap, validate};
 use super::via::Rng;
 use super::{
-    Direction, Grid, MAX_TERMINALS, OpenLists, Plan, PlanError, PlanOptions, PlanStats, SearchMode,
-    Status, Terminal,
+    Direction, Grid, MAX_RETREATS, MAX_TERMINALS, OpenLists, Plan, PlanError, PlanOptions,
+    PlanStats, SearchMode, Status, Terminal,
 };
 use crate::collision::{FreeTest, MAX_CHECKS};
 use crate::discretization::Discretization;
@@ -160,6 +160,8 @@ pub fn plan_with<'m>(
     // Snap every terminal to a grid node (errors first, before the search's memory is touched).
     let mut snapped: [[GridNode; MAX_TERMINALS]; 2] = [[[0; MAX_DOF]; MAX_TERMINALS]; 2];
     let mut tight_root = [[false; MAX_TERMINALS]; 2];
+    // Terminals that leave by a retreat (side, index, the retreat's end).
+    let mut retreats: heapless::Vec<(u8, u8, Joints), MAX_RETREATS> = heapless::Vec::new();
     for (d, set) in [starts, goals].iter().enumerate() {
         for (i, q) in set.iter().enumerate() {
             let t = if d == 0 {
@@ -167,10 +169,21 @@ pub fn plan_with<'m>(
             } else {
                 Terminal::Goal(i as u8)
             };
-            (snapped[d][i], tight_root[d][i]) =
-                snap(scene, ft, &grid, q, t, options.tight, &mut buf[..m])?;
+            let (k, tight, r) = snap(scene, ft, &grid, q, t, options.tight, &mut buf[..m])?;
+            (snapped[d][i], tight_root[d][i]) = (k, tight);
+            if let Some(r) = r
+                && retreats.push((d as u8, i as u8, r)).is_err()
+            {
+                return Err(PlanError::NotConnectable(t));
+            }
         }
     }
+    let retreat_of = |d: u8, i: Option<u8>| {
+        retreats
+            .iter()
+            .find(|r| Some((r.0, r.1)) == i.map(|i| (d, i)))
+            .map(|r| r.2)
+    };
     let mut stats = PlanStats {
         expanded: 0,
         generated: 0,
@@ -224,12 +237,15 @@ pub fn plan_with<'m>(
             goal_q: goals[gi as usize],
             direct: found,
             via: None,
+            start_retreat: None,
+            goal_retreat: None,
         });
     }
 
     // A goal below the margin sits in a confined space (a grasp in a cage or a shelf): a
     // forward search would fill the space outside its entrance, so the goal side searches too.
-    let confined = tight_root[1][..goals.len()].iter().all(|&t| t);
+    let confined =
+        (0..goals.len()).all(|i| tight_root[1][i] || retreat_of(1, Some(i as u8)).is_some());
     let options = &PlanOptions {
         mode: match options.mode {
             SearchMode::Forward if options.tight && confined => {
@@ -282,6 +298,8 @@ pub fn plan_with<'m>(
         goal_q,
         direct: false,
         via: run.via,
+        start_retreat: retreat_of(0, run.start_index),
+        goal_retreat: retreat_of(1, run.goal_index),
     })
 }
 

@@ -125,6 +125,7 @@ mod astar;
 mod connect;
 mod front;
 mod long_step;
+mod retreat;
 mod smooth;
 mod terminal;
 mod tight;
@@ -144,6 +145,10 @@ use core::fmt;
 
 /// The most start (and the most goal) configurations of one query.
 pub const MAX_TERMINALS: usize = 64;
+
+/// The most terminals of one query that leave by a retreat (the module docs of `retreat`);
+/// a further one that would need it is [`PlanError::NotConnectable`].
+pub const MAX_RETREATS: usize = 8;
 
 /// Which way the search runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -438,6 +443,10 @@ pub struct Plan<'m> {
     direct: bool,
     /// A via point between the grid path's end and the terminal it reached.
     via: Option<Joints>,
+    /// The end of the start's retreat, between the start and its grid node.
+    start_retreat: Option<Joints>,
+    /// The end of the goal's retreat, between the goal's grid node and the goal.
+    goal_retreat: Option<Joints>,
 }
 
 /// The grid: origin, steps and interval counts.
@@ -544,13 +553,19 @@ impl Plan<'_> {
         let (first, last) = self.ends();
         let first_q = self.grid.config(&first);
         let last_q = self.grid.config(&last);
+        // A retreat is its own move, so its terminal is never its grid node.
+        let lead = match self.start_retreat {
+            Some(r) => 1 + usize::from(r != first_q),
+            None => usize::from(first_q != self.start_q),
+        };
+        let tail = match self.goal_retreat {
+            Some(r) => 1 + usize::from(r != last_q),
+            None => usize::from(last_q != self.goal_q),
+        };
         match (self.via, self.fwd_end.is_some()) {
-            (Some(_), true) => (usize::from(first_q != self.start_q), 2),
-            (Some(_), false) => (2, usize::from(last_q != self.goal_q)),
-            (None, _) => (
-                usize::from(first_q != self.start_q),
-                usize::from(last_q != self.goal_q),
-            ),
+            (Some(_), true) => (lead, 2),
+            (Some(_), false) => (2, tail),
+            (None, _) => (lead, tail),
         }
     }
 
@@ -592,13 +607,16 @@ impl Plan<'_> {
             return Ok(len);
         }
         let (lead, tail) = self.terminal_parts();
+        // The via point sits on the side the search did not reach from.
+        let via_first = self.via.filter(|_| self.fwd_end.is_none());
+        let via_last = self.via.filter(|_| self.fwd_end.is_some());
         let mut p = 0;
         if lead > 0 {
             out[0] = self.start_q;
             p = 1;
         }
-        if let (Some(v), 2) = (self.via, lead) {
-            out[1] = v;
+        if lead == 2 {
+            out[1] = via_first.or(self.start_retreat).unwrap_or(self.start_q);
             p = 2;
         }
         // Grid nodes, in order: walk the chains as grid_path does, converting.
@@ -619,8 +637,8 @@ impl Plan<'_> {
             let par = self.arena.meta(x).parent;
             at = (par != arena::NONE).then_some(par);
         }
-        if let (Some(v), 2) = (self.via, tail) {
-            out[p] = v;
+        if tail == 2 {
+            out[p] = via_last.or(self.goal_retreat).unwrap_or(self.goal_q);
             p += 1;
         }
         if tail > 0 {

@@ -73,31 +73,52 @@ pub fn tighten(
 ) -> Result<usize, SceneError> {
     let mut len = path.len();
     let mut checks = 0u32;
+    // What a round must test again: a vertex whose neighbours are unchanged since its drop test
+    // failed would fail it again, and one that is unchanged with them would fail its pulls
+    // again (the same segments), so they are skipped.
+    let mut marks = Marks::all();
     for _ in 0..PULL_ROUNDS {
+        let mut next = Marks::none();
         let mut changed = false;
         let mut k = 1;
         while k + 1 < len && checks < max_checks {
+            let (redo_drop, redo_pull) =
+                (marks.neighbours(k), marks.neighbours(k) || marks.moved(k));
             let (a, v, b) = (path[k - 1], path[k], path[k + 1]);
-            checks += 1;
-            if test.segment_free(scene, &a, &b)? {
-                path.copy_within(k + 1..len, k);
-                len -= 1;
-                changed = true;
-                continue;
-            }
-            for alpha in [0.5, 0.25] {
-                if checks + 2 > max_checks {
-                    break;
-                }
-                let mut u = v;
-                for j in 0..v.len() {
-                    u[j] = v[j] + alpha * (0.5 * (a[j] + b[j]) - v[j]);
-                }
-                checks += 2;
-                if test.segment_free(scene, &a, &u)? && test.segment_free(scene, &u, &b)? {
-                    path[k] = u;
+            if redo_drop {
+                checks += 1;
+                if test.segment_free(scene, &a, &b)? {
+                    path.copy_within(k + 1..len, k);
+                    len -= 1;
+                    marks.remove(k, len + 1);
+                    next.remove(k, len + 1);
+                    // Both sides of the removed vertex have a new neighbour: the one that takes
+                    // its place is tested in this round, the one before it in the next.
+                    marks.set_neighbours(k);
+                    next.set_neighbours(k - 1);
                     changed = true;
-                    break;
+                    continue;
+                }
+            }
+            if redo_pull {
+                for alpha in [0.5, 0.25] {
+                    if checks + 2 > max_checks {
+                        break;
+                    }
+                    let mut u = v;
+                    for j in 0..v.len() {
+                        u[j] = v[j] + alpha * (0.5 * (a[j] + b[j]) - v[j]);
+                    }
+                    checks += 2;
+                    if test.segment_free(scene, &a, &u)? && test.segment_free(scene, &u, &b)? {
+                        path[k] = u;
+                        next.set_moved(k);
+                        next.set_neighbours(k - 1);
+                        // The next vertex sees the moved one in this round already.
+                        marks.set_neighbours(k + 1);
+                        changed = true;
+                        break;
+                    }
                 }
             }
             k += 1;
@@ -105,8 +126,72 @@ pub fn tighten(
         if !changed {
             break;
         }
+        marks = next;
     }
     Ok(len)
+}
+
+/// Per path position, [`tighten`]'s record of what changed: a neighbour (`neighbours`) or the
+/// vertex itself (`moved`). Positions beyond the bit sets' size always count as changed.
+struct Marks {
+    neighbours: [u64; MARK_WORDS],
+    moved: [u64; MARK_WORDS],
+}
+
+/// Words of each of [`Marks`]' bit sets (4 096 path positions).
+const MARK_WORDS: usize = 64;
+
+impl Marks {
+    fn all() -> Self {
+        Marks {
+            neighbours: [!0; MARK_WORDS],
+            moved: [!0; MARK_WORDS],
+        }
+    }
+
+    fn none() -> Self {
+        Marks {
+            neighbours: [0; MARK_WORDS],
+            moved: [0; MARK_WORDS],
+        }
+    }
+
+    fn get(set: &[u64; MARK_WORDS], k: usize) -> bool {
+        set.get(k / 64).is_none_or(|w| w >> (k % 64) & 1 == 1)
+    }
+
+    fn set(set: &mut [u64; MARK_WORDS], k: usize) {
+        if let Some(w) = set.get_mut(k / 64) {
+            *w |= 1 << (k % 64);
+        }
+    }
+
+    fn neighbours(&self, k: usize) -> bool {
+        Self::get(&self.neighbours, k)
+    }
+
+    fn moved(&self, k: usize) -> bool {
+        Self::get(&self.moved, k)
+    }
+
+    fn set_neighbours(&mut self, k: usize) {
+        Self::set(&mut self.neighbours, k);
+    }
+
+    fn set_moved(&mut self, k: usize) {
+        Self::set(&mut self.moved, k);
+    }
+
+    /// Position `k` of a path of `len` removed: the marks of `k + 1 ..` move down by one.
+    fn remove(&mut self, k: usize, len: usize) {
+        for set in [&mut self.neighbours, &mut self.moved] {
+            for i in k..len.saturating_sub(1).min(64 * MARK_WORDS) {
+                let b = Self::get(set, i + 1);
+                let w = &mut set[i / 64];
+                *w = (*w & !(1 << (i % 64))) | (u64::from(b) << (i % 64));
+            }
+        }
+    }
 }
 
 /// Rounds of [`tighten`]: later rounds gain little (ptp-bench: 4 rounds 2.95 rad median, 1

@@ -5,8 +5,9 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::arena::GridNode;
+use super::retreat::retreat;
 use super::{Grid, MAX_DIRECT, MAX_TERMINALS, PlanError, PlanStats, Terminal};
-use crate::collision::FreeTest;
+use crate::collision::{FreeTest, MAX_CHECKS};
 use crate::kinematics::{Joints, MAX_DOF};
 use crate::math::Real;
 use crate::scene::Scene;
@@ -32,11 +33,12 @@ pub(super) fn validate(grid: &Grid, q: &Joints, t: Terminal) -> Result<(), PlanE
     Ok(())
 }
 
-/// The grid node a terminal joins, and whether it is tight: the nearest corner of the
-/// terminal's grid cell that passes the free test and is reached by a verified straight
-/// segment; with `tight` (no corner passes the half-cell margin, as next to a grasp), the
-/// nearest corner reached by a verified segment at all, which the search then leaves by
-/// verified segments too.
+/// The grid node a terminal joins, whether it is tight, and the retreat it leaves by, if any:
+/// the nearest corner of the terminal's grid cell that passes the free test and is reached by
+/// a verified straight segment ([`join`]); with `tight` (no corner passes the half-cell margin,
+/// as next to a grasp), the nearest corner reached by a verified segment at all, which the
+/// search then leaves by verified segments too, else a node one cell further out ([`ring`]),
+/// else the end of a verified straight retreat of the tool ([`retreat`](super::retreat)).
 pub(super) fn snap(
     scene: &mut Scene<'_, '_, '_>,
     ft: &mut FreeTest,
@@ -45,20 +47,61 @@ pub(super) fn snap(
     t: Terminal,
     tight: bool,
     buf: &mut [f32],
-) -> Result<(GridNode, bool), PlanError> {
-    let n = grid.n;
-    if !ft.segment_free(scene, q, q)? {
+) -> Result<(GridNode, bool, Option<Joints>), PlanError> {
+    // The terminal's own bounds, and each corner's, let the short segments between them skip
+    // every check those bounds already prove (the answer is the same: module docs of
+    // `collision`).
+    let m = buf.len();
+    let mut at_q = [0.0f32; MAX_CHECKS];
+    if !ft.point_free(scene, q, None, &mut at_q[..m])? {
         return Err(PlanError::InCollision(t));
     }
-    // Cell corners by distance in steps (ties by corner index: deterministic).
+    let at_q = &at_q[..m];
+    if let Some((k, tight)) = join(scene, ft, grid, q, Some(at_q), tight, buf)? {
+        return Ok((k, tight, None));
+    }
+    if tight {
+        // Every corner collides or cannot be reached (a weld gun round a flange): the nodes
+        // one cell further out, nearest first.
+        if let Some(k) = ring(scene, ft, grid, q, at_q)? {
+            let margin = ft.node_free(scene, &grid.config(&k), None, buf)?;
+            return Ok((k, !margin, None));
+        }
+        if let Some((r, k, tight)) = retreat(scene, ft, grid, q, at_q, buf)? {
+            return Ok((k, tight, Some(r)));
+        }
+    }
+    Err(PlanError::NotConnectable(t))
+}
+
+/// The cell of `q`: its lowest corner and `q`'s fraction of a step beyond it, per joint.
+fn cell(grid: &Grid, q: &Joints) -> ([u16; MAX_DOF], [Real; MAX_DOF]) {
     let mut lo = [0u16; MAX_DOF];
     let mut frac = [0.0; MAX_DOF];
-    for j in 0..n {
+    for j in 0..grid.n {
         let u = ((q[j] - grid.min[j]) / grid.step[j]).clamp(0.0, grid.count[j] as Real);
         let f = libm::floor(u);
         lo[j] = f as u16;
         frac[j] = u - f;
     }
+    (lo, frac)
+}
+
+/// The nearest corner of `q`'s cell (by distance in steps, ties by corner index:
+/// deterministic) that passes the free test and that a verified segment from `q` reaches, and
+/// `false`; with `tight`, else the nearest corner a verified segment reaches at all, and
+/// `true`. `at_q`: lower bounds of the check distances at `q`, if known.
+pub(super) fn join(
+    scene: &mut Scene<'_, '_, '_>,
+    ft: &mut FreeTest,
+    grid: &Grid,
+    q: &Joints,
+    at_q: Option<&[f32]>,
+    tight: bool,
+    buf: &mut [f32],
+) -> Result<Option<(GridNode, bool)>, PlanError> {
+    let n = grid.n;
+    let (lo, frac) = cell(grid, q);
     let corners = 1usize << n;
     let mut cand: [(Real, u16); 1 << MAX_DOF] = [(0.0, 0); 1 << MAX_DOF];
     for (c, e) in cand.iter_mut().enumerate().take(corners) {
@@ -102,25 +145,19 @@ pub(super) fn snap(
         if !ft.node_free(scene, &qk, None, buf)? {
             narrow[narrow_len] = c;
             narrow_len += 1;
-        } else if ft.segment_free(scene, q, &qk)? {
-            return Ok((k, false));
+        } else if ft.segment_free_between(scene, q, &qk, at_q, Some(buf))? {
+            return Ok(Some((k, false)));
         }
     }
     if tight {
         for &c in &narrow[..narrow_len] {
             let k = corner(c);
-            if ft.segment_free(scene, q, &grid.config(&k))? {
-                return Ok((k, true));
+            if ft.segment_free_between(scene, q, &grid.config(&k), at_q, None)? {
+                return Ok(Some((k, true)));
             }
         }
-        // Every corner collides or cannot be reached (a weld gun round a flange): the nodes
-        // one cell further out, nearest first.
-        if let Some(k) = ring(scene, ft, grid, q, &lo, &frac)? {
-            let margin = ft.node_free(scene, &grid.config(&k), None, buf)?;
-            return Ok((k, !margin));
-        }
     }
-    Err(PlanError::NotConnectable(t))
+    Ok(None)
 }
 
 /// Nodes of [`ring`] tried, nearest first.
@@ -134,10 +171,10 @@ fn ring(
     ft: &mut FreeTest,
     grid: &Grid,
     q: &Joints,
-    lo: &[u16; MAX_DOF],
-    frac: &[Real; MAX_DOF],
+    at_q: &[f32],
 ) -> Result<Option<GridNode>, PlanError> {
     let n = grid.n;
+    let (lo, frac) = cell(grid, q);
     // The nearest RING_TRIES offsets (digit j of `c` in base 4: offset −1 … 2 of joint j),
     // kept sorted by (distance, index): deterministic.
     let mut best: heapless::Vec<(Real, u32), RING_TRIES> = heapless::Vec::new();
@@ -174,7 +211,7 @@ fn ring(
         for j in 0..n {
             k[j] = (lo[j] as i32 + ((c as usize >> (2 * j)) & 3) as i32 - 1) as u16;
         }
-        if ft.segment_free(scene, q, &grid.config(&k))? {
+        if ft.segment_free_between(scene, q, &grid.config(&k), Some(at_q), None)? {
             return Ok(Some(k));
         }
     }
