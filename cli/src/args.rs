@@ -13,6 +13,8 @@ pub enum Command {
     Plan(PlanArgs),
     /// `mgp check`.
     Check(CheckArgs),
+    /// `mgp view`.
+    View(ViewArgs),
 }
 
 /// Where the scene comes from.
@@ -62,8 +64,20 @@ pub struct PlanArgs {
     pub max_runs: Option<u32>,
     /// Stop a multi-goal task at its first valid sequence.
     pub first_valid: bool,
-    /// Plan only the task (or multi-goal task) of this name.
+    /// Plan only the task (or multi-goal task) of this name, or of this 1-based number
+    /// (point-to-point tasks first, as the path files are numbered).
     pub task: Option<String>,
+    /// Also write the browser view of the planned paths (`<out>/view.html`).
+    pub view: bool,
+}
+
+/// Arguments of `mgp view`: it plans as `mgp plan` does, then writes one HTML file.
+#[derive(Debug, PartialEq, Default)]
+pub struct ViewArgs {
+    /// How to plan (`out` stays the path files' folder default).
+    pub plan: PlanArgs,
+    /// The HTML file (default `target/mgp-out/<scene name>/view.html`).
+    pub html: Option<PathBuf>,
 }
 
 /// Arguments of `mgp check`.
@@ -90,10 +104,13 @@ pub fn parse(argv: &[String]) -> Result<Command, String> {
     match cmd.as_str() {
         "help" | "--help" | "-h" => return Ok(Command::Help),
         "--version" | "-V" => return Ok(Command::Version),
-        "plan" | "check" => {}
+        "plan" | "check" | "view" => {}
         other => return Err(format!("unknown command '{other}'")),
     }
+    // `view` takes the planning flags of `plan`; its `--out` names the HTML file.
+    let planning = cmd != "check";
     let mut plan = PlanArgs::default();
+    let mut html = None;
     let mut files: Vec<PathBuf> = Vec::new();
     let (mut moveit, mut urdf, mut srdf, mut package_root) = (false, None, None, None);
     while let Some(a) = it.next() {
@@ -103,9 +120,11 @@ pub fn parse(argv: &[String]) -> Result<Command, String> {
             "--urdf" => urdf = Some(PathBuf::from(value(a, &mut it)?)),
             "--srdf" => srdf = Some(PathBuf::from(value(a, &mut it)?)),
             "--package-root" => package_root = Some(PathBuf::from(value(a, &mut it)?)),
-            "--quiet" | "-q" if cmd == "plan" => plan.quiet = true,
-            "--out" | "-o" if cmd == "plan" => plan.out = Some(value(a, &mut it)?.into()),
-            "--timeout" if cmd == "plan" => {
+            "--quiet" | "-q" if planning => plan.quiet = true,
+            "--out" | "-o" if cmd == "view" => html = Some(value(a, &mut it)?.into()),
+            "--out" | "-o" if planning => plan.out = Some(value(a, &mut it)?.into()),
+            "--view" if cmd == "plan" => plan.view = true,
+            "--timeout" if planning => {
                 let v = value(a, &mut it)?;
                 let t: f64 = v
                     .parse()
@@ -115,7 +134,7 @@ pub fn parse(argv: &[String]) -> Result<Command, String> {
                 }
                 plan.timeout = Some(t);
             }
-            "--memory" if cmd == "plan" => {
+            "--memory" if planning => {
                 let v = value(a, &mut it)?;
                 let m: u32 =
                     v.parse().ok().filter(|m| *m > 0).ok_or_else(|| {
@@ -123,14 +142,14 @@ pub fn parse(argv: &[String]) -> Result<Command, String> {
                     })?;
                 plan.memory_mib = Some(m);
             }
-            "--strategy" if cmd == "plan" => {
+            "--strategy" if planning => {
                 let v = value(a, &mut it)?;
                 plan.strategy = Some(
                     mgp_core::scene_file::StrategyName::from_name(v)
                         .ok_or_else(|| format!("--strategy: '{v}' is not P0, P1, P2 or P3"))?,
                 );
             }
-            "--max-runs" if cmd == "plan" => {
+            "--max-runs" if planning => {
                 let v = value(a, &mut it)?;
                 let n: u32 = v
                     .parse()
@@ -139,8 +158,8 @@ pub fn parse(argv: &[String]) -> Result<Command, String> {
                     .ok_or_else(|| format!("--max-runs: '{v}' is not a positive number"))?;
                 plan.max_runs = Some(n);
             }
-            "--first-valid" if cmd == "plan" => plan.first_valid = true,
-            "--task" if cmd == "plan" => plan.task = Some(value(a, &mut it)?.to_string()),
+            "--first-valid" if planning => plan.first_valid = true,
+            "--task" if planning => plan.task = Some(value(a, &mut it)?.to_string()),
             "--help" | "-h" => return Ok(Command::Help),
             f if f.starts_with('-') && f.len() > 1 => {
                 return Err(format!("unknown option '{f}' for '{cmd}'"));
@@ -171,9 +190,13 @@ pub fn parse(argv: &[String]) -> Result<Command, String> {
             .map_err(|_| format!("'{cmd}' takes one scene file"))?;
         Source::Toml(scene)
     };
-    Ok(if cmd == "plan" {
+    Ok(if planning {
         plan.source = source;
-        Command::Plan(plan)
+        if cmd == "view" {
+            Command::View(ViewArgs { plan, html })
+        } else {
+            Command::Plan(plan)
+        }
     } else {
         Command::Check(CheckArgs {
             source,
@@ -248,6 +271,28 @@ mod tests {
                 ..PlanArgs::default()
             })
         );
+    }
+
+    #[test]
+    fn view_flags() {
+        let c = parse(&args("view s.toml --task 2 --out v.html -q")).unwrap();
+        assert_eq!(
+            c,
+            Command::View(ViewArgs {
+                plan: PlanArgs {
+                    source: Source::Toml("s.toml".into()),
+                    task: Some("2".into()),
+                    quiet: true,
+                    ..PlanArgs::default()
+                },
+                html: Some("v.html".into()),
+            })
+        );
+        assert!(parse(&args("view s.toml --view")).is_err());
+        let Command::Plan(p) = parse(&args("plan s.toml --view")).unwrap() else {
+            panic!("not a plan");
+        };
+        assert!(p.view);
     }
 
     #[test]

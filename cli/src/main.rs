@@ -4,7 +4,8 @@
 //! mgp plan SCENE [--json] [--out DIR] [--timeout SECONDS] [--memory MIB] [--quiet]
 //!          [--strategy P0|P1|P2|P3] [--max-runs N] [--first-valid]
 //! mgp check SCENE [--json]
-//! mgp plan|check --moveit SCENE.yaml REQUEST.yaml --urdf FILE [--srdf FILE] [--package-root DIR] ...
+//! mgp view SCENE [--task NAME|N] [--out FILE.html] [plan's flags]
+//! mgp plan|check|view --moveit SCENE.yaml REQUEST.yaml --urdf FILE [--srdf FILE] [--package-root DIR] ...
 //! ```
 //!
 //! Exit codes: 0 every task solved (or the file is valid), 1 some task unsolved, 2 bad input
@@ -16,6 +17,7 @@ mod mtp;
 mod output;
 mod plan;
 mod source;
+mod view;
 
 use std::process::ExitCode;
 
@@ -31,14 +33,16 @@ mgp: collision-free paths for industrial robot arms (scene format: docs/scene-fo
 
 Usage:
   mgp plan SCENE [--json] [--out DIR] [--timeout SECONDS] [--memory MIB] [--quiet]
-           [--strategy P0|P1|P2|P3] [--max-runs N] [--first-valid] [--task NAME]
+           [--strategy P0|P1|P2|P3] [--max-runs N] [--first-valid] [--task NAME] [--view]
       Plans every task of SCENE, prints a summary per task and writes each path as CSV and
       JSON into DIR (default target/mgp-out/<scene name>/).
       --json      one JSON result object per task and line on stdout (progress stays on stderr)
       --timeout   wall-clock limit per task (overrides the scene's planner.timeout_s)
       --memory    the search's memory block in MiB (overrides planner.memory_mib)
       --quiet     no progress lines on stderr
-      --task      plan only the task or multi-goal task named NAME
+      --task      plan only the task or multi-goal task named NAME (or number N, as the
+                  path files are numbered)
+      --view      also write the browser view (see mgp view) as DIR/view.html
     Multi-goal tasks ([[multi_goal]]): the shortest sequence through every tool pose, planned
     run by run (progress on stderr), printed with its order, configurations and leg lengths;
     the full path is written like a task's.
@@ -49,7 +53,13 @@ Usage:
   mgp check SCENE [--json]
       Validates SCENE: syntax, values, joint limits, and that every start and goal is
       collision-free. Prints what it found.
-  mgp plan|check --moveit SCENE.yaml REQUEST.yaml --urdf FILE [--srdf FILE] [--package-root DIR]
+  mgp view SCENE [--task NAME|N] [--out FILE.html] [plan's flags]
+      Plans as mgp plan does, then writes one self-contained HTML file (default
+      target/mgp-out/<scene name>/view.html) that opens in a browser without a server: the
+      obstacles and the robot's collision geometry as the planner uses them, the paths
+      animated (play, speed, scrubber), the tool's trace, a multi-goal task's poses numbered
+      in visiting order, and the smallest clearance along each path and where it occurs.
+  mgp plan|check|view --moveit SCENE.yaml REQUEST.yaml --urdf FILE [--srdf FILE] [--package-root DIR]
       The same for a MoveIt PlanningScene and MotionPlanRequest pair (one task) with a URDF
       robot; package:// paths resolve under --package-root (default: the URDF's folder).
   mgp help | --help | --version
@@ -69,6 +79,7 @@ fn main() -> ExitCode {
         }
         Ok(args::Command::Plan(a)) => plan::run(&a),
         Ok(args::Command::Check(a)) => check::run(&a),
+        Ok(args::Command::View(a)) => view::run(&a),
         Err(e) => {
             eprintln!("mgp: {e}\n\n{USAGE}");
             EXIT_BAD_INPUT

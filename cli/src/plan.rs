@@ -1,8 +1,10 @@
 //! `mgp plan`: plan every task of a scene.
 
 use crate::args::PlanArgs;
+use crate::mtp::StopOut;
 use crate::output::{TaskResult, slug, write_path_files};
 use crate::{EXIT_BAD_INPUT, EXIT_OK, EXIT_UNSOLVED};
+use mgp_core::kinematics::Joints;
 use mgp_core::scene_file::Loaded;
 use mgp_core::search::{PlanError, Terminal};
 use std::cell::Cell;
@@ -37,13 +39,60 @@ pub fn describe(l: &Loaded) -> String {
     )
 }
 
-/// Runs `mgp plan`; returns the exit code.
+/// A solved task's path, for `mgp view`.
+#[derive(Debug)]
+pub struct Solved {
+    /// The task's name.
+    pub task: String,
+    /// The index in [`Loaded::multi_goal`] for a multi-goal task.
+    pub multi_goal: Option<usize>,
+    /// The final path (radians).
+    pub path: Vec<Joints>,
+    /// A multi-goal task's stops in visiting order (empty for a point-to-point task).
+    pub stops: Vec<StopOut>,
+    /// Joint-space length of the path (rad).
+    pub length: f64,
+}
+
+/// Everything `mgp plan` planned.
+#[derive(Debug)]
+pub struct Planned {
+    /// The scene.
+    pub loaded: Loaded,
+    /// The solved tasks, in file order (point-to-point first).
+    pub solved: Vec<Solved>,
+    /// The exit code of the run.
+    pub code: u8,
+    /// Where the path files went.
+    pub out_dir: PathBuf,
+}
+
+/// Runs `mgp plan`; returns the exit code. With `--view` it also writes `<out>/view.html`.
 pub fn run(a: &PlanArgs) -> u8 {
+    match plan(a) {
+        Ok(p) if a.view => {
+            let html = p.out_dir.join("view.html");
+            p.code.max(crate::view::write_reporting(&p, &html))
+        }
+        Ok(p) => p.code,
+        Err(code) => code,
+    }
+}
+
+/// Task `name` (number `index`, 1-based over the point-to-point then the multi-goal tasks) is
+/// the one `--task` asks for (or there is no `--task`).
+fn is_picked(task: Option<&str>, name: &str, index: usize) -> bool {
+    task.is_none_or(|t| t == name || t.parse() == Ok(index + 1))
+}
+
+/// Loads and plans as `mgp plan` does (summaries on stdout, progress on stderr, path files),
+/// keeping the scene and the solved paths. `Err` is the exit code when nothing was planned.
+pub fn plan(a: &PlanArgs) -> Result<Planned, u8> {
     let loaded = match crate::source::load(&a.source) {
         Ok(i) => i.loaded,
         Err(e) => {
             eprintln!("{e}");
-            return EXIT_BAD_INPUT;
+            return Err(EXIT_BAD_INPUT);
         }
     };
     let d = &loaded.description;
@@ -54,8 +103,9 @@ pub fn run(a: &PlanArgs) -> u8 {
     let timeout = a.timeout.or(d.planner.timeout_s);
     let mib = a.memory_mib.unwrap_or(d.planner.memory_mib);
     let mut memory = vec![0u64; (mib as usize) << 17];
-    // `--task NAME`: one task of the file; a name it does not have is a mistake to report.
-    let picked = |name: &str| a.task.as_deref().is_none_or(|t| t == name);
+    // `--task NAME|N`: one task of the file; one it does not have is a mistake to report.
+    let n_tasks = loaded.tasks.len();
+    let picked = |name: &str, index: usize| is_picked(a.task.as_deref(), name, index);
     if let Some(t) = &a.task {
         let names: Vec<&str> = loaded
             .tasks
@@ -63,21 +113,22 @@ pub fn run(a: &PlanArgs) -> u8 {
             .map(|t| t.name.as_str())
             .chain(loaded.multi_goal.iter().map(|m| m.name.as_str()))
             .collect();
-        if !names.contains(&t.as_str()) {
+        if !names.iter().enumerate().any(|(i, n)| picked(n, i)) {
             eprintln!(
                 "mgp: --task: scene '{}' has no task '{t}' (its tasks: {})",
                 d.name,
                 names.join(", ")
             );
-            return EXIT_BAD_INPUT;
+            return Err(EXIT_BAD_INPUT);
         }
     }
+    let mut solved = Vec::new();
     if !a.json {
         println!("{}", describe(&loaded));
     }
     let mut code = EXIT_OK;
     for (i, task) in loaded.tasks.iter().enumerate() {
-        if !picked(&task.name) {
+        if !picked(&task.name, i) {
             continue;
         }
         let start = Instant::now();
@@ -123,6 +174,13 @@ pub fn run(a: &PlanArgs) -> u8 {
         };
         match &outcome {
             Ok(o) if result.solved() => {
+                solved.push(Solved {
+                    task: task.name.clone(),
+                    multi_goal: None,
+                    path: o.smoothed.clone(),
+                    stops: Vec::new(),
+                    length: o.smoothed_length,
+                });
                 match write_path_files(&out_dir, &slug(i, &task.name), &result, o) {
                     Ok(f) => result.files = f,
                     Err(e) => {
@@ -151,7 +209,7 @@ pub fn run(a: &PlanArgs) -> u8 {
     // The point-to-point block is not needed any more; the loop has its own.
     drop(memory);
     for i in 0..loaded.multi_goal.len() {
-        if !picked(&loaded.multi_goal[i].name) {
+        if !picked(&loaded.multi_goal[i].name, n_tasks + i) {
             continue;
         }
         let mut r = crate::mtp::run(&loaded, i, &settings);
@@ -174,6 +232,20 @@ pub fn run(a: &PlanArgs) -> u8 {
         } else {
             println!("{}", r.summary(d.angle_unit));
         }
+        if r.solved() {
+            solved.push(Solved {
+                task: r.task,
+                multi_goal: Some(i),
+                path: r.path,
+                stops: r.stops,
+                length: r.length.unwrap_or(0.0),
+            });
+        }
     }
-    code
+    Ok(Planned {
+        loaded,
+        solved,
+        code,
+        out_dir,
+    })
 }

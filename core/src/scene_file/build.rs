@@ -928,30 +928,53 @@ impl Loaded {
     /// collision, their distance, and the free test's margin for that pair (for the messages
     /// of a start or goal that collides or cannot be joined). `None` without checks.
     pub fn diagnose(&self, q: &Joints) -> Result<Option<Diagnosis>, SceneError> {
-        let near = self.with_scene(|scene, test| test.nearest(scene, q, 1.0))??;
-        Ok(near.map(|n| {
-            let body = |b: usize| match self.body_names.get(b) {
-                Some(name) if b == self.robot.geometry().tool_body() => name.clone(),
-                Some(name) => format!("link '{name}'"),
-                None => format!("body {b}"),
-            };
-            let other = match n.check {
-                crate::scene::Check::Obstacles { .. } => {
-                    self.description.obstacles.get(n.other).map_or_else(
-                        || "an obstacle".into(),
-                        |o| format!("obstacle '{}'", o.name),
-                    )
-                }
-                crate::scene::Check::SelfPair { .. } => body(n.other),
-            };
-            Diagnosis {
-                body: body(n.body),
-                other,
-                distance: n.distance,
-                colliding: n.colliding,
-                margin: n.margin,
-            }
-        }))
+        Ok(self
+            .nearest_along(core::slice::from_ref(q), 1.0)?
+            .pop()
+            .flatten())
+    }
+
+    /// [`Loaded::diagnose`] for every configuration of `qs` in one scene (built once): what
+    /// each is nearest to, with distances capped at `cap` (m; `None` when nothing is nearer
+    /// than the cap or there are no checks). For the clearance along a path.
+    pub fn nearest_along(
+        &self,
+        qs: &[Joints],
+        cap: Real,
+    ) -> Result<Vec<Option<Diagnosis>>, SceneError> {
+        let near = self.with_scene(|scene, test| {
+            qs.iter()
+                .map(|q| test.nearest(scene, q, cap))
+                .collect::<Result<Vec<_>, SceneError>>()
+        })??;
+        let body = |b: usize| match self.body_names.get(b) {
+            Some(name) if b == self.robot.geometry().tool_body() => name.clone(),
+            Some(name) => format!("link '{name}'"),
+            None => format!("body {b}"),
+        };
+        Ok(near
+            .into_iter()
+            .map(|n| {
+                n.map(|n| {
+                    let other = match n.check {
+                        crate::scene::Check::Obstacles { .. } => {
+                            self.description.obstacles.get(n.other).map_or_else(
+                                || "an obstacle".into(),
+                                |o| format!("obstacle '{}'", o.name),
+                            )
+                        }
+                        crate::scene::Check::SelfPair { .. } => body(n.other),
+                    };
+                    Diagnosis {
+                        body: body(n.body),
+                        other,
+                        distance: n.distance,
+                        colliding: n.colliding,
+                        margin: n.margin,
+                    }
+                })
+            })
+            .collect())
     }
 
     /// Plans task `i` in the caller's memory block (see [`crate::search::plan`]); `cancel` is
