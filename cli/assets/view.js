@@ -1,6 +1,6 @@
 // mgp view: draws what `mgp view` computed (cli/src/view.rs). Nothing is computed here but
 // colours and interpolation-free playback: every body's pose at every step comes from mgp.
-// URL hash: #task=N (1-based) &step=K|end (show that step, paused) &play=0|1.
+// URL hash: #task=N (1-based) &step=K|mid|end (show that step, paused) &play=0|1.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 
@@ -101,10 +101,11 @@ grid.rotateX(Math.PI / 2);
 scene.add(grid);
 scene.add(new THREE.AxesHelper(0.4));
 const radius = Math.max(0.8, size.length() * 0.65);
-camera.position.copy(centre).add(new THREE.Vector3(1.5, -1.9, 1.2).normalize().multiplyScalar(radius * 2.1));
+camera.position.copy(centre).add(new THREE.Vector3(1.5, -1.9, 1.2).normalize().multiplyScalar(radius * 1.45));
 controls.target.copy(centre);
 controls.update();
 
+const LABEL = 0.026;
 // ---- a number label (sprite): a white disc, tinted by the material's colour ----
 function label(text) {
   const c = document.createElement('canvas');
@@ -113,8 +114,9 @@ function label(text) {
   x.fillStyle = '#fff'; x.beginPath(); x.arc(32, 32, 28, 0, 2 * Math.PI); x.fill();
   x.fillStyle = '#000'; x.font = 'bold 34px sans-serif'; x.textAlign = 'center'; x.textBaseline = 'middle';
   x.fillText(text, 32, 34);
-  const s = new THREE.Sprite(new THREE.SpriteMaterial({ map: new THREE.CanvasTexture(c), depthTest: false }));
-  s.scale.set(0.05, 0.05, 1);
+  // A fixed size on screen (sizeAttenuation off: the scale is a fraction of the view's height).
+  const s = new THREE.Sprite(new THREE.SpriteMaterial({ map: new THREE.CanvasTexture(c), depthTest: false, sizeAttenuation: false }));
+  s.scale.set(LABEL, LABEL, 1);
   return s;
 }
 
@@ -225,7 +227,7 @@ function show(i) {
       const o = m.userData.order;
       const c = !o ? 0x999999 : o < order || (o === order && reached) ? 0x4cc26a : o === order ? 0xff4a3a : 0xffd24a;
       m.userData.label.material.color.setHex(c);
-      m.userData.label.scale.setScalar(o === order ? 0.075 : 0.05);
+      m.userData.label.scale.setScalar(o === order ? 1.5 * LABEL : LABEL);
     }
   }
   document.body.dataset.step = String(step);
@@ -292,7 +294,7 @@ function frame(now) {
 resize();
 selectTask(Math.max(0, Math.min(tasks.length - 1, (+hash.get('task') || 1) - 1)));
 const s = hash.get('step');
-if (s !== null && cur) show(s === 'end' ? cur.n - 1 : +s);
+if (s !== null && cur) show(s === 'end' ? cur.n - 1 : s === 'mid' ? (cur.n - 1) / 2 : +s);
 if (hash.get('play') === '1' || (s === null && hash.get('play') !== '0')) play();
 renderer.render(scene, camera);
 document.body.dataset.ready = '1';
