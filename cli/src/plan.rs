@@ -72,7 +72,7 @@ pub fn run(a: &PlanArgs) -> u8 {
     match plan(a) {
         Ok(p) if a.view => {
             let html = p.out_dir.join("view.html");
-            p.code.max(crate::view::write_reporting(&p, &html))
+            p.code.max(crate::view::write_reporting(&p, &html, a.json))
         }
         Ok(p) => p.code,
         Err(code) => code,

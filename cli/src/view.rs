@@ -42,24 +42,30 @@ pub fn run(a: &ViewArgs) -> u8 {
                 .html
                 .clone()
                 .unwrap_or_else(|| p.out_dir.join("view.html"));
-            p.code.max(write_reporting(&p, &html))
+            p.code.max(write_reporting(&p, &html, a.plan.json))
         }
         Err(code) => code,
     }
 }
 
-/// Writes the view of `p` into `file` and says so on stdout; returns the exit code (an
-/// unwritable file or an unusable scene is bad input).
-pub fn write_reporting(p: &Planned, file: &Path) -> u8 {
+/// Writes the view of `p` into `file` and says so (on stdout, or on stderr when stdout is for
+/// `--json` lines); returns the exit code (an unwritable file or an unusable scene is bad
+/// input).
+pub fn write_reporting(p: &Planned, file: &Path, json: bool) -> u8 {
     match write(&p.loaded, &p.solved, file) {
         Ok(bytes) => {
-            println!(
+            let line = format!(
                 "view of {} path{}: wrote {} ({:.2} MB)",
                 p.solved.len(),
                 if p.solved.len() == 1 { "" } else { "s" },
                 file.display(),
                 bytes as f64 / 1e6
             );
+            if json {
+                eprintln!("mgp: {line}");
+            } else {
+                println!("{line}");
+            }
             EXIT_OK
         }
         Err(e) => {

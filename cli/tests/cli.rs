@@ -868,3 +868,181 @@ fn colliding_goal_names_what_touches() {
     assert!(j["nearest"]["body"].as_str().unwrap().starts_with("link '"));
     let _ = std::fs::remove_dir_all(path.parent().unwrap());
 }
+
+/// The data `mgp view` embedded in its page, and the page's text.
+fn view_data(html: &Path) -> (String, serde_json::Value) {
+    let page = std::fs::read_to_string(html).unwrap();
+    let open = r#"<script type="application/json" id="mgp-data">"#;
+    let start = page.find(open).expect("the data element") + open.len();
+    let len = page[start..].find("</script>").unwrap();
+    let data = serde_json::from_str(&page[start..start + len]).expect("the data is JSON");
+    (page, data)
+}
+
+/// What every page must be: one file under 5 MB that loads nothing from elsewhere (three.js
+/// inline as `data:` modules), with one body pose per body and step.
+fn assert_self_contained(page: &str, data: &serde_json::Value) {
+    assert!(page.len() < 5_000_000, "{} bytes", page.len());
+    assert!(!page.contains("src=\"http") && !page.contains("<link"));
+    let map = page.split(r#"<script type="importmap">"#).nth(1).unwrap();
+    let map: serde_json::Value = serde_json::from_str(map.split("</script>").next().unwrap())
+        .expect("the import map is JSON");
+    for (name, url) in map["imports"].as_object().unwrap() {
+        assert!(
+            url.as_str()
+                .unwrap()
+                .starts_with("data:text/javascript;base64,"),
+            "{name}"
+        );
+    }
+    let bodies = data["cell"]["bodies"].as_array().unwrap().len();
+    for t in data["tasks"].as_array().unwrap() {
+        let n = t["joints"].as_array().unwrap().len();
+        assert!(n >= t["waypoints"].as_u64().unwrap() as usize);
+        assert_eq!(t["frames"].as_array().unwrap().len(), n);
+        assert_eq!(t["tcp"].as_array().unwrap().len(), n);
+        assert_eq!(t["clearance_mm"].as_array().unwrap().len(), n);
+        assert!(
+            t["frames"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .all(|f| f.as_array().unwrap().len() == bodies)
+        );
+        let min = &t["min_clearance"];
+        assert!(
+            min["mm"].as_f64().unwrap() > 0.0 && min["colliding"] == false,
+            "{min}"
+        );
+    }
+}
+
+#[test]
+fn view_writes_the_default_scene_with_every_task() {
+    let dir = scratch("view-default");
+    let o = Command::new(env!("CARGO_BIN_EXE_mgp"))
+        .args([
+            "view",
+            default_scene().to_str().unwrap(),
+            "--quiet",
+            "--out",
+            "v/page.html",
+        ])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    assert!(text(&o.stdout).contains("view of 3 paths: wrote v/page.html"));
+    let (page, data) = view_data(&dir.join("v/page.html"));
+    assert_self_contained(&page, &data);
+    assert_eq!(data["scene"], "default");
+    assert_eq!(data["tasks"].as_array().unwrap().len(), 3);
+    // The obstacles of the file, by name, and the planner's bodies (base, 6 links, flange tool).
+    let scene = std::fs::read_to_string(default_scene()).unwrap();
+    for o in data["cell"]["obstacles"].as_array().unwrap() {
+        assert!(
+            scene.contains(&format!("name = \"{}\"", o["name"].as_str().unwrap())),
+            "{o}"
+        );
+    }
+    assert_eq!(data["cell"]["bodies"].as_array().unwrap().len(), 8);
+    // The same paths as `mgp plan` writes: the path files of this run, row for row.
+    let files = dir.join("target/mgp-out/default");
+    for (i, t) in data["tasks"].as_array().unwrap().iter().enumerate() {
+        let csv = std::fs::read_dir(&files)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .find(|p| {
+                let n = p.file_name().unwrap().to_string_lossy().into_owned();
+                n.starts_with(&format!("{:02}-", i + 1)) && n.ends_with(".csv")
+            })
+            .unwrap();
+        let rows = csv_rows(csv.to_str().unwrap());
+        assert_eq!(t["waypoints"].as_u64().unwrap() as usize, rows.len());
+        let steps = t["waypoint_steps"].as_array().unwrap();
+        for (row, s) in rows.iter().zip(steps) {
+            let q = &t["joints"][s.as_u64().unwrap() as usize];
+            for (a, b) in row.iter().zip(q.as_array().unwrap()) {
+                assert!((a - b.as_f64().unwrap()).abs() <= 0.6e-4, "{row:?} vs {q}");
+            }
+        }
+    }
+    // `--task N` picks the N-th task.
+    let o = Command::new(env!("CARGO_BIN_EXE_mgp"))
+        .args([
+            "view",
+            default_scene().to_str().unwrap(),
+            "-q",
+            "--task",
+            "2",
+            "--out",
+            "two.html",
+        ])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let (_, two) = view_data(&dir.join("two.html"));
+    assert_eq!(two["tasks"].as_array().unwrap().len(), 1);
+    assert_eq!(two["tasks"][0]["name"], data["tasks"][1]["name"]);
+}
+
+#[test]
+fn plan_view_shows_the_16_welds_in_order() {
+    let out = scratch("view-spot");
+    let (code, r) = plan_json(
+        &spot_welding(),
+        &out,
+        &["--first-valid", "--task", "welds_approach", "--view"],
+    );
+    assert_eq!(code, Some(0), "{r}");
+    let (page, data) = view_data(&out.join("view.html"));
+    assert_self_contained(&page, &data);
+    let t = &data["tasks"][0];
+    assert_eq!(t["kind"], "multi_goal");
+    let poses = t["poses"].as_array().unwrap();
+    assert_eq!(poses.len(), 16);
+    assert!(
+        poses
+            .iter()
+            .all(|p| p["pose"].as_array().is_some_and(|a| a.len() == 7))
+    );
+    // Numbered in the order the planner chose, every weld once.
+    let mut by_order: Vec<(u64, &str)> = poses
+        .iter()
+        .map(|p| (p["order"].as_u64().unwrap(), p["name"].as_str().unwrap()))
+        .collect();
+    by_order.sort();
+    assert_eq!(
+        by_order.iter().map(|p| p.0).collect::<Vec<_>>(),
+        (1..=16).collect::<Vec<_>>()
+    );
+    let order: Vec<&str> = by_order.iter().map(|p| p.1).collect();
+    let planned: Vec<&str> = r["order"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    assert_eq!(order, planned);
+    // Start, 16 welds and home; the stops on the path's steps, first and last at its ends.
+    let stops = t["stops"].as_array().unwrap();
+    assert_eq!(stops.len(), 18);
+    let n = t["joints"].as_array().unwrap().len() as u64;
+    assert_eq!(stops[0]["step"], 0);
+    assert_eq!(stops[17]["step"].as_u64(), Some(n - 1));
+    assert!(
+        stops
+            .windows(2)
+            .all(|w| w[0]["step"].as_u64() <= w[1]["step"].as_u64())
+    );
+    let legs: Vec<f64> = r["legs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    for (s, l) in stops.iter().zip(&legs) {
+        assert!((s["leg_rad"].as_f64().unwrap() - l).abs() <= 5e-4);
+    }
+}
