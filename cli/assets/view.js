@@ -101,7 +101,12 @@ grid.rotateX(Math.PI / 2);
 scene.add(grid);
 scene.add(new THREE.AxesHelper(0.4));
 const radius = Math.max(0.8, size.length() * 0.65);
-camera.position.copy(centre).add(new THREE.Vector3(1.5, -1.9, 1.2).normalize().multiplyScalar(radius * 1.45));
+// Look from behind the robot's base, a little to the side and above, towards the cell.
+const base = D.tasks.length ? new THREE.Vector3(...D.tasks[0].frames[0][0].slice(0, 3)) : new THREE.Vector3();
+const back = base.clone().sub(centre).setZ(0);
+if (back.length() < 0.1) back.set(1, -1.3, 0);
+back.normalize().applyAxisAngle(new THREE.Vector3(0, 0, 1), -0.6).setZ(0.75).normalize();
+camera.position.copy(centre).add(back.multiplyScalar(radius * 1.45));
 controls.target.copy(centre);
 controls.update();
 
