@@ -25,5 +25,6 @@ pub mod hull;
 pub mod mesh_world;
 pub mod ompl;
 pub mod pairs;
+pub mod plot;
 pub mod recheck;
 pub mod stats;

@@ -20,8 +20,11 @@
 //! and thread CPU time (`ms`: until the stopping rule, 5000 offspring without improvement; the
 //! table adds the time until the final best was found).
 //!
+//! **Plots.** Figure 20 per task as SVG: `<DIR>/fig20-<cell>.svg` (`--plots DIR`, default
+//! `target/plots`), the best valid sequence's length against the runs, one line per strategy.
+//!
 //! `cargo run --release -p mgp-tests --bin mtp-bench -- [--json] [--max-runs K] [--builtin]
-//! [--scene NAME] [--no-gtsp] [--no-cells] [--seeds K]`
+//! [--scene NAME] [--no-gtsp] [--no-cells] [--seeds K] [--plots DIR]`
 
 use mgp_core::discretization::{Discretization, Reach};
 use mgp_core::geometry::hierarchy::{Class, Node, Object, nodes_needed};
@@ -36,7 +39,7 @@ use mgp_core::sequence::planner::{
     Capacity, Control, ExpandOptions, Limits, MtpBuilder, MtpError, MtpStats, Options, OwnedMemory,
     Progress, Strategy, Target, required_sizes,
 };
-use mgp_tests::gtsplib;
+use mgp_tests::{gtsplib, plot};
 use std::path::PathBuf;
 
 /// Thread CPU time in ms (wall time is unreliable on a shared machine).
@@ -525,6 +528,31 @@ fn print_task(rows: &[CellRow], reference: Option<Real>) {
     }
 }
 
+/// The paper's Figure 20 for one task: the best valid sequence's length against the runs, one
+/// line per strategy, into `<dir>/fig20-<cell>.svg`.
+fn plot_task(dir: &std::path::Path, rows: &[CellRow], json: bool) {
+    let Some(r0) = rows.first() else { return };
+    let series: Vec<plot::Series> = rows
+        .iter()
+        .map(|r| plot::Series {
+            name: r.strategy.to_string(),
+            points: r.progress.iter().map(|p| (f64::from(p.0), p.2)).collect(),
+        })
+        .collect();
+    let file = dir.join(format!("fig20-{}.svg", plot::slug(&r0.cell)));
+    let title = format!(
+        "{}: valid sequence length against runs (Figure 20)",
+        r0.cell
+    );
+    let chart = plot::Chart {
+        title: &title,
+        x_label: "planning runs",
+        y_label: "length of the best valid sequence (rad)",
+        log_y: false,
+    };
+    plot::save(&file, &chart, &series, json);
+}
+
 /// The two variants of every cell side by side (P3, the files' strategy, and the reference).
 fn print_variants(tasks: &[(Vec<CellRow>, Option<Real>)]) {
     println!("\nat the part against the approach poses (P3; complete = every pose visited):");
@@ -639,7 +667,7 @@ fn gtsp_part(json: bool, seeds: u64) -> Vec<String> {
 
 /// `--help`.
 const USAGE: &str = "usage: mtp-bench [--json] [--max-runs K] [--builtin] [--scene NAME] \
-[--no-gtsp] [--no-cells] [--seeds K]
+[--no-gtsp] [--no-cells] [--seeds K] [--plots DIR]
 
   --json         print one JSON object {\"cells\":[...],\"gtsp\":[...]} and nothing else
   --max-runs K   at most K planning runs per strategy (default: until every pair is planned)
@@ -647,7 +675,8 @@ const USAGE: &str = "usage: mtp-bench [--json] [--max-runs K] [--builtin] [--sce
   --scene NAME   only scenes/NAME.toml
   --no-gtsp      skip the GTSPLIB part
   --no-cells     skip the cells part
-  --seeds K      GTSPLIB over seeds 1..=K (table only; skips the cells)";
+  --seeds K      GTSPLIB over seeds 1..=K (table only; skips the cells)
+  --plots DIR    where the Figure 20 plots go, one SVG per task (default target/plots)";
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -660,7 +689,7 @@ fn main() {
     while let Some(a) = rest.next() {
         match a.as_str() {
             "--json" | "--builtin" | "--no-gtsp" | "--no-cells" => {}
-            "--max-runs" | "--scene" | "--seeds" => {
+            "--max-runs" | "--scene" | "--seeds" | "--plots" => {
                 if rest.next().is_none() {
                     die(format!("{a} needs a value\n{USAGE}"));
                 }
@@ -685,10 +714,12 @@ fn main() {
     let mut cells = Vec::new();
     let mut tasks: Vec<(Vec<CellRow>, Option<Real>)> = Vec::new();
     if !has("--no-cells") && seeds <= 1 {
+        let plots = plot::plots_dir(&args);
         let mut emit = |rows: Vec<CellRow>, reference: Option<Real>| {
             if !json {
                 print_task(&rows, reference);
             }
+            plot_task(&plots, &rows, json);
             cells.extend(rows.iter().map(|r| row_json(r, reference)));
             tasks.push((rows, reference));
         };

@@ -8,7 +8,11 @@
 //!                                                  [--time-limit S] [--cell NAME] [--builtin]
 //!                                                  [--json-out FILE] [--repeat N]
 //!                                                  [--task TEXT] [--no-warm]
+//!                                                  [--plots DIR]
 //! ```
+//!
+//! The planning time per task, mgp against OMPL (the median over its seeds), goes to
+//! `<DIR>/ptp-times.svg` (`--plots DIR`, default `target/plots`) on a log scale.
 //!
 //! `--json` prints the results as one JSON object instead of the tables; `--json-out FILE`
 //! writes that object to a file as well. `--repeat N` plans every task N times with mgp and
@@ -47,6 +51,7 @@ use mgp_core::search::{
     OpenLists, PlanOptions, SearchMode, Status, path_length, plan, shortcut, tighten,
 };
 use mgp_tests::ompl::{OmplOptions, rrt_connect};
+use mgp_tests::plot;
 use mgp_tests::recheck::{FclWorld, recheck_path};
 use mgp_tests::stats::median;
 use std::fmt::Write as _;
@@ -101,6 +106,7 @@ struct Args {
     repeat: u32,
     task: Option<String>,
     warm: bool,
+    plots: std::path::PathBuf,
 }
 
 /// The free test's profiling clock: the time-stamp counter on x86-64 (a few ns to read, where
@@ -143,6 +149,7 @@ fn parse_args() -> Result<Args, String> {
         repeat: 1,
         task: None,
         warm: true,
+        plots: "target/plots".into(),
     };
     let mut it = std::env::args().skip(1);
     while let Some(s) = it.next() {
@@ -175,6 +182,7 @@ fn parse_args() -> Result<Args, String> {
             "--json-out" => a.json_out = Some(it.next().ok_or("--json-out needs a file name")?),
             "--cell" => a.cell = Some(it.next().ok_or("--cell needs a name")?),
             "--task" => a.task = Some(it.next().ok_or("--task needs a name")?),
+            "--plots" => a.plots = it.next().ok_or("--plots needs a folder")?.into(),
             other => return Err(format!("unknown argument {other}")),
         }
     }
@@ -839,6 +847,33 @@ fn print_ablations(label: &str, rows: &[AblationRow]) {
     }
 }
 
+/// Planning time per task, mgp against OMPL RRTConnect (the median of its seeds; a task it did
+/// not solve is left out of its line), log scale, into `<dir>/ptp-times.svg`.
+fn plot_times(dir: &std::path::Path, results: &[TaskResult], json: bool) {
+    let line = |name: &str, ms: &dyn Fn(&TaskResult) -> f64| plot::Series {
+        name: name.to_string(),
+        points: results
+            .iter()
+            .enumerate()
+            .map(|(i, r)| ((i + 1) as f64, ms(r)))
+            .collect(),
+    };
+    let series = [
+        line("mgp", &|r| r.mgp.ms),
+        line("OMPL RRTConnect + simplify (median of seeds)", &|r| {
+            r.ompl.median_ms
+        }),
+    ];
+    let file = dir.join("ptp-times.svg");
+    let chart = plot::Chart {
+        title: "planning time per task, mgp vs OMPL",
+        x_label: "task (cells in file order, tasks in cell order)",
+        y_label: "thread CPU time (ms, log scale)",
+        log_y: true,
+    };
+    plot::save(&file, &chart, &series, json);
+}
+
 fn main() -> ExitCode {
     let args = match parse_args() {
         Ok(a) => a,
@@ -1067,6 +1102,7 @@ fn main() -> ExitCode {
             solved,
             results.len()
         );
+        plot_times(&args.plots, &results, args.json);
         if let Some(path) = &args.json_out
             && let Err(e) = std::fs::write(path, format!("{s}\n"))
         {
