@@ -92,6 +92,12 @@ setCapsules(false);
 // Floor grid and world axes, sized to the cell.
 const box = new THREE.Box3().setFromObject(obstacles);
 for (const t of D.tasks) for (const p of t.tcp) box.expandByPoint(new THREE.Vector3(...p));
+if (D.tasks.length) {
+  D.tasks[0].frames[0].forEach((p, b) => {
+    place(bodies[b], p).updateMatrixWorld(true);
+    box.expandByObject(bodies[b]);
+  });
+}
 if (box.isEmpty()) box.set(new THREE.Vector3(-1, -1, 0), new THREE.Vector3(1, 1, 1));
 const size = box.getSize(new THREE.Vector3());
 const centre = box.getCenter(new THREE.Vector3());
