@@ -86,6 +86,16 @@ D.cell.bodies.forEach((b) => {
   bodies.push(g);
   scene.add(g);
 });
+// A ghost of the robot at the configuration chosen for the stop being headed for.
+// LessDepth: where the ghost coincides with the robot (the links that do not move) it is not drawn.
+const ghostMat = new THREE.MeshBasicMaterial({ color: 0x22aa55, transparent: true, opacity: 0.22, depthWrite: false, depthFunc: THREE.LessDepth });
+const ghost = bodies.map((b, i) => {
+  const g = new THREE.Group();
+  for (const p of D.cell.bodies[i].parts) g.add(solid(p.shape, p.pose, ghostMat, null));
+  g.visible = false;
+  scene.add(g);
+  return g;
+});
 const setCapsules = (on) => capsules.children.forEach((c) => { c.visible = on; });
 setCapsules(false);
 
@@ -200,6 +210,7 @@ function selectTask(i) {
     ? `smallest clearance ${mc.mm.toFixed(2)} mm at step ${mc.step}, between ${mc.between}${mc.colliding ? ' (COLLIDING)' : ''}`
     : 'clearance ≥ 500 mm everywhere';
   $('tomin').disabled = !mc;
+  if (!t.stops) ghost.forEach((g) => { g.visible = false; });
   const st = $('stops');
   st.hidden = !t.stops;
   if (t.stops) {
@@ -232,6 +243,8 @@ function show(i) {
     let next = t.stops.findIndex((s) => s.step >= step);
     if (next < 0) next = t.stops.length - 1;
     $('stops').querySelectorAll('tr[data-step]').forEach((r, k) => r.classList.toggle('current', k === next));
+    const at = t.frames[t.stops[next].step];
+    ghost.forEach((g, b) => { place(g, at[b]); g.visible = $('ghost').checked && next > 0; });
     const order = t.stops.slice(0, next + 1).filter((s) => s.pose !== null).length;
     const reached = t.stops[next].step === step;
     for (const m of cur.markers) {
@@ -277,6 +290,7 @@ $('play').addEventListener('click', () => (playing ? pause() : play()));
 $('scrub').addEventListener('input', (e) => { pause(); show(+e.target.value); });
 $('task').addEventListener('change', (e) => { pause(); selectTask(+e.target.value); });
 $('caps').addEventListener('change', (e) => setCapsules(e.target.checked));
+$('ghost').addEventListener('change', () => show(step));
 $('obst').addEventListener('change', (e) => { obstacles.visible = e.target.checked; });
 $('tomin').addEventListener('click', () => { if (cur && cur.t.min_clearance) { pause(); show(cur.t.min_clearance.step); } });
 
