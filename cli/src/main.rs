@@ -1,4 +1,4 @@
-//! `mgp`: plan and check scene files (format: `docs/scene-format.md`).
+//! `mgp`: plan, check and view scene files (format: `docs/scene-format.md`).
 //!
 //! ```text
 //! mgp plan SCENE [--json] [--out DIR] [--timeout SECONDS] [--memory MIB] [--quiet]

@@ -79,10 +79,15 @@ pub fn run(a: &PlanArgs) -> u8 {
     }
 }
 
-/// Task `name` (number `index`, 1-based over the point-to-point then the multi-goal tasks) is
-/// the one `--task` asks for (or there is no `--task`).
-fn is_picked(task: Option<&str>, name: &str, index: usize) -> bool {
-    task.is_none_or(|t| t == name || t.parse() == Ok(index + 1))
+/// Task `name` (number `index`, 0-based over the point-to-point then the multi-goal tasks) is
+/// the one `--task` asks for (or there is no `--task`). A `--task` that names no task of
+/// `names` is a 1-based number.
+fn is_picked(task: Option<&str>, names: &[&str], name: &str, index: usize) -> bool {
+    match task {
+        None => true,
+        Some(t) if names.contains(&t) => t == name,
+        Some(t) => t.parse() == Ok(index + 1),
+    }
 }
 
 /// Loads and plans as `mgp plan` does (summaries on stdout, progress on stderr, path files),
@@ -105,22 +110,22 @@ pub fn plan(a: &PlanArgs) -> Result<Planned, u8> {
     let mut memory = vec![0u64; (mib as usize) << 17];
     // `--task NAME|N`: one task of the file; one it does not have is a mistake to report.
     let n_tasks = loaded.tasks.len();
-    let picked = |name: &str, index: usize| is_picked(a.task.as_deref(), name, index);
-    if let Some(t) = &a.task {
-        let names: Vec<&str> = loaded
-            .tasks
-            .iter()
-            .map(|t| t.name.as_str())
-            .chain(loaded.multi_goal.iter().map(|m| m.name.as_str()))
-            .collect();
-        if !names.iter().enumerate().any(|(i, n)| picked(n, i)) {
-            eprintln!(
-                "mgp: --task: scene '{}' has no task '{t}' (its tasks: {})",
-                d.name,
-                names.join(", ")
-            );
-            return Err(EXIT_BAD_INPUT);
-        }
+    let names: Vec<&str> = loaded
+        .tasks
+        .iter()
+        .map(|t| t.name.as_str())
+        .chain(loaded.multi_goal.iter().map(|m| m.name.as_str()))
+        .collect();
+    let picked = |name: &str, index: usize| is_picked(a.task.as_deref(), &names, name, index);
+    if let Some(t) = &a.task
+        && !names.iter().enumerate().any(|(i, n)| picked(n, i))
+    {
+        eprintln!(
+            "mgp: --task: scene '{}' has no task '{t}' (its tasks: {})",
+            d.name,
+            names.join(", ")
+        );
+        return Err(EXIT_BAD_INPUT);
     }
     let mut solved = Vec::new();
     if !a.json {
@@ -248,4 +253,22 @@ pub fn plan(a: &PlanArgs) -> Result<Planned, u8> {
         code,
         out_dir,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::is_picked;
+
+    #[test]
+    fn task_by_name_before_number() {
+        let names = ["a", "2", "c"];
+        assert!(is_picked(None, &names, "a", 0));
+        assert!(is_picked(Some("c"), &names, "c", 2));
+        assert!(!is_picked(Some("c"), &names, "a", 0));
+        // "2" is a name here, so it is not the number of the second task.
+        assert!(is_picked(Some("2"), &names, "2", 1));
+        assert!(!is_picked(Some("2"), &names, "c", 2));
+        assert!(is_picked(Some("3"), &names, "c", 2));
+        assert!(!is_picked(Some("x"), &names, "a", 0));
+    }
 }
