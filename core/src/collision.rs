@@ -107,8 +107,9 @@ const SEGMENT_KEEP: Real = 0.8;
 /// the others rarely fail where these pass, and the advancement decides them anyway.
 const PROBE_CHECKS: usize = 2;
 
-/// Interior samples of [`FreeTest::segment_free`]'s fast rejection, in the order tested.
-const PROBE_T: [Real; 7] = [0.5, 0.25, 0.75, 0.125, 0.375, 0.625, 0.875];
+/// Interior samples of [`FreeTest::segment_free`]'s fast rejection, in the order tested; the
+/// last two sit next to the ends, where a segment into a grasp or a weld hits the part.
+const PROBE_T: [Real; 9] = [0.5, 0.25, 0.75, 0.125, 0.375, 0.625, 0.875, 0.97, 0.03];
 
 /// One fast-rejection sample per this much motion bound of the segment (m), up to
 /// `PROBE_T.len()`: short segments go straight to the verified advancement.
