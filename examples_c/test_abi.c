@@ -430,6 +430,82 @@ static void test_shape_handles(void) {
                   MGP_STATUS_ERR_INVALID_HANDLE);
 }
 
+/* Prepared poses: the same answers as mgp_pose ones, bad poses refused once at preparation,
+ * and a pose not written by mgp_pose_prepare (zeroed, changed) or a stale handle refused. */
+static void test_prepared_poses(void) {
+    const mgp_shape ball = {MGP_SHAPE_SPHERE, 0.1, 0, {0, 0, 0}, NULL, 0};
+    const mgp_shape rod = {MGP_SHAPE_CAPSULE, 0.05, 0.2, {0, 0, 0}, NULL, 0};
+    const mgp_pose nan_pose = {{NAN, 0, 0}, {1, 0, 0, 0}};
+    const mgp_pose skew_pose = {{0, 0, 0}, {2, 0, 0, 0}};
+    const mgp_pose far = {{0.5, 0.1, 0.02}, {0.8, 0.6, 0, 0}};
+    mgp_shape_handle *a = NULL, *b = NULL, *gone = NULL;
+    mgp_prepared_pose pid, pfar, zero, changed, untouched;
+    mgp_prepared_pair pairs[3];
+    mgp_distance_result by_pose, prepared, many[3];
+    size_t done = 0;
+    int i;
+    memset(&zero, 0, sizeof zero);
+    mgp_shape_new(&ball, &a);
+    mgp_shape_new(&rod, &b);
+    EXPECT_STATUS("pose_prepare", mgp_pose_prepare(&IDENTITY, &pid), MGP_STATUS_OK);
+    EXPECT_STATUS("pose_prepare(far)", mgp_pose_prepare(&far, &pfar), MGP_STATUS_OK);
+    untouched = zero;
+    EXPECT_STATUS("pose_prepare(NaN pose)", mgp_pose_prepare(&nan_pose, &untouched),
+                  MGP_STATUS_ERR_NON_FINITE);
+    EXPECT_STATUS("pose_prepare(unnormalized quaternion)", mgp_pose_prepare(&skew_pose, &untouched),
+                  MGP_STATUS_ERR_INVALID_ARGUMENT);
+    EXPECT_STATUS("pose_prepare(NULL pose)", mgp_pose_prepare(NULL, &untouched),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("pose_prepare(NULL out)", mgp_pose_prepare(&far, NULL), MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT("... out untouched", memcmp(&untouched, &zero, sizeof zero) == 0);
+    EXPECT("prepared = mgp_pose, bit for bit",
+           mgp_shape_distance(a, &IDENTITY, b, &far, &by_pose) == MGP_STATUS_OK &&
+               mgp_shape_distance_prepared(a, &pid, b, &pfar, &prepared) == MGP_STATUS_OK &&
+               same_result(&by_pose, &prepared));
+    EXPECT_STATUS("shape_distance_prepared(zeroed pose)",
+                  mgp_shape_distance_prepared(a, &zero, b, &pfar, &prepared),
+                  MGP_STATUS_ERR_INVALID_ARGUMENT);
+    changed = pfar;
+    ((unsigned char *)&changed)[3] ^= 1;
+    EXPECT_STATUS("shape_distance_prepared(changed pose)",
+                  mgp_shape_distance_prepared(a, &pid, b, &changed, &prepared),
+                  MGP_STATUS_ERR_INVALID_ARGUMENT);
+    EXPECT_STATUS("shape_distance_prepared(NULL pose)",
+                  mgp_shape_distance_prepared(a, NULL, b, &pfar, &prepared), MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("shape_distance_prepared(NULL a)",
+                  mgp_shape_distance_prepared(NULL, &pid, b, &pfar, &prepared),
+                  MGP_STATUS_ERR_NULL_ARGUMENT);
+    EXPECT_STATUS("shape_distance_prepared(NULL out)",
+                  mgp_shape_distance_prepared(a, &pid, b, &pfar, NULL), MGP_STATUS_ERR_NULL_ARGUMENT);
+    mgp_shape_new(&ball, &gone);
+    mgp_shape_free(gone);
+    EXPECT_STATUS("shape_distance_prepared(stale handle)",
+                  mgp_shape_distance_prepared(a, &pid, gone, &pfar, &prepared),
+                  MGP_STATUS_ERR_INVALID_HANDLE);
+    for (i = 0; i < 3; i++) {
+        pairs[i].a = a;
+        pairs[i].pose_a = pid;
+        pairs[i].b = b;
+        pairs[i].pose_b = pfar;
+    }
+    EXPECT("shape_distance_prepared_many = shape_distance_prepared",
+           mgp_shape_distance_prepared_many(pairs, 3, many, 3, &done) == MGP_STATUS_OK && done == 3 &&
+               same_result(&many[2], &prepared));
+    pairs[1].pose_b = zero;
+    EXPECT_STATUS("shape_distance_prepared_many(zeroed pose in pair 1)",
+                  mgp_shape_distance_prepared_many(pairs, 3, many, 3, &done),
+                  MGP_STATUS_ERR_INVALID_ARGUMENT);
+    EXPECT("... done = 1", done == 1);
+    pairs[1].pose_b = pfar;
+    pairs[2].a = gone;
+    EXPECT_STATUS("shape_distance_prepared_many(stale handle in pair 2)",
+                  mgp_shape_distance_prepared_many(pairs, 3, many, 3, &done),
+                  MGP_STATUS_ERR_INVALID_HANDLE);
+    EXPECT("... done = 2", done == 2);
+    mgp_shape_free(a);
+    mgp_shape_free(b);
+}
+
 int main(void) {
     test_max_terminals();
     test_stale_handles();
@@ -438,6 +514,7 @@ int main(void) {
     test_zero_size_obstacle();
     test_small_points();
     test_shape_handles();
+    test_prepared_poses();
     printf("%d passed, %d failed\n", passed, failed);
     return failed == 0 ? 0 : 1;
 }

@@ -460,6 +460,33 @@ typedef struct mgp_shape_pair {
   struct mgp_pose pose_b;
 } mgp_shape_pair;
 
+// A pose checked and converted once by `mgp_pose_prepare`, in the core's own layout, for
+// `mgp_shape_distance_prepared`: a query then reads it as it is, with no conversion and no
+// check but its tag. Opaque: fill it only with `mgp_pose_prepare` (a zeroed or changed one
+// is refused), copy it freely, do not keep it across library versions.
+//
+// Why: converting an `mgp_pose` at every call costs more than the conversion's arithmetic
+// (the core's loads of a just-built pose wait for the stores that built it, about 10 ns a
+// pose measured), a third of a capsule–capsule query; a pose prepared once was stored long
+// before the query reads it.
+typedef struct mgp_prepared_pose {
+  // Private: the pose (seven numbers) and a tag over them.
+  uint64_t _private[8];
+} mgp_prepared_pose;
+
+// One pair of `mgp_shape_distance_prepared_many`: two registered shapes and their prepared
+// poses.
+typedef struct mgp_prepared_pair {
+  // The first shape.
+  const struct mgp_shape_handle *a;
+  // Where `a` is (written by `mgp_pose_prepare`).
+  struct mgp_prepared_pose pose_a;
+  // The second shape (may be `a`).
+  const struct mgp_shape_handle *b;
+  // Where `b` is (written by `mgp_pose_prepare`).
+  struct mgp_prepared_pose pose_b;
+} mgp_prepared_pair;
+
 // A cancel callback: called with its `userdata` about every 64 expansions during `mgp_plan`;
 // a nonzero return stops the search (`MGP_STATUS_CANCELLED`). It must not call mgp functions
 // on the planner, its robot or its scene.
@@ -927,6 +954,52 @@ mgp_status mgp_shape_distance_many(const struct mgp_shape_pair *pairs,
                                    size_t out_len,
                                    size_t *done);
 
+// Checks and converts `pose` once into `*out` for `mgp_shape_distance_prepared` (see
+// `mgp_prepared_pose`): the checks and the conversion of `mgp_shape_distance`, done here
+// instead of at every query.
+//
+// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_NON_FINITE`,
+// `MGP_STATUS_ERR_INVALID_ARGUMENT` (non-unit quaternion, misaligned pointer).
+//
+// # Safety
+// `pose` NULL or valid for reading; `out` NULL or valid for writing.
+mgp_status mgp_pose_prepare(const struct mgp_pose *pose, struct mgp_prepared_pose *out);
+
+// `mgp_shape_distance` with poses prepared by `mgp_pose_prepare`: the same answer, bit for
+// bit, without converting or checking the poses again (the fastest single query). Only reads
+// the shapes and poses: any number of threads may query them at once.
+//
+// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_HANDLE`,
+// `MGP_STATUS_ERR_POISONED`, `MGP_STATUS_ERR_INVALID_ARGUMENT` (a pose not written by
+// `mgp_pose_prepare` or changed since, a misaligned pointer), `MGP_STATUS_ERR_NO_CONVERGENCE`.
+// Details go to `a` (to the thread when `a` is not a live shape).
+//
+// # Safety
+// `pose_a`, `pose_b` NULL or valid for reading; `out` NULL or valid for writing.
+mgp_status mgp_shape_distance_prepared(const struct mgp_shape_handle *a,
+                                       const struct mgp_prepared_pose *pose_a,
+                                       const struct mgp_shape_handle *b,
+                                       const struct mgp_prepared_pose *pose_b,
+                                       struct mgp_distance_result *out);
+
+// `mgp_shape_distance_many` with poses prepared by `mgp_pose_prepare`: the distances of
+// `count` pairs, `out[i]` for `pairs[i]`, each as `mgp_shape_distance_prepared` gives it.
+// Stops at the first pair that fails, as `mgp_shape_distance_many` (`*done` receives its
+// index, `count` on success).
+//
+// Errors: as `mgp_shape_distance_prepared` (for the failing pair), and
+// `MGP_STATUS_ERR_BUFFER_TOO_SMALL` (`out_len < count`; nothing computed). Details, naming
+// the pair, go to the thread.
+//
+// # Safety
+// `pairs` NULL or valid for `count` entries; `out` NULL or valid for `out_len` entries, not
+// overlapping `pairs`; `done` NULL or valid for writing.
+mgp_status mgp_shape_distance_prepared_many(const struct mgp_prepared_pair *pairs,
+                                            size_t count,
+                                            struct mgp_distance_result *out,
+                                            size_t out_len,
+                                            size_t *done);
+
 // The minimum distance between the moving bodies of `robot` at `q` (links `1..=dof` and the
 // tool; the base never moves and is left out, as in the planner) and the obstacles of
 // `scene`, with the body, the obstacle id and the closest points.
@@ -1068,7 +1141,9 @@ struct mgp_mtp_config mgp_mtp_config_default(void);
 // than 64 configurations in a goal, a non-unit quaternion), `MGP_STATUS_ERR_NO_IK_SOLVER`
 // (pose goals for a robot without analytic IK), `MGP_STATUS_ERR_INVALID_CONFIG` (the planner
 // fields as for `mgp_planner_new`; strategy, flags, `max_configurations` outside 1..64,
-// population, `raw_path`), `MGP_STATUS_ERR_CAPACITY`, `MGP_STATUS_OUT_OF_MEMORY` (no room for another handle).
+// population, `raw_path`), `MGP_STATUS_OUT_OF_MEMORY` (the problem's block cannot be
+// allocated, or no room for another handle). No capacity limit applies here: the block is
+// sized for this problem and this scene (the obstacle limit is `mgp_mtp_init`'s).
 //
 // # Safety
 // `config` and `problem` NULL or valid, with their arrays valid for their lengths; `out` NULL

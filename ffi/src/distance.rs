@@ -14,8 +14,9 @@ use crate::scene::{
 };
 use crate::status::mgp_status;
 use crate::{mgp_pose, mgp_vec3};
+use core::cell::Cell;
 use core::ptr::null;
-use mgp_core::geometry::{Separation, Shape, distance};
+use mgp_core::geometry::{GeometryError, Separation, Shape, distance};
 use mgp_core::math::{Iso3, Real};
 
 /// The answer of a distance query. For separated shapes `distance > 0` and the closest points
@@ -273,6 +274,316 @@ pub unsafe extern "C" fn mgp_shape_distance_many(
     out_len: usize,
     done: *mut usize,
 ) -> mgp_status {
+    // SAFETY: forwarded caller contract.
+    unsafe {
+        many(pairs, count, out, out_len, done, |pairs, out, n| {
+            // A shape repeated from the pair before (a robot part against every obstacle,
+            // say) is not looked up again.
+            let mut last: Last = [(null(), None); 2];
+            for (block, out) in pairs.chunks(BLOCK).zip(out.chunks_mut(BLOCK)) {
+                // A block of pairs resolved and converted first (lookups of distinct handles
+                // overlap, poses reach the cache before the core reads them: see `settle`),
+                // then their distances.
+                let mut ready: [Option<(&ShapeHandle, Iso3, &ShapeHandle, Iso3)>; BLOCK] =
+                    [None; BLOCK];
+                let mut k = 0;
+                for (p, r) in block.iter().zip(&mut ready) {
+                    let (Some(pa), Some(pb)) = (p.pose_a.try_iso(), p.pose_b.try_iso()) else {
+                        break;
+                    };
+                    let (Some(sa), Some(sb)) =
+                        (cached(&mut last, 0, p.a), cached(&mut last, 1, p.b))
+                    else {
+                        break;
+                    };
+                    *r = Some((sa, pa, sb, pb));
+                    k += 1;
+                }
+                settle(&mut ready);
+                for (r, o) in ready[..k].iter().zip(out.iter_mut()) {
+                    let Some((sa, pa, sb, pb)) = r else {
+                        return;
+                    };
+                    let Ok(s) = distance(&sa.shape, pa, &sb.shape, pb) else {
+                        return;
+                    };
+                    *o = mgp_distance_result::from_separation(&s, 0, 0);
+                    *n += 1;
+                }
+                if k < block.len() {
+                    return;
+                }
+            }
+        })
+    }
+}
+
+/// A pose checked and converted once by `mgp_pose_prepare`, in the core's own layout, for
+/// `mgp_shape_distance_prepared`: a query then reads it as it is, with no conversion and no
+/// check but its tag. Opaque: fill it only with `mgp_pose_prepare` (a zeroed or changed one
+/// is refused), copy it freely, do not keep it across library versions.
+///
+/// Why: converting an `mgp_pose` at every call costs more than the conversion's arithmetic
+/// (the core's loads of a just-built pose wait for the stores that built it, about 10 ns a
+/// pose measured), a third of a capsule–capsule query; a pose prepared once was stored long
+/// before the query reads it.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct mgp_prepared_pose {
+    /// Private: the pose (seven numbers) and a tag over them.
+    pub _private: [u64; 8],
+}
+
+// The pose is read in place as the core's `Iso3` (seven `f64`, `repr(C)`).
+const _: () = assert!(size_of::<Iso3>() == 7 * 8 && align_of::<Iso3>() <= align_of::<u64>());
+
+/// Mixed into the tag so that a zeroed struct, or a copy of other data, is not a prepared pose.
+const PREPARED_MAGIC: u64 = 0x6d67_7070_6f73_6531;
+
+/// The tag of the seven words of a prepared pose: their exclusive or with [`PREPARED_MAGIC`].
+/// A change of any one word moves it; cheap enough (a few vector operations) to be checked at
+/// every query, which a hash with multiplies was not (7 ns a capsule–capsule query measured).
+#[inline(always)]
+fn prepared_tag(w: &[u64; 8]) -> u64 {
+    ((w[0] ^ w[1]) ^ (w[2] ^ w[3])) ^ ((w[4] ^ w[5]) ^ (w[6] ^ PREPARED_MAGIC))
+}
+
+impl mgp_prepared_pose {
+    fn new(iso: &Iso3) -> mgp_prepared_pose {
+        let (q, t) = (iso.rotation.quaternion().coords, iso.translation.vector);
+        let mut w = [0u64; 8];
+        for (w, v) in w.iter_mut().zip([q.x, q.y, q.z, q.w, t.x, t.y, t.z]) {
+            *w = v.to_bits();
+        }
+        w[7] = prepared_tag(&w);
+        mgp_prepared_pose { _private: w }
+    }
+
+    /// The pose, when this was written by `mgp_pose_prepare` and not changed since.
+    #[inline(always)]
+    fn iso(&self) -> Option<&Iso3> {
+        // SAFETY: eight aligned words hold seven `f64` in `Iso3`'s layout (checked above); any
+        // bits are a valid `f64`, and the tag says they came from a checked pose.
+        (self._private[7] == prepared_tag(&self._private))
+            .then(|| unsafe { &*(self as *const mgp_prepared_pose).cast::<Iso3>() })
+    }
+
+    /// [`mgp_prepared_pose::iso`], or the error naming `what`.
+    fn checked(&self, what: &str) -> Res<&Iso3> {
+        self.iso().ok_or_else(|| {
+            guard::Error::new(
+                mgp_status::ErrInvalidArgument,
+                format_args!("{what} was not written by mgp_pose_prepare (or was changed since)"),
+            )
+        })
+    }
+}
+
+/// Checks and converts `pose` once into `*out` for `mgp_shape_distance_prepared` (see
+/// `mgp_prepared_pose`): the checks and the conversion of `mgp_shape_distance`, done here
+/// instead of at every query.
+///
+/// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_NON_FINITE`,
+/// `MGP_STATUS_ERR_INVALID_ARGUMENT` (non-unit quaternion, misaligned pointer).
+///
+/// # Safety
+/// `pose` NULL or valid for reading; `out` NULL or valid for writing.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn mgp_pose_prepare(
+    pose: *const mgp_pose,
+    out: *mut mgp_prepared_pose,
+) -> mgp_status {
+    guard::call(|| {
+        guard::check_out(out, "out")?;
+        // SAFETY: caller contract.
+        let iso = unsafe { guard::read(pose, "pose")? }.to_iso("pose")?;
+        // SAFETY: caller contract.
+        unsafe { guard::write(out, mgp_prepared_pose::new(&iso), "out") }
+    })
+}
+
+/// `mgp_shape_distance` with poses prepared by `mgp_pose_prepare`: the same answer, bit for
+/// bit, without converting or checking the poses again (the fastest single query). Only reads
+/// the shapes and poses: any number of threads may query them at once.
+///
+/// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_HANDLE`,
+/// `MGP_STATUS_ERR_POISONED`, `MGP_STATUS_ERR_INVALID_ARGUMENT` (a pose not written by
+/// `mgp_pose_prepare` or changed since, a misaligned pointer), `MGP_STATUS_ERR_NO_CONVERGENCE`.
+/// Details go to `a` (to the thread when `a` is not a live shape).
+///
+/// # Safety
+/// `pose_a`, `pose_b` NULL or valid for reading; `out` NULL or valid for writing.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn mgp_shape_distance_prepared(
+    a: *const mgp_shape_handle,
+    pose_a: *const mgp_prepared_pose,
+    b: *const mgp_shape_handle,
+    pose_b: *const mgp_prepared_pose,
+    out: *mut mgp_distance_result,
+) -> mgp_status {
+    // As `mgp_shape_distance`: a fast path without messages, the checked one for failures.
+    let fast = || {
+        if !guard::out_ok(out) {
+            return None;
+        }
+        // SAFETY: caller contract; the reference lives for the call only.
+        let pa = unsafe { guard::peek_ref(pose_a) }?.iso()?;
+        // SAFETY: as above.
+        let pb = unsafe { guard::peek_ref(pose_b) }?.iso()?;
+        let sa = guard::peek(a.cast::<ShapeHandle>())?;
+        let sb = guard::peek(b.cast::<ShapeHandle>())?;
+        let s = distance(&sa.shape, pa, &sb.shape, pb).ok()?;
+        // SAFETY: non-NULL and aligned (`out_ok`); writable by the caller's contract.
+        unsafe { out.write(mgp_distance_result::from_separation(&s, 0, 0)) };
+        Some(sa)
+    };
+    if let Ok(Some(sa)) = std::panic::catch_unwind(fast) {
+        guard::succeeded(sa.header());
+        return mgp_status::Ok;
+    }
+    guard::with2(
+        a.cast::<ShapeHandle>(),
+        "a",
+        b.cast::<ShapeHandle>(),
+        "b",
+        |sa, sb| {
+            guard::check_out(out, "out")?;
+            // SAFETY: caller contract.
+            let pa = unsafe { guard::read(pose_a, "pose_a")? };
+            // SAFETY: caller contract.
+            let pb = unsafe { guard::read(pose_b, "pose_b")? };
+            let (pa, pb) = (pa.checked("pose_a")?, pb.checked("pose_b")?);
+            let s = distance(&sa.shape, pa, &sb.shape, pb).map_err(geometry_error)?;
+            let r = mgp_distance_result::from_separation(&s, 0, 0);
+            // SAFETY: caller contract.
+            unsafe { guard::write(out, r, "out") }
+        },
+    )
+}
+
+/// One pair of `mgp_shape_distance_prepared_many`: two registered shapes and their prepared
+/// poses.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct mgp_prepared_pair {
+    /// The first shape.
+    pub a: *const mgp_shape_handle,
+    /// Where `a` is (written by `mgp_pose_prepare`).
+    pub pose_a: mgp_prepared_pose,
+    /// The second shape (may be `a`).
+    pub b: *const mgp_shape_handle,
+    /// Where `b` is (written by `mgp_pose_prepare`).
+    pub pose_b: mgp_prepared_pose,
+}
+
+/// `mgp_shape_distance_many` with poses prepared by `mgp_pose_prepare`: the distances of
+/// `count` pairs, `out[i]` for `pairs[i]`, each as `mgp_shape_distance_prepared` gives it.
+/// Stops at the first pair that fails, as `mgp_shape_distance_many` (`*done` receives its
+/// index, `count` on success).
+///
+/// Errors: as `mgp_shape_distance_prepared` (for the failing pair), and
+/// `MGP_STATUS_ERR_BUFFER_TOO_SMALL` (`out_len < count`; nothing computed). Details, naming
+/// the pair, go to the thread.
+///
+/// # Safety
+/// `pairs` NULL or valid for `count` entries; `out` NULL or valid for `out_len` entries, not
+/// overlapping `pairs`; `done` NULL or valid for writing.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn mgp_shape_distance_prepared_many(
+    pairs: *const mgp_prepared_pair,
+    count: usize,
+    out: *mut mgp_distance_result,
+    out_len: usize,
+    done: *mut usize,
+) -> mgp_status {
+    // SAFETY: forwarded caller contract.
+    unsafe {
+        many(pairs, count, out, out_len, done, |pairs, out, n| {
+            let mut last: Last = [(null(), None); 2];
+            for (p, o) in pairs.iter().zip(out) {
+                let (Some(pa), Some(pb)) = (p.pose_a.iso(), p.pose_b.iso()) else {
+                    return;
+                };
+                let (Some(sa), Some(sb)) = (cached(&mut last, 0, p.a), cached(&mut last, 1, p.b))
+                else {
+                    return;
+                };
+                let Ok(s) = distance(&sa.shape, pa, &sb.shape, pb) else {
+                    return;
+                };
+                *o = mgp_distance_result::from_separation(&s, 0, 0);
+                *n += 1;
+            }
+        })
+    }
+}
+
+/// The last handle looked up for each side of a pair, and what it resolved to.
+type Last<'a> = [(*const mgp_shape_handle, Option<&'a ShapeHandle>); 2];
+
+/// Handle `t` of side `i`, looked up only when it differs from that side's last one.
+#[inline(always)]
+fn cached<'a>(
+    last: &mut Last<'a>,
+    i: usize,
+    t: *const mgp_shape_handle,
+) -> Option<&'a ShapeHandle> {
+    match last[i] {
+        (u, Some(h)) if u == t => Some(h),
+        _ => {
+            let h = guard::peek(t.cast::<ShapeHandle>())?;
+            last[i] = (t, Some(h));
+            Some(h)
+        }
+    }
+}
+
+/// A pair of a `_many` query answered with every check named (the pair the fast path stopped
+/// at).
+trait CheckedPair {
+    fn checked(&self) -> Res<mgp_distance_result>;
+}
+
+impl CheckedPair for mgp_shape_pair {
+    #[cold]
+    #[inline(never)]
+    fn checked(&self) -> Res<mgp_distance_result> {
+        pair_checked(self.a, self.b, |sa, sb| {
+            let (pa, pb) = (self.pose_a.to_iso("pose_a")?, self.pose_b.to_iso("pose_b")?);
+            distance(sa, &pa, sb, &pb).map_err(geometry_error)
+        })
+    }
+}
+
+impl CheckedPair for mgp_prepared_pair {
+    #[cold]
+    #[inline(never)]
+    fn checked(&self) -> Res<mgp_distance_result> {
+        pair_checked(self.a, self.b, |sa, sb| {
+            let (pa, pb) = (
+                self.pose_a.checked("pose_a")?,
+                self.pose_b.checked("pose_b")?,
+            );
+            distance(sa, pa, sb, pb).map_err(geometry_error)
+        })
+    }
+}
+
+/// The skeleton of the `_many` queries: checks the buffers, runs `fast` (which answers pairs
+/// from `out[0]` on, counting them in `*n`, and returns at the first it cannot answer) behind
+/// one panic boundary, answers or reports the pair it stopped at on the checked path, and
+/// goes on from the next.
+///
+/// # Safety
+/// As `mgp_shape_distance_many`.
+unsafe fn many<P: CheckedPair + core::panic::RefUnwindSafe>(
+    pairs: *const P,
+    count: usize,
+    out: *mut mgp_distance_result,
+    out_len: usize,
+    done: *mut usize,
+    mut fast: impl FnMut(&[P], &mut [mgp_distance_result], &mut usize),
+) -> mgp_status {
     guard::call(|| {
         // SAFETY: caller contract.
         let pairs = unsafe { guard::slice(pairs, count, "pairs")? };
@@ -289,61 +600,14 @@ pub unsafe extern "C" fn mgp_shape_distance_many(
         }
         let mut n = 0;
         let r = loop {
-            // The pairs from `n` on the fast path, one panic boundary for all of them; it
-            // stops at the first pair it cannot answer (or that panics), which the checked
-            // path then names (or answers, after a panic that does not happen again).
-            let fast = std::panic::AssertUnwindSafe(|| {
-                // A shape repeated from the pair before (a robot part against every
-                // obstacle, say) is not looked up again.
-                let mut last: [(*const mgp_shape_handle, Option<&ShapeHandle>); 2] =
-                    [(null(), None); 2];
-                while n < count {
-                    // A block of pairs resolved and converted first (lookups of distinct
-                    // handles overlap, poses reach the cache before the core reads them:
-                    // see `settle`), then their distances.
-                    let block = &pairs[n..count.min(n + BLOCK)];
-                    let mut ready: [Option<(&ShapeHandle, Iso3, &ShapeHandle, Iso3)>; BLOCK] =
-                        [None; BLOCK];
-                    let mut k = 0;
-                    for (p, r) in block.iter().zip(&mut ready) {
-                        let (Some(pa), Some(pb)) = (p.pose_a.try_iso(), p.pose_b.try_iso()) else {
-                            break;
-                        };
-                        let mut get = |i: usize, t: *const mgp_shape_handle| match last[i] {
-                            (u, Some(h)) if u == t => Some(h),
-                            _ => {
-                                let h = guard::peek(t.cast::<ShapeHandle>())?;
-                                last[i] = (t, Some(h));
-                                Some(h)
-                            }
-                        };
-                        let (Some(sa), Some(sb)) = (get(0, p.a), get(1, p.b)) else {
-                            break;
-                        };
-                        *r = Some((sa, pa, sb, pb));
-                        k += 1;
-                    }
-                    settle(&mut ready);
-                    for (r, o) in ready[..k].iter().zip(&mut out[n..]) {
-                        let Some((sa, pa, sb, pb)) = r else {
-                            return;
-                        };
-                        let Ok(s) = distance(&sa.shape, pa, &sb.shape, pb) else {
-                            return;
-                        };
-                        *o = mgp_distance_result::from_separation(&s, 0, 0);
-                        n += 1;
-                    }
-                    if k < block.len() {
-                        return;
-                    }
-                }
-            });
-            let _ = std::panic::catch_unwind(fast);
+            let mut k = 0;
+            let run = std::panic::AssertUnwindSafe(|| fast(&pairs[n..], &mut out[n..], &mut k));
+            let _ = std::panic::catch_unwind(run);
+            n += k;
             let (Some(p), Some(o)) = (pairs.get(n), out.get_mut(n)) else {
                 break Ok(());
             };
-            *o = match std::panic::catch_unwind(|| pair_checked(p)) {
+            *o = match std::panic::catch_unwind(|| p.checked()) {
                 Ok(Ok(d)) => d,
                 Ok(Err(e)) => break Err(e),
                 Err(_) => break Err(guard::Error::new(mgp_status::ErrPanic, "internal panic")),
@@ -361,15 +625,15 @@ pub unsafe extern "C" fn mgp_shape_distance_many(
 /// Pairs `mgp_shape_distance_many` resolves before it computes their distances.
 const BLOCK: usize = 8;
 
-/// One pair with every check named (the failing pairs of `mgp_shape_distance_many`).
-#[cold]
-#[inline(never)]
-fn pair_checked(p: &mgp_shape_pair) -> Res<mgp_distance_result> {
-    let sa = guard::resolve_ref(p.a.cast::<ShapeHandle>(), "a")?;
-    let sb = guard::resolve_ref(p.b.cast::<ShapeHandle>(), "b")?;
-    let pa = p.pose_a.to_iso("pose_a")?;
-    let pb = p.pose_b.to_iso("pose_b")?;
-    let s = distance(&sa.shape, &pa, &sb.shape, &pb).map_err(geometry_error)?;
+/// One pair with every check named (the failing pairs of the `_many` queries).
+fn pair_checked(
+    a: *const mgp_shape_handle,
+    b: *const mgp_shape_handle,
+    dist: impl FnOnce(&Shape<'static>, &Shape<'static>) -> Res<Separation>,
+) -> Res<mgp_distance_result> {
+    let sa = guard::resolve_ref(a.cast::<ShapeHandle>(), "a")?;
+    let sb = guard::resolve_ref(b.cast::<ShapeHandle>(), "b")?;
+    let s = dist(&sa.shape, &sb.shape)?;
     Ok(mgp_distance_result::from_separation(&s, 0, 0))
 }
 
@@ -490,6 +754,20 @@ pub unsafe extern "C" fn mgp_scene_body_distances(
     )
 }
 
+std::thread_local! {
+    /// Whether this thread's self pairs fail as unconverged (see [`test_fail_self_pairs`]).
+    static FAIL_SELF_PAIRS: Cell<bool> = const { Cell::new(false) };
+}
+
+/// Test hook, not part of the C ABI: while `on`, every self pair `mgp_robot_self_distance`
+/// computes on the calling thread fails as a pair GJK could not certify, so a test can drive
+/// its `MGP_STATUS_ERR_NO_CONVERGENCE`, which no known robot reaches (robot creation refuses
+/// parts whose coordinates overflow, and no known convex pair fails GJK).
+#[doc(hidden)]
+pub fn test_fail_self_pairs(on: bool) {
+    FAIL_SELF_PAIRS.with(|f| f.set(on));
+}
+
 /// The minimum distance over the robot's self-collision body pairs at `q` (the pairs that can
 /// meet within the joint limits; adjacent bodies are never checked). `body < other` name the
 /// pair.
@@ -516,7 +794,12 @@ pub unsafe extern "C" fn mgp_robot_self_distance(
             let pj = placed_parts(r, &poses, j)?;
             for (sa, pa) in placed_parts(r, &poses, i)? {
                 for (sb, pb) in &pj {
-                    let s = distance(&sa, &pa, sb, pb).map_err(geometry_error)?;
+                    let s = if FAIL_SELF_PAIRS.with(Cell::get) {
+                        Err(GeometryError::NoConvergence)
+                    } else {
+                        distance(&sa, &pa, sb, pb)
+                    };
+                    let s = s.map_err(geometry_error)?;
                     keep_min(&mut best, &s, i as u32, j as u32);
                     if best.colliding != 0 {
                         break 'pairs;

@@ -628,6 +628,16 @@ pub(crate) unsafe fn peek_read<T: Copy>(p: *const T) -> Option<T> {
     (!p.is_null() && p.is_aligned()).then(|| unsafe { p.read() })
 }
 
+/// The reference `&*p` when `p` is non-NULL and aligned, else `None` (see [`peek`]).
+///
+/// # Safety
+/// `p` must be NULL or point to a readable, initialized `T` not written during `'a`.
+#[inline]
+pub(crate) unsafe fn peek_ref<'a, T>(p: *const T) -> Option<&'a T> {
+    // SAFETY: non-NULL and aligned (checked); readable by the caller's contract.
+    (!p.is_null() && p.is_aligned()).then(|| unsafe { &*p })
+}
+
 /// Whether `p` is a usable output pointer (non-NULL, aligned), for the fast paths.
 #[inline]
 pub(crate) fn out_ok<T>(p: *mut T) -> bool {

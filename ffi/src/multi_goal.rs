@@ -961,7 +961,9 @@ unsafe fn prepare<'a>(
 /// than 64 configurations in a goal, a non-unit quaternion), `MGP_STATUS_ERR_NO_IK_SOLVER`
 /// (pose goals for a robot without analytic IK), `MGP_STATUS_ERR_INVALID_CONFIG` (the planner
 /// fields as for `mgp_planner_new`; strategy, flags, `max_configurations` outside 1..64,
-/// population, `raw_path`), `MGP_STATUS_ERR_CAPACITY`, `MGP_STATUS_OUT_OF_MEMORY` (no room for another handle).
+/// population, `raw_path`), `MGP_STATUS_OUT_OF_MEMORY` (the problem's block cannot be
+/// allocated, or no room for another handle). No capacity limit applies here: the block is
+/// sized for this problem and this scene (the obstacle limit is `mgp_mtp_init`'s).
 ///
 /// # Safety
 /// `config` and `problem` NULL or valid, with their arrays valid for their lengths; `out` NULL
@@ -984,9 +986,10 @@ pub unsafe extern "C" fn mgp_mtp_new(
         // SAFETY: nonzero size (the handle is part of it).
         let base = unsafe { std::alloc::alloc_zeroed(lay) };
         if base.is_null() {
+            // An allocation failure, as in `mgp_planner_new`; ERR_CAPACITY is for limits.
             return Err(Error::new(
-                S::ErrCapacity,
-                format_args!("cannot allocate {} bytes", l.size),
+                S::OutOfMemory,
+                format_args!("cannot allocate the problem's block of {} bytes", l.size),
             ));
         }
         // SAFETY: a fresh zeroed block of the layout.
@@ -1301,6 +1304,18 @@ pub unsafe extern "C" fn mgp_mtp_run(
 }
 
 /// The full path into the handle's scratch; returns (configurations, whether it fit).
+/// Test hook, not part of the C ABI: lowers the full-path capacity of the live problem `mtp`
+/// to `cap` configurations (never raises it; its memory stays as allocated), so a test can
+/// drive `mgp_mtp_full_path`'s `MGP_STATUS_ERR_CAPACITY`, which a real problem does not reach
+/// (a `planner.max_path_len` too small for the joined path is too small for its legs too).
+/// Unknown handles are ignored.
+#[doc(hidden)]
+pub fn test_set_full_path_cap(mtp: *mut mgp_mtp, cap: usize) {
+    if let Ok(h) = guard::resolve(mtp.cast::<MtpHandle>(), "mtp") {
+        h.raw.scratch_cap = h.raw.scratch_cap.min(cap);
+    }
+}
+
 fn fill_scratch(h: &MtpHandle) -> Option<(usize, bool)> {
     let p = h.planner.as_ref()?;
     let n = p.full_path_len()?;

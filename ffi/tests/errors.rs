@@ -135,23 +135,7 @@ fn universal(decl: &str) -> BTreeSet<String> {
 }
 
 /// The documented statuses that no call here can produce, with the reason.
-const NOT_DRIVEN: &[(&str, &str, &str)] = &[
-    (
-        "mgp_mtp_full_path",
-        "ERR_CAPACITY",
-        "a planner.max_path_len from 2 to 64 leaves the spot-welding problem without a \
-         sequence after a run (NO_SEQUENCE), so there is no full path to overflow; needs a \
-         problem whose legs fit while the joined path does not (not yet driven)",
-    ),
-    (
-        "mgp_robot_self_distance",
-        "ERR_NO_CONVERGENCE",
-        "no accepted robot is known to reach it: robot creation refuses parts whose \
-         coordinates overflow (what drives the other distance calls there), a base far away \
-         moves both bodies of a pair alike, and no known convex pair fails GJK (issue 12 \
-         item 7 fixed); the core can still return it, so the status stays documented",
-    ),
-];
+const NOT_DRIVEN: &[(&str, &str, &str)] = &[];
 
 fn status_name(s: mgp_status) -> String {
     let n = format!("{s:?}");
@@ -544,6 +528,89 @@ fn every_errors_list_matches_the_behaviour() {
         saw(
             "mgp_shape_distance_many",
             mgp_shape_distance_many(pairs.as_ptr(), 1, many.as_mut_ptr(), 2, &mut done),
+        );
+        // Prepared poses: checked once by mgp_pose_prepare, refused when not prepared.
+        let mut pid = mgp_prepared_pose::default();
+        let mut pfar = mgp_prepared_pose::default();
+        saw("mgp_pose_prepare", mgp_pose_prepare(&IDENTITY, &mut pid));
+        saw("mgp_pose_prepare", mgp_pose_prepare(&far, &mut pfar));
+        saw("mgp_pose_prepare", mgp_pose_prepare(&bad_pose, &mut pfar));
+        saw("mgp_pose_prepare", mgp_pose_prepare(&skew_pose, &mut pfar));
+        saw("mgp_pose_prepare", mgp_pose_prepare(null(), &mut pfar));
+        saw("mgp_pose_prepare", mgp_pose_prepare(&far, null_mut()));
+        let unprepared = mgp_prepared_pose::default();
+        let mut changed = pfar;
+        changed._private[4] ^= 1;
+        saw(
+            "mgp_shape_distance_prepared",
+            mgp_shape_distance_prepared(sh, &pid, sh, &pfar, &mut d),
+        );
+        let mut dp = d;
+        assert_eq!(
+            mgp_shape_distance(sh, &IDENTITY, sh, &far, &mut dp),
+            mgp_status::Ok
+        );
+        assert_eq!(dp, d, "prepared and mgp_pose queries give the same bits");
+        for (pa, pb) in [(&unprepared, &pfar), (&pid, &changed)] {
+            saw(
+                "mgp_shape_distance_prepared",
+                mgp_shape_distance_prepared(sh, pa, sh, pb, &mut d),
+            );
+        }
+        saw(
+            "mgp_shape_distance_prepared",
+            mgp_shape_distance_prepared(sh, null(), sh, &pfar, &mut d),
+        );
+        saw(
+            "mgp_shape_distance_prepared",
+            mgp_shape_distance_prepared(null(), &pid, sh, &pfar, &mut d),
+        );
+        saw(
+            "mgp_shape_distance_prepared",
+            mgp_shape_distance_prepared(sh, &pid, s.cast(), &pfar, &mut d),
+        );
+        let good = mgp_prepared_pair {
+            a: sh,
+            pose_a: pid,
+            b: sh,
+            pose_b: pfar,
+        };
+        let pairs = [
+            good,
+            mgp_prepared_pair {
+                pose_a: unprepared,
+                ..good
+            },
+            mgp_prepared_pair {
+                pose_b: changed,
+                ..good
+            },
+            mgp_prepared_pair { a: null(), ..good },
+            mgp_prepared_pair {
+                b: s.cast(),
+                ..good
+            },
+        ];
+        for k in 1..pairs.len() {
+            saw(
+                "mgp_shape_distance_prepared_many",
+                mgp_shape_distance_prepared_many(
+                    pairs[k - 1..].as_ptr(),
+                    2,
+                    many.as_mut_ptr(),
+                    2,
+                    &mut done,
+                ),
+            );
+            assert_eq!(done, usize::from(k == 1), "the failing pair's index");
+        }
+        saw(
+            "mgp_shape_distance_prepared_many",
+            mgp_shape_distance_prepared_many(pairs.as_ptr(), 2, many.as_mut_ptr(), 1, &mut done),
+        );
+        saw(
+            "mgp_shape_distance_prepared_many",
+            mgp_shape_distance_prepared_many(null(), 2, many.as_mut_ptr(), 2, &mut done),
         );
         saw(
             "mgp_scene_distance",
@@ -1274,6 +1341,16 @@ fn every_errors_list_matches_the_behaviour() {
             "mgp_mtp_full_path",
             mgp_mtp_full_path(m, null_mut(), 4, &mut needed),
         );
+        // A full path longer than the problem can hold (the hook lowers the capacity: a
+        // real problem's legs overflow first): ERR_CAPACITY, after `*needed`.
+        mgp::multi_goal::test_set_full_path_cap(m, 1);
+        let st = mgp_mtp_full_path(m, buf.as_mut_ptr(), buf.len(), &mut needed);
+        assert_eq!(
+            st,
+            mgp_status::ErrCapacity,
+            "the full path over the capacity"
+        );
+        saw("mgp_mtp_full_path", st);
         let mut reports = [core::mem::zeroed::<mgp_mtp_pose_report>(); 64];
         saw(
             "mgp_mtp_pose_status",
@@ -1407,6 +1484,23 @@ fn every_errors_list_matches_the_behaviour() {
             "mgp_shape_distance_many",
             mgp_shape_distance_many(huge_pair.as_ptr(), 1, &mut dd, 1, null_mut()),
         );
+        let (mut phuge, mut pid) = Default::default();
+        assert_eq!(mgp_pose_prepare(&huge, &mut phuge), mgp_status::Ok);
+        assert_eq!(mgp_pose_prepare(&IDENTITY, &mut pid), mgp_status::Ok);
+        saw(
+            "mgp_shape_distance_prepared",
+            mgp_shape_distance_prepared(ch, &phuge, ch, &pid, &mut dd),
+        );
+        let huge_prepared = [mgp_prepared_pair {
+            a: ch,
+            pose_a: phuge,
+            b: ch,
+            pose_b: pid,
+        }];
+        saw(
+            "mgp_shape_distance_prepared_many",
+            mgp_shape_distance_prepared_many(huge_prepared.as_ptr(), 1, &mut dd, 1, null_mut()),
+        );
         // A shape poisoned (as a panic in a query would leave it): ERR_POISONED.
         mgp::guard::test_poison(ch.cast());
         saw(
@@ -1416,6 +1510,14 @@ fn every_errors_list_matches_the_behaviour() {
         saw(
             "mgp_shape_distance_many",
             mgp_shape_distance_many(huge_pair.as_ptr(), 1, &mut dd, 1, null_mut()),
+        );
+        saw(
+            "mgp_shape_distance_prepared",
+            mgp_shape_distance_prepared(ch, &pid, ch, &pid, &mut dd),
+        );
+        saw(
+            "mgp_shape_distance_prepared_many",
+            mgp_shape_distance_prepared_many(huge_prepared.as_ptr(), 1, &mut dd, 1, null_mut()),
         );
         mgp_shape_free(ch);
         // A robot whose base is that far: its bodies and an obstacle near the origin, and
@@ -1436,10 +1538,20 @@ fn every_errors_list_matches_the_behaviour() {
             "mgp_scene_distance",
             mgp_scene_distance(fs, fr, q0.as_ptr(), 6, &mut dd),
         );
-        // (No self pair is driven into ERR_NO_CONVERGENCE: see NOT_DRIVEN.)
         saw(
             "mgp_robot_self_distance",
             mgp_robot_self_distance(fr, q0.as_ptr(), 6, &mut dd),
+        );
+        // No known robot makes a self pair fail GJK: the hook fails every pair as
+        // unconverged (ERR_NO_CONVERGENCE), then the same call succeeds again.
+        mgp::distance::test_fail_self_pairs(true);
+        let st = mgp_robot_self_distance(r, q0.as_ptr(), 6, &mut dd);
+        mgp::distance::test_fail_self_pairs(false);
+        assert_eq!(st, mgp_status::ErrNoConvergence);
+        saw("mgp_robot_self_distance", st);
+        assert_eq!(
+            mgp_robot_self_distance(r, q0.as_ptr(), 6, &mut dd),
+            mgp_status::Ok
         );
         // Obstacle ids exhausted (ids are never reused; the hook starts the counter at the
         // last one instead of adding 2^32 - 2 obstacles first).
@@ -1535,14 +1647,16 @@ fn every_errors_list_matches_the_behaviour() {
             mgp_mtp_free(mx);
         }
         saw("mgp_mtp_new", st);
-        // A block the library cannot allocate (ERR_CAPACITY, where mgp_planner_new says
-        // OUT_OF_MEMORY):
+        // A block the library cannot allocate: OUT_OF_MEMORY, as mgp_planner_new says.
         let mut huge_cfg = mc;
         huge_cfg.path_waypoints = 1 << 42;
-        saw(
-            "mgp_mtp_new",
-            mgp_mtp_new(wr, ws, &huge_cfg, &problem, &mut mx),
+        let st = mgp_mtp_new(wr, ws, &huge_cfg, &problem, &mut mx);
+        assert_eq!(
+            st,
+            mgp_status::OutOfMemory,
+            "an unallocatable problem block"
         );
+        saw("mgp_mtp_new", st);
         // The handle registry unable to allocate (the hook fails this thread's
         // registrations): every constructor returns OUT_OF_MEMORY and leaves `*out` alone.
         let text = std::fs::read_to_string(&simple[..simple.len() - 1]).expect("simple.toml");

@@ -4,14 +4,17 @@
 //! What is compared, for each side its best honest call on the same pairs and poses:
 //! - **core**: `distance()` on the shapes and `Iso3` poses the bench built once (as the
 //!   bench's `mgp ns` column);
-//! - **C**: `mgp_shape_distance` on shapes registered once with `mgp_shape_new` (a polyhedron
-//!   by its hull vertices), poses as a C caller holds them (`mgp_pose`), the answer read
-//!   from the `mgp_distance_result` it writes;
-//! - **C-many**: one `mgp_shape_distance_many` call per pass over an array of handle pairs
-//!   and poses, answers read from its output array.
+//! - **C**: `mgp_shape_distance_prepared` on shapes registered once with `mgp_shape_new` (a
+//!   polyhedron by its hull vertices) and poses prepared once with `mgp_pose_prepare` (as the
+//!   core's poses are built once), the answer read from the `mgp_distance_result` it writes;
+//! - **C-many**: one `mgp_shape_distance_prepared_many` call per pass over an array of handle
+//!   pairs and prepared poses, answers read from its output array;
+//! - **C-pose** and **C-pose-many**: the same through `mgp_shape_distance` and
+//!   `mgp_shape_distance_many`, poses as a C caller holds them (`mgp_pose`), converted and
+//!   checked at every call.
 //!
-//! The same warm state for all three: every timed pass follows an untimed pass of the same
-//! side over the same pairs, and the three alternate, so neither is timed right after another
+//! The same warm state for all: every timed pass follows an untimed pass of the same side
+//! over the same pairs, and the sides alternate, so neither is timed right after another
 //! library has flushed the caches (the bench's own column runs after FCL's pass). The figure
 //! is the fastest of [`ROUNDS`] timed passes divided by the number of pairs, for all three
 //! alike, in the thread's CPU time: on a machine shared with other work the time another
@@ -22,7 +25,9 @@
 use core::hint::black_box;
 
 use mgp::distance::{
-    mgp_distance_result, mgp_shape_distance, mgp_shape_distance_many, mgp_shape_pair,
+    mgp_distance_result, mgp_pose_prepare, mgp_prepared_pair, mgp_prepared_pose,
+    mgp_shape_distance, mgp_shape_distance_many, mgp_shape_distance_prepared,
+    mgp_shape_distance_prepared_many, mgp_shape_pair,
 };
 use mgp::scene::{
     MGP_SHAPE_BOX, MGP_SHAPE_CAPSULE, MGP_SHAPE_CONVEX, MGP_SHAPE_CYLINDER, MGP_SHAPE_SPHERE,
@@ -39,10 +44,14 @@ use crate::pairs::{Pair, Solid};
 pub struct Columns {
     /// The core's `distance()`, timed in the same loop as the C paths.
     pub core_ns: f64,
-    /// `mgp_shape_distance` by handle.
+    /// `mgp_shape_distance_prepared` by handle, poses prepared once.
     pub c_ns: f64,
-    /// `mgp_shape_distance_many`, per pair.
+    /// `mgp_shape_distance_prepared_many`, per pair.
     pub c_many_ns: f64,
+    /// `mgp_shape_distance` by handle, `mgp_pose` poses.
+    pub c_pose_ns: f64,
+    /// `mgp_shape_distance_many`, per pair.
+    pub c_pose_many_ns: f64,
     /// The largest difference between a C answer and the core's (m; an error counts as -1).
     pub max_diff_m: f64,
 }
@@ -154,21 +163,35 @@ pub fn bench(pairs: &[Pair]) -> Columns {
         black_box(acc);
         (cpu_ns() - t) / n as f64
     };
+    let prepared: Vec<mgp_prepared_pair> = c_pairs
+        .iter()
+        .map(|p| {
+            let prep = |pose: &mgp_pose| {
+                let mut out = mgp_prepared_pose::default();
+                // SAFETY: a valid pose and out-pointer.
+                let st = unsafe { mgp_pose_prepare(pose, &mut out) };
+                assert_eq!(st, mgp_status::Ok, "mgp_pose_prepare");
+                out
+            };
+            mgp_prepared_pair {
+                a: p.a,
+                pose_a: prep(&p.pose_a),
+                b: p.b,
+                pose_b: prep(&p.pose_b),
+            }
+        })
+        .collect();
     let mut res = mgp_distance_result::default();
-    let mut run_c = || {
+    // One pass of single calls: `call(pair, out)` for every pair.
+    fn single(
+        n: usize,
+        res: &mut mgp_distance_result,
+        call: impl Fn(usize, &mut mgp_distance_result) -> mgp_status,
+    ) -> f64 {
         let t = cpu_ns();
         let mut acc = 0.0;
-        for p in &c_pairs {
-            // SAFETY: live handles, valid poses and result.
-            let st = unsafe {
-                mgp_shape_distance(
-                    black_box(p.a),
-                    &p.pose_a,
-                    black_box(p.b),
-                    &p.pose_b,
-                    &mut res,
-                )
-            };
+        for i in 0..n {
+            let st = call(black_box(i), res);
             acc += if st == mgp_status::Ok {
                 res.distance
             } else {
@@ -177,45 +200,69 @@ pub fn bench(pairs: &[Pair]) -> Columns {
         }
         black_box(acc);
         (cpu_ns() - t) / n as f64
+    }
+    let call_c = |i: usize, r: &mut mgp_distance_result| {
+        // SAFETY: `i < n` (the loop's bound).
+        let p = unsafe { prepared.get_unchecked(i) };
+        // SAFETY: live handles, prepared poses and a valid result.
+        unsafe {
+            mgp_shape_distance_prepared(black_box(p.a), &p.pose_a, black_box(p.b), &p.pose_b, r)
+        }
+    };
+    let call_pose = |i: usize, r: &mut mgp_distance_result| {
+        // SAFETY: `i < n` (the loop's bound).
+        let p = unsafe { c_pairs.get_unchecked(i) };
+        // SAFETY: live handles, valid poses and result.
+        unsafe { mgp_shape_distance(black_box(p.a), &p.pose_a, black_box(p.b), &p.pose_b, r) }
     };
     let mut c_out = vec![mgp_distance_result::default(); n];
-    let mut run_c_many = || {
+    // One `_many` call over all pairs.
+    let mut many = |call: &dyn Fn(&mut [mgp_distance_result]) -> mgp_status| {
         let t = cpu_ns();
-        // SAFETY: live handles, valid poses, `n` results.
-        let st = unsafe {
-            mgp_shape_distance_many(
-                black_box(c_pairs.as_ptr()),
-                n,
-                c_out.as_mut_ptr(),
-                n,
-                core::ptr::null_mut(),
-            )
-        };
+        let st = call(&mut c_out);
         let acc: f64 = c_out.iter().map(|r| r.distance).sum();
         black_box((st, acc));
         (cpu_ns() - t) / n as f64
     };
-    let (mut tm, mut tc, mut tcm) = (Vec::new(), Vec::new(), Vec::new());
+    let many_c = |o: &mut [mgp_distance_result]| {
+        // SAFETY: live handles, prepared poses, `n` results.
+        unsafe {
+            let p = black_box(prepared.as_ptr());
+            mgp_shape_distance_prepared_many(p, n, o.as_mut_ptr(), n, core::ptr::null_mut())
+        }
+    };
+    let many_pose = |o: &mut [mgp_distance_result]| {
+        // SAFETY: live handles, valid poses, `n` results.
+        unsafe {
+            let p = black_box(c_pairs.as_ptr());
+            mgp_shape_distance_many(p, n, o.as_mut_ptr(), n, core::ptr::null_mut())
+        }
+    };
+    let mut t = [const { Vec::new() }; 5];
     for _ in 0..ROUNDS {
         run_core();
-        tm.push(run_core());
-        run_c();
-        tc.push(run_c());
-        run_c_many();
-        tcm.push(run_c_many());
+        t[0].push(run_core());
+        single(n, &mut res, call_c);
+        t[1].push(single(n, &mut res, call_c));
+        many(&many_c);
+        t[2].push(many(&many_c));
+        single(n, &mut res, call_pose);
+        t[3].push(single(n, &mut res, call_pose));
+        many(&many_pose);
+        t[4].push(many(&many_pose));
     }
     // The C answers against the core's on the same pairs (same shapes, same poses).
     let mut max_diff_m = 0.0f64;
-    for ((a, pa, b, pb), p) in core.iter().zip(&c_pairs) {
-        // SAFETY: as above.
-        let st = unsafe { mgp_shape_distance(p.a, &p.pose_a, p.b, &p.pose_b, &mut res) };
+    for (i, (a, pa, b, pb)) in core.iter().enumerate() {
         let want = distance(a, pa, b, pb).map(|s| s.distance()).unwrap_or(-1.0);
-        let got = if st == mgp_status::Ok {
-            res.distance
-        } else {
-            -1.0
-        };
-        max_diff_m = max_diff_m.max((got - want).abs());
+        for call in [&call_c as &dyn Fn(_, &mut _) -> _, &call_pose] {
+            let got = if call(i, &mut res) == mgp_status::Ok {
+                res.distance
+            } else {
+                -1.0
+            };
+            max_diff_m = max_diff_m.max((got - want).abs());
+        }
     }
     for p in c_pairs {
         // SAFETY: live handles, each freed once.
@@ -224,10 +271,13 @@ pub fn bench(pairs: &[Pair]) -> Columns {
             mgp_shape_free(p.b.cast_mut());
         }
     }
+    let [core_ns, c_ns, c_many_ns, c_pose_ns, c_pose_many_ns] = t.map(fastest);
     Columns {
-        core_ns: fastest(tm),
-        c_ns: fastest(tc),
-        c_many_ns: fastest(tcm),
+        core_ns,
+        c_ns,
+        c_many_ns,
+        c_pose_ns,
+        c_pose_many_ns,
         max_diff_m,
     }
 }

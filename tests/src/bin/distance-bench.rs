@@ -34,9 +34,11 @@
 //! named in `coal_cold_setting` / `coal_warm_setting`, and `coal_max_abs_err_m` is the best cold
 //! setting's worst error. Without Coal these columns are absent.
 //!
-//! The `c_abi_*` columns time the same pairs through the C ABI (`mgp_shape_distance` on shapes
-//! registered once, and one `mgp_shape_distance_many` call per pass), each ratio against the
-//! core timed in the same loop and the same warm state (`c_abi_core_ns`); see
+//! The `c_abi_*` columns time the same pairs through the C ABI (`mgp_shape_distance_prepared`
+//! on shapes registered once and poses prepared once, as the core's are built once, and one
+//! `mgp_shape_distance_prepared_many` call per pass; `c_abi_pose_*` the same with `mgp_pose`
+//! poses converted at every call, `mgp_shape_distance` and `mgp_shape_distance_many`), each
+//! ratio against the core timed in the same loop and the same warm state (`c_abi_core_ns`); see
 //! `mgp_tests::cabi`. `c_abi_max_diff_m` is the C answers' largest difference from the core's.
 
 #[cfg(mgp_coal)]
@@ -321,7 +323,9 @@ fn main() {
                 format!(
                     "{{\"name\":\"{}\",\"pairs\":{},\"mgp_ns\":{:.1},\"fcl_ns\":{:.1},\"ratio\":{:.4},\
                      \"c_abi_core_ns\":{:.1},\"c_abi_ns\":{:.1},\"c_abi_vs_core\":{:.4},\
-                     \"c_abi_many_ns\":{:.1},\"c_abi_many_vs_core\":{:.4},\"c_abi_max_diff_m\":{:e},\
+                     \"c_abi_many_ns\":{:.1},\"c_abi_many_vs_core\":{:.4},\"c_abi_pose_ns\":{:.1},\
+                     \"c_abi_pose_vs_core\":{:.4},\"c_abi_pose_many_ns\":{:.1},\
+                     \"c_abi_pose_many_vs_core\":{:.4},\"c_abi_max_diff_m\":{:e},\
                      \"max_abs_err_m\":{:e},\"fcl_max_abs_err_m\":{:e},\"mgp_warm_ns\":{:.1},\
                      \"mgp_warm_max_abs_err_m\":{:e}{coal}}}",
                     r.name,
@@ -334,6 +338,10 @@ fn main() {
                     r.c_abi.c_ns / r.c_abi.core_ns,
                     r.c_abi.c_many_ns,
                     r.c_abi.c_many_ns / r.c_abi.core_ns,
+                    r.c_abi.c_pose_ns,
+                    r.c_abi.c_pose_ns / r.c_abi.core_ns,
+                    r.c_abi.c_pose_many_ns,
+                    r.c_abi.c_pose_many_ns / r.c_abi.core_ns,
                     r.c_abi.max_diff_m,
                     r.max_abs_err_m,
                     r.fcl_max_abs_err_m,
@@ -351,7 +359,7 @@ fn main() {
         );
     } else {
         println!(
-            "{:<16} {:>7} {:>10} {:>10} {:>7} {:>10} {:>7} {:>10} {:>7} {:>14} {:>14} {:>9}",
+            "{:<16} {:>7} {:>10} {:>10} {:>7} {:>10} {:>7} {:>10} {:>7} {:>7} {:>7} {:>14} {:>14} {:>9}",
             "combination",
             "pairs",
             "mgp ns",
@@ -361,13 +369,15 @@ fn main() {
             "C/core",
             "C-many ns",
             "M/core",
+            "Cp/core",
+            "Mp/core",
             "mgp max err m",
             "FCL max err m",
             "mgp wrong"
         );
         for r in &rows {
             println!(
-                "{:<16} {:>7} {:>10.1} {:>10.1} {:>7.3} {:>10.1} {:>7.3} {:>10.1} {:>7.3} {:>14.3e} {:>14.3e} {:>9}",
+                "{:<16} {:>7} {:>10.1} {:>10.1} {:>7.3} {:>10.1} {:>7.3} {:>10.1} {:>7.3} {:>7.3} {:>7.3} {:>14.3e} {:>14.3e} {:>9}",
                 r.name,
                 r.pairs,
                 r.mgp_ns,
@@ -377,6 +387,8 @@ fn main() {
                 r.c_abi.c_ns / r.c_abi.core_ns,
                 r.c_abi.c_many_ns,
                 r.c_abi.c_many_ns / r.c_abi.core_ns,
+                r.c_abi.c_pose_ns / r.c_abi.core_ns,
+                r.c_abi.c_pose_many_ns / r.c_abi.core_ns,
                 r.max_abs_err_m,
                 r.fcl_max_abs_err_m,
                 r.mgp_failures
@@ -385,7 +397,9 @@ fn main() {
         println!(
             "(median of {} passes over the same pairs; errors against the exact reference \
              over all pairs; \"mgp wrong\" = pairs outside the 1e-6 m / 1e-9 m-contact tolerance; \
-             C-ABI = mgp_shape_distance by handle, C-many = one mgp_shape_distance_many call per pass, \
+             C-ABI = mgp_shape_distance_prepared by handle and prepared poses, C-many = one \
+             mgp_shape_distance_prepared_many call per pass, Cp/Mp = mgp_shape_distance / \
+             mgp_shape_distance_many with mgp_pose poses, \
              both against the core timed beside them, fastest of {} passes each ({}), largest difference from the core {:.1e} m)",
             reps(REPS),
             mgp_tests::cabi::ROUNDS,
