@@ -103,7 +103,7 @@ fn c_pose(p: &Iso3) -> mgp_pose {
 }
 
 /// A point in the calling thread's CPU time (ns).
-fn cpu_ns() -> f64 {
+pub fn cpu_ns() -> f64 {
     let mut ts = libc::timespec {
         tv_sec: 0,
         tv_nsec: 0,

@@ -7,19 +7,23 @@
 //! ```
 //!
 //! `--combo NAME` runs only the combinations whose name contains `NAME`; `--repeat K` times
-//! `K` times as many passes (steadier medians on a loaded machine).
+//! `K` times as many passes (steadier figures on a loaded machine).
 //!
 //! Per combination: `PAIRS` seeded pairs (see `mgp_tests::pairs`), both libraries handed the same
 //! geometry (convex polyhedra as their hull vertices and triangles) and the same poses, set up
 //! before timing; FCL objects are created and posed outside the timed loop, so only its distance
-//! call is measured. One warm-up pass each, then `REPS` alternating timed passes over all pairs;
-//! the figure is the median pass time divided by the number of pairs. The errors
+//! call is measured. Every library's every column is timed the same way ([`timed`]): one
+//! untimed pass, then `REPS` timed passes over all pairs back to back, nothing else run in
+//! between (no library is timed right after another has flushed the caches); the figure is
+//! the fastest pass in the thread's CPU time divided by the number of pairs (on a machine
+//! shared with other work, the pass least disturbed; time another process holds the core is
+//! not counted). The errors
 //! `max_abs_err_m` (mgp) and `fcl_max_abs_err_m` (FCL) are the worst |d − d_exact| over all the
 //! benchmark pairs (a colliding answer counts as distance 0; an mgp error counts as colliding).
 //!
 //! **Warm** columns: the first `WARM_PAIRS` (500) pairs of the combination queried again and
-//! again, which is what a planner does between neighbouring nodes; the figure is the median pass
-//! over them divided by their number. mgp keeps one [`WarmStart`] per pair
+//! again, which is what a planner does between neighbouring nodes; the figure is the fastest
+//! pass over them divided by their number. mgp keeps one [`WarmStart`] per pair
 //! (`distance_bounded_warm`, threshold `+∞`); `mgp_warm_max_abs_err_m` is the worst error of its
 //! warm answers against the exact reference.
 //!
@@ -47,10 +51,10 @@ mod coal;
 
 use core::hint::black_box;
 use std::thread;
-use std::time::Instant;
 
 use mgp_core::geometry::{Separation, Shape, WarmStart, distance, distance_bounded_warm};
 use mgp_core::math::{Iso3, Real};
+use mgp_tests::cabi::cpu_ns;
 use mgp_tests::check::{Answer, error};
 use mgp_tests::exact::Exact;
 use mgp_tests::fcl::FclObject;
@@ -60,7 +64,7 @@ const SEED: u64 = 0x6265_6e63_6800_0001;
 const PAIRS: usize = 10_000;
 const REPS: usize = 7;
 /// `--repeat K` multiplies the timed passes (`REPS`, `WARM_REPS`) by `K`: on a loaded machine the
-/// median of more passes is steadier.
+/// fastest of more passes is steadier.
 static REPEAT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(1);
 
 /// `n` timed passes scaled by `--repeat`.
@@ -112,7 +116,7 @@ fn bench_coal(pairs: &[Pair], exact: &[Exact]) -> Option<CoalRow> {
             .collect()
     };
     let pass = |v: &mut [CoalPair], forget: bool| {
-        let t = Instant::now();
+        let t = cpu_ns();
         let mut acc = 0.0;
         for q in v.iter_mut() {
             if forget {
@@ -121,7 +125,7 @@ fn bench_coal(pairs: &[Pair], exact: &[Exact]) -> Option<CoalRow> {
             acc += black_box(q.distance()).distance;
         }
         black_box(acc);
-        t.elapsed().as_nanos() as f64 / v.len() as f64
+        (cpu_ns() - t) / v.len() as f64
     };
     let mut row = CoalRow {
         cold_ns: f64::INFINITY,
@@ -132,8 +136,7 @@ fn bench_coal(pairs: &[Pair], exact: &[Exact]) -> Option<CoalRow> {
     for st in Setting::ALL {
         if !st.warm() {
             let mut v = make(st, pairs.len());
-            pass(&mut v, false);
-            let t = median((0..reps(REPS)).map(|_| pass(&mut v, false)).collect());
+            let t = timed(reps(REPS), || pass(&mut v, false));
             if t < row.cold_ns {
                 (row.cold_ns, row.cold_setting) = (t, st.name());
                 best_cold = Some(st);
@@ -141,8 +144,7 @@ fn bench_coal(pairs: &[Pair], exact: &[Exact]) -> Option<CoalRow> {
         }
         let k = WARM_PAIRS.min(pairs.len());
         let mut v = make(st, k);
-        pass(&mut v, false);
-        let t = median((0..reps(WARM_REPS)).map(|_| pass(&mut v, false)).collect());
+        let t = timed(reps(WARM_REPS), || pass(&mut v, false));
         if t < row.warm_ns {
             (row.warm_ns, row.warm_setting) = (t, st.name());
         }
@@ -161,9 +163,11 @@ fn bench_coal(_pairs: &[Pair], _exact: &[Exact]) -> Option<CoalRow> {
     None
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
+/// A column's figure (module docs): one untimed `pass`, then the fastest of `k` timed ones
+/// (each returns its ns per query, in the thread's CPU time).
+fn timed(k: usize, mut pass: impl FnMut() -> f64) -> f64 {
+    pass();
+    (0..k).map(|_| pass()).fold(f64::INFINITY, f64::min)
 }
 
 /// The exact answers for all pairs, on both cores.
@@ -187,37 +191,32 @@ fn bench(combo: Combo, n: usize) -> Row {
         .collect();
 
     let run_mgp = || {
-        let t = Instant::now();
+        let t = cpu_ns();
         let mut acc = 0.0;
         for (a, pa, b, pb) in &mgp_in {
             let r = distance(black_box(a), black_box(pa), black_box(b), black_box(pb));
             acc += black_box(r).map(|s| s.distance()).unwrap_or(-1.0);
         }
         black_box(acc);
-        t.elapsed().as_nanos() as f64 / n as f64
+        (cpu_ns() - t) / n as f64
     };
     let run_fcl = || {
-        let t = Instant::now();
+        let t = cpu_ns();
         let mut acc = 0.0;
         for (a, b) in &fcl_in {
             acc += black_box(black_box(a).distance(black_box(b))).distance;
         }
         black_box(acc);
-        t.elapsed().as_nanos() as f64 / n as f64
+        (cpu_ns() - t) / n as f64
     };
-    run_mgp();
-    run_fcl();
-    let (mut tm, mut tf) = (Vec::new(), Vec::new());
-    for _ in 0..reps(REPS) {
-        tm.push(run_mgp());
-        tf.push(run_fcl());
-    }
+    let mgp_ns = timed(reps(REPS), run_mgp);
+    let fcl_ns = timed(reps(REPS), run_fcl);
     let c_abi = mgp_tests::cabi::bench(&pairs);
     // Warm: the first WARM_PAIRS pairs again and again, one hint per pair.
     let k = WARM_PAIRS.min(n);
     let mut hints = vec![WarmStart::COLD; k];
-    let mut run_warm = || {
-        let t = Instant::now();
+    let run_warm = || {
+        let t = cpu_ns();
         let mut acc = 0.0;
         for ((a, pa, b, pb), h) in mgp_in[..k].iter().zip(hints.iter_mut()) {
             let r = distance_bounded_warm(
@@ -231,10 +230,9 @@ fn bench(combo: Combo, n: usize) -> Row {
             acc += black_box(r).map(|s| s.lower_bound()).unwrap_or(-1.0);
         }
         black_box(acc);
-        t.elapsed().as_nanos() as f64 / k as f64
+        (cpu_ns() - t) / k as f64
     };
-    run_warm();
-    let mgp_warm_ns = median((0..reps(WARM_REPS)).map(|_| run_warm()).collect());
+    let mgp_warm_ns = timed(reps(WARM_REPS), run_warm);
 
     let exact = exact_all(&pairs);
     let mut warm_err = 0.0f64;
@@ -257,7 +255,6 @@ fn bench(combo: Combo, n: usize) -> Row {
         em = em.max(error(am, ae));
         ef = ef.max(error(Answer::fcl(&fa.distance(fb)), ae));
     }
-    let (mgp_ns, fcl_ns) = (median(tm), median(tf));
     Row {
         name: combo.name(),
         pairs: n,
@@ -395,7 +392,7 @@ fn main() {
             );
         }
         println!(
-            "(median of {} passes over the same pairs; errors against the exact reference \
+            "(fastest of {} passes over the same pairs, thread CPU time; errors against the exact reference \
              over all pairs; \"mgp wrong\" = pairs outside the 1e-6 m / 1e-9 m-contact tolerance; \
              C-ABI = mgp_shape_distance_prepared by handle and prepared poses, C-many = one \
              mgp_shape_distance_prepared_many call per pass, Cp/Mp = mgp_shape_distance / \
