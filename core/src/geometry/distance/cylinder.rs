@@ -1,5 +1,5 @@
 //! Exact shortcuts for pairs with a cylinder: the contact through the side or through a cap face
-//! in closed form, GJK only for what remains (rim contacts).
+//! in closed form, then the rim solver for rim contacts, GJK only for what remains.
 //!
 //! *Side.* A cylinder lies inside the capsule of the same axis segment and radius, so the
 //! capsule's distance is a lower bound. When the capsule's closest point on its axis is strictly
@@ -13,7 +13,16 @@
 //! its projection attain it. The same with a box's face plane and the cylinder's extreme point
 //! towards it (rim-to-face contacts).
 //!
-//! Both tests are certificates (a lower bound attained by a pair of points of the shapes), so a
+//! *Rim.* When neither holds, the closest point of a cylinder is usually on a rim (rim–rim,
+//! rim–side, rim–edge contacts). The rim solver minimizes the distance from a point of the rim
+//! facing the other shape to that shape (its nearest point in closed form: `point_cylinder`,
+//! the box clamp) along the rim: eight samples, then false position on the derivative in the
+//! best quarter-turn. The distance along a rim need not be unimodal, so the result is only a
+//! candidate, kept when it certifies itself: the direction between its two points separates
+//! the shapes by the same distance to within 1e-11 m (support values, weak duality: the test
+//! GJK stops on), or the points touch. Cold queries only: a warm one starts GJK from its hint.
+//!
+//! Every test is a certificate (a lower bound attained by a pair of points of the shapes), so a
 //! shortcut answer is exact up to rounding. Otherwise the pair goes on to GJK with the axis
 //! segments' closest direction (cylinder towards the other shape) as its start: a hint only
 //! chooses where GJK starts (see the warm start in the module above), and it starts near the
@@ -21,6 +30,7 @@
 
 use super::CONTACT_TOL;
 use super::gjk::Rigid;
+use super::point_cylinder::point_cylinder;
 use super::segment::centred_segment_segment;
 use super::segment_box::{clamp_to_box, segment_box_param};
 use crate::math::{Real, Vec3};
@@ -229,6 +239,235 @@ pub(crate) fn cylinder_capsule(
         e - Z * (sigma * rc)
     })
     .ok_or(q - p)
+}
+
+/// A rim: the circle `o + r·(cos θ·e1 + sin θ·e2)` (`e1`, `e2` orthonormal).
+#[derive(Clone, Copy)]
+pub(crate) struct Rim {
+    /// The centre.
+    pub o: Vec3,
+    /// The first in-plane axis.
+    pub e1: Vec3,
+    /// The second in-plane axis.
+    pub e2: Vec3,
+    /// The radius.
+    pub r: Real,
+}
+
+/// `cos`, `sin` of the rim solver's sample angles, `k·π/4`.
+const SAMPLES: [(Real, Real); 8] = {
+    const H: Real = core::f64::consts::FRAC_1_SQRT_2;
+    [
+        (1.0, 0.0),
+        (H, H),
+        (0.0, 1.0),
+        (-H, H),
+        (-1.0, 0.0),
+        (-H, -H),
+        (0.0, -1.0),
+        (H, -H),
+    ]
+};
+
+/// A point of a rim at the unit in-plane direction `(x, y)`, its nearest point `b` of the
+/// other shape, the squared distance, and the sign-carrying slope `φ = (a − b)·∂a/∂θ / r`
+/// (the squared distance's derivative along the rim, up to a positive factor: the gradient of
+/// the squared distance to a convex set is `2·(a − b)`).
+#[derive(Clone, Copy)]
+pub(crate) struct RimPoint {
+    a: Vec3,
+    b: Vec3,
+    g2: Real,
+    phi: Real,
+}
+
+#[inline(always)]
+fn rim_point(rim: &Rim, x: Real, y: Real, near: &impl Fn(&Vec3) -> Vec3) -> RimPoint {
+    let a = rim.o + (rim.e1 * x + rim.e2 * y) * rim.r;
+    let b = near(&a);
+    let diff = a - b;
+    RimPoint {
+        a,
+        b,
+        g2: diff.norm_squared(),
+        phi: diff.dot(&(rim.e2 * x - rim.e1 * y)),
+    }
+}
+
+/// The rim solver: the point of `rim` nearest to a convex shape (given by its nearest-point
+/// map `near`), and that shape's point, by a 1-D minimization along the rim. Eight samples
+/// choose the quarter-turn around the best one, where the slope `φ` must change sign from −
+/// to +; false position (Illinois) on `φ` along the chord of that arc then finds the minimum
+/// (superlinear, a dozen steps). The squared distance along a rim need not be unimodal: this
+/// returns a candidate only, which [`rim_certified`] accepts or refuses.
+#[inline(never)]
+pub(crate) fn rim_nearest(rim: &Rim, near: impl Fn(&Vec3) -> Vec3) -> RimPoint {
+    let pts = SAMPLES.map(|(x, y)| rim_point(rim, x, y, &near));
+    let mut k = 0;
+    for (i, p) in pts.iter().enumerate() {
+        if p.g2 < pts[k].g2 {
+            k = i;
+        }
+    }
+    let best = pts[k];
+    let (lo, hi) = (pts[(k + 7) % 8], pts[(k + 1) % 8]);
+    // Touching (or NaN), or no sign change to bracket: the best sample is the candidate.
+    if !(best.g2 > 0.0 && lo.phi <= 0.0 && hi.phi >= 0.0) {
+        return best;
+    }
+    let (ulo, uhi) = (SAMPLES[(k + 7) % 8], SAMPLES[(k + 1) % 8]);
+    // Along the chord u(τ) = normalize((1 − τ)·u_lo + τ·u_hi), τ ∈ [0, 1]: monotone in θ.
+    let at = |t: Real| {
+        let (x, y) = (ulo.0 + (uhi.0 - ulo.0) * t, ulo.1 + (uhi.1 - ulo.1) * t);
+        let n = 1.0 / libm::sqrt(x * x + y * y);
+        rim_point(rim, x * n, y * n, &near)
+    };
+    let (mut t0, mut f0, mut t1, mut f1) = (0.0, lo.phi, 1.0, hi.phi);
+    let mut out = best;
+    let mut side = 0i8;
+    for _ in 0..60 {
+        let t = if f1 - f0 > 0.0 {
+            ((t0 * f1 - t1 * f0) / (f1 - f0)).clamp(t0, t1)
+        } else {
+            0.5 * (t0 + t1)
+        };
+        let p = at(t);
+        if p.g2 < out.g2 {
+            out = p;
+        }
+        if p.phi == 0.0 || t1 - t0 < 1e-10 {
+            break;
+        }
+        if p.phi < 0.0 {
+            let step = t - t0;
+            (t0, f0) = (t, p.phi);
+            // Illinois: the end kept twice in a row has its slope halved.
+            if side == -1 {
+                f1 *= 0.5;
+            }
+            side = -1;
+            if step.abs() < 1e-9 {
+                break;
+            }
+        } else {
+            let step = t1 - t;
+            (t1, f1) = (t, p.phi);
+            if side == 1 {
+                f0 *= 0.5;
+            }
+            side = 1;
+            if step.abs() < 1e-9 {
+                break;
+            }
+        }
+    }
+    out
+}
+
+/// The gap a candidate pair may leave between its distance and the dual lower bound: well
+/// below the 1e-9 m the references demand.
+const RIM_GAP: Real = 1e-11;
+
+/// Accepts the rim solver's candidate `c` (`a` on the first shape, `b` on the second) as the
+/// exact answer when it certifies itself: touching (`|a − b|` within the contact tolerance:
+/// a point of one shape in the other, up to it), or the direction `u = (b − a)/|b − a|`
+/// separates the shapes by nearly as much (`min_B u·x − max_A u·x`, from the support values
+/// `support_a(u)` and `support_b(−u)`, within [`RIM_GAP`] of `|b − a|`: weak duality, the
+/// same certificate GJK stops on).
+#[inline(always)]
+pub(crate) fn rim_certified(
+    c: &RimPoint,
+    a_is_first: bool,
+    support_a: impl Fn(&Vec3) -> Real,
+    support_b: impl Fn(&Vec3) -> Real,
+) -> Option<Hit> {
+    let (pa, pb) = if a_is_first { (c.a, c.b) } else { (c.b, c.a) };
+    let d = libm::sqrt(c.g2);
+    if !(d > CONTACT_TOL) {
+        return (d <= CONTACT_TOL).then_some((0.0, pa, pb));
+    }
+    let u = (pb - pa) * (1.0 / d);
+    let lower = -support_b(&-u) - support_a(&u);
+    (d - lower <= RIM_GAP).then_some((d, pa, pb))
+}
+
+/// The support value `max u·x` of the cylinder (centre `c`, unit axis `z`, `h`, `r`).
+#[inline(always)]
+pub(crate) fn cylinder_support(c: &Vec3, z: &Vec3, h: Real, r: Real, u: &Vec3) -> Real {
+    let uz = u.dot(z);
+    u.dot(c) + h * uz.abs() + r * libm::sqrt((u.norm_squared() - uz * uz).max(0.0))
+}
+
+/// Rim contacts of two cylinders (after the side and cap certificates failed), in a's frame:
+/// the rim of a facing b against b, then the rim of b facing a against a, each certified.
+#[inline(never)]
+pub(crate) fn cylinder_cylinder_rims(
+    ha: Real,
+    ra: Real,
+    hb: Real,
+    rb: Real,
+    rel: &Rigid,
+    towards: &Vec3,
+) -> Option<Hit> {
+    let cb = rel.tr;
+    let (xb, yb, zb) = (
+        rel.rot.column(0).into_owned(),
+        rel.rot.column(1).into_owned(),
+        rel.rot.column(2).into_owned(),
+    );
+    let near_a = |p: &Vec3| point_cylinder(p, ha, ra);
+    let sup_a = |u: &Vec3| cylinder_support(&Vec3::zeros(), &Z, ha, ra, u);
+    let sup_b = |u: &Vec3| cylinder_support(&cb, &zb, hb, rb, u);
+    // a's rim in b's frame (b's nearest point is then the closed form as it is), the answer
+    // mapped back once.
+    let m = &rel.rot;
+    let rim_a = Rim {
+        o: rel.inv_rotate(&(Z * (sgn(towards.z) * ha) - cb)),
+        e1: Vec3::new(m[(0, 0)], m[(0, 1)], m[(0, 2)]),
+        e2: Vec3::new(m[(1, 0)], m[(1, 1)], m[(1, 2)]),
+        r: ra,
+    };
+    let mut ca = rim_nearest(&rim_a, |p| point_cylinder(p, hb, rb));
+    (ca.a, ca.b) = (rel.apply(&ca.a), rel.apply(&ca.b));
+    if let Some(hit) = rim_certified(&ca, true, sup_a, sup_b) {
+        return Some(hit);
+    }
+    let rim_b = Rim {
+        o: cb + zb * (-sgn(towards.dot(&zb)) * hb),
+        e1: xb,
+        e2: yb,
+        r: rb,
+    };
+    let cbp = rim_nearest(&rim_b, near_a);
+    rim_certified(&cbp, false, sup_a, sup_b)
+}
+
+/// The rim contact of a cylinder (`h`, `r`; `rel` maps its frame into the box's) and the box
+/// of half extents `half` (after the side, cap and face certificates failed): the rim facing
+/// the box against the box, certified. Points in the box's frame (cylinder's first).
+#[inline(never)]
+pub(crate) fn cylinder_box_rim(
+    h: Real,
+    r: Real,
+    rel: &Rigid,
+    half: &Vec3,
+    towards: &Vec3,
+) -> Option<Hit> {
+    let c = rel.tr;
+    let (x, y, z) = (
+        rel.rot.column(0).into_owned(),
+        rel.rot.column(1).into_owned(),
+        rel.rot.column(2).into_owned(),
+    );
+    let rim = Rim {
+        o: c + z * (sgn(towards.dot(&z)) * h),
+        e1: x,
+        e2: y,
+        r,
+    };
+    let cand = rim_nearest(&rim, |p| clamp_to_box(p, half));
+    let sup_box = |u: &Vec3| u.x.abs() * half.x + u.y.abs() * half.y + u.z.abs() * half.z;
+    rim_certified(&cand, true, |u| cylinder_support(&c, &z, h, r, u), sup_box)
 }
 
 #[cfg(test)]

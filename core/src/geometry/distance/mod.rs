@@ -582,9 +582,18 @@ fn ordered(
             let hit = cylinder::cylinder_box(y.half_length(), y.radius(), &rel, &x.half_extents());
             let dir = match hit {
                 Ok((d, c, k)) => return Ok(closed(d, world(pa, &k), world(pa, &c), threshold)),
-                // GJK runs in the box's frame, from the box towards the cylinder.
-                Err(dir) => -dir,
+                Err(dir) => dir,
             };
+            // A cold query tries the rim (a warm one has GJK's hint, cheaper still).
+            let (h, r) = (y.half_length(), y.radius());
+            if warm.is_none()
+                && let Some((d, c, k)) =
+                    cylinder::cylinder_box_rim(h, r, &rel, &x.half_extents(), &dir)
+            {
+                return Ok(closed(d, world(pa, &k), world(pa, &c), threshold));
+            }
+            // GJK runs in the box's frame, from the box towards the cylinder.
+            let dir = -dir;
             let mut local = Warm::COLD;
             let warm = Some(start_towards(warm, &mut local, &dir));
             gjk_pair(
@@ -615,6 +624,13 @@ fn ordered(
                 Ok((d, p, q)) => return Ok(closed(d, world(pa, &p), world(pa, &q), threshold)),
                 Err(dir) => dir,
             };
+            // A cold query tries the rims (a warm one has GJK's hint, cheaper still).
+            if warm.is_none()
+                && let Some((d, p, q)) =
+                    cylinder::cylinder_cylinder_rims(ha, ra, hb, rb, &rel, &dir)
+            {
+                return Ok(closed(d, world(pa, &p), world(pa, &q), threshold));
+            }
             let mut local = Warm::COLD;
             let warm = Some(start_towards(warm, &mut local, &dir));
             gjk_pair(

@@ -1029,3 +1029,159 @@ fn warm_start_agrees_with_cold() {
     }
     assert!(hinted > 5_000, "{hinted}");
 }
+
+/// The rim solver against two independent references, on random configurations whose side,
+/// cap and face certificates fail (rim contacts): a dense scan of every rim (2048 samples,
+/// each local minimum refined by golden section to 1e-13 rad) against the other shape's
+/// closed-form nearest point, and GJK (the warm path, which skips the rim solver). Every
+/// certified answer is within 1e-9 m of both.
+#[test]
+fn rim_solver_matches_dense_and_gjk_references() {
+    use super::cylinder::cylinder_cylinder_rims;
+    use super::cylinder::{Rim, cylinder_box, cylinder_box_rim, cylinder_cylinder};
+    use super::gjk::Rigid;
+    use super::point_cylinder::point_cylinder;
+    use super::segment_box::clamp_to_box;
+    // min over θ of |rim(θ) − near(rim(θ))|, dense then golden section at each local minimum.
+    fn rim_ref(rim: &Rim, near: &dyn Fn(&Vec3) -> Vec3) -> Real {
+        let g = |t: Real| {
+            let a = rim.o + (rim.e1 * libm::cos(t) + rim.e2 * libm::sin(t)) * rim.r;
+            (a - near(&a)).norm()
+        };
+        const N: usize = 2048;
+        let step = core::f64::consts::TAU / N as Real;
+        let mut v = [0.0; N];
+        for (i, x) in v.iter_mut().enumerate() {
+            *x = g(i as Real * step);
+        }
+        let mut best = Real::INFINITY;
+        for i in 0..N {
+            let (l, r) = (v[(i + N - 1) % N], v[(i + 1) % N]);
+            if v[i] <= l && v[i] <= r {
+                let (mut a, mut b) = ((i as Real - 1.0) * step, (i as Real + 1.0) * step);
+                let k = 0.5 * (libm::sqrt(5.0) - 1.0);
+                let (mut x1, mut x2) = (b - k * (b - a), a + k * (b - a));
+                let (mut f1, mut f2) = (g(x1), g(x2));
+                while b - a > 1e-13 {
+                    if f1 < f2 {
+                        (b, x2, f2) = (x2, x1, f1);
+                        x1 = b - k * (b - a);
+                        f1 = g(x1);
+                    } else {
+                        (a, x1, f1) = (x1, x2, f2);
+                        x2 = a + k * (b - a);
+                        f2 = g(x2);
+                    }
+                }
+                best = best.min(f1.min(f2)).min(v[i]);
+            }
+        }
+        best
+    }
+    fn rims(c: Vec3, rot: &crate::math::Mat3, h: Real, r: Real) -> [Rim; 2] {
+        let (x, y, z) = (
+            rot.column(0).into_owned(),
+            rot.column(1).into_owned(),
+            rot.column(2).into_owned(),
+        );
+        [1.0, -1.0].map(|s| Rim {
+            o: c + z * (s * h),
+            e1: x,
+            e2: y,
+            r,
+        })
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(0x7269_6d73);
+    let size = |rng: &mut ChaCha8Rng| 0.02 + 0.5 * rng.random::<Real>();
+    let (mut certified, mut rim_cases, mut worst) = ([0usize; 2], [0usize; 2], 0.0f64);
+    for i in 0..4000 {
+        let pair = i % 2;
+        let (ha, ra, hb, rb) = (
+            size(&mut rng),
+            size(&mut rng),
+            size(&mut rng),
+            size(&mut rng),
+        );
+        let pa = random_pose(&mut rng, 0.3);
+        let pb = random_pose(&mut rng, 0.3);
+        let rel = Rigid::relative(&pa, &pb);
+        let half = Vec3::new(ha, ra, hb);
+        let id = Rigid::relative(&Iso3::identity(), &Iso3::identity());
+        // Answers in a's frame (cylinder pair) or the box's frame (box pair).
+        let (hit, reference) = if pair == 0 {
+            let Err(dir) = cylinder_cylinder(ha, ra, hb, rb, &rel) else {
+                continue;
+            };
+            rim_cases[0] += 1;
+            let hit = cylinder_cylinder_rims(ha, ra, hb, rb, &rel, &dir);
+            let near_b =
+                |p: &Vec3| rel.apply(&point_cylinder(&rel.inv_rotate(&(p - rel.tr)), hb, rb));
+            let near_a = |p: &Vec3| point_cylinder(p, ha, ra);
+            let r = rims(Vec3::zeros(), &id.rot, ha, ra)
+                .iter()
+                .map(|m| rim_ref(m, &near_b))
+                .chain(
+                    rims(rel.tr, &rel.rot, hb, rb)
+                        .iter()
+                        .map(|m| rim_ref(m, &near_a)),
+                )
+                .fold(Real::INFINITY, Real::min);
+            (hit, r)
+        } else {
+            // The box (a's pose) with half extents `half`, the cylinder (hb, rb) at b's pose.
+            let Err(dir) = cylinder_box(hb, rb, &rel, &half) else {
+                continue;
+            };
+            rim_cases[1] += 1;
+            let hit = cylinder_box_rim(hb, rb, &rel, &half, &dir);
+            let near = |p: &Vec3| clamp_to_box(p, &half);
+            let r = rims(rel.tr, &rel.rot, hb, rb)
+                .iter()
+                .map(|m| rim_ref(m, &near))
+                .fold(Real::INFINITY, Real::min);
+            (hit, r)
+        };
+        let Some((d, p, q)) = hit else { continue };
+        certified[pair] += 1;
+        let (sa, sb) = if pair == 0 {
+            (cylinder(ha, ra), cylinder(hb, rb))
+        } else {
+            (cuboid(half.x, half.y, half.z), cylinder(hb, rb))
+        };
+        let mut warm = WarmStart::COLD;
+        let gjk = distance_bounded_warm(&sa, &pa, &sb, &pb, Real::INFINITY, &mut warm)
+            .unwrap()
+            .lower_bound();
+        if d == 0.0 {
+            // Touching: a point of one shape within the contact tolerance of the other.
+            assert!(
+                gjk <= 1e-9 && reference <= 1e-9,
+                "case {i}: {gjk} {reference}"
+            );
+            continue;
+        }
+        assert!(((q - p).norm() - d).abs() <= 1e-12, "case {i}: points");
+        let err = (d - reference).abs().max((d - gjk).abs());
+        worst = worst.max(err);
+        assert!(
+            err <= 1e-9,
+            "case {i}: rim {d}, dense {reference}, GJK {gjk}"
+        );
+        // The public call (cold) gives the same answer.
+        let cold = distance(&sa, &pa, &sb, &pb).unwrap().distance();
+        assert!((cold - d).abs() <= 1e-12, "case {i}: {cold} vs {d}");
+    }
+    // Most rim cases are certified (the rest go to GJK), so the test is not vacuous.
+    for k in 0..2 {
+        assert!(
+            certified[k] * 2 > rim_cases[k] && rim_cases[k] > 200,
+            "pair {k}: {} of {} certified",
+            certified[k],
+            rim_cases[k]
+        );
+    }
+    assert!(
+        worst <= 1e-9,
+        "{certified:?} of {rim_cases:?} certified, worst {worst:e} m"
+    );
+}
