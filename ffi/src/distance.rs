@@ -320,8 +320,9 @@ pub unsafe extern "C" fn mgp_shape_distance_many(
 
 /// A pose checked and converted once by `mgp_pose_prepare`, in the core's own layout, for
 /// `mgp_shape_distance_prepared`: a query then reads it as it is, with no conversion and no
-/// check but its tag. Opaque: fill it only with `mgp_pose_prepare` (a zeroed or changed one
-/// is refused), copy it freely, do not keep it across library versions.
+/// check but its tag. Opaque: fill it only with `mgp_pose_prepare` (a zeroed one, or one with
+/// a word changed, is refused: the tag is a check against misuse, not a seal), copy it freely,
+/// do not keep it across library versions.
 ///
 /// Why: converting an `mgp_pose` at every call costs more than the conversion's arithmetic
 /// (the core's loads of a just-built pose wait for the stores that built it, about 10 ns a
