@@ -399,7 +399,8 @@ pub(crate) fn cylinder_support(c: &Vec3, z: &Vec3, h: Real, r: Real, u: &Vec3) -
 }
 
 /// Rim contacts of two cylinders (after the side and cap certificates failed), in a's frame:
-/// the rim of a facing b against b, then the rim of b facing a against a, each certified.
+/// the rim of a facing b against b, the rim of b facing a against a, then the two other rims,
+/// each certified.
 #[inline(never)]
 pub(crate) fn cylinder_cylinder_rims(
     ha: Real,
@@ -421,30 +422,41 @@ pub(crate) fn cylinder_cylinder_rims(
     // a's rim in b's frame (b's nearest point is then the closed form as it is), the answer
     // mapped back once.
     let m = &rel.rot;
-    let rim_a = Rim {
-        o: rel.inv_rotate(&(Z * (sgn(towards.z) * ha) - cb)),
-        e1: Vec3::new(m[(0, 0)], m[(0, 1)], m[(0, 2)]),
-        e2: Vec3::new(m[(1, 0)], m[(1, 1)], m[(1, 2)]),
-        r: ra,
+    let (xa, ya) = (
+        Vec3::new(m[(0, 0)], m[(0, 1)], m[(0, 2)]),
+        Vec3::new(m[(1, 0)], m[(1, 1)], m[(1, 2)]),
+    );
+    let rim_a = |s: Real| {
+        let rim = Rim {
+            o: rel.inv_rotate(&(Z * (s * ha) - cb)),
+            e1: xa,
+            e2: ya,
+            r: ra,
+        };
+        let mut c = rim_nearest(&rim, |p| point_cylinder(p, hb, rb));
+        (c.a, c.b) = (rel.apply(&c.a), rel.apply(&c.b));
+        rim_certified(&c, true, sup_a, sup_b)
     };
-    let mut ca = rim_nearest(&rim_a, |p| point_cylinder(p, hb, rb));
-    (ca.a, ca.b) = (rel.apply(&ca.a), rel.apply(&ca.b));
-    if let Some(hit) = rim_certified(&ca, true, sup_a, sup_b) {
-        return Some(hit);
-    }
-    let rim_b = Rim {
-        o: cb + zb * (-sgn(towards.dot(&zb)) * hb),
-        e1: xb,
-        e2: yb,
-        r: rb,
+    let rim_b = |s: Real| {
+        let rim = Rim {
+            o: cb + zb * (s * hb),
+            e1: xb,
+            e2: yb,
+            r: rb,
+        };
+        rim_certified(&rim_nearest(&rim, near_a), false, sup_a, sup_b)
     };
-    let cbp = rim_nearest(&rim_b, near_a);
-    rim_certified(&cbp, false, sup_a, sup_b)
+    // The rims facing the other cylinder first, then the others (one can be the nearer).
+    let (sa, sb) = (sgn(towards.z), -sgn(towards.dot(&zb)));
+    rim_a(sa)
+        .or_else(|| rim_b(sb))
+        .or_else(|| rim_a(-sa))
+        .or_else(|| rim_b(-sb))
 }
 
 /// The rim contact of a cylinder (`h`, `r`; `rel` maps its frame into the box's) and the box
 /// of half extents `half` (after the side, cap and face certificates failed): the rim facing
-/// the box against the box, certified. Points in the box's frame (cylinder's first).
+/// the box against the box, then the other rim, certified. Points in the box's frame (cylinder's first).
 #[inline(never)]
 pub(crate) fn cylinder_box_rim(
     h: Real,
@@ -459,15 +471,19 @@ pub(crate) fn cylinder_box_rim(
         rel.rot.column(1).into_owned(),
         rel.rot.column(2).into_owned(),
     );
-    let rim = Rim {
-        o: c + z * (sgn(towards.dot(&z)) * h),
-        e1: x,
-        e2: y,
-        r,
-    };
-    let cand = rim_nearest(&rim, |p| clamp_to_box(p, half));
     let sup_box = |u: &Vec3| u.x.abs() * half.x + u.y.abs() * half.y + u.z.abs() * half.z;
-    rim_certified(&cand, true, |u| cylinder_support(&c, &z, h, r, u), sup_box)
+    let s = sgn(towards.dot(&z));
+    // The rim facing the box first, then the other (it can be the nearer one).
+    [s, -s].into_iter().find_map(|s| {
+        let rim = Rim {
+            o: c + z * (s * h),
+            e1: x,
+            e2: y,
+            r,
+        };
+        let cand = rim_nearest(&rim, |p| clamp_to_box(p, half));
+        rim_certified(&cand, true, |u| cylinder_support(&c, &z, h, r, u), sup_box)
+    })
 }
 
 #[cfg(test)]

@@ -1171,10 +1171,11 @@ fn rim_solver_matches_dense_and_gjk_references() {
         let cold = distance(&sa, &pa, &sb, &pb).unwrap().distance();
         assert!((cold - d).abs() <= 1e-12, "case {i}: {cold} vs {d}");
     }
-    // Most rim cases are certified (the rest go to GJK), so the test is not vacuous.
+    // Over 90 % of the rim cases are certified (the rest go to GJK; 1240/1252 and 1061/1146
+    // when written), so the test is not vacuous.
     for k in 0..2 {
         assert!(
-            certified[k] * 2 > rim_cases[k] && rim_cases[k] > 200,
+            certified[k] * 10 > rim_cases[k] * 9 && rim_cases[k] > 200,
             "pair {k}: {} of {} certified",
             certified[k],
             rim_cases[k]
