@@ -27,7 +27,8 @@
 //! self-collision pairs ([`robot::builtin`] for the built-in models); `urdf` (with `std`)
 //! imports all of it from URDF and SRDF files.
 //! [`scene`] puts robot and obstacles together, [`collision`] is the free test of a grid node,
-//! [`search`] the point-to-point planner (weighted A*, arena memory, bidirectional, switching).
+//! [`search`] the point-to-point planner (weighted A*, arena memory, bidirectional, switching);
+//! [`trajectory`] times its path for a controller (velocity, acceleration and jerk limits).
 //!
 //! ## Not supported (yet)
 //! Penetration depth, non-convex shapes other than as unions of convex parts, continuous
@@ -57,5 +58,6 @@ pub mod scene_file;
 pub mod search;
 pub mod sequence;
 pub mod storage;
+pub mod trajectory;
 #[cfg(feature = "std")]
 pub mod urdf;
