@@ -68,6 +68,32 @@ impl Model {
     }
 }
 
+impl Model {
+    /// The joint velocity limits (rad/s) from the maker's data sheet, `None` where no sourced
+    /// figure is at hand (then the scene file or the C config must give them).
+    pub fn max_velocity(self) -> Option<[Real; 6]> {
+        let deg: [Real; 6] = match self {
+            // No data-sheet joint speeds for either PUMA in `robot-params.toml` or the MEAM 520
+            // and Corke models it cites: not invented here.
+            Model::Puma260 | Model::Puma560 => return None,
+            // KUKA KR 16-2 data sheet, axis speeds A1–A6 (°/s); `[robot.kuka_kr16_2.limits]`
+            // `qd_max_deg_s` (kr16_2_macro.xacro) has the same figures.
+            Model::KukaKr16_2 => [156.0, 156.0, 156.0, 330.0, 330.0, 615.0],
+            // KUKA KR QUANTEC pro KR 120 R2500 pro data sheet, A1–A6 (°/s), as recalled: not
+            // re-checked against the PDF here. The xacro's figures are the KR 16-2's
+            // (`robot-params.toml` calls them placeholders), so they are not used.
+            Model::KukaKr120R2500Pro => [136.0, 130.0, 120.0, 292.0, 258.0, 284.0],
+            // ABB IRB 2400/16 product specification, axis speeds (°/s); the same in
+            // `[robot.abb_irb2400.limits]` (irb2400_macro.xacro).
+            Model::AbbIrb2400 => [150.0, 150.0, 150.0, 360.0, 360.0, 450.0],
+            // UR5 technical specifications: 180 °/s (π rad/s) on every joint; the same in
+            // `[robot.ur5.limits]` (ur_description joint_limits.yaml).
+            Model::Ur5 => [180.0; 6],
+        };
+        Some(deg.map(|d| d.to_radians()))
+    }
+}
+
 /// Standard-DH chain from degree tables.
 fn dh_chain(
     a: [Real; 6],

@@ -565,6 +565,13 @@ fn everything() -> SceneDescription {
             max_configurations: None,
         },
     ];
+    d.trajectory = Some(mgp_core::scene_file::TrajectorySpec {
+        period_s: 0.002,
+        max_vel: Some(vec![1.0, 1.5, 2.0, 2.5, 3.0, 3.5]),
+        max_acc: None,
+        max_jerk: Some(vec![50.0; 6]),
+        jerk_limit: false,
+    });
     d
 }
 
@@ -955,4 +962,45 @@ fn a_loaded_multi_goal_task_has_every_pose_s_configurations() {
     assert_eq!(o.status, Status::Found);
     assert_eq!(o.smoothed[0], m.start);
     assert!(m.poses[0].configs.contains(o.smoothed.last().unwrap()));
+}
+
+// Trajectory timing (`[trajectory]`).
+
+#[test]
+fn trajectory_table_reads_in_the_file_unit_and_resolves_limits() {
+    let head = "name = \"t\"\nunits = \"deg\"\n[robot]\nbuiltin = \"ur5\"\n";
+    let with = |table: &str| format!("{head}{table}");
+    // No max_vel: the UR5 data sheet's 180 deg/s; defaults for acceleration and jerk.
+    let l = load_str(&with("[trajectory]\nperiod_s = 0.004\n"), "t.toml").unwrap();
+    let spec = l.description.trajectory.clone().unwrap();
+    assert_eq!(spec.period_s, 0.004);
+    let lim = l.trajectory_limits(&spec).unwrap();
+    assert!((lim.vel[0] - PI).abs() < 1e-12);
+    assert!((lim.acc[0] - 2.0 * PI).abs() < 1e-12);
+    assert!((lim.jerk[0] - 20.0 * PI).abs() < 1e-12);
+    // Degrees per second in a degree file; jerk off.
+    let text = with(
+        "[trajectory]\nmax_vel = [90, 90, 90, 90, 90, 90]\nmax_acc = [180, 180, 180, 180, 180, 180]\njerk_limit = false\n",
+    );
+    let l = load_str(&text, "t.toml").unwrap();
+    let lim = l
+        .trajectory_limits(l.description.trajectory.as_ref().unwrap())
+        .unwrap();
+    assert!((lim.vel[5] - PI / 2.0).abs() < 1e-12 && (lim.acc[5] - PI).abs() < 1e-12);
+    assert!(!lim.jerk_limited());
+    // Mistakes are errors naming the key.
+    for bad in [
+        "[trajectory]\nperiod_s = 0\n",
+        "[trajectory]\nmax_vel = [1, 1]\n",
+        "[trajectory]\nmax_acc = [1, 1, 1, -1, 1, 1]\n",
+        "[trajectory]\nspeed = 3\n",
+    ] {
+        let r = load_str(&with(bad), "t.toml")
+            .map_err(|e| e.to_string())
+            .and_then(|l| {
+                l.trajectory_limits(l.description.trajectory.as_ref().unwrap())
+                    .map_err(|e| e.to_string())
+            });
+        assert!(r.is_err(), "{bad}");
+    }
 }

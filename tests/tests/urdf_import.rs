@@ -864,3 +864,18 @@ fn self_collision_decisions_are_cached_and_checked() {
     assert_eq!(entries().len(), 2);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn urdf_limit_velocity_is_read() {
+    // kr16_2.urdf: 2.72271363311 rad/s (156 deg/s) on A1-A3, 5.75958653158 (330) on A4-A5,
+    // 10.7337748998 (615) on A6.
+    let v = import(&CASES[0]).velocities();
+    assert_eq!(v.len(), 6);
+    let deg = [156.0_f64, 156.0, 156.0, 330.0, 330.0, 615.0];
+    for (got, d) in v.iter().zip(deg) {
+        assert!(
+            (got.unwrap() - d.to_radians()).abs() < 1e-9,
+            "{got:?} vs {d}"
+        );
+    }
+}

@@ -62,6 +62,10 @@ pub struct Loaded {
     /// A name per robot body for messages (base, links, tool): the model's link names, or the
     /// URDF links of each body.
     pub body_names: Vec<String>,
+    /// The robot's own joint velocity limits (rad/s, m/s): the built-in model's data sheet
+    /// ([`crate::models::Model::max_velocity`]) or every URDF joint's `<limit velocity>`;
+    /// `None` when not known for every joint.
+    pub robot_velocity: Option<Vec<Real>>,
 }
 
 /// What a configuration is nearest to ([`Loaded::diagnose`]): for a start or goal that
@@ -413,7 +417,7 @@ fn part_of(p: &PlacedShape, frame: &Iso3) -> Option<Part<'static>> {
 fn plain_robot_named(
     d: &SceneDescription,
     base_dir: &Path,
-) -> Result<(Robot<'static>, Option<Vec<String>>), Invalid> {
+) -> Result<(Robot<'static>, Option<UrdfExtras>), Invalid> {
     let robot_err = |m: String| Invalid::of(ErrorKind::Robot, "robot", m);
     Ok(match &d.robot {
         RobotSpec::Builtin(m) => (
@@ -437,13 +441,17 @@ fn plain_robot_named(
             let imported = import_urdf(rel(&u.urdf), &opts)
                 .map_err(|e| Invalid::of(ErrorKind::Robot, "robot.urdf", e.to_string()))?;
             let names = urdf_body_names(&imported);
+            let vel: Option<Vec<Real>> = imported.velocities().into_iter().collect();
             (
                 imported.robot().map_err(|e| robot_err(e.to_string()))?,
-                Some(names),
+                Some((names, vel)),
             )
         }
     })
 }
+
+/// A URDF robot's body names and joint velocity limits (when every joint has one).
+type UrdfExtras = (Vec<String>, Option<Vec<Real>>);
 
 /// The robot of `d`: model or URDF, base pose, TCP, tool geometry and the tool's pairs.
 #[cfg(test)]
@@ -630,10 +638,11 @@ impl Loaded {
     /// solution within the limits.
     pub fn new(description: SceneDescription, base_dir: &Path) -> Result<Loaded, Invalid> {
         description.validate()?;
-        let (plain, names) = plain_robot_named(&description, base_dir)?;
+        let (plain, extras) = plain_robot_named(&description, base_dir)?;
         let mut loaded = Loaded::with_robot(description, plain)?;
-        if let Some(names) = names {
+        if let Some((names, vel)) = extras {
             loaded.name_bodies(&names);
+            loaded.robot_velocity = vel;
         }
         Ok(loaded)
     }
@@ -729,6 +738,10 @@ impl Loaded {
                 (RobotSpec::Urdf(_), b) => format!("link {b}"),
             })
             .collect();
+        let description_robot_velocity = match &description.robot {
+            RobotSpec::Builtin(m) => m.max_velocity(),
+            RobotSpec::Urdf(_) => None,
+        };
         let mut loaded = Loaded {
             description,
             robot,
@@ -738,6 +751,7 @@ impl Loaded {
             tasks,
             multi_goal,
             body_names,
+            robot_velocity: description_robot_velocity.map(|v| v.to_vec()),
         };
         loaded.drop_colliding_pose_goals()?;
         loaded.drop_colliding_multi_goal_configs()?;

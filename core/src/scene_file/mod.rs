@@ -42,6 +42,7 @@
 mod build;
 mod multi;
 mod text;
+mod trajectory;
 
 pub use build::{
     Diagnosis, GroupOf, Loaded, LoadedMultiGoal, LoadedPose, LoadedTask, MtpLayout, PoseIssue,
@@ -49,6 +50,7 @@ pub use build::{
 };
 pub use multi::{DEFAULT_STRATEGY, MultiGoalOutcome, MultiGoalSettings, SequenceStop, strategy_of};
 pub use text::{locate_error, parse, parse_file, to_toml};
+pub use trajectory::TrajectorySpec;
 
 use crate::kinematics::Joints;
 use crate::math::{Iso3, Point3, Real, Vec3, is_finite_iso};
@@ -84,6 +86,8 @@ pub struct SceneDescription {
     pub tasks: Vec<TaskSpec>,
     /// The multi-goal tasks (the paper's section 4), `[[multi_goal]]` in the file.
     pub multi_goal: Vec<MultiGoalSpec>,
+    /// Timing of the planned paths for a controller (`[trajectory]`), when given.
+    pub trajectory: Option<TrajectorySpec>,
 }
 
 /// The unit of angles in a scene file (joint values, steps, `rpy`).
@@ -704,6 +708,7 @@ impl SceneDescription {
             planner: PlannerSpec::default(),
             tasks: Vec::new(),
             multi_goal: Vec::new(),
+            trajectory: None,
         }
     }
 
@@ -723,6 +728,9 @@ impl SceneDescription {
     /// dependent checks (DOF, joint limits, collisions) are made by [`SceneDescription::build`].
     pub fn validate(&self) -> Result<(), Invalid> {
         check_pose("base", "base", &self.base)?;
+        if let Some(t) = &self.trajectory {
+            t.validate()?;
+        }
         check_pose("tool.tcp", "tool", &self.tool.tcp)?;
         for (i, p) in self.tool.parts.iter().enumerate() {
             let at = format!("tool.parts[{i}]");

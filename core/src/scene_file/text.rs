@@ -8,8 +8,8 @@
 use super::{
     AngleUnit, DEFAULT_CLASS, DiscretizationSpec, ErrorKind, FinalSpec, GoalSpec, Invalid,
     MultiGoalMode, MultiGoalSpec, NamedPose, ObstacleSpec, PlacedShape, PlannerSpec, RobotSpec,
-    SceneDescription, SceneFileError, ShapeSpec, StrategyName, TaskSpec, ToolSpec, UrdfSpec,
-    mode_from_name, mode_name, model_from_name,
+    SceneDescription, SceneFileError, ShapeSpec, StrategyName, TaskSpec, ToolSpec, TrajectorySpec,
+    UrdfSpec, mode_from_name, mode_name, model_from_name,
 };
 use crate::kinematics::Joints;
 use crate::math::{Iso3, Point3, Real, Rot3, Vec3};
@@ -46,6 +46,23 @@ struct RawScene {
     tasks: Vec<RawTask>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     multi_goal: Vec<RawMultiGoal>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    trajectory: Option<RawTrajectory>,
+}
+
+#[derive(Debug, Deserialize, Serialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RawTrajectory {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    period_s: Option<Real>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    max_vel: Option<Vec<Real>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    max_acc: Option<Vec<Real>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    max_jerk: Option<Vec<Real>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    jerk_limit: Option<bool>,
 }
 
 #[derive(Debug, Deserialize, Serialize, Default)]
@@ -630,6 +647,21 @@ fn description(raw: RawScene, file: &Path) -> Result<SceneDescription, Invalid> 
     for (i, m) in raw.multi_goal.iter().enumerate() {
         multi_goal.push(multi_goal_of(m, i, unit)?);
     }
+    // Angles per second (and per s², s³) in the file's unit.
+    let trajectory = raw.trajectory.as_ref().map(|t| {
+        let conv = |v: &Option<Vec<Real>>| {
+            v.as_ref()
+                .map(|v| v.iter().map(|x| x * unit.factor()).collect::<Vec<Real>>())
+        };
+        let d = TrajectorySpec::default();
+        TrajectorySpec {
+            period_s: t.period_s.unwrap_or(d.period_s),
+            max_vel: conv(&t.max_vel),
+            max_acc: conv(&t.max_acc),
+            max_jerk: conv(&t.max_jerk),
+            jerk_limit: t.jerk_limit.unwrap_or(d.jerk_limit),
+        }
+    });
     let name = raw.name.clone().unwrap_or_else(|| {
         file.file_stem()
             .map(|s| s.to_string_lossy().into_owned())
@@ -646,6 +678,7 @@ fn description(raw: RawScene, file: &Path) -> Result<SceneDescription, Invalid> 
         planner,
         tasks,
         multi_goal,
+        trajectory,
     };
     d.validate()?;
     Ok(d)
@@ -1104,6 +1137,19 @@ pub fn to_toml(d: &SceneDescription) -> String {
         obstacles,
         tasks,
         multi_goal,
+        trajectory: d.trajectory.as_ref().map(|t| {
+            let conv = |v: &Option<Vec<Real>>| {
+                v.as_ref()
+                    .map(|v| v.iter().map(|x| x / unit.factor()).collect::<Vec<Real>>())
+            };
+            RawTrajectory {
+                period_s: Some(t.period_s),
+                max_vel: conv(&t.max_vel),
+                max_acc: conv(&t.max_acc),
+                max_jerk: conv(&t.max_jerk),
+                jerk_limit: Some(t.jerk_limit),
+            }
+        }),
     };
     // Serializing plain data with string keys cannot fail; an empty string would only show a bug.
     toml::to_string(&raw).unwrap_or_default()

@@ -183,6 +183,8 @@ pub struct ImportedJoint {
     pub axis: Vec3,
     /// `(lower, upper)` in rad or m.
     pub limits: (Real, Real),
+    /// `<limit velocity>` in rad/s or m/s, when given (a positive finite number).
+    pub velocity: Option<Real>,
     /// The URDF name of the child link (chain frame `i`).
     pub child: String,
 }
@@ -285,6 +287,11 @@ impl ImportedRobot {
     /// The joint ranges.
     pub fn limits(&self) -> Vec<(Real, Real)> {
         self.joints.iter().map(|j| j.limits).collect()
+    }
+
+    /// The `<limit velocity>` of every joint (rad/s or m/s), `None` where a joint has none.
+    pub fn velocities(&self) -> Vec<Option<Real>> {
+        self.joints.iter().map(|j| j.velocity).collect()
     }
 
     /// The pose of every chain frame `0..=n` in the root frame for `q` (forward kinematics of
@@ -479,6 +486,7 @@ struct RawJoint {
     origin: Iso3,
     axis: Vec3,
     limits: (Real, Real),
+    velocity: Option<Real>,
 }
 
 fn parse_joint(ctx: &Ctx<'_>, j: roxmltree::Node<'_, '_>) -> Result<RawJoint, UrdfError> {
@@ -514,6 +522,14 @@ fn parse_joint(ctx: &Ctx<'_>, j: roxmltree::Node<'_, '_>) -> Result<RawJoint, Ur
     let origin = origin(ctx, j)?;
     let mut axis = Vec3::x();
     let mut limits = (0.0, 0.0);
+    let mut velocity = None;
+    if let Some(l) = child(j, "limit").filter(|l| l.attribute("velocity").is_some()) {
+        let v = number(ctx, l, "velocity")?;
+        // URDF requires the attribute; 0 in files that do not mean it ("unknown") is left out.
+        if v.is_finite() && v > 0.0 {
+            velocity = Some(v);
+        }
+    }
     if let Some((_, continuous)) = kind {
         if let Some(a) = child(j, "axis") {
             let v = numbers::<3>(ctx, a, "xyz", attr(ctx, a, "xyz")?)?;
@@ -561,6 +577,7 @@ fn parse_joint(ctx: &Ctx<'_>, j: roxmltree::Node<'_, '_>) -> Result<RawJoint, Ur
         origin,
         axis,
         limits,
+        velocity,
     })
 }
 
@@ -1196,6 +1213,7 @@ pub fn import_urdf_str(
             origin: parent_pose * j.origin,
             axis: j.axis,
             limits: j.limits,
+            velocity: j.velocity,
             child: j.child.clone(),
         });
     }
