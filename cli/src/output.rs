@@ -3,6 +3,7 @@
 use mgp_core::kinematics::Joints;
 use mgp_core::scene_file::{Diagnosis, TaskOutcome};
 use mgp_core::search::Status;
+use mgp_core::trajectory::{Limits, Sample, Segment, Trajectory, TrajectoryError, segments_needed};
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 
@@ -167,6 +168,47 @@ pub fn csv(path: &[Joints]) -> String {
         s.push('\n');
     }
     s
+}
+
+/// The CSV text of a trajectory streamed at `period`: a header `t,q1..qn,v1..vn,a1..an`, one
+/// row per controller cycle, the last at rest at the goal.
+pub fn trajectory_csv(tr: &Trajectory<'_>, period: f64) -> Result<String, TrajectoryError> {
+    let n = tr.dof();
+    let mut s = String::from("t");
+    for p in ["q", "v", "a"] {
+        for j in 1..=n {
+            s.push_str(&format!(",{p}{j}"));
+        }
+    }
+    s.push('\n');
+    let mut st = tr.stream(period)?;
+    let mut x = Sample::default();
+    while st.next_sample(&mut x) {
+        s.push_str(&format!("{:?}", x.t));
+        for v in x.q.iter().chain(x.v.iter()).chain(x.a.iter()) {
+            s.push_str(&format!(",{v:?}"));
+        }
+        s.push('\n');
+    }
+    Ok(s)
+}
+
+/// Times the final path under `limits` (exact stops at the corners) and writes
+/// `<slug>.traj.csv` ([`trajectory_csv`]); returns the file and the duration (s).
+pub fn write_trajectory_file(
+    dir: &Path,
+    slug: &str,
+    outcome: &TaskOutcome,
+    limits: &Limits,
+    period: f64,
+) -> std::io::Result<(PathBuf, f64)> {
+    let mut mem = vec![Segment::EMPTY; segments_needed(outcome.smoothed.len())];
+    let tr = Trajectory::exact_stop(&outcome.smoothed, limits, &mut mem)
+        .map_err(std::io::Error::other)?;
+    let text = trajectory_csv(&tr, period).map_err(std::io::Error::other)?;
+    let path = dir.join(format!("{slug}.traj.csv"));
+    std::fs::write(&path, text)?;
+    Ok((path, tr.duration()))
 }
 
 /// A path as a JSON array of rows.

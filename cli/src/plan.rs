@@ -1,7 +1,7 @@
 //! `mgp plan`: plan every task of a scene.
 
 use crate::args::PlanArgs;
-use crate::output::{TaskResult, slug, write_path_files};
+use crate::output::{TaskResult, slug, write_path_files, write_trajectory_file};
 use crate::{EXIT_BAD_INPUT, EXIT_OK, EXIT_UNSOLVED};
 use mgp_core::scene_file::Loaded;
 use mgp_core::search::{PlanError, Terminal};
@@ -72,6 +72,17 @@ pub fn run(a: &PlanArgs) -> u8 {
             return EXIT_BAD_INPUT;
         }
     }
+    // `[trajectory]`: the limits are resolved once, before planning, so a mistake stops here.
+    let timing = match &d.trajectory {
+        Some(spec) => match loaded.trajectory_limits(spec) {
+            Ok(l) => Some((l, spec.period_s)),
+            Err(e) => {
+                eprintln!("mgp: {e}");
+                return EXIT_BAD_INPUT;
+            }
+        },
+        None => None,
+    };
     if !a.json {
         println!("{}", describe(&loaded));
     }
@@ -123,7 +134,21 @@ pub fn run(a: &PlanArgs) -> u8 {
         };
         match &outcome {
             Ok(o) if result.solved() => {
-                match write_path_files(&out_dir, &slug(i, &task.name), &result, o) {
+                let written = write_path_files(&out_dir, &slug(i, &task.name), &result, o)
+                    .and_then(|mut f| {
+                        if let Some((limits, period)) = &timing {
+                            let (p, _) = write_trajectory_file(
+                                &out_dir,
+                                &slug(i, &task.name),
+                                o,
+                                limits,
+                                *period,
+                            )?;
+                            f.push(p);
+                        }
+                        Ok(f)
+                    });
+                match written {
                     Ok(f) => result.files = f,
                     Err(e) => {
                         eprintln!("mgp: cannot write into {}: {e}", out_dir.display());

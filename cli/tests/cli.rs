@@ -868,3 +868,63 @@ fn colliding_goal_names_what_touches() {
     assert!(j["nearest"]["body"].as_str().unwrap().starts_with("link '"));
     let _ = std::fs::remove_dir_all(path.parent().unwrap());
 }
+
+/// SORT has a `[trajectory]` table: every solved task gets a `.traj.csv` at the controller
+/// period that starts and ends at rest on the path's ends and keeps the KR 16-2 data sheet's
+/// speeds and the table's accelerations.
+#[test]
+fn plan_writes_the_timed_trajectory() {
+    let out = scratch("traj");
+    let o = mgp(&[
+        "plan",
+        cell("sort").to_str().unwrap(),
+        "--task",
+        "conveyor to bin 1",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let path = csv_rows(out.join("01-conveyor-to-bin-1.csv").to_str().unwrap());
+    let traj = std::fs::read_to_string(out.join("01-conveyor-to-bin-1.traj.csv")).unwrap();
+    let mut lines = traj.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(head.len(), 19);
+    assert_eq!(
+        (head[0], head[1], head[7], head[18]),
+        ("t", "q1", "v1", "a6")
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    // KR 16-2 data sheet (deg/s) and the scene's max_acc (deg/s²).
+    let vmax = [156.0, 156.0, 156.0, 330.0, 330.0, 615.0].map(|d: f64| d.to_radians());
+    let amax = [300.0, 300.0, 300.0, 600.0, 600.0, 1000.0].map(|d: f64| d.to_radians());
+    let period = 0.004;
+    for (k, r) in rows.iter().enumerate() {
+        assert!((r[0] - k as f64 * period).abs() < 1e-12);
+        for j in 0..6 {
+            assert!(
+                r[7 + j].abs() <= vmax[j] * (1.0 + 1e-9),
+                "row {k} v{}",
+                j + 1
+            );
+            assert!(
+                r[13 + j].abs() <= amax[j] * (1.0 + 1e-9),
+                "row {k} a{}",
+                j + 1
+            );
+            if k > 0 {
+                let fd = (r[1 + j] - rows[k - 1][1 + j]) / period;
+                assert!(fd.abs() <= vmax[j] * (1.0 + 1e-9));
+            }
+        }
+    }
+    let (first, last) = (&rows[0], rows.last().unwrap());
+    for j in 0..6 {
+        assert!((first[1 + j] - path[0][j]).abs() < 1e-12);
+        assert!((last[1 + j] - path.last().unwrap()[j]).abs() < 1e-12);
+        assert_eq!((first[7 + j], last[7 + j], last[13 + j]), (0.0, 0.0, 0.0));
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
