@@ -114,7 +114,7 @@ fn durations_match_toppra_and_ruckig() {
         let ratio = ours / theirs;
         // TOPP-RA's grid makes it a little slower than the exact optimum, never faster.
         assert!(
-            ratio <= 1.0 + 1e-9 && ratio >= 0.99,
+            (0.99..=1.0 + 1e-9).contains(&ratio),
             "{ours} vs TOPP-RA {theirs}"
         );
     }

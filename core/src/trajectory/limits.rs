@@ -84,8 +84,9 @@ impl Limits {
                 || self.q_min[j] > self.q_max[j]
                 || !(self.vel[j].is_finite() && self.vel[j] > 0.0)
                 || !(self.acc[j].is_finite() && self.acc[j] > 0.0)
-                // NaN fails the comparison; +∞ is "no jerk limit".
-                || !(self.jerk[j] > 0.0);
+                // +∞ is "no jerk limit".
+                || self.jerk[j].is_nan()
+                || self.jerk[j] <= 0.0;
             if bad {
                 return Err(TrajectoryError::InvalidLimit { joint: j as u8 });
             }

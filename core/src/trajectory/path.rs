@@ -109,9 +109,9 @@ impl<'m> Trajectory<'m> {
             let (mut v, mut a, mut jk) = (Real::INFINITY, Real::INFINITY, Real::INFINITY);
             let mut seg = Segment::EMPTY;
             let mut moving = false;
-            for j in 0..n {
-                let d = w[1][j] - w[0][j];
-                seg.start[j] = w[0][j];
+            for (j, (&a0, &b0)) in w[0].iter().zip(w[1].iter()).enumerate() {
+                let d = b0 - a0;
+                seg.start[j] = a0;
                 seg.delta[j] = d;
                 let m = libm::fabs(d);
                 if m > 0.0 {
@@ -165,7 +165,7 @@ impl<'m> Trajectory<'m> {
             return Err(TrajectoryError::InvalidPeriod);
         }
         let n = libm::ceil(self.duration / period);
-        if !(n < 1e15) {
+        if n >= 1e15 {
             return Err(TrajectoryError::InvalidPeriod);
         }
         Ok(n as u64 + 1)
@@ -275,7 +275,6 @@ mod tests {
     fn worst_excess(tr: &Trajectory<'_>, l: &Limits, dt: Real) -> (Real, Real, Real) {
         let n = (tr.duration() / dt) as usize + 2;
         let mut prev = Sample::default();
-        let mut prev_a = [0.0; MAX_DOF];
         let (mut ev, mut ea, mut ej) = (0.0 as Real, 0.0 as Real, 0.0 as Real);
         for k in 0..=n {
             let mut s = Sample::default();
@@ -288,10 +287,10 @@ mod tests {
                     let fd_v = (s.q[j] - prev.q[j]) / dt;
                     ev = ev.max(fd_v.abs() / l.vel[j] - 1.0);
                     if l.jerk[j].is_finite() {
-                        let fd_j = (s.a[j] - prev_a[j]) / dt;
+                        let fd_j = (s.a[j] - prev.a[j]) / dt;
                         ej = ej.max(fd_j.abs() / l.jerk[j] - 1.0);
                         // Acceleration continuous: the step between samples is O(dt).
-                        assert!((s.a[j] - prev_a[j]).abs() <= l.jerk[j] * dt * (1.0 + 1e-9));
+                        assert!((s.a[j] - prev.a[j]).abs() <= l.jerk[j] * dt * (1.0 + 1e-9));
                     }
                 }
                 // Position and velocity continuous.
@@ -299,7 +298,6 @@ mod tests {
                     assert!((s.q[j] - prev.q[j]).abs() <= l.vel[j] * dt * (1.0 + 1e-9) + 1e-12);
                     assert!((s.v[j] - prev.v[j]).abs() <= l.acc[j] * dt * (1.0 + 1e-9) + 1e-12);
                 }
-                prev_a[j] = s.a[j];
             }
             prev = s;
         }

@@ -130,7 +130,7 @@ impl Profile {
 
     /// The state at time `tau`, clamped into `[0, duration]`.
     pub fn at(&self, tau: Real) -> State {
-        if !(tau > 0.0) {
+        if tau.is_nan() || tau <= 0.0 {
             return self.k[0];
         }
         if tau >= self.t[7] {
