@@ -81,19 +81,48 @@ impl<'m> Trajectory<'m> {
         limits: &Limits,
         memory: &'m mut [Segment],
     ) -> Result<Trajectory<'m>, TrajectoryError> {
+        if path.iter().any(|q| q.dof() != limits.dof) {
+            return Err(TrajectoryError::DofMismatch);
+        }
+        Self::from_points(path.len(), |i| path[i].as_slice(), limits, memory)
+    }
+
+    /// As [`Trajectory::exact_stop`] for a flat path: `limits.dof` values per configuration
+    /// (a length that is not a multiple is [`TrajectoryError::DofMismatch`]).
+    pub fn exact_stop_flat(
+        path: &[Real],
+        limits: &Limits,
+        memory: &'m mut [Segment],
+    ) -> Result<Trajectory<'m>, TrajectoryError> {
+        let n = limits.dof;
+        if n == 0 || !path.len().is_multiple_of(n) {
+            return Err(TrajectoryError::DofMismatch);
+        }
+        Self::from_points(
+            path.len() / n,
+            |i| &path[i * n..(i + 1) * n],
+            limits,
+            memory,
+        )
+    }
+
+    fn from_points<'p>(
+        points: usize,
+        point: impl Fn(usize) -> &'p [Real],
+        limits: &Limits,
+        memory: &'m mut [Segment],
+    ) -> Result<Trajectory<'m>, TrajectoryError> {
         limits.validate()?;
         let n = limits.dof;
-        if path.is_empty() {
+        if points == 0 {
             return Err(TrajectoryError::EmptyPath);
         }
-        let needed = segments_needed(path.len());
+        let needed = segments_needed(points);
         if memory.len() < needed {
             return Err(TrajectoryError::BufferTooSmall { needed });
         }
-        for (i, q) in path.iter().enumerate() {
-            if q.dof() != n {
-                return Err(TrajectoryError::DofMismatch);
-            }
+        for i in 0..points {
+            let q = point(i);
             for j in 0..n {
                 if !q[j].is_finite() {
                     return Err(TrajectoryError::NonFinite);
@@ -105,11 +134,12 @@ impl<'m> Trajectory<'m> {
         }
         let mut len = 0;
         let mut t = 0.0;
-        for w in path.windows(2) {
+        for i in 1..points {
+            let (qa, qb) = (point(i - 1), point(i));
             let (mut v, mut a, mut jk) = (Real::INFINITY, Real::INFINITY, Real::INFINITY);
             let mut seg = Segment::EMPTY;
             let mut moving = false;
-            for (j, (&a0, &b0)) in w[0].iter().zip(w[1].iter()).enumerate() {
+            for (j, (&a0, &b0)) in qa.iter().zip(qb.iter()).enumerate() {
                 let d = b0 - a0;
                 seg.start[j] = a0;
                 seg.delta[j] = d;
@@ -134,12 +164,14 @@ impl<'m> Trajectory<'m> {
             memory[len] = seg;
             len += 1;
         }
+        let mut end = Joints::zeros(n);
+        end.as_mut_slice().copy_from_slice(point(points - 1));
         Ok(Trajectory {
             segs: memory,
             len,
             dof: n,
             duration: t,
-            end: path[path.len() - 1],
+            end,
         })
     }
 
@@ -178,6 +210,28 @@ impl<'m> Trajectory<'m> {
         }
         let i = self.segment_at(t, 0);
         self.eval(i, t, out);
+        Ok(())
+    }
+
+    /// As [`Trajectory::sample`], searching for the segment from `*hint` (set to the segment of
+    /// `t`) when `t` is not before it: O(1) per call for increasing times, as a controller
+    /// asks.
+    pub fn sample_from(
+        &self,
+        t: Real,
+        hint: &mut usize,
+        out: &mut Sample,
+    ) -> Result<(), TrajectoryError> {
+        if t.is_nan() {
+            return Err(TrajectoryError::NonFinite);
+        }
+        let from = if *hint < self.len && t >= self.segs[*hint].t0 {
+            *hint
+        } else {
+            0
+        };
+        *hint = self.segment_at(t, from);
+        self.eval(*hint, t, out);
         Ok(())
     }
 
@@ -380,6 +434,33 @@ mod tests {
         assert_eq!(k, count);
         assert!((count - 1) as Real * period >= tr.duration());
         assert_eq!(a.q, path[2]);
+    }
+
+    #[test]
+    fn flat_paths_and_hinted_sampling_agree() {
+        let path = [
+            joints(&[0.0, 1.0]),
+            joints(&[1.0, -1.0]),
+            joints(&[-0.5, 0.0]),
+        ];
+        let flat = [0.0, 1.0, 1.0, -1.0, -0.5, 0.0];
+        let l = limits(2, 1.0, 2.0, 20.0);
+        let (mut m1, mut m2) = ([Segment::EMPTY; 2], [Segment::EMPTY; 2]);
+        let a = Trajectory::exact_stop(&path, &l, &mut m1).unwrap();
+        let b = Trajectory::exact_stop_flat(&flat, &l, &mut m2).unwrap();
+        assert_eq!(a.segments(), b.segments());
+        assert_eq!(
+            Trajectory::exact_stop_flat(&flat[..5], &l, &mut m2).err(),
+            Some(TrajectoryError::DofMismatch)
+        );
+        let (mut x, mut y) = (Sample::default(), Sample::default());
+        let mut hint = 0;
+        // Forward, then back to an earlier time: the hint never changes the answer.
+        for &t in &[0.0, 0.3, 1.7, 2.5, 2.6, 9.0, 0.1, 3.0] {
+            a.sample(t, &mut x).unwrap();
+            a.sample_from(t, &mut hint, &mut y).unwrap();
+            assert_eq!(x, y);
+        }
     }
 
     #[test]
