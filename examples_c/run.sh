@@ -22,7 +22,7 @@ mkdir -p "$out"
 syslibs=(-lgcc_s -lutil -lrt -lpthread -lm -ldl)
 cflags=(-std=c99 -Wall -Wextra -Wpedantic -Werror -g -Iinclude)
 cxxflags=(-std=c++17 -Wall -Wextra -Wpedantic -Werror -g -Iinclude)
-c_programs=(builtin_robot urdf_robot urdf_scene plan_builtin static_planner spot_welding test_status test_no_malloc
+c_programs=(builtin_robot urdf_robot urdf_scene plan_builtin static_planner spot_welding trajectory test_status test_no_malloc
   test_abi test_oom test_shared)
 cxx_programs=(plugin multi_goal test_abi_cpp)
 # Programs that replace malloc for the whole process: built and run without ASan and valgrind
@@ -32,7 +32,7 @@ plain_programs=(test_heapless_thread)
 args_of() {
   case "$1" in
     urdf_robot) echo "robots/kuka_kr16_2/kr16_2.urdf" ;;
-    test_status | spot_welding | urdf_scene | multi_goal | test_shared) echo "$repo" ;;
+    test_status | spot_welding | urdf_scene | multi_goal | test_shared | trajectory) echo "$repo" ;;
     *) echo "" ;;
   esac
 }

@@ -26,8 +26,8 @@
  *   while its planners plan on other threads is safe). Names, task arrays
  *   and problems handed out by mgp_scene_file_* point into the scene-file handle (valid until
  *   mgp_scene_file_free).
- * - Handles (mgp_robot, mgp_scene, mgp_shape_handle, mgp_planner, mgp_mtp, mgp_scene_file) are
- *   opaque tokens, not addresses: created by mgp_X_new* (mgp_scene_file_load*, mgp_X_init) and
+ * - Handles (mgp_robot, mgp_scene, mgp_shape_handle, mgp_planner, mgp_mtp, mgp_scene_file,
+ *   mgp_trajectory) are opaque tokens, not addresses: created by mgp_X_new* (mgp_scene_file_load*, mgp_X_init) and
  *   released by mgp_X_free; free(NULL) is a no-op. Every call validates its handles: NULL,
  *   freed or wrongly typed handles return MGP_STATUS_ERR_NULL_ARGUMENT /
  *   MGP_STATUS_ERR_INVALID_HANDLE instead of crashing. Guarantee: a handle value is never
@@ -266,6 +266,10 @@
 // An obstacle id that no obstacle has (ids start at 1).
 #define MGP_NO_ID 4294967295
 
+// Flag of `mgp_trajectory_config::flags`: no jerk limit (velocity and acceleration only; the
+// acceleration then jumps at the phase changes).
+#define MGP_TRAJECTORY_NO_JERK 1
+
 // The result of every fallible function. `MGP_STATUS_OK` is 0; values are explicit and never
 // renumbered (new codes get new values). The detail of a failure is available from
 // `mgp_last_error_message`.
@@ -377,6 +381,10 @@ typedef struct mgp_scene_file mgp_scene_file;
 // free it with `mgp_shape_free`. A shape is never changed after creation, so one shape may be
 // used by any number of threads at the same time.
 typedef struct mgp_shape_handle mgp_shape_handle;
+
+// An opaque timed trajectory: made by `mgp_trajectory_init` in caller memory, released by
+// `mgp_trajectory_deinit`.
+typedef struct mgp_trajectory mgp_trajectory;
 
 // A 3D vector or point (metres).
 typedef struct mgp_vec3 {
@@ -864,6 +872,37 @@ typedef struct mgp_ptp_task {
   // The number of values in `goals`.
   size_t goals_len;
 } mgp_ptp_task;
+
+// How to time a path.
+typedef struct mgp_trajectory_config {
+  // The controller period (s), in `[1e-4, 1]`: the spacing of `mgp_trajectory_sample` and
+  // `mgp_trajectory_next`.
+  double period_s;
+  // Velocity limit per joint (rad/s, m/s). All zero: the built-in robot's data-sheet
+  // figures (an error for robots without them: PUMAs, URDF imports).
+  double max_vel[MGP_MAX_DOF];
+  // Acceleration limit per joint; a zero entry: 2/s × that joint's velocity limit.
+  double max_acc[MGP_MAX_DOF];
+  // Jerk limit per joint; a zero entry: 10/s × that joint's acceleration limit.
+  double max_jerk[MGP_MAX_DOF];
+  // `MGP_TRAJECTORY_NO_JERK` or 0.
+  uint32_t flags;
+} mgp_trajectory_config;
+
+// One state of a trajectory: time, and per joint position, velocity and acceleration (the
+// first `dof` entries).
+typedef struct mgp_trajectory_point {
+  // Time from the start (s).
+  double t;
+  // Positions (rad, m).
+  double q[MGP_MAX_DOF];
+  // Velocities.
+  double v[MGP_MAX_DOF];
+  // Accelerations.
+  double a[MGP_MAX_DOF];
+  // The number of joints.
+  size_t dof;
+} mgp_trajectory_point;
 
 #ifdef __cplusplus
 extern "C" {
@@ -1703,6 +1742,112 @@ mgp_status mgp_scene_file_multi_goal(struct mgp_scene_file *file,
 // A static, NUL-terminated description of `status` (any value: unknown values give
 // "unknown status"). Never NULL; never free it.
 const char *mgp_status_str(uint32_t status);
+
+// The defaults: a 4 ms period, the robot's own velocity limits, default acceleration and jerk.
+struct mgp_trajectory_config mgp_trajectory_config_default(void);
+
+// The size and alignment of the memory `mgp_trajectory_init` needs for a path of up to
+// `max_points` configurations: the handle, then one segment per move (about 400 bytes each).
+//
+// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT` (`size`, `align`), `MGP_STATUS_ERR_INVALID_ARGUMENT`
+// (a size that overflows).
+//
+// # Safety
+// `size` and `align` NULL or valid for writing.
+mgp_status mgp_trajectory_mem_size(size_t max_points, size_t *size, size_t *align);
+
+// Times `path` (`len` values: `dof` per configuration, the robot's joint count, all within its
+// joint limits) for `robot` with stops at every corner, inside the caller's memory `mem` (`mem_len`
+// bytes, at least `mgp_trajectory_mem_size(len / dof)`, aligned to its `align`); `*out`
+// receives the handle. Each straight move is the time-optimal rest-to-rest motion under the
+// limits (jerk-limited 7-phase S-curve in the path parameter, unless
+// `MGP_TRAJECTORY_NO_JERK`), so the trajectory never leaves the verified path. The path and
+// the config are copied; the robot is only read. Release with `mgp_trajectory_deinit`
+// before reusing `mem`. `config` NULL: `mgp_trajectory_config_default()`. A path from the
+// planner: `mgp_planner_path`.
+//
+// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_HANDLE` (`robot`),
+// `MGP_STATUS_ERR_INVALID_ARGUMENT` (empty path, `mem` misaligned or holding a live handle),
+// `MGP_STATUS_ERR_DOF_MISMATCH` (`len` not a multiple of the joint count),
+// `MGP_STATUS_ERR_NON_FINITE`, `MGP_STATUS_ERR_OUT_OF_LIMITS`,
+// `MGP_STATUS_ERR_BUFFER_TOO_SMALL` (`mem_len`), `MGP_STATUS_ERR_INVALID_CONFIG` (period,
+// limits not positive and finite, unknown flags, no velocity limits).
+//
+// # Safety
+// `mem` valid for `mem_len` bytes and untouched by the caller until `mgp_trajectory_deinit`;
+// `path` valid for `len` values; `config` NULL or valid; `out` valid for writing.
+mgp_status mgp_trajectory_init(void *mem,
+                               size_t mem_len,
+                               const struct mgp_robot *robot,
+                               const struct mgp_trajectory_config *config,
+                               const double *path,
+                               size_t len,
+                               struct mgp_trajectory **out);
+
+// Releases a trajectory (its memory may then be reused). NULL, or a handle released before,
+// is a no-op. Never calls malloc.
+//
+// # Safety
+// No other thread may be using `traj`.
+void mgp_trajectory_deinit(struct mgp_trajectory *traj);
+
+// The same as `mgp_trajectory_deinit` (the `_free` every handle has).
+//
+// # Safety
+// No other thread may be using `traj`.
+void mgp_trajectory_free(struct mgp_trajectory *traj);
+
+// The duration (s) and the number of samples at the controller period (`t_k = k·period`,
+// the last at or after the end, at rest at the path's last configuration); either pointer
+// may be NULL.
+//
+// # Safety
+// `duration` and `count` NULL or valid for writing.
+mgp_status mgp_trajectory_info(const struct mgp_trajectory *traj,
+                               double *duration,
+                               uint64_t *count);
+
+// Sample `index` (time `index·period`) into `*out`.
+//
+// Errors: `MGP_STATUS_ERR_INVALID_ARGUMENT` (`index` not below the count),
+// `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_HANDLE`.
+//
+// # Safety
+// `out` valid for writing.
+mgp_status mgp_trajectory_sample(const struct mgp_trajectory *traj,
+                                 uint64_t index,
+                                 struct mgp_trajectory_point *out);
+
+// The state at time `t` (s, clamped into `[0, duration]`) into `*out`.
+//
+// Errors: `MGP_STATUS_ERR_NON_FINITE` (`t` NaN), `MGP_STATUS_ERR_NULL_ARGUMENT`,
+// `MGP_STATUS_ERR_INVALID_HANDLE`.
+//
+// # Safety
+// `out` valid for writing.
+mgp_status mgp_trajectory_sample_at(const struct mgp_trajectory *traj,
+                                    double t,
+                                    struct mgp_trajectory_point *out);
+
+// The stream: the next controller cycle's sample into `*out` and `*more = true`, or, after
+// the last sample, `*more = false` (and `*out` untouched). O(1) per call, no allocation:
+// call it once per cycle. `mgp_trajectory_rewind` starts over.
+//
+// Errors: `MGP_STATUS_ERR_NULL_ARGUMENT`, `MGP_STATUS_ERR_INVALID_HANDLE`.
+//
+// # Safety
+// `out` and `more` valid for writing.
+mgp_status mgp_trajectory_next(struct mgp_trajectory *traj,
+                               struct mgp_trajectory_point *out,
+                               bool *more);
+
+// Restarts the stream of `mgp_trajectory_next` at sample 0.
+//
+// Errors: `MGP_STATUS_ERR_INVALID_HANDLE`.
+//
+// # Safety
+// No other thread may be using `traj`.
+mgp_status mgp_trajectory_rewind(struct mgp_trajectory *traj);
 
 #ifdef __cplusplus
 }  // extern "C"

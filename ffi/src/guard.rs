@@ -86,6 +86,7 @@ pub(crate) enum Kind {
     Mtp,
     SceneFile,
     Shape,
+    Trajectory,
 }
 
 /// State every handle carries: poisoning, the last error message, the change counter and the
@@ -199,6 +200,7 @@ impl Kind {
             4 => Kind::Mtp,
             5 => Kind::SceneFile,
             6 => Kind::Shape,
+            7 => Kind::Trajectory,
             _ => return None,
         })
     }
@@ -790,6 +792,7 @@ fn any_header<'a>(handle: *const c_void) -> Option<&'a Header> {
             Kind::Mtp => (*(addr as *const crate::multi_goal::MtpHandle)).header(),
             Kind::SceneFile => (*(addr as *const crate::scene_file::FileHandle)).header(),
             Kind::Shape => (*(addr as *const crate::scene::ShapeHandle)).header(),
+            Kind::Trajectory => (*(addr as *const crate::trajectory::TrajectoryHandle)).header(),
         })
     }
 }

@@ -19,7 +19,8 @@
 //! panic boundary), [`robot`], [`scene`] (obstacles), [`kinematics`], [`distance`],
 //! [`planner`] (point-to-point planning, on the heap or in caller memory), [`multi_goal`]
 //! (multi-goal planning over `mgp_core::sequence::planner`, likewise), [`scene_file`] (scene
-//! files into robot and scene handles, tasks and multi-goal problems).
+//! files into robot and scene handles, tasks and multi-goal problems), [`trajectory`] (paths
+//! timed for a controller, in caller memory, sampled or streamed).
 //!
 //! Multi-goal planning has its own handle (`mgp_mtp`: one problem, its MTP graph, stored paths
 //! and search block) rather than functions on `mgp_planner`, since its memory is sized by the
@@ -42,6 +43,7 @@ pub mod robot;
 pub mod scene;
 pub mod scene_file;
 pub mod status;
+pub mod trajectory;
 
 pub use status::mgp_status;
 

@@ -20,6 +20,7 @@ use mgp::planner::*;
 use mgp::robot::*;
 use mgp::scene::*;
 use mgp::scene_file::*;
+use mgp::trajectory::*;
 use mgp::{mgp_joint_limits, mgp_pose, mgp_quat, mgp_status, mgp_vec3};
 use std::collections::{BTreeMap, BTreeSet};
 use std::ffi::c_void;
@@ -120,6 +121,7 @@ fn universal(decl: &str) -> BTreeSet<String> {
         "mgp_mtp *",
         "mgp_scene_file *",
         "mgp_shape_handle *",
+        "mgp_trajectory *",
         "void *handle",
     ];
     if handles.iter().any(|h| params.contains(h)) {
@@ -1694,6 +1696,155 @@ fn every_errors_list_matches_the_behaviour() {
         let mut dr = null_mut();
         saw("mgp_robot_new_desc", mgp_robot_new_desc(&two, &mut dr));
         mgp_robot_free(dr);
+
+        // Trajectories (on the PUMA 560 `r`, which has no data-sheet velocities).
+        let (mut size, mut align) = (0usize, 0usize);
+        saw(
+            "mgp_trajectory_mem_size",
+            mgp_trajectory_mem_size(3, &mut size, &mut align),
+        );
+        saw(
+            "mgp_trajectory_mem_size",
+            mgp_trajectory_mem_size(3, null_mut(), &mut align),
+        );
+        saw(
+            "mgp_trajectory_mem_size",
+            mgp_trajectory_mem_size(usize::MAX, &mut size, &mut align),
+        );
+        let mut block = vec![0u64; size / 8 + 2];
+        let mem = block.as_mut_ptr().cast::<c_void>();
+        let mut cfg = mgp_trajectory_config_default();
+        let path: Vec<f64> = [q0, [0.5, 0.2, 0.1, 0.0, 0.3, 0.0], q0].concat();
+        let mut t = null_mut();
+        let init = |m: *mut c_void,
+                    len: usize,
+                    rb: *const mgp_robot,
+                    c: &mgp_trajectory_config,
+                    p: &[f64],
+                    out: *mut *mut mgp_trajectory| {
+            mgp_trajectory_init(m, len, rb, c, p.as_ptr(), p.len(), out)
+        };
+        // No velocity limits for a PUMA: INVALID_CONFIG; then given.
+        saw(
+            "mgp_trajectory_init",
+            init(mem, size, r, &cfg, &path, &mut t),
+        );
+        cfg.max_vel = [1.0; 8];
+        let mut bad = cfg;
+        bad.period_s = 0.0;
+        saw(
+            "mgp_trajectory_init",
+            init(mem, size, r, &bad, &path, &mut t),
+        );
+        bad = cfg;
+        bad.max_acc[2] = -1.0;
+        saw(
+            "mgp_trajectory_init",
+            init(mem, size, r, &bad, &path, &mut t),
+        );
+        saw(
+            "mgp_trajectory_init",
+            init(null_mut(), size, r, &cfg, &path, &mut t),
+        );
+        saw(
+            "mgp_trajectory_init",
+            init(mem, size, null(), &cfg, &path, &mut t),
+        );
+        // A scene handle where the robot belongs: wrongly typed.
+        saw(
+            "mgp_trajectory_init",
+            init(mem, size, s.cast_const().cast(), &cfg, &path, &mut t),
+        );
+        saw("mgp_trajectory_init", init(mem, size, r, &cfg, &[], &mut t));
+        saw(
+            "mgp_trajectory_init",
+            init(mem, size, r, &cfg, &path[..7], &mut t),
+        );
+        saw(
+            "mgp_trajectory_init",
+            init(mem, size, r, &cfg, &q_nan, &mut t),
+        );
+        saw(
+            "mgp_trajectory_init",
+            init(mem, size, r, &cfg, &q_far, &mut t),
+        );
+        saw(
+            "mgp_trajectory_init",
+            init(mem, size - 1, r, &cfg, &path, &mut t),
+        );
+        saw(
+            "mgp_trajectory_init",
+            init(mem.cast::<u8>().add(1).cast(), size, r, &cfg, &path, &mut t),
+        );
+        saw(
+            "mgp_trajectory_init",
+            init(mem, size, r, &cfg, &path, &mut t),
+        );
+        // A second trajectory in the live block.
+        let mut t2 = null_mut();
+        saw(
+            "mgp_trajectory_init",
+            init(mem, size, r, &cfg, &path, &mut t2),
+        );
+        let (mut dur, mut count) = (0.0, 0u64);
+        saw(
+            "mgp_trajectory_info",
+            mgp_trajectory_info(t, &mut dur, &mut count),
+        );
+        saw(
+            "mgp_trajectory_info",
+            mgp_trajectory_info(null(), &mut dur, &mut count),
+        );
+        let mut pt = std::mem::zeroed::<mgp_trajectory_point>();
+        let mut more = false;
+        saw(
+            "mgp_trajectory_sample",
+            mgp_trajectory_sample(t, 0, &mut pt),
+        );
+        saw(
+            "mgp_trajectory_sample",
+            mgp_trajectory_sample(t, count, &mut pt),
+        );
+        saw(
+            "mgp_trajectory_sample",
+            mgp_trajectory_sample(t, 0, null_mut()),
+        );
+        saw(
+            "mgp_trajectory_sample_at",
+            mgp_trajectory_sample_at(t, 0.5, &mut pt),
+        );
+        saw(
+            "mgp_trajectory_sample_at",
+            mgp_trajectory_sample_at(t, nan, &mut pt),
+        );
+        saw(
+            "mgp_trajectory_sample_at",
+            mgp_trajectory_sample_at(t, 0.5, null_mut()),
+        );
+        saw(
+            "mgp_trajectory_next",
+            mgp_trajectory_next(t, &mut pt, &mut more),
+        );
+        saw(
+            "mgp_trajectory_next",
+            mgp_trajectory_next(t, &mut pt, null_mut()),
+        );
+        saw("mgp_trajectory_rewind", mgp_trajectory_rewind(t));
+        mgp_trajectory_deinit(t);
+        saw("mgp_trajectory_rewind", mgp_trajectory_rewind(t));
+        saw(
+            "mgp_trajectory_sample",
+            mgp_trajectory_sample(t, 0, &mut pt),
+        );
+        saw(
+            "mgp_trajectory_sample_at",
+            mgp_trajectory_sample_at(t, 0.5, &mut pt),
+        );
+        saw(
+            "mgp_trajectory_next",
+            mgp_trajectory_next(t, &mut pt, &mut more),
+        );
+        drop(block);
         mgp_scene_file_free(f);
         mgp_planner_free(p);
         mgp_scene_free(s);
