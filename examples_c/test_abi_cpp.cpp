@@ -1,6 +1,7 @@
 // The C++ side of the ABI regression tests (issue 12): the header's constants are usable in
 // constant expressions, and mgp::Planner::plan with caller buffers on a planner in caller
-// memory allocates nothing (global operator new and malloc-free C++ code are counted).
+// memory allocates nothing (global operator new and malloc-free C++ code are counted), nor
+// does timing and streaming the path with mgp::Trajectory in caller memory.
 // Prints one line per check and "N passed, N failed"; exits nonzero on any failure.
 #include <cstdio>
 #include <cstdlib>
@@ -38,6 +39,7 @@ static_assert(MGP_MAX_DOF == 8, "MGP_MAX_DOF is a constant expression");
 double starts[kTerminals * 6];
 
 alignas(64) unsigned char block[2u << 20];
+alignas(64) unsigned char traj_block[1u << 16];
 }  // namespace
 
 int main() {
@@ -68,6 +70,24 @@ int main() {
     expect("a too-small buffer is a status", small == MGP_STATUS_ERR_BUFFER_TOO_SMALL);
     expect("stats name the call", st.status == MGP_STATUS_OK && st.path_len * 6 == needed);
     expect("no operator new while planning into caller buffers", during == 0);
+    {
+        mgp_trajectory_config tc = mgp_trajectory_config_default();
+        for (std::size_t j = 0; j < 6; j++) tc.max_vel[j] = 1.0;  // the PUMA has no data sheet
+        const auto tneed = mgp::Trajectory::mem_size(needed / 6);
+        const unsigned long t0 = news;
+        mgp::Trajectory traj =
+            mgp::Trajectory::in_memory(traj_block, sizeof traj_block, robot, path, needed, tc);
+        mgp_trajectory_point x;
+        std::uint64_t k = 0;
+        bool at_rest = false;
+        while (traj.next(x)) {
+            k++;
+            at_rest = x.v[0] == 0 && x.v[4] == 0 && x.q[4] == goal[4];
+        }
+        expect("a trajectory streams to rest at the goal",
+               tneed.first <= sizeof traj_block && k == traj.size() && at_rest);
+        expect("no operator new while timing and streaming in caller memory", news == t0);
+    }
     bool threw = false;
     try {
         planner.plan(start, 5, goal, 6, path, 6, needed);

@@ -1,7 +1,7 @@
 // mgp.hpp: a small C++17 RAII wrapper over the C API in mgp.h (hand-written, header-only).
 //
 // Handles become move-only owners (mgp::Robot, mgp::Scene, mgp::Planner, mgp::MultiGoal,
-// mgp::SceneFile) that free themselves; statuses other than MGP_STATUS_OK become mgp::Error
+// mgp::SceneFile, mgp::Trajectory) that free themselves; statuses other than MGP_STATUS_OK become mgp::Error
 // exceptions carrying the status and the library's detail message (except the planners'
 // outcomes, which mgp::Planner::plan and mgp::MultiGoal::run return);
 // buffers become std::vector / std::string (the size is asked first, then filled).
@@ -639,6 +639,99 @@ public:
 
 private:
     mgp_scene_file *p_ = nullptr;
+};
+
+/// A path timed for a controller (owns an mgp_trajectory): exact stops at the corners, each
+/// move time-optimal under the joint limits of `config`. In caller memory (`in_memory`, then
+/// sampling and streaming never allocate) or in a block this object allocates.
+class Trajectory {
+public:
+    /// A trajectory in a block allocated here for `path` (flat, dof values per configuration).
+    Trajectory(Robot &robot, const std::vector<double> &path,
+               const mgp_trajectory_config &config = mgp_trajectory_config_default()) {
+        const std::size_t dof = robot.dof();
+        const auto need = mem_size(dof == 0 ? 0 : path.size() / dof);
+        owned_.resize(need.first / sizeof(std::max_align_t) + 1);
+        init(owned_.data(), owned_.size() * sizeof(std::max_align_t), robot, path.data(),
+             path.size(), config);
+    }
+
+    /// A trajectory inside caller memory `mem` (`len` bytes; see mem_size), which must outlive
+    /// it.
+    static Trajectory in_memory(void *mem, std::size_t len, Robot &robot, const double *path,
+                                std::size_t path_len,
+                                const mgp_trajectory_config &config = mgp_trajectory_config_default()) {
+        Trajectory t;
+        t.init(mem, len, robot, path, path_len, config);
+        return t;
+    }
+
+    /// The bytes and alignment a path of `points` configurations needs.
+    static std::pair<std::size_t, std::size_t> mem_size(std::size_t points) {
+        std::size_t size = 0, align = 0;
+        detail::check(mgp_trajectory_mem_size(points, &size, &align), nullptr);
+        return {size, align};
+    }
+
+    Trajectory(Trajectory &&o) noexcept
+        : p_(std::exchange(o.p_, nullptr)), owned_(std::move(o.owned_)) {}
+    Trajectory &operator=(Trajectory &&o) noexcept {
+        if (this != &o) {
+            mgp_trajectory_deinit(p_);
+            p_ = std::exchange(o.p_, nullptr);
+            owned_ = std::move(o.owned_);
+        }
+        return *this;
+    }
+    Trajectory(const Trajectory &) = delete;
+    Trajectory &operator=(const Trajectory &) = delete;
+    ~Trajectory() { mgp_trajectory_deinit(p_); }
+
+    mgp_trajectory *get() noexcept { return p_; }
+
+    /// The duration (s).
+    double duration() const {
+        double d = 0;
+        detail::check(mgp_trajectory_info(p_, &d, nullptr), p_);
+        return d;
+    }
+    /// The number of samples at the controller period.
+    std::uint64_t size() const {
+        std::uint64_t n = 0;
+        detail::check(mgp_trajectory_info(p_, nullptr, &n), p_);
+        return n;
+    }
+    /// Sample `k` (time k·period).
+    mgp_trajectory_point operator[](std::uint64_t k) const {
+        mgp_trajectory_point x;
+        detail::check(mgp_trajectory_sample(p_, k, &x), p_);
+        return x;
+    }
+    /// The state at time `t` (s).
+    mgp_trajectory_point at_time(double t) const {
+        mgp_trajectory_point x;
+        detail::check(mgp_trajectory_sample_at(p_, t, &x), p_);
+        return x;
+    }
+    /// The stream: the next cycle's sample into `out`; false after the last.
+    bool next(mgp_trajectory_point &out) {
+        bool more = false;
+        detail::check(mgp_trajectory_next(p_, &out, &more), p_);
+        return more;
+    }
+    /// Restarts the stream.
+    void rewind() { detail::check(mgp_trajectory_rewind(p_), p_); }
+
+private:
+    Trajectory() = default;
+    void init(void *mem, std::size_t len, Robot &robot, const double *path, std::size_t path_len,
+              const mgp_trajectory_config &config) {
+        detail::check(
+            mgp_trajectory_init(mem, len, robot.get(), &config, path, path_len, &p_), nullptr);
+    }
+
+    mgp_trajectory *p_ = nullptr;
+    std::vector<std::max_align_t> owned_;
 };
 
 }  // namespace mgp
