@@ -3,11 +3,14 @@
 //!
 //! ```text
 //! cargo run --release -p mgp-tests --bin trajectory-bench [-- --json] [--cell NAME]
-//!                                   [--ptp N] [--gridpoints N] [--no-peers] [--no-fcl]
+//!                                   [--ptp N] [--gridpoints N] [--grasp N] [--no-peers]
+//!                                   [--no-fcl]
 //! ```
 //!
 //! Paths: every point-to-point task of every `scenes/*.toml` cell, planned and smoothed as
-//! `mgp plan` does. Limits: the cell's `[trajectory]` table, else the defaults of
+//! `mgp plan` does, and `--grasp N` (2) problems of every family of `grasp-bench` (its
+//! generator with seed 1, written under `target/trajectory-bench-grasp/`, planned as
+//! `grasp-bench` does; cell `"grasp"`, limits from the URDF's `<limit velocity>`). Limits: the cell's `[trajectory]` table, else the defaults of
 //! [`TrajectorySpec`] (the robot's own velocities: data sheet or URDF; acceleration 2/s ×
 //! velocity, jerk 10/s × acceleration); a robot with no velocity figures (the PUMAs) and no
 //! table gets the placeholder 1 rad/s per joint, reported as `"vel_source":"placeholder"`.
@@ -166,6 +169,63 @@ fn limits_of(l: &Loaded) -> (TrajectorySpec, Limits, &'static str) {
     }
 }
 
+/// Times one smoothed path (see the module docs) into a row.
+#[allow(clippy::too_many_arguments)]
+fn time_path(
+    cell: &str,
+    task: &str,
+    loaded: &Loaded,
+    spec: &TrajectorySpec,
+    lim: Limits,
+    src: &'static str,
+    path: &[Joints],
+    world: Option<&mut FclWorld>,
+    dx: Real,
+) -> PathRow {
+    let va = lim.without_jerk();
+    let mut mem = vec![Segment::EMPTY; segments_needed(path.len())];
+    let us = time_us(|| {
+        let t = Trajectory::exact_stop(path, &va, &mut mem).expect("timing");
+        std::hint::black_box(t.duration());
+    });
+    let tr = Trajectory::exact_stop(path, &va, &mut mem).expect("timing");
+    let duration = tr.duration();
+    let dt = spec.period_s / 10.0;
+    let w_va = violations(&tr, &va, dt, false);
+    let mut mem_j = vec![Segment::EMPTY; segments_needed(path.len())];
+    let trj = Trajectory::exact_stop(path, &lim, &mut mem_j).expect("timing");
+    let w_j = violations(&trj, &lim, dt, lim.jerk_limited());
+    let fcl_free = world.map(|w| {
+        let mut samples = Vec::new();
+        let mut st = trj.stream(spec.period_s).expect("period");
+        let mut s = Sample::default();
+        while st.next_sample(&mut s) {
+            samples.push(s.q.as_slice().to_vec());
+        }
+        recheck_path(w, &loaded.robot, &samples, dx)
+            .expect("re-check")
+            .is_free()
+    });
+    let moves = path
+        .windows(2)
+        .filter(|w| w[0] != w[1])
+        .map(|w| (w[0], w[1]))
+        .collect();
+    PathRow {
+        cell: cell.to_string(),
+        task: task.to_string(),
+        vel_source: src,
+        moves,
+        limits: va,
+        duration,
+        jerk_duration: trj.duration(),
+        us,
+        violation: [w_va[0].max(w_j[0]), w_va[1].max(w_j[1]), w_j[2]],
+        fcl_free,
+        toppra: None,
+    }
+}
+
 fn plan_cells(
     cell: Option<&str>,
     fcl: bool,
@@ -204,50 +264,81 @@ fn plan_cells(
             if o.smoothed.len() < 2 {
                 continue;
             }
-            let path = &o.smoothed;
-            let va = lim.without_jerk();
-            let mut mem = vec![Segment::EMPTY; segments_needed(path.len())];
-            let us = time_us(|| {
-                let t = Trajectory::exact_stop(path, &va, &mut mem).expect("timing");
-                std::hint::black_box(t.duration());
-            });
-            let tr = Trajectory::exact_stop(path, &va, &mut mem).expect("timing");
-            let duration = tr.duration();
-            let dt = spec.period_s / 10.0;
-            let w_va = violations(&tr, &va, dt, false);
-            let mut mem_j = vec![Segment::EMPTY; segments_needed(path.len())];
-            let jl = lim;
-            let trj = Trajectory::exact_stop(path, &jl, &mut mem_j).expect("timing");
-            let w_j = violations(&trj, &jl, dt, jl.jerk_limited());
-            let fcl_free = world.as_mut().map(|w| {
-                let mut samples = Vec::new();
-                let mut st = trj.stream(spec.period_s).expect("period");
-                let mut s = Sample::default();
-                while st.next_sample(&mut s) {
-                    samples.push(s.q.as_slice().to_vec());
-                }
-                recheck_path(w, &l.robot, &samples, dx)
-                    .expect("re-check")
-                    .is_free()
-            });
-            let moves = path
-                .windows(2)
-                .filter(|w| w[0] != w[1])
-                .map(|w| (w[0], w[1]))
-                .collect();
-            rows.push(PathRow {
-                cell: l.description.name.clone(),
-                task: l.tasks[i].name.clone(),
-                vel_source: src,
-                moves,
-                limits: va,
-                duration,
-                jerk_duration: trj.duration(),
-                us,
-                violation: [w_va[0].max(w_j[0]), w_va[1].max(w_j[1]), w_j[2]],
-                fcl_free,
-                toppra: None,
-            });
+            rows.push(time_path(
+                &l.description.name,
+                &l.tasks[i].name,
+                &l,
+                &spec,
+                lim,
+                src,
+                &o.smoothed,
+                world.as_mut(),
+                dx,
+            ));
+        }
+    }
+}
+
+/// The grasp benchmark's problems (`grasp-bench`'s generator, seed 1, `per_family` of each
+/// family), planned as `grasp-bench` plans them, each robot with its URDF's velocities.
+fn plan_grasp(per_family: usize, fcl: bool, rows: &mut Vec<PathRow>) {
+    use mgp_core::moveit::import_with;
+    use mgp_core::scene_file::UrdfSpec;
+    use mgp_tests::grasp::{Family, GenStats, Setup};
+    let out =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/trajectory-bench-grasp");
+    let mut setups: Vec<Setup> = Vec::new();
+    let mut memory: Vec<u64> = Vec::new();
+    for family in Family::ALL {
+        let kind = family.robot();
+        if !setups.iter().any(|s| s.kind == kind) {
+            setups.push(Setup::load(kind, &out.join(Family::Weld.name())).expect("grasp robot"));
+        }
+        let setup = setups.iter_mut().find(|s| s.kind == kind).expect("loaded");
+        let plain = setup.moveit.robot.robot().expect("robot");
+        let vel: Option<Vec<Real>> = setup.moveit.robot.velocities().into_iter().collect();
+        let spec = UrdfSpec {
+            urdf: setup.urdf.clone(),
+            srdf: setup.srdf.clone(),
+            package_root: Some(setup.package_root.clone()),
+            ..UrdfSpec::default()
+        };
+        let mut stats = GenStats::default();
+        for i in 0..per_family {
+            let Some(p) = setup.generate(family, i, 1, &mut stats) else {
+                continue;
+            };
+            let (scene, request) =
+                mgp_tests::grasp::write_problem(&out.join(family.name()), setup, &p)
+                    .expect("write problem");
+            let imp = import_with(&scene, &request, &setup.moveit, spec.clone()).expect("import");
+            let mut l = Loaded::with_robot(imp.description, plain.clone()).expect("load");
+            l.robot_velocity = vel.clone();
+            let (tspec, lim, src) = limits_of(&l);
+            let words = l.description.planner.memory_words();
+            if memory.len() < words {
+                memory.resize(words, 0);
+            }
+            let Ok(o) = l.plan_task(0, &mut memory[..words], None) else {
+                continue;
+            };
+            if o.smoothed.len() < 2 {
+                continue;
+            }
+            let mut world =
+                fcl.then(|| FclWorld::new(&l.robot, l.obstacles.objects()).expect("FCL"));
+            let dx = dx_max_of(&l);
+            rows.push(time_path(
+                "grasp",
+                &p.name,
+                &l,
+                &tspec,
+                lim,
+                src,
+                &o.smoothed,
+                world.as_mut(),
+                dx,
+            ));
         }
     }
 }
@@ -414,6 +505,10 @@ fn main() -> ExitCode {
     let mut paths = Vec::new();
     let mut robots = Vec::new();
     plan_cells(cell.as_deref(), !flag("--no-fcl"), &mut paths, &mut robots);
+    let grasp: usize = value("--grasp").and_then(|v| v.parse().ok()).unwrap_or(2);
+    if cell.is_none() && grasp > 0 {
+        plan_grasp(grasp, !flag("--no-fcl"), &mut paths);
+    }
     let mut ptp = ptp_moves(&robots, n_ptp);
     let peers = if flag("--no-peers") {
         Err("--no-peers".to_string())
