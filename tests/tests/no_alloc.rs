@@ -63,3 +63,29 @@ fn distance_queries_do_not_allocate() {
         after - before
     );
 }
+
+/// Timing a path, sampling and streaming it make no allocation (the segments live in the
+/// caller's array).
+#[test]
+fn trajectories_do_not_allocate() {
+    use mgp_core::kinematics::Joints;
+    use mgp_core::trajectory::{Limits, Sample, Segment, Trajectory};
+    let path = [
+        Joints::from_slice(&[0.0, 0.0, 0.0]).unwrap(),
+        Joints::from_slice(&[1.0, -0.5, 0.2]).unwrap(),
+        Joints::from_slice(&[0.3, 0.4, -1.0]).unwrap(),
+    ];
+    let l = Limits::with_defaults(&[-3.0; 3], &[3.0; 3], &[1.0, 2.0, 1.5]).unwrap();
+    let mut mem = [Segment::EMPTY; 2];
+    let before = allocations();
+    let tr = Trajectory::exact_stop(&path, &l, &mut mem).unwrap();
+    let mut s = Sample::default();
+    let mut st = tr.stream(0.004).unwrap();
+    let mut n = 0u64;
+    while st.next_sample(&mut s) {
+        n += 1;
+    }
+    tr.sample(0.5, &mut s).unwrap();
+    assert_eq!(allocations(), before, "a trajectory call allocated");
+    assert_eq!(n, tr.sample_count(0.004).unwrap());
+}
