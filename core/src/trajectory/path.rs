@@ -122,12 +122,11 @@ impl<'m> Trajectory<'m> {
             return Err(TrajectoryError::BufferTooSmall { needed });
         }
         for i in 0..points {
-            let q = point(i);
-            for j in 0..n {
-                if !q[j].is_finite() {
+            for (j, &x) in point(i)[..n].iter().enumerate() {
+                if !x.is_finite() {
                     return Err(TrajectoryError::NonFinite);
                 }
-                if q[j] < limits.q_min[j] || q[j] > limits.q_max[j] {
+                if x < limits.q_min[j] || x > limits.q_max[j] {
                     return Err(TrajectoryError::OutOfLimits { index: i as u32 });
                 }
             }
