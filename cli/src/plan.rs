@@ -87,6 +87,7 @@ pub fn run(a: &PlanArgs) -> u8 {
         println!("{}", describe(&loaded));
     }
     let mut code = EXIT_OK;
+    let mut timing_line: Option<String> = None;
     for (i, task) in loaded.tasks.iter().enumerate() {
         if !picked(&task.name) {
             continue;
@@ -134,10 +135,11 @@ pub fn run(a: &PlanArgs) -> u8 {
         };
         match &outcome {
             Ok(o) if result.solved() => {
+                let mut timed = None;
                 let written = write_path_files(&out_dir, &slug(i, &task.name), &result, o)
                     .and_then(|mut f| {
                         if let Some((limits, period)) = &timing {
-                            let (p, _) = write_trajectory_file(
+                            let (p, duration) = write_trajectory_file(
                                 &out_dir,
                                 &slug(i, &task.name),
                                 o,
@@ -145,9 +147,21 @@ pub fn run(a: &PlanArgs) -> u8 {
                                 *period,
                             )?;
                             f.push(p);
+                            timed = Some(duration);
                         }
                         Ok(f)
                     });
+                if let (Some(d), Some((l, period)), false) = (timed, &timing, a.json) {
+                    timing_line = Some(format!(
+                        "    timed for the controller: {d:.3} s at {:.0} ms cycles, a stop at every corner{}",
+                        period * 1e3,
+                        if l.jerk_limited() {
+                            ", jerk-limited"
+                        } else {
+                            ""
+                        }
+                    ));
+                }
                 match written {
                     Ok(f) => result.files = f,
                     Err(e) => {
@@ -163,6 +177,9 @@ pub fn run(a: &PlanArgs) -> u8 {
             println!("{}", result.json());
         } else {
             println!("{}", result.summary());
+            if let Some(t) = timing_line.take() {
+                println!("{t}");
+            }
         }
     }
     let settings = crate::mtp::RunSettings {

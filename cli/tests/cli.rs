@@ -928,3 +928,25 @@ fn plan_writes_the_timed_trajectory() {
     }
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// A `[trajectory]` table the robot cannot satisfy (a PUMA has no data-sheet speeds) is bad
+/// input, reported before any planning.
+#[test]
+fn a_trajectory_without_velocities_is_bad_input() {
+    let dir = scratch("traj-bad");
+    let scene = dir.join("p.toml");
+    std::fs::write(
+        &scene,
+        "name = \"p\"\nunits = \"deg\"\n[robot]\nbuiltin = \"puma260\"\n[trajectory]\nperiod_s = 0.004\n",
+    )
+    .unwrap();
+    let o = mgp(&[
+        "plan",
+        scene.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).contains("max_vel"), "{}", text(&o.stderr));
+    let _ = std::fs::remove_dir_all(&dir);
+}
