@@ -74,8 +74,10 @@ pub struct MtpResult {
     pub final_status: Option<&'static str>,
     /// The best sequence's stops (empty: none found).
     pub stops: Vec<StopOut>,
-    /// Its total joint-space length (rad).
+    /// Its total joint-space length (rad), or its motion time (s) with `time_ranked`.
     pub length: Option<f64>,
+    /// Sequences ranked by motion time (`[trajectory] rank_by_time`): lengths are seconds.
+    pub time_ranked: bool,
     /// The full path (virtual edges expanded into the planned paths).
     pub path: Vec<Joints>,
     /// Wall-clock time of the whole task (ms).
@@ -155,6 +157,7 @@ impl MtpResult {
             "failed_runs": self.failed_runs.map(|f| f.0),
             "exhausted_runs": self.failed_runs.map(|f| f.1),
             "length": self.length,
+            "length_unit": if self.time_ranked { "s" } else { "rad" },
             "ms": (self.ms * 1e3).round() / 1e3,
             "order": self.order(),
             "legs": self.stops.iter().map(|s| s.leg_length).collect::<Vec<_>>(),
@@ -200,8 +203,9 @@ impl MtpResult {
         }
         match self.length {
             Some(l) => s.push_str(&format!(
-                "sequence of {:.3} rad, first valid after {} runs; {} runs of R_max = {} ({stop}) in {:.1} s",
+                "sequence of {:.3} {}, first valid after {} runs; {} runs of R_max = {} ({stop}) in {:.1} s",
                 l,
+                if self.time_ranked { "s of motion" } else { "rad" },
                 r.first_valid_runs.unwrap_or(0),
                 r.runs,
                 r.runs_max,
@@ -216,7 +220,8 @@ impl MtpResult {
         }
         if !self.stops.is_empty() {
             s.push_str(&format!(
-                "\n      #  stop                  cfg  leg (rad)  configuration ({})",
+                "\n      #  stop                  cfg  leg ({})  configuration ({})",
+                if self.time_ranked { "s" } else { "rad" },
                 unit.name()
             ));
             for (k, st) in self.stops.iter().enumerate() {
@@ -237,7 +242,11 @@ impl MtpResult {
             s.push_str(&format!(
                 "\n    full path: {} waypoints, joint-space length {:.3} rad",
                 self.path.len(),
-                self.length.unwrap_or(0.0)
+                if self.time_ranked {
+                    mgp_core::search::path_length(&self.path)
+                } else {
+                    self.length.unwrap_or(0.0)
+                }
             ));
         }
         for (n, st, _, why) in &self.poses {
@@ -309,6 +318,11 @@ pub fn run(l: &Loaded, i: usize, settings: &RunSettings) -> MtpResult {
         final_status: None,
         stops: Vec::new(),
         length: None,
+        time_ranked: l
+            .description
+            .trajectory
+            .as_ref()
+            .is_some_and(|t| t.rank_by_time),
         path: Vec::new(),
         ms: 0.0,
         timed_out: false,

@@ -950,3 +950,51 @@ fn a_trajectory_without_velocities_is_bad_input() {
     assert!(text(&o.stderr).contains("max_vel"), "{}", text(&o.stderr));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `[trajectory] rank_by_time`: a multi-goal sequence's length is its motion time with a stop
+/// at every waypoint, which is checked here against the trapezoid of every move of the full
+/// path, computed by hand from the IRB 2400 data sheet's speeds and the default accelerations.
+#[test]
+fn multi_goal_sequences_can_be_ranked_by_motion_time() {
+    let out = scratch("rank-time");
+    let scene = out.join("pins.toml");
+    let text_ = std::fs::read_to_string(cell("pin_assembly")).unwrap();
+    std::fs::write(
+        &scene,
+        format!("{text_}\n[trajectory]\njerk_limit = false\nrank_by_time = true\n"),
+    )
+    .unwrap();
+    let (code, r) = plan_json(&scene, &out, &["--task", "pins_approach"]);
+    assert_eq!(code, Some(0), "{r}");
+    assert_eq!(r["length_unit"], "s");
+    let seconds = r["length"].as_f64().unwrap();
+    let csv = out.join("01-pins-approach.csv");
+    let rows = csv_rows(csv.to_str().unwrap());
+    // v_i: the data sheet (deg/s); a_i = 2/s · v_i.
+    let vmax = [150.0, 150.0, 150.0, 360.0, 360.0, 450.0].map(|d: f64| d.to_radians());
+    let mut by_hand = 0.0;
+    for w in rows.windows(2) {
+        // The move's scalar limits: the tightest joint's ratio.
+        let (mut v, mut a) = (f64::INFINITY, f64::INFINITY);
+        for j in 0..6 {
+            let d = (w[1][j] - w[0][j]).abs();
+            if d > 0.0 {
+                v = v.min(vmax[j] / d);
+                a = a.min(2.0 * vmax[j] / d);
+            }
+        }
+        if v.is_finite() {
+            // Trapezoid over s in [0, 1]: cruise when v²/a <= 1, else a triangle.
+            by_hand += if v * v / a <= 1.0 {
+                1.0 / v + v / a
+            } else {
+                2.0 / a.sqrt()
+            };
+        }
+    }
+    assert!(
+        (seconds - by_hand).abs() < 1e-9 * by_hand,
+        "{seconds} vs {by_hand}"
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -571,6 +571,7 @@ fn everything() -> SceneDescription {
         max_acc: None,
         max_jerk: Some(vec![50.0; 6]),
         jerk_limit: false,
+        rank_by_time: true,
     });
     d
 }

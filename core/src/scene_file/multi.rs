@@ -6,8 +6,8 @@ use super::{Loaded, StrategyName};
 use crate::kinematics::Joints;
 use crate::math::Real;
 use crate::sequence::planner::{
-    Capacity, Control, Limits, MtpBuilder, MtpError, MtpStats, Options, OwnedMemory, PoseReport,
-    Progress, RunReport, Strategy, Target, required_sizes,
+    Capacity, Control, EdgeCost, Limits, MtpBuilder, MtpError, MtpStats, Options, OwnedMemory,
+    PoseReport, Progress, RunReport, Strategy, Target, required_sizes,
 };
 use alloc::vec::Vec;
 
@@ -137,6 +137,16 @@ impl Loaded {
                 0
             },
             seed: m.seed.unwrap_or(defaults.seed),
+            cost: match &self.description.trajectory {
+                Some(t) if t.rank_by_time => EdgeCost::MotionTime(
+                    self.trajectory_limits(t).map_err(|_| {
+                        MtpError::InvalidArgument(
+                            "[trajectory]: the limits do not fit the robot (Loaded::trajectory_limits)",
+                        )
+                    })?,
+                ),
+                _ => EdgeCost::JointLength,
+            },
             ..defaults
         };
         let disc = &self.discretization;

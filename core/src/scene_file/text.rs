@@ -63,6 +63,8 @@ struct RawTrajectory {
     max_jerk: Option<Vec<Real>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     jerk_limit: Option<bool>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    rank_by_time: Option<bool>,
 }
 
 #[derive(Debug, Deserialize, Serialize, Default)]
@@ -660,6 +662,7 @@ fn description(raw: RawScene, file: &Path) -> Result<SceneDescription, Invalid> 
             max_acc: conv(&t.max_acc),
             max_jerk: conv(&t.max_jerk),
             jerk_limit: t.jerk_limit.unwrap_or(d.jerk_limit),
+            rank_by_time: t.rank_by_time.unwrap_or(d.rank_by_time),
         }
     });
     let name = raw.name.clone().unwrap_or_else(|| {
@@ -1148,6 +1151,7 @@ pub fn to_toml(d: &SceneDescription) -> String {
                 max_acc: conv(&t.max_acc),
                 max_jerk: conv(&t.max_jerk),
                 jerk_limit: Some(t.jerk_limit),
+                rank_by_time: Some(t.rank_by_time),
             }
         }),
     };

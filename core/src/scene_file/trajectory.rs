@@ -24,6 +24,9 @@ pub struct TrajectorySpec {
     pub max_jerk: Option<Vec<Real>>,
     /// Limit jerk (`false`: velocity and acceleration only, piecewise constant acceleration).
     pub jerk_limit: bool,
+    /// Multi-goal tasks minimize the motion time under these limits (a stop at every corner)
+    /// instead of the joint-space length.
+    pub rank_by_time: bool,
 }
 
 impl Default for TrajectorySpec {
@@ -34,6 +37,7 @@ impl Default for TrajectorySpec {
             max_acc: None,
             max_jerk: None,
             jerk_limit: true,
+            rank_by_time: false,
         }
     }
 }

@@ -85,6 +85,7 @@ use crate::scene::{Scene, SceneError};
 use crate::search::{
     self, MAX_TERMINALS, PlanError, PlanOptions, Status, Terminal, path_length, shortcut, tighten,
 };
+use crate::trajectory::exact_stop_duration;
 use core::fmt;
 
 /// Errors of the multi-goal loop: what the caller must fix.
@@ -402,6 +403,22 @@ pub struct Options {
     pub seed: u64,
     /// Most starts and most goals of one P3 run (1 to [`MAX_TERMINALS`]).
     pub p3_terminals: usize,
+    /// What an edge costs, so what the sequence minimizes.
+    pub cost: EdgeCost,
+}
+
+/// The cost of an edge (a found, smoothed path) in the MTP graph.
+// One per planner, inside the `Copy` options; there is no `Box` without `alloc`.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum EdgeCost {
+    /// Its joint-space length (rad for revolute joints; the paper's measure).
+    #[default]
+    JointLength,
+    /// Its motion time (s) under these limits with a stop at every corner
+    /// ([`crate::trajectory::exact_stop_duration`]), as the controller would run it; lengths
+    /// reported by the planner are then seconds.
+    MotionTime(crate::trajectory::Limits),
 }
 
 impl Default for Options {
@@ -418,6 +435,7 @@ impl Default for Options {
             ga_max: 20_000,
             seed: 1,
             p3_terminals: 8,
+            cost: EdgeCost::JointLength,
         }
     }
 }
@@ -724,7 +742,8 @@ pub struct MtpBuilder<'m> {
 
 impl<'m> MtpBuilder<'m> {
     /// A task from `start` in `memory` (at least [`required_sizes`]`(capacity)`). Errors:
-    /// short buffers, a population or `p3_terminals` out of range, a start of the wrong length.
+    /// short buffers, a population or `p3_terminals` out of range, a start of the wrong length,
+    /// invalid [`EdgeCost::MotionTime`] limits.
     pub fn new(
         capacity: &Capacity,
         options: &Options,
@@ -766,6 +785,13 @@ impl<'m> MtpBuilder<'m> {
         if start.dof() != capacity.dof || start.iter().any(|v| !v.is_finite()) {
             return Err(MtpError::InvalidArgument(
                 "start must be finite with Capacity::dof joints",
+            ));
+        }
+        if let EdgeCost::MotionTime(l) = &options.cost
+            && (l.dof != capacity.dof || l.validate().is_err())
+        {
+            return Err(MtpError::InvalidArgument(
+                "EdgeCost::MotionTime needs valid limits for Capacity::dof joints",
             ));
         }
         let layout = Layout::of(capacity);
@@ -1706,7 +1732,13 @@ impl<'m> MtpPlanner<'m> {
                         len
                     };
                     self.stats.shortcut_distance_calls += test.stats.computed - before;
-                    let length = path_length(&self.raw[..len]);
+                    let length = match &self.options.cost {
+                        EdgeCost::JointLength => path_length(&self.raw[..len]),
+                        // Checked when the planner was built: cannot fail on a found path.
+                        EdgeCost::MotionTime(l) => {
+                            exact_stop_duration(&self.raw[..len], l).unwrap_or(Real::INFINITY)
+                        }
+                    };
                     if !self.store(from, to, len) {
                         break StopReason::PathStoreFull;
                     }

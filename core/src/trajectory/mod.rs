@@ -22,7 +22,7 @@ mod path;
 pub mod profile;
 
 pub use limits::{DEFAULT_ACC_PER_VEL, DEFAULT_JERK_PER_ACC, Limits};
-pub use path::{Sample, Segment, Stream, Trajectory, segments_needed};
+pub use path::{Sample, Segment, Stream, Trajectory, exact_stop_duration, segments_needed};
 
 use core::fmt;
 

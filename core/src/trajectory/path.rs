@@ -46,6 +46,39 @@ pub const fn segments_needed(points: usize) -> usize {
     points.saturating_sub(1)
 }
 
+/// The duration of [`Trajectory::exact_stop`] on `path` without building it (no storage, no
+/// position-limit check): the motion time of a path, e.g. to rank multi-goal sequences by.
+pub fn exact_stop_duration(path: &[Joints], limits: &Limits) -> Result<Real, TrajectoryError> {
+    limits.validate()?;
+    let n = limits.dof;
+    let mut t = 0.0;
+    for w in path.windows(2) {
+        if w[0].dof() != n || w[1].dof() != n {
+            return Err(TrajectoryError::DofMismatch);
+        }
+        let (mut v, mut a, mut jk) = (Real::INFINITY, Real::INFINITY, Real::INFINITY);
+        for (j, (&a0, &b0)) in w[0].iter().zip(w[1].iter()).enumerate() {
+            let m = libm::fabs(b0 - a0);
+            if !m.is_finite() {
+                return Err(TrajectoryError::NonFinite);
+            }
+            if m > 0.0 {
+                v = v.det_min(limits.vel[j] / m);
+                a = a.det_min(limits.acc[j] / m);
+                jk = jk.det_min(limits.jerk[j] / m);
+            }
+        }
+        if v.is_infinite() && a.is_infinite() {
+            continue;
+        }
+        if !(v.is_finite() && a.is_finite()) {
+            return Err(TrajectoryError::NonFinite);
+        }
+        t += Profile::rest_to_rest(1.0, v, a, jk).duration();
+    }
+    Ok(t)
+}
+
 /// A joint-space state at one time.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Sample {
@@ -448,6 +481,7 @@ mod tests {
         let a = Trajectory::exact_stop(&path, &l, &mut m1).unwrap();
         let b = Trajectory::exact_stop_flat(&flat, &l, &mut m2).unwrap();
         assert_eq!(a.segments(), b.segments());
+        assert_eq!(exact_stop_duration(&path, &l), Ok(a.duration()));
         assert_eq!(
             Trajectory::exact_stop_flat(&flat[..5], &l, &mut m2).err(),
             Some(TrajectoryError::DofMismatch)
