@@ -2,7 +2,7 @@
 
 use crate::args::PlanArgs;
 use crate::mtp::StopOut;
-use crate::output::{TaskResult, slug, write_path_files};
+use crate::output::{TaskResult, slug, write_path_files, write_trajectory_file};
 use crate::{EXIT_BAD_INPUT, EXIT_OK, EXIT_UNSOLVED};
 use mgp_core::kinematics::Joints;
 use mgp_core::scene_file::Loaded;
@@ -128,10 +128,22 @@ pub fn plan(a: &PlanArgs) -> Result<Planned, u8> {
         return Err(EXIT_BAD_INPUT);
     }
     let mut solved = Vec::new();
+    // `[trajectory]`: the limits are resolved once, before planning, so a mistake stops here.
+    let timing = match &d.trajectory {
+        Some(spec) => match loaded.trajectory_limits(spec) {
+            Ok(l) => Some((l, spec.period_s)),
+            Err(e) => {
+                eprintln!("mgp: {e}");
+                return Err(EXIT_BAD_INPUT);
+            }
+        },
+        None => None,
+    };
     if !a.json {
         println!("{}", describe(&loaded));
     }
     let mut code = EXIT_OK;
+    let mut timing_line: Option<String> = None;
     for (i, task) in loaded.tasks.iter().enumerate() {
         if !picked(&task.name, i) {
             continue;
@@ -186,7 +198,34 @@ pub fn plan(a: &PlanArgs) -> Result<Planned, u8> {
                     stops: Vec::new(),
                     length: o.smoothed_length,
                 });
-                match write_path_files(&out_dir, &slug(i, &task.name), &result, o) {
+                let mut timed = None;
+                let written = write_path_files(&out_dir, &slug(i, &task.name), &result, o)
+                    .and_then(|mut f| {
+                        if let Some((limits, period)) = &timing {
+                            let (p, duration) = write_trajectory_file(
+                                &out_dir,
+                                &slug(i, &task.name),
+                                o,
+                                limits,
+                                *period,
+                            )?;
+                            f.push(p);
+                            timed = Some(duration);
+                        }
+                        Ok(f)
+                    });
+                if let (Some(d), Some((l, period)), false) = (timed, &timing, a.json) {
+                    timing_line = Some(format!(
+                        "    timed for the controller: {d:.3} s at {:.0} ms cycles, a stop at every corner{}",
+                        period * 1e3,
+                        if l.jerk_limited() {
+                            ", jerk-limited"
+                        } else {
+                            ""
+                        }
+                    ));
+                }
+                match written {
                     Ok(f) => result.files = f,
                     Err(e) => {
                         eprintln!("mgp: cannot write into {}: {e}", out_dir.display());
@@ -201,6 +240,9 @@ pub fn plan(a: &PlanArgs) -> Result<Planned, u8> {
             println!("{}", result.json());
         } else {
             println!("{}", result.summary());
+            if let Some(t) = timing_line.take() {
+                println!("{t}");
+            }
         }
     }
     let settings = crate::mtp::RunSettings {

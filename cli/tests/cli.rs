@@ -1046,3 +1046,133 @@ fn plan_view_shows_the_16_welds_in_order() {
         assert!((s["leg_rad"].as_f64().unwrap() - l).abs() <= 5e-4);
     }
 }
+
+/// SORT has a `[trajectory]` table: every solved task gets a `.traj.csv` at the controller
+/// period that starts and ends at rest on the path's ends and keeps the KR 16-2 data sheet's
+/// speeds and the table's accelerations.
+#[test]
+fn plan_writes_the_timed_trajectory() {
+    let out = scratch("traj");
+    let o = mgp(&[
+        "plan",
+        cell("sort").to_str().unwrap(),
+        "--task",
+        "conveyor to bin 1",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let path = csv_rows(out.join("01-conveyor-to-bin-1.csv").to_str().unwrap());
+    let traj = std::fs::read_to_string(out.join("01-conveyor-to-bin-1.traj.csv")).unwrap();
+    let mut lines = traj.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(head.len(), 19);
+    assert_eq!(
+        (head[0], head[1], head[7], head[18]),
+        ("t", "q1", "v1", "a6")
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    // KR 16-2 data sheet (deg/s) and the scene's max_acc (deg/s²).
+    let vmax = [156.0, 156.0, 156.0, 330.0, 330.0, 615.0].map(|d: f64| d.to_radians());
+    let amax = [300.0, 300.0, 300.0, 600.0, 600.0, 1000.0].map(|d: f64| d.to_radians());
+    let period = 0.004;
+    for (k, r) in rows.iter().enumerate() {
+        assert!((r[0] - k as f64 * period).abs() < 1e-12);
+        for j in 0..6 {
+            assert!(
+                r[7 + j].abs() <= vmax[j] * (1.0 + 1e-9),
+                "row {k} v{}",
+                j + 1
+            );
+            assert!(
+                r[13 + j].abs() <= amax[j] * (1.0 + 1e-9),
+                "row {k} a{}",
+                j + 1
+            );
+            if k > 0 {
+                let fd = (r[1 + j] - rows[k - 1][1 + j]) / period;
+                assert!(fd.abs() <= vmax[j] * (1.0 + 1e-9));
+            }
+        }
+    }
+    let (first, last) = (&rows[0], rows.last().unwrap());
+    for j in 0..6 {
+        assert!((first[1 + j] - path[0][j]).abs() < 1e-12);
+        assert!((last[1 + j] - path.last().unwrap()[j]).abs() < 1e-12);
+        assert_eq!((first[7 + j], last[7 + j], last[13 + j]), (0.0, 0.0, 0.0));
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// A `[trajectory]` table the robot cannot satisfy (a PUMA has no data-sheet speeds) is bad
+/// input, reported before any planning.
+#[test]
+fn a_trajectory_without_velocities_is_bad_input() {
+    let dir = scratch("traj-bad");
+    let scene = dir.join("p.toml");
+    std::fs::write(
+        &scene,
+        "name = \"p\"\nunits = \"deg\"\n[robot]\nbuiltin = \"puma260\"\n[trajectory]\nperiod_s = 0.004\n",
+    )
+    .unwrap();
+    let o = mgp(&[
+        "plan",
+        scene.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).contains("max_vel"), "{}", text(&o.stderr));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `[trajectory] rank_by_time`: a multi-goal sequence's length is its motion time with a stop
+/// at every waypoint, which is checked here against the trapezoid of every move of the full
+/// path, computed by hand from the IRB 2400 data sheet's speeds and the default accelerations.
+#[test]
+fn multi_goal_sequences_can_be_ranked_by_motion_time() {
+    let out = scratch("rank-time");
+    let scene = out.join("pins.toml");
+    let text_ = std::fs::read_to_string(cell("pin_assembly")).unwrap();
+    std::fs::write(
+        &scene,
+        format!("{text_}\n[trajectory]\njerk_limit = false\nrank_by_time = true\n"),
+    )
+    .unwrap();
+    let (code, r) = plan_json(&scene, &out, &["--task", "pins_approach"]);
+    assert_eq!(code, Some(0), "{r}");
+    assert_eq!(r["length_unit"], "s");
+    let seconds = r["length"].as_f64().unwrap();
+    let csv = out.join("01-pins-approach.csv");
+    let rows = csv_rows(csv.to_str().unwrap());
+    // v_i: the data sheet (deg/s); a_i = 2/s · v_i.
+    let vmax = [150.0, 150.0, 150.0, 360.0, 360.0, 450.0].map(|d: f64| d.to_radians());
+    let mut by_hand = 0.0;
+    for w in rows.windows(2) {
+        // The move's scalar limits: the tightest joint's ratio.
+        let (mut v, mut a) = (f64::INFINITY, f64::INFINITY);
+        for j in 0..6 {
+            let d = (w[1][j] - w[0][j]).abs();
+            if d > 0.0 {
+                v = v.min(vmax[j] / d);
+                a = a.min(2.0 * vmax[j] / d);
+            }
+        }
+        if v.is_finite() {
+            // Trapezoid over s in [0, 1]: cruise when v²/a <= 1, else a triangle.
+            by_hand += if v * v / a <= 1.0 {
+                1.0 / v + v / a
+            } else {
+                2.0 / a.sqrt()
+            };
+        }
+    }
+    assert!(
+        (seconds - by_hand).abs() < 1e-9 * by_hand,
+        "{seconds} vs {by_hand}"
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}
